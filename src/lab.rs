@@ -1,0 +1,436 @@
+//! Test rigs of the paper's §10: boundary conditions and measurements around a [`World`].
+//!
+//! Conventions: the cylinder axis is z; the BTS disc lies in the x–y plane (thickness along z)
+//! and is loaded along y, so the splitting opens in x (Fig. 21). Stresses and strains are
+//! positive in compression (rock mechanics): axial strain is the platen approach over the
+//! initial height, radial strain is −Δρ/ρ0 of the skin spheres near mid-height (negative when
+//! the specimen bulges), volumetric strain is ε_a + 2ε_r.
+
+use crate::specimen::{Specimen, TestKind};
+use crate::world::{CylinderWall, PlaneWall, World};
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// Where in its loading programme a rig is.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum Stage {
+    /// Stage (a) of §10.1.1: confinement raised hydrostatically, platens servo-controlled.
+    Hydrostatic,
+    /// Stage (b): top platen driven at constant speed, confinement held.
+    Loading,
+    /// An unload–reload cycle: the platen backs off until the deviatoric stress falls to the
+    /// cycle's target.
+    Unloading,
+    Done,
+}
+
+/// One row of the time series.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Sample {
+    pub step: u64,
+    pub time_s: f64,
+    pub axial_strain: f64,
+    pub radial_strain: f64,
+    pub volumetric_strain: f64,
+    pub axial_stress_mpa: f64,
+    pub deviatoric_stress_mpa: f64,
+    pub confinement_mpa: f64,
+    /// USC: radial stress the wall carries [MPa].
+    pub lateral_stress_mpa: f64,
+    /// BTS: platen load [N].
+    pub bts_load_n: f64,
+    /// BTS: σ_t = 2P/(π·D·t) [MPa].
+    pub bts_stress_mpa: f64,
+    pub broken_tension: usize,
+    pub broken_shear: usize,
+}
+
+impl Sample {
+    pub const CSV_HEADER: &'static str = "step,time_s,axial_strain,radial_strain,volumetric_strain,\
+axial_stress_mpa,deviatoric_stress_mpa,confinement_mpa,lateral_stress_mpa,bts_load_n,\
+bts_stress_mpa,broken_tension,broken_shear";
+
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{}",
+            self.step,
+            self.time_s,
+            self.axial_strain,
+            self.radial_strain,
+            self.volumetric_strain,
+            self.axial_stress_mpa,
+            self.deviatoric_stress_mpa,
+            self.confinement_mpa,
+            self.lateral_stress_mpa,
+            self.bts_load_n,
+            self.bts_stress_mpa,
+            self.broken_tension,
+            self.broken_shear
+        )
+    }
+
+    /// The stress the test is about: σ_t for BTS, the axial stress otherwise [MPa].
+    pub fn test_stress_mpa(&self, kind: TestKind) -> f64 {
+        if kind == TestKind::Bts {
+            self.bts_stress_mpa
+        } else {
+            self.axial_stress_mpa
+        }
+    }
+}
+
+/// A test rig: platens (index 0 the fixed bottom, 1 the driven top), an optional confining
+/// pressure on the skin, an optional cylinder wall (USC).
+#[derive(Clone, Debug)]
+pub struct Rig {
+    pub kind: TestKind,
+    pub stage: Stage,
+    /// Loading axis: z for cylinders, y for the BTS disc.
+    axis: DVec3,
+    /// Initial platen gap (height, or diameter for BTS) [m].
+    pub initial_length: f64,
+    /// Loaded section π·R² (cylinders) [m²].
+    pub section: f64,
+    pub diameter: f64,
+    pub thickness: f64,
+    /// Target confining pressure [Pa].
+    pub confinement: f64,
+    /// Driven platen speed [m/s].
+    pub platen_speed: f64,
+    /// Duration of the hydrostatic ramp [s].
+    ramp_time: f64,
+    /// Duration over which the platen accelerates to its speed [s].
+    accel_time: f64,
+    stage_start_time: f64,
+    /// Platen gap and skin radii at the start of stage (b).
+    reference_length: f64,
+    reference_radial: Vec<(usize, f64)>,
+    young_modulus: f64,
+    max_axial_strain: f64,
+    stop_fraction: f64,
+    cycles: Vec<(f64, f64)>,
+    next_cycle: usize,
+    pub peak_stress_mpa: f64,
+    pub strain_at_peak: f64,
+    /// Factor by which the skin's π r² areas were scaled to make their sum the lateral area.
+    pub confinement_area_factor: f64,
+}
+
+impl Rig {
+    /// Build the rig of `spec` around `world` and place its walls.
+    pub fn new(spec: &Specimen, world: &mut World) -> Rig {
+        let kind = spec.test();
+        let p = &world.particles;
+        let axis = if kind == TestKind::Bts {
+            DVec3::Y
+        } else {
+            DVec3::Z
+        };
+        let lo = (0..p.len())
+            .map(|i| p.pos[i].dot(axis) - p.radius[i])
+            .fold(f64::INFINITY, f64::min);
+        let hi = (0..p.len())
+            .map(|i| p.pos[i].dot(axis) + p.radius[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let friction = spec.file.loading.platen_friction;
+        world.planes = vec![
+            PlaneWall {
+                point: axis * lo,
+                normal: axis,
+                velocity: DVec3::ZERO,
+                friction,
+            },
+            PlaneWall {
+                point: axis * hi,
+                normal: -axis,
+                velocity: DVec3::ZERO,
+                friction,
+            },
+        ];
+        let env = spec.envelope;
+        if kind == TestKind::Usc {
+            world.cylinder = Some(CylinderWall {
+                center: DVec3::ZERO,
+                radius: env.radius,
+            });
+        }
+        // Confinement: π r_i² p_c on each skin sphere (§10.1.1), scaled so that the areas add
+        // up to the lateral area the pressure acts on.
+        let mut factor = 0.0;
+        if spec.confinement > 0.0 {
+            let raw: f64 = (0..p.len())
+                .filter(|&i| p.skin[i])
+                .map(|i| PI * p.radius[i] * p.radius[i])
+                .sum();
+            factor = env.lateral_area() / raw;
+            for i in 0..p.len() {
+                world.confinement_area[i] = if p.skin[i] {
+                    factor * PI * p.radius[i] * p.radius[i]
+                } else {
+                    0.0
+                };
+            }
+        }
+        let initial_length = hi - lo;
+        let wave_speed = (spec.law.young_modulus / spec.density).sqrt();
+        let transit = initial_length / wave_speed;
+        let loading = &spec.file.loading;
+        let platen_speed = loading.axial_strain_rate_per_s * initial_length;
+        let stage = if spec.confinement > 0.0 {
+            Stage::Hydrostatic
+        } else {
+            Stage::Loading
+        };
+        let mut rig = Rig {
+            kind,
+            stage,
+            axis,
+            initial_length,
+            section: PI * env.radius * env.radius,
+            diameter: 2.0 * env.radius,
+            thickness: env.height,
+            confinement: spec.confinement,
+            platen_speed,
+            ramp_time: 30.0 * transit,
+            accel_time: 5.0 * transit,
+            stage_start_time: 0.0,
+            reference_length: initial_length,
+            reference_radial: Vec::new(),
+            young_modulus: spec.law.young_modulus,
+            max_axial_strain: loading.max_axial_strain,
+            stop_fraction: loading.stop_below_peak_fraction,
+            cycles: loading
+                .cycles
+                .iter()
+                .map(|c| (c.unload_at_axial_strain, c.unload_to_deviatoric_mpa))
+                .collect(),
+            next_cycle: 0,
+            peak_stress_mpa: 0.0,
+            strain_at_peak: 0.0,
+            confinement_area_factor: factor,
+        };
+        rig.set_reference(world);
+        rig
+    }
+
+    fn set_reference(&mut self, world: &World) {
+        self.reference_length = self.platen_gap(world);
+        self.stage_start_time = world.time;
+        let p = &world.particles;
+        let mid = 0.5 * self.thickness;
+        self.reference_radial = (0..p.len())
+            .filter(|&i| {
+                self.kind != TestKind::Bts
+                    && p.skin[i]
+                    && (p.pos[i].z - mid).abs() < 0.25 * self.thickness
+            })
+            .map(|i| (i, p.pos[i].truncate().length()))
+            .collect();
+    }
+
+    fn platen_gap(&self, world: &World) -> f64 {
+        (world.planes[1].point - world.planes[0].point).dot(self.axis)
+    }
+
+    /// Compressive force on the platens, the mean of both [N].
+    fn platen_load(&self, world: &World) -> f64 {
+        let r = &world.reactions;
+        0.5 * (-r.plane_force[0].dot(self.axis) + r.plane_force[1].dot(self.axis))
+    }
+
+    fn axial_stress(&self, world: &World) -> f64 {
+        self.platen_load(world) / self.section
+    }
+
+    /// Set the walls and the confinement for the next step.
+    pub fn drive(&mut self, world: &mut World) {
+        let t = world.time - self.stage_start_time;
+        match self.stage {
+            Stage::Hydrostatic => {
+                let target = self.confinement * (t / self.ramp_time).min(1.0);
+                world.confining_pressure = target;
+                // Servo: close the gap between axial stress and confinement with a time
+                // constant of a tenth of the ramp.
+                let error = target - self.axial_stress(world);
+                let gain = self.initial_length / (self.young_modulus * 0.1 * self.ramp_time);
+                let v = (gain * error).clamp(-self.platen_speed, self.platen_speed);
+                world.planes[1].velocity = -v * self.axis;
+                if t > self.ramp_time && error.abs() < 0.02 * self.confinement {
+                    self.stage = Stage::Loading;
+                    self.set_reference(world);
+                }
+            }
+            Stage::Loading => {
+                world.confining_pressure = self.confinement;
+                let ramp = (t / self.accel_time).min(1.0);
+                world.planes[1].velocity = -self.platen_speed * ramp * self.axis;
+            }
+            Stage::Unloading => {
+                world.confining_pressure = self.confinement;
+                world.planes[1].velocity = self.platen_speed * self.axis;
+            }
+            Stage::Done => {
+                world.planes[1].velocity = DVec3::ZERO;
+            }
+        }
+    }
+
+    /// Measure the state after a step, and advance the programme.
+    pub fn measure(&mut self, world: &World) -> Sample {
+        let load = self.platen_load(world);
+        let gap = self.platen_gap(world);
+        let axial_strain = if self.stage == Stage::Hydrostatic {
+            0.0
+        } else {
+            (self.reference_length - gap) / self.initial_length
+        };
+        let p = &world.particles;
+        let radial_strain = if self.reference_radial.is_empty() || self.stage == Stage::Hydrostatic
+        {
+            0.0
+        } else {
+            let sum: f64 = self
+                .reference_radial
+                .iter()
+                .map(|&(i, r0)| (p.pos[i].truncate().length() - r0) / r0)
+                .sum();
+            -sum / self.reference_radial.len() as f64
+        };
+        let (bt, bs) = world.bonds.broken_counts();
+        let axial_stress = load / self.section;
+        let mut s = Sample {
+            step: world.step_count,
+            time_s: world.time,
+            axial_strain,
+            radial_strain,
+            volumetric_strain: axial_strain + 2.0 * radial_strain,
+            axial_stress_mpa: axial_stress / 1e6,
+            deviatoric_stress_mpa: (axial_stress - world.confining_pressure) / 1e6,
+            confinement_mpa: world.confining_pressure / 1e6,
+            broken_tension: bt,
+            broken_shear: bs,
+            ..Sample::default()
+        };
+        if let Some(cyl) = world.cylinder {
+            s.lateral_stress_mpa =
+                world.reactions.cylinder_radial / (2.0 * PI * cyl.radius * gap) / 1e6;
+        }
+        if self.kind == TestKind::Bts {
+            s.bts_load_n = load;
+            s.bts_stress_mpa = 2.0 * load / (PI * self.diameter * self.thickness) / 1e6;
+            s.axial_stress_mpa = 0.0;
+            s.deviatoric_stress_mpa = 0.0;
+        }
+        self.advance(&s);
+        s
+    }
+
+    fn advance(&mut self, s: &Sample) {
+        let stress = s.test_stress_mpa(self.kind);
+        if matches!(self.stage, Stage::Loading) && stress > self.peak_stress_mpa {
+            self.peak_stress_mpa = stress;
+            self.strain_at_peak = s.axial_strain;
+        }
+        match self.stage {
+            Stage::Loading => {
+                if s.axial_strain >= self.max_axial_strain {
+                    self.stage = Stage::Done;
+                } else if self.cycles.is_empty()
+                    && self.peak_stress_mpa > 0.0
+                    && stress < self.stop_fraction * self.peak_stress_mpa
+                    && s.axial_strain > 1.2 * self.strain_at_peak
+                {
+                    self.stage = Stage::Done;
+                } else if let Some(&(at, _)) = self.cycles.get(self.next_cycle)
+                    && s.axial_strain >= at
+                {
+                    self.stage = Stage::Unloading;
+                }
+            }
+            Stage::Unloading => {
+                let (_, to) = self.cycles[self.next_cycle];
+                if s.deviatoric_stress_mpa <= to {
+                    self.next_cycle += 1;
+                    self.stage = Stage::Loading;
+                }
+            }
+            Stage::Hydrostatic | Stage::Done => {}
+        }
+    }
+
+    pub fn finished(&self) -> bool {
+        self.stage == Stage::Done
+    }
+}
+
+/// End figures of a test (issue fields; BTS: the peak is σ_t).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Summary {
+    pub specimen: String,
+    pub test: String,
+    pub peak_stress_mpa: f64,
+    pub strain_at_peak: f64,
+    pub young_modulus_gpa: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+    pub broken_bonds_tension: usize,
+    pub broken_bonds_shear: usize,
+    pub bonds: usize,
+    pub spheres: usize,
+    pub steps: u64,
+    pub dt_s: f64,
+    pub wall_s: f64,
+    pub alpha: f64,
+    pub porosity: f64,
+    pub coordination: f64,
+    pub confinement_mpa: f64,
+    pub confinement_area_factor: f64,
+    pub finished: bool,
+    pub stopped_reason: Option<String>,
+}
+
+/// Secant modulus and Poisson ratio between 20 % and 50 % of the peak on the loading branch
+/// before the peak. Returns (E [Pa], ν).
+pub fn secant_elastic(samples: &[Sample], kind: TestKind, peak: f64) -> (Option<f64>, Option<f64>) {
+    if kind == TestKind::Bts || peak <= 0.0 {
+        return (None, None);
+    }
+    let loading: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.axial_strain > 0.0)
+        .collect();
+    let at = |level: f64| -> Option<(f64, f64)> {
+        let mut prev: Option<&Sample> = None;
+        for s in &loading {
+            if s.deviatoric_stress_mpa >= level {
+                let (e0, r0, q0) = match prev {
+                    Some(p) => (p.axial_strain, p.radial_strain, p.deviatoric_stress_mpa),
+                    None => (0.0, 0.0, 0.0),
+                };
+                let w = if s.deviatoric_stress_mpa > q0 {
+                    (level - q0) / (s.deviatoric_stress_mpa - q0)
+                } else {
+                    1.0
+                };
+                return Some((
+                    e0 + w * (s.axial_strain - e0),
+                    r0 + w * (s.radial_strain - r0),
+                ));
+            }
+            prev = Some(s);
+        }
+        None
+    };
+    let q_peak = loading
+        .iter()
+        .map(|s| s.deviatoric_stress_mpa)
+        .fold(0.0, f64::max);
+    let (lo, hi) = (0.2 * q_peak, 0.5 * q_peak);
+    match (at(lo), at(hi)) {
+        (Some((ea, ra)), Some((eb, rb))) if eb > ea => {
+            let e = (hi - lo) * 1e6 / (eb - ea);
+            let nu = -(rb - ra) / (eb - ea);
+            (Some(e), Some(nu))
+        }
+        _ => (None, None),
+    }
+}

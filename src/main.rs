@@ -1,0 +1,223 @@
+//! The `demlab` command line.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use demlab::session::{Progress, RunOptions, Session};
+use demlab::specimen::Specimen;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The specimen `cargo run` uses with no arguments: the cement UCS at a small sphere count.
+const DEFAULT_SPECIMEN: &str = include_str!("../specimens/cement-ucs.toml");
+const DEFAULT_SPHERES: usize = 4000;
+
+#[derive(Parser)]
+#[command(name = "demlab", version, about = "A virtual rock- and concrete-mechanics laboratory (bonded DEM, Oñate et al.)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one lab test from a specimen file.
+    Run(RunArgs),
+    /// Pack a specimen and write its spheres as CSV.
+    Pack(PackArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Specimen file (TOML).
+    specimen: PathBuf,
+    #[command(flatten)]
+    opts: CommonRun,
+}
+
+#[derive(clap::Args, Clone, Default)]
+struct CommonRun {
+    /// Sphere count (default: the file's).
+    #[arg(long)]
+    spheres: Option<usize>,
+    /// Packing seed (default: the file's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Stop after this many steps.
+    #[arg(long)]
+    max_steps: Option<u64>,
+    /// Stop at this axial strain.
+    #[arg(long)]
+    max_strain: Option<f64>,
+    /// Time series CSV (default: demlab-out/<name>.csv).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// End figures as JSON (default: demlab-out/<name>.json).
+    #[arg(long)]
+    summary: Option<PathBuf>,
+    /// Sample every K steps.
+    #[arg(long, default_value_t = 50)]
+    sample_every: u64,
+}
+
+#[derive(clap::Args)]
+struct PackArgs {
+    specimen: PathBuf,
+    #[arg(long)]
+    spheres: Option<usize>,
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output CSV (x,y,z,r,skin in metres).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = dispatch(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => {
+            println!("demlab: no command given; running the default test (cement UCS, {DEFAULT_SPHERES} spheres).");
+            println!("        `demlab --help` lists the commands; `demlab run specimens/<file>.toml` runs any test.");
+            let spec = Specimen::parse(DEFAULT_SPECIMEN, "specimens/cement-ucs.toml (embedded)")?;
+            let opts = CommonRun { spheres: Some(DEFAULT_SPHERES), sample_every: 50, ..Default::default() };
+            run(spec, &opts)
+        }
+        Some(Command::Run(args)) => {
+            let spec = Specimen::load(&args.specimen)?;
+            run(spec, &args.opts)
+        }
+        Some(Command::Pack(args)) => pack(args),
+    }
+}
+
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        anyhow::ensure!(t >= 1, "--threads must be at least 1");
+        b = b.num_threads(t);
+    }
+    Ok(b.build()?)
+}
+
+fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
+    let pool = thread_pool(opts.threads)?;
+    pool.install(|| run_in_pool(spec, opts))
+}
+
+fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
+    let name = spec.name().to_string();
+    let out_dir = Path::new("demlab-out");
+    let csv_path = opts.csv.clone().unwrap_or_else(|| out_dir.join(format!("{name}.csv")));
+    let json_path = opts.summary.clone().unwrap_or_else(|| out_dir.join(format!("{name}.json")));
+    let spheres = opts.spheres.unwrap_or(spec.file.packing.spheres);
+    eprintln!("packing {spheres} spheres for {name} ...");
+    let t0 = Instant::now();
+    let run_opts = RunOptions { spheres: opts.spheres, seed: opts.seed, sample_every: Some(opts.sample_every) };
+    let mut session = Session::new(spec, &run_opts)?;
+    let p = &session.packing;
+    eprintln!(
+        "packed in {:.1} s{}: porosity {:.3}, N_c {:.2}, alpha {:.3} ({}), {} bonds, dt {:.3e} s",
+        t0.elapsed().as_secs_f64(),
+        if session.packing_from_cache { " (cache)" } else { "" },
+        p.porosity, p.coordination, session.alpha,
+        if session.specimen.alpha.is_some() { "from the file" } else { "Eq. 22" },
+        session.world().bonds.len(), session.world().dt
+    );
+    for path in [&csv_path, &json_path] {
+        if let Some(dir) = path.parent() && !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+    }
+    let mut csv = std::io::BufWriter::new(
+        std::fs::File::create(&csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?,
+    );
+    writeln!(csv, "{}", demlab::lab::Sample::CSV_HEADER)?;
+    let bar = ProgressBar::new(1000);
+    bar.set_style(ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}").unwrap());
+    let max_strain = opts.max_strain.unwrap_or(f64::INFINITY);
+    let kind = session.specimen.test();
+    let strain_goal = session.specimen.file.loading.max_axial_strain.min(max_strain);
+    let mut written = 0;
+    let outcome = loop {
+        let chunk = 200;
+        let r = session.advance(chunk);
+        for s in &session.samples()[written..] {
+            writeln!(csv, "{}", s.csv_row())?;
+        }
+        written = session.samples().len();
+        if let Some(s) = session.latest() {
+            bar.set_position((1000.0 * (s.axial_strain / strain_goal).clamp(0.0, 1.0)) as u64);
+            bar.set_message(format!(
+                "{} spheres | step {} | strain {:.4} | stress {:.2} MPa | broken {} | {:?}",
+                session.world().particles.len(), s.step, s.axial_strain, s.test_stress_mpa(kind),
+                s.broken_tension + s.broken_shear, session.rig().stage
+            ));
+        }
+        match r {
+            Err(e) => break Err(e),
+            Ok(Progress::Finished) => break Ok(()),
+            Ok(Progress::Running) => {}
+        }
+        if let Some(m) = opts.max_steps && session.world().step_count >= m {
+            session.stop("--max-steps reached");
+            break Ok(());
+        }
+        if session.latest().is_some_and(|s| s.axial_strain >= max_strain) {
+            session.stop("--max-strain reached");
+            break Ok(());
+        }
+    };
+    bar.finish_and_clear();
+    csv.flush()?;
+    let summary = session.summary();
+    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
+        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    println!(
+        "{}: peak {:.2} MPa at strain {:.4}, E {} GPa, nu {}, broken bonds {} tension / {} shear of {}, {} steps in {:.1} s",
+        summary.specimen, summary.peak_stress_mpa, summary.strain_at_peak,
+        summary.young_modulus_gpa.map_or("-".into(), |v| format!("{v:.2}")),
+        summary.poisson_ratio.map_or("-".into(), |v| format!("{v:.3}")),
+        summary.broken_bonds_tension, summary.broken_bonds_shear, summary.bonds, summary.steps, summary.wall_s
+    );
+    println!("wrote {} and {}", csv_path.display(), json_path.display());
+    if let Err(e) = outcome {
+        anyhow::bail!("{e}; the samples up to here are in {}", csv_path.display());
+    }
+    Ok(())
+}
+
+fn pack(args: PackArgs) -> Result<()> {
+    let spec = Specimen::load(&args.specimen)?;
+    let req = spec.pack_request(args.spheres, args.seed);
+    let t0 = Instant::now();
+    let (packing, cached) = demlab::pack::pack_cached(&req)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let s = demlab::pack::stats(&packing, &spec.envelope, spec.settings.interaction_range);
+    std::fs::write(&args.out, demlab::pack::to_csv(&packing))
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    println!("specimen      {}", spec.name());
+    println!("spheres       {}", s.spheres);
+    println!("packing time  {secs:.1} s{}", if cached { " (from cache)" } else { "" });
+    println!("porosity      {:.4}", s.porosity);
+    println!("N_c           {:.3}  (bonds within beta = {})", s.coordination, spec.settings.interaction_range);
+    println!("alpha (Eq.22) {:.3}", s.alpha);
+    println!("max overlap   {:.4} of r_i + r_j", s.max_overlap);
+    println!("max gap       {:.4} of r_i + r_j (bonded pairs)", s.max_gap);
+    println!("protrusion    {:.4} of r", s.max_protrusion);
+    println!("skin spheres  {}", s.skin_spheres);
+    let hist: Vec<String> = s.coordination_histogram.iter().enumerate().map(|(k, n)| format!("{k}:{n}")).collect();
+    println!("N_c histogram {}", hist.join(" "));
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! Particle state as structure of arrays (paper §3.1): one `Vec` per field, indexed by a
+//! stable particle id. Positions and velocities are f64: strain increments of 1e-9 per step
+//! are far below f32 precision.
+
+use glam::DVec3;
+
+/// Spheres of a specimen. Velocities and angular velocities are the half-step values of the
+/// central-difference scheme (Eqs. 6, 9).
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Centre positions x_i [m].
+    pub pos: Vec<DVec3>,
+    /// Positions at the start of the run [m], for displacement fields.
+    pub initial_pos: Vec<DVec3>,
+    /// Translational velocities u̇^{n−1/2} [m/s].
+    pub vel: Vec<DVec3>,
+    /// Angular velocities ω^{n−1/2} [rad/s].
+    pub omega: Vec<DVec3>,
+    /// Radii r_i [m].
+    pub radius: Vec<f64>,
+    /// Masses m_i = ρ·4/3·π·r³ [kg].
+    pub mass: Vec<f64>,
+    /// Moments of inertia I_i = 2/5·m·r² [kg·m²].
+    pub inertia: Vec<f64>,
+    /// Lateral skin spheres: those that carry the confining pressure.
+    pub skin: Vec<bool>,
+}
+
+impl Particles {
+    /// Spheres at rest with mass and inertia from the density `density` [kg/m³].
+    pub fn new(pos: Vec<DVec3>, radius: Vec<f64>, skin: Vec<bool>, density: f64) -> Self {
+        assert_eq!(pos.len(), radius.len());
+        assert_eq!(pos.len(), skin.len());
+        let n = pos.len();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        let inertia = mass
+            .iter()
+            .zip(&radius)
+            .map(|(m, r)| 0.4 * m * r * r)
+            .collect();
+        Particles {
+            initial_pos: pos.clone(),
+            pos,
+            vel: vec![DVec3::ZERO; n],
+            omega: vec![DVec3::ZERO; n],
+            radius,
+            mass,
+            inertia,
+            skin,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Displacement from the start of the run [m].
+    pub fn displacement(&self, i: usize) -> DVec3 {
+        self.pos[i] - self.initial_pos[i]
+    }
+
+    /// Sum of sphere volumes [m³].
+    pub fn solid_volume(&self) -> f64 {
+        self.radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum()
+    }
+}
