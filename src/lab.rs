@@ -333,13 +333,11 @@ impl Rig {
         }
         match self.stage {
             Stage::Loading => {
-                if s.axial_strain >= self.max_axial_strain {
-                    self.stage = Stage::Done;
-                } else if self.cycles.is_empty()
+                let past_peak = self.cycles.is_empty()
                     && self.peak_stress_mpa > 0.0
                     && stress < self.stop_fraction * self.peak_stress_mpa
-                    && s.axial_strain > 1.2 * self.strain_at_peak
-                {
+                    && s.axial_strain > 1.2 * self.strain_at_peak;
+                if s.axial_strain >= self.max_axial_strain || past_peak {
                     self.stage = Stage::Done;
                 } else if let Some(&(at, _)) = self.cycles.get(self.next_cycle)
                     && s.axial_strain >= at
@@ -394,10 +392,7 @@ pub fn secant_elastic(samples: &[Sample], kind: TestKind, peak: f64) -> (Option<
     if kind == TestKind::Bts || peak <= 0.0 {
         return (None, None);
     }
-    let loading: Vec<&Sample> = samples
-        .iter()
-        .filter(|s| s.axial_strain > 0.0)
-        .collect();
+    let loading: Vec<&Sample> = samples.iter().filter(|s| s.axial_strain > 0.0).collect();
     let at = |level: f64| -> Option<(f64, f64)> {
         let mut prev: Option<&Sample> = None;
         for s in &loading {

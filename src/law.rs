@@ -388,7 +388,12 @@ pub fn contact_law(
     let elastic = -kn * overlap;
     // The viscous force may not turn a separating contact into an attractive one.
     let viscous = (cn * normal_vel).min(-elastic);
-    let disp = coulomb_cap(shear_disp + shear_increment, ks, p.dynamic_friction, -elastic);
+    let disp = coulomb_cap(
+        shear_disp + shear_increment,
+        ks,
+        p.dynamic_friction,
+        -elastic,
+    );
     (
         BondForce {
             normal_elastic: elastic,

@@ -5,10 +5,10 @@
 //! Application to geomaterials and concrete". See `ARCHITECTURE.md` for the map.
 
 pub mod contact;
+pub mod lab;
 pub mod law;
 pub mod pack;
 pub mod particles;
-pub mod world;
-pub mod lab;
 pub mod session;
 pub mod specimen;
+pub mod world;

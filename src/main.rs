@@ -14,7 +14,11 @@ const DEFAULT_SPECIMEN: &str = include_str!("../specimens/cement-ucs.toml");
 const DEFAULT_SPHERES: usize = 4000;
 
 #[derive(Parser)]
-#[command(name = "demlab", version, about = "A virtual rock- and concrete-mechanics laboratory (bonded DEM, Oñate et al.)")]
+#[command(
+    name = "demlab",
+    version,
+    about = "A virtual rock- and concrete-mechanics laboratory (bonded DEM, Oñate et al.)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -87,10 +91,18 @@ fn main() {
 fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         None => {
-            println!("demlab: no command given; running the default test (cement UCS, {DEFAULT_SPHERES} spheres).");
-            println!("        `demlab --help` lists the commands; `demlab run specimens/<file>.toml` runs any test.");
+            println!(
+                "demlab: no command given; running the default test (cement UCS, {DEFAULT_SPHERES} spheres)."
+            );
+            println!(
+                "        `demlab --help` lists the commands; `demlab run specimens/<file>.toml` runs any test."
+            );
             let spec = Specimen::parse(DEFAULT_SPECIMEN, "specimens/cement-ucs.toml (embedded)")?;
-            let opts = CommonRun { spheres: Some(DEFAULT_SPHERES), sample_every: 50, ..Default::default() };
+            let opts = CommonRun {
+                spheres: Some(DEFAULT_SPHERES),
+                sample_every: 50,
+                ..Default::default()
+            };
             run(spec, &opts)
         }
         Some(Command::Run(args)) => {
@@ -118,36 +130,68 @@ fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
 fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     let name = spec.name().to_string();
     let out_dir = Path::new("demlab-out");
-    let csv_path = opts.csv.clone().unwrap_or_else(|| out_dir.join(format!("{name}.csv")));
-    let json_path = opts.summary.clone().unwrap_or_else(|| out_dir.join(format!("{name}.json")));
+    let csv_path = opts
+        .csv
+        .clone()
+        .unwrap_or_else(|| out_dir.join(format!("{name}.csv")));
+    let json_path = opts
+        .summary
+        .clone()
+        .unwrap_or_else(|| out_dir.join(format!("{name}.json")));
     let spheres = opts.spheres.unwrap_or(spec.file.packing.spheres);
     eprintln!("packing {spheres} spheres for {name} ...");
     let t0 = Instant::now();
-    let run_opts = RunOptions { spheres: opts.spheres, seed: opts.seed, sample_every: Some(opts.sample_every) };
+    let run_opts = RunOptions {
+        spheres: opts.spheres,
+        seed: opts.seed,
+        sample_every: Some(opts.sample_every),
+    };
     let mut session = Session::new(spec, &run_opts)?;
     let p = &session.packing;
     eprintln!(
         "packed in {:.1} s{}: porosity {:.3}, N_c {:.2}, alpha {:.3} ({}), {} bonds, dt {:.3e} s",
         t0.elapsed().as_secs_f64(),
-        if session.packing_from_cache { " (cache)" } else { "" },
-        p.porosity, p.coordination, session.alpha,
-        if session.specimen.alpha.is_some() { "from the file" } else { "Eq. 22" },
-        session.world().bonds.len(), session.world().dt
+        if session.packing_from_cache {
+            " (cache)"
+        } else {
+            ""
+        },
+        p.porosity,
+        p.coordination,
+        session.alpha,
+        if session.specimen.alpha.is_some() {
+            "from the file"
+        } else {
+            "Eq. 22"
+        },
+        session.world().bonds.len(),
+        session.world().dt
     );
     for path in [&csv_path, &json_path] {
-        if let Some(dir) = path.parent() && !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
         }
     }
     let mut csv = std::io::BufWriter::new(
-        std::fs::File::create(&csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?,
+        std::fs::File::create(&csv_path)
+            .with_context(|| format!("cannot write {}", csv_path.display()))?,
     );
     writeln!(csv, "{}", demlab::lab::Sample::CSV_HEADER)?;
     let bar = ProgressBar::new(1000);
-    bar.set_style(ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}").unwrap());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}").unwrap(),
+    );
     let max_strain = opts.max_strain.unwrap_or(f64::INFINITY);
     let kind = session.specimen.test();
-    let strain_goal = session.specimen.file.loading.max_axial_strain.min(max_strain);
+    let strain_goal = session
+        .specimen
+        .file
+        .loading
+        .max_axial_strain
+        .min(max_strain);
     let mut written = 0;
     let outcome = loop {
         let chunk = 200;
@@ -160,8 +204,12 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
             bar.set_position((1000.0 * (s.axial_strain / strain_goal).clamp(0.0, 1.0)) as u64);
             bar.set_message(format!(
                 "{} spheres | step {} | strain {:.4} | stress {:.2} MPa | broken {} | {:?}",
-                session.world().particles.len(), s.step, s.axial_strain, s.test_stress_mpa(kind),
-                s.broken_tension + s.broken_shear, session.rig().stage
+                session.world().particles.len(),
+                s.step,
+                s.axial_strain,
+                s.test_stress_mpa(kind),
+                s.broken_tension + s.broken_shear,
+                session.rig().stage
             ));
         }
         match r {
@@ -169,11 +217,16 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
             Ok(Progress::Finished) => break Ok(()),
             Ok(Progress::Running) => {}
         }
-        if let Some(m) = opts.max_steps && session.world().step_count >= m {
+        if let Some(m) = opts.max_steps
+            && session.world().step_count >= m
+        {
             session.stop("--max-steps reached");
             break Ok(());
         }
-        if session.latest().is_some_and(|s| s.axial_strain >= max_strain) {
+        if session
+            .latest()
+            .is_some_and(|s| s.axial_strain >= max_strain)
+        {
             session.stop("--max-strain reached");
             break Ok(());
         }
@@ -185,10 +238,20 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         .with_context(|| format!("cannot write {}", json_path.display()))?;
     println!(
         "{}: peak {:.2} MPa at strain {:.4}, E {} GPa, nu {}, broken bonds {} tension / {} shear of {}, {} steps in {:.1} s",
-        summary.specimen, summary.peak_stress_mpa, summary.strain_at_peak,
-        summary.young_modulus_gpa.map_or("-".into(), |v| format!("{v:.2}")),
-        summary.poisson_ratio.map_or("-".into(), |v| format!("{v:.3}")),
-        summary.broken_bonds_tension, summary.broken_bonds_shear, summary.bonds, summary.steps, summary.wall_s
+        summary.specimen,
+        summary.peak_stress_mpa,
+        summary.strain_at_peak,
+        summary
+            .young_modulus_gpa
+            .map_or("-".into(), |v| format!("{v:.2}")),
+        summary
+            .poisson_ratio
+            .map_or("-".into(), |v| format!("{v:.3}")),
+        summary.broken_bonds_tension,
+        summary.broken_bonds_shear,
+        summary.bonds,
+        summary.steps,
+        summary.wall_s
     );
     println!("wrote {} and {}", csv_path.display(), json_path.display());
     if let Err(e) = outcome {
@@ -208,15 +271,26 @@ fn pack(args: PackArgs) -> Result<()> {
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!("specimen      {}", spec.name());
     println!("spheres       {}", s.spheres);
-    println!("packing time  {secs:.1} s{}", if cached { " (from cache)" } else { "" });
+    println!(
+        "packing time  {secs:.1} s{}",
+        if cached { " (from cache)" } else { "" }
+    );
     println!("porosity      {:.4}", s.porosity);
-    println!("N_c           {:.3}  (bonds within beta = {})", s.coordination, spec.settings.interaction_range);
+    println!(
+        "N_c           {:.3}  (bonds within beta = {})",
+        s.coordination, spec.settings.interaction_range
+    );
     println!("alpha (Eq.22) {:.3}", s.alpha);
     println!("max overlap   {:.4} of r_i + r_j", s.max_overlap);
     println!("max gap       {:.4} of r_i + r_j (bonded pairs)", s.max_gap);
     println!("protrusion    {:.4} of r", s.max_protrusion);
     println!("skin spheres  {}", s.skin_spheres);
-    let hist: Vec<String> = s.coordination_histogram.iter().enumerate().map(|(k, n)| format!("{k}:{n}")).collect();
+    let hist: Vec<String> = s
+        .coordination_histogram
+        .iter()
+        .enumerate()
+        .map(|(k, n)| format!("{k}:{n}"))
+        .collect();
     println!("N_c histogram {}", hist.join(" "));
     println!("wrote {}", args.out.display());
     Ok(())

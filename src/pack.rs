@@ -138,11 +138,13 @@ pub fn pack(req: &PackRequest) -> Result<Packing, PackError> {
     let final_scale = (req.solid_fraction * env.volume() / shape_volume).cbrt();
     let mut scale = final_scale * (0.25 / req.solid_fraction).cbrt().min(1.0);
     let mut pos: Vec<DVec3> = (0..req.spheres)
-        .map(|_| loop {
-            let x = (2.0 * rng.random::<f64>() - 1.0) * env.radius;
-            let y = (2.0 * rng.random::<f64>() - 1.0) * env.radius;
-            if x * x + y * y <= env.radius * env.radius {
-                break DVec3::new(x, y, rng.random::<f64>() * env.height);
+        .map(|_| {
+            loop {
+                let x = (2.0 * rng.random::<f64>() - 1.0) * env.radius;
+                let y = (2.0 * rng.random::<f64>() - 1.0) * env.radius;
+                if x * x + y * y <= env.radius * env.radius {
+                    break DVec3::new(x, y, rng.random::<f64>() * env.height);
+                }
             }
         })
         .collect();
@@ -204,7 +206,11 @@ fn repair_overlaps(pos: &[DVec3], radius: &mut [f64]) {
         let (i, j) = (i as usize, j as usize);
         let d = pos[i].distance(pos[j]);
         if 1.0 - d / (r[i] + r[j]) > MAX_OVERLAP {
-            let (small, big) = if (r[i], i) < (r[j], j) { (i, j) } else { (j, i) };
+            let (small, big) = if (r[i], i) < (r[j], j) {
+                (i, j)
+            } else {
+                (j, i)
+            };
             let allowed = d / (1.0 - MAX_OVERLAP) - r[big];
             new[small] = new[small].min(allowed.max(0.5 * r[small]));
         }
@@ -223,7 +229,10 @@ fn project_inside(p: DVec3, r: f64, env: &Envelope) -> DVec3 {
         q.x *= s;
         q.y *= s;
     }
-    q.z = q.z.clamp(r.min(0.5 * env.height), (env.height - r).max(0.5 * env.height));
+    q.z = q.z.clamp(
+        r.min(0.5 * env.height),
+        (env.height - r).max(0.5 * env.height),
+    );
     q
 }
 
@@ -274,7 +283,9 @@ fn relax_sweep(pos: &[DVec3], radius: &[f64], env: &Envelope, out: &mut [DVec3])
         })
         .collect::<Vec<_>>()
         .into_iter()
-        .fold((0.0, 0usize, 0.0f64), |a, b| (a.0 + b.0, a.1 + b.1, a.2.max(b.2)));
+        .fold((0.0, 0usize, 0.0f64), |a, b| {
+            (a.0 + b.0, a.1 + b.1, a.2.max(b.2))
+        });
     let (sum, count, worst) = totals;
     (if count > 0 { sum / count as f64 } else { 0.0 }, worst)
 }
@@ -289,7 +300,8 @@ pub fn stats(packing: &Packing, env: &Envelope, beta: f64) -> PackingStats {
         per[i as usize] += 1;
         per[j as usize] += 1;
         let (i, j) = (i as usize, j as usize);
-        let ratio = packing.pos[i].distance(packing.pos[j]) / (packing.radius[i] + packing.radius[j]);
+        let ratio =
+            packing.pos[i].distance(packing.pos[j]) / (packing.radius[i] + packing.radius[j]);
         max_gap = max_gap.max(ratio - 1.0);
     }
     let r_max = packing.radius.iter().cloned().fold(0.0, f64::max);
@@ -378,7 +390,10 @@ pub fn pack_cached(req: &PackRequest) -> Result<(Packing, bool), PackError> {
     };
     // A cache that cannot be written only costs time next run.
     if let Err(e) = write() {
-        eprintln!("note: could not cache the packing at {}: {e}", path.display());
+        eprintln!(
+            "note: could not cache the packing at {}: {e}",
+            path.display()
+        );
     }
     Ok((packing, false))
 }
@@ -388,7 +403,14 @@ pub fn to_csv(p: &Packing) -> String {
     let mut s = String::with_capacity(p.pos.len() * 100);
     s.push_str("x,y,z,r,skin\n");
     for ((x, r), skin) in p.pos.iter().zip(&p.radius).zip(&p.skin) {
-        s.push_str(&format!("{},{},{},{},{}\n", x.x, x.y, x.z, r, u8::from(*skin)));
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            x.x,
+            x.y,
+            x.z,
+            r,
+            u8::from(*skin)
+        ));
     }
     s
 }

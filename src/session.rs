@@ -30,7 +30,11 @@ pub enum SessionError {
          range β = {beta}: such pairs would start with locked-in forces; lower \
          `packing.solid_fraction`"
     )]
-    Overlap { file: String, overlap: f64, beta: f64 },
+    Overlap {
+        file: String,
+        overlap: f64,
+        beta: f64,
+    },
 }
 
 /// What `advance` ended with.
@@ -122,7 +126,7 @@ impl Session {
                 result = Err(e);
                 break;
             }
-            if self.world.step_count % self.sample_every == 0 || self.rig.finished() {
+            if self.world.step_count.is_multiple_of(self.sample_every) || self.rig.finished() {
                 let s = self.rig.measure(&self.world);
                 self.samples.push(s);
             }

@@ -328,7 +328,11 @@ impl Specimen {
         Specimen::from_file(file, text.to_string(), origin)
     }
 
-    fn from_file(file: SpecimenFile, text: String, origin: &str) -> Result<Specimen, SpecimenError> {
+    fn from_file(
+        file: SpecimenFile,
+        text: String,
+        origin: &str,
+    ) -> Result<Specimen, SpecimenError> {
         let bad = |field: &str, value: String, allowed: &str| SpecimenError::Invalid {
             file: origin.to_string(),
             field: field.to_string(),
@@ -350,9 +354,27 @@ impl Specimen {
         };
         let m = &file.material;
         check("material.density_g_cc", m.density_g_cc, 0.0, 30.0, true)?;
-        check("material.static_friction", m.static_friction, 0.0, 10.0, false)?;
-        check("material.dynamic_friction", m.dynamic_friction, 0.0, 10.0, false)?;
-        check("material.young_modulus_gpa", m.young_modulus_gpa, 0.0, 2000.0, true)?;
+        check(
+            "material.static_friction",
+            m.static_friction,
+            0.0,
+            10.0,
+            false,
+        )?;
+        check(
+            "material.dynamic_friction",
+            m.dynamic_friction,
+            0.0,
+            10.0,
+            false,
+        )?;
+        check(
+            "material.young_modulus_gpa",
+            m.young_modulus_gpa,
+            0.0,
+            2000.0,
+            true,
+        )?;
         check("material.poisson_ratio", m.poisson_ratio, -1.0, 0.5, true)?;
         check(
             "material.tensile_strength_mpa",
@@ -361,7 +383,13 @@ impl Specimen {
             1e5,
             true,
         )?;
-        check("material.shear_strength_mpa", m.shear_strength_mpa, 0.0, 1e5, true)?;
+        check(
+            "material.shear_strength_mpa",
+            m.shear_strength_mpa,
+            0.0,
+            1e5,
+            true,
+        )?;
         for k in 0..3 {
             check(
                 &format!("material.limit_compressive_stress_mpa[{k}]"),
@@ -386,8 +414,20 @@ impl Specimen {
                 "must be non-decreasing: LCS1 <= LCS2 <= LCS3 (Fig. 10)",
             ));
         }
-        check("material.softening_normal", m.softening_normal, 0.0, 100.0, false)?;
-        check("material.softening_shear", m.softening_shear, 0.0, 100.0, false)?;
+        check(
+            "material.softening_normal",
+            m.softening_normal,
+            0.0,
+            100.0,
+            false,
+        )?;
+        check(
+            "material.softening_shear",
+            m.softening_shear,
+            0.0,
+            100.0,
+            false,
+        )?;
 
         let md = &file.model;
         let alpha = match &md.alpha {
@@ -401,7 +441,13 @@ impl Specimen {
                 ));
             }
         };
-        check("model.interaction_range", md.interaction_range, 0.0, 0.5, false)?;
+        check(
+            "model.interaction_range",
+            md.interaction_range,
+            0.0,
+            0.5,
+            false,
+        )?;
         check("model.local_damping", md.local_damping, 0.0, 1.0, false)?;
         check(
             "model.global_damping_translation",
@@ -417,7 +463,13 @@ impl Specimen {
             1.0,
             false,
         )?;
-        check("model.time_step_safety", md.time_step_safety, 0.0, 1.0, true)?;
+        check(
+            "model.time_step_safety",
+            md.time_step_safety,
+            0.0,
+            1.0,
+            true,
+        )?;
         let damping_reading = match md.local_damping_reading.as_str() {
             "fraction-of-critical" => DampingReading::FractionOfCritical,
             "literal-eq30" => DampingReading::LiteralEq30,
@@ -514,7 +566,13 @@ impl Specimen {
             1e4,
             true,
         )?;
-        check("loading.max_axial_strain", l.max_axial_strain, 0.0, 0.5, true)?;
+        check(
+            "loading.max_axial_strain",
+            l.max_axial_strain,
+            0.0,
+            0.5,
+            true,
+        )?;
         check(
             "loading.stop_below_peak_fraction",
             l.stop_below_peak_fraction,
@@ -522,7 +580,13 @@ impl Specimen {
             1.0,
             false,
         )?;
-        check("loading.platen_friction", l.platen_friction, 0.0, 10.0, false)?;
+        check(
+            "loading.platen_friction",
+            l.platen_friction,
+            0.0,
+            10.0,
+            false,
+        )?;
         let mut last = 0.0;
         for (k, c) in l.cycles.iter().enumerate() {
             let f = format!("loading.cycles[{k}].unload_at_axial_strain");

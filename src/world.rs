@@ -214,20 +214,26 @@ fn pair_motion(p: &Particles, i: usize, j: usize, dt: f64) -> PairMotion {
     let d = dx.length();
     let n = dx / d;
     let (ri, rj) = (p.radius[i], p.radius[j]);
-    // Contact point splits the centre distance in the ratio of the radii (Fig. 5).
-    let arm_i = d * ri / (ri + rj);
-    let arm_j = d - arm_i;
     let (vi, vj) = (p.vel[i], p.vel[j]);
     let (wi, wj) = (p.omega[i], p.omega[j]);
-    // Eq. 34b: motion of j's contact point relative to i's.
-    let rel = (vj + wj.cross(-arm_j * n)) - (vi + wi.cross(arm_i * n));
-    let normal_vel = (vj - vi).dot(n);
-    let shear_increment = (rel - rel.dot(n) * n) * dt;
+    let dv = vj - vi;
+    // Eq. 34b at the mid-step configuration: with the branch vector halfway between x^{n−1}
+    // and x^n, the rotational terms ω × r_c·Δt cancel the chord Δ(x_j − x_i) of a rigid
+    // rotation to third order in the step's rotation (with the current normal the error is
+    // second order and accumulates into a spurious shear force).
+    let mid = dx - 0.5 * dv * dt;
+    let d_mid = mid.length();
+    let n_mid = mid / d_mid;
+    // Contact point splits the centre distance in the ratio of the radii (Fig. 5).
+    let arm_i = d_mid * ri / (ri + rj);
+    let arm_j = d_mid - arm_i;
+    let rel = dv + wj.cross(-arm_j * n_mid) - wi.cross(arm_i * n_mid);
+    let inc = (rel - rel.dot(n_mid) * n_mid) * dt;
     PairMotion {
         n,
         d,
-        normal_vel,
-        shear_increment,
+        normal_vel: dv.dot(n),
+        shear_increment: inc - inc.dot(n) * n,
         twist: 0.5 * (wi + wj).dot(n) * dt,
     }
 }
@@ -279,7 +285,11 @@ impl World {
         let nb = pairs.len();
         let pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
         let (bond_adj_start, bond_adj) = adjacency(n, &pairs);
-        let r_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        let r_min = particles
+            .radius
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         let mut world = World {
             bonds: Bonds {
                 pairs,
