@@ -1,0 +1,89 @@
+//! The command line as a user meets it: bad input exits non-zero with a message, no panic.
+
+use std::process::Command;
+
+fn demlab() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_demlab"));
+    c.env(
+        "DEMLAB_CACHE",
+        std::env::temp_dir().join("demlab-test-cache"),
+    );
+    c
+}
+
+#[test]
+fn a_bad_specimen_file_exits_non_zero_with_the_field_named() {
+    let dir = std::env::temp_dir().join(format!("demlab-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specimens/cement-ucs.toml"
+    ))
+    .unwrap()
+    .lines()
+    .map(|l| {
+        if l.starts_with("poisson_ratio") {
+            "poisson_ratio = 0.7"
+        } else {
+            l
+        }
+    })
+    .collect::<Vec<_>>()
+    .join("\n");
+    assert!(text.contains("poisson_ratio = 0.7"));
+    std::fs::write(&bad, text).unwrap();
+    let out = demlab().arg("run").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("material.poisson_ratio"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+
+    let out = demlab()
+        .arg("run")
+        .arg(dir.join("missing.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
+}
+
+#[test]
+fn pack_writes_the_spheres_and_reports_the_figures() {
+    let dir = std::env::temp_dir().join(format!("demlab-pack-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("p.csv");
+    let out = demlab()
+        .args([
+            "pack",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-bts.toml"),
+            "--spheres",
+            "800",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for key in [
+        "porosity",
+        "N_c",
+        "alpha (Eq.22)",
+        "max overlap",
+        "max gap",
+        "skin spheres",
+    ] {
+        assert!(stdout.contains(key), "{key} missing in:\n{stdout}");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().next(), Some("x,y,z,r,skin"));
+    assert_eq!(text.lines().count(), 801);
+}

@@ -1,0 +1,261 @@
+//! Specimen files and packings: every file of the paper's tests loads; packings have the
+//! geometry and density figures the model needs; bad input gets a clear message.
+
+use demlab::pack::{Envelope, PackRequest, pack, stats};
+use demlab::specimen::{Specimen, SpecimenError, TestKind};
+use std::path::Path;
+
+const FILES: &[(&str, TestKind, usize)] = &[
+    ("cement-ucs", TestKind::Ucs, 42000),
+    ("cement-triaxial-500psi", TestKind::Triaxial, 42000),
+    ("cement-triaxial-1000psi", TestKind::Triaxial, 42000),
+    ("cement-triaxial-2000psi", TestKind::Triaxial, 42000),
+    ("cement-triaxial-4000psi", TestKind::Triaxial, 42000),
+    ("cement-usc", TestKind::Usc, 16000),
+    ("cement-bts", TestKind::Bts, 16000),
+    ("concrete-ucs", TestKind::Ucs, 13000),
+    ("concrete-triaxial-4.5mpa", TestKind::Triaxial, 13000),
+    ("concrete-triaxial-9mpa", TestKind::Triaxial, 13000),
+    ("concrete-triaxial-60mpa", TestKind::Triaxial, 13000),
+    ("concrete-triaxial-40mpa-cycles", TestKind::Triaxial, 4000),
+    ("concrete-bts", TestKind::Bts, 27000),
+    ("shale-ucs", TestKind::Ucs, 37000),
+    ("shale-bts", TestKind::Bts, 27000),
+];
+
+fn load(name: &str) -> Specimen {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("specimens")
+        .join(format!("{name}.toml"));
+    Specimen::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn every_paper_test_has_a_valid_specimen_file() {
+    for &(name, kind, spheres) in FILES {
+        let s = load(name);
+        assert_eq!(s.name(), name);
+        assert_eq!(s.test(), kind, "{name}");
+        assert_eq!(s.file.packing.spheres, spheres, "{name}: the paper's count");
+        assert!((s.file.model.interaction_range - 0.1).abs() < 1e-12);
+    }
+    // Spot checks against the paper's tables.
+    let c = load("cement-triaxial-4000psi");
+    assert_eq!(c.law.limit_compressive_stress, [21e6, 23e6, 26e6]);
+    assert!((c.confinement - 4000.0 * demlab::specimen::PSI).abs() < 1e-6);
+    let s = load("shale-ucs");
+    assert_eq!(s.law.young_modulus, 30e9);
+    assert_eq!(
+        s.reference("peak_stress_mpa").unwrap().experiment,
+        Some(50.0)
+    );
+    assert_eq!(
+        s.reference("peak_stress_mpa").unwrap().paper_dem,
+        Some(48.0)
+    );
+    let b = load("cement-bts");
+    assert!((b.envelope.radius - 0.5 * 1.487 * 0.0254).abs() < 1e-5);
+    assert!((b.envelope.height - 0.863 * 0.0254).abs() < 1e-5);
+}
+
+fn request(spheres: usize, seed: u64) -> PackRequest {
+    PackRequest {
+        envelope: Envelope {
+            radius: 0.0127,
+            height: 0.0508,
+        },
+        spheres,
+        radius_ratio: 2.0,
+        solid_fraction: 0.64,
+        seed,
+    }
+}
+
+#[test]
+fn packing_fills_the_envelope_densely_with_flat_ends() {
+    let req = request(3000, 5);
+    let p = pack(&req).unwrap();
+    assert_eq!(p.pos.len(), 3000);
+    let env = req.envelope;
+    for (x, r) in p.pos.iter().zip(&p.radius) {
+        assert!(x.truncate().length() <= env.radius + 1e-12);
+        assert!(x.z >= 0.0 && x.z <= env.height);
+        // Every sphere inside the envelope (projection is exact up to round-off).
+        assert!(x.truncate().length() + r <= env.radius * (1.0 + 1e-9));
+        assert!(x.z - r >= -1e-12 && x.z + r <= env.height + 1e-12);
+    }
+    let s = stats(&p, &env, 0.1);
+    eprintln!(
+        "porosity {:.3}, N_c {:.2}, alpha {:.2}, max overlap {:.3}, skin {}",
+        s.porosity, s.coordination, s.alpha, s.max_overlap, s.skin_spheres
+    );
+    // The porosity of the specimen volume is what the packer targets (1 − 0.64), less the
+    // radius lost by the mesh repair of the few strongest overlaps.
+    assert!(
+        (0.34..0.40).contains(&s.porosity),
+        "porosity {}",
+        s.porosity
+    );
+    // Within β = 0.1 a random dense packing of r_max/r_min = 2 spheres has N_c ≈ 8–9.
+    assert!(
+        (7.5..10.5).contains(&s.coordination),
+        "N_c {}",
+        s.coordination
+    );
+    assert!(s.max_overlap <= demlab::pack::MAX_OVERLAP + 1e-12);
+    assert!(s.max_protrusion < 1e-9);
+    assert_eq!(s.coordination_histogram.iter().sum::<usize>(), 3000);
+    // Flat ends: spheres rest on both end planes.
+    let bottom = p
+        .pos
+        .iter()
+        .zip(&p.radius)
+        .filter(|(x, r)| x.z - *r < 1e-9)
+        .count();
+    let top = p
+        .pos
+        .iter()
+        .zip(&p.radius)
+        .filter(|(x, r)| x.z + *r > env.height - 1e-9)
+        .count();
+    assert!(bottom > 30 && top > 30, "bottom {bottom}, top {top}");
+    // The skin is the outer layer: about a fifth of a 3000-sphere cylinder.
+    assert!(
+        s.skin_spheres > 300 && s.skin_spheres < 1200,
+        "{}",
+        s.skin_spheres
+    );
+}
+
+#[test]
+fn packing_is_deterministic_for_a_seed_and_any_thread_count() {
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| pack(&request(1500, 9)).unwrap())
+    };
+    let a = run(1);
+    let b = run(2);
+    assert_eq!(a, b);
+    let c = pack(&request(1500, 10)).unwrap();
+    assert_ne!(a.pos, c.pos);
+}
+
+/// `text` with the line `key = ...` replaced by `key = value` (exactly one such line).
+fn with_field(text: &str, key: &str, value: &str) -> String {
+    let prefix = format!("{key} =");
+    let mut found = 0;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with(&prefix) {
+                found += 1;
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_eq!(found, 1, "{key} must appear once");
+    out.join("\n")
+}
+
+/// `text` without the line `key = ...`.
+fn without_field(text: &str, key: &str) -> String {
+    let prefix = format!("{key} =");
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with(&prefix))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn parse_err(text: &str) -> String {
+    match Specimen::parse(text, "bad.toml") {
+        Ok(_) => panic!("accepted a bad file"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn good() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml"))
+        .unwrap()
+}
+
+#[test]
+fn bad_specimen_files_get_messages_naming_file_field_and_range() {
+    let base = good();
+    assert!(Specimen::parse(&base, "good.toml").is_ok());
+
+    let m = parse_err(&with_field(&base, "young_modulus_gpa", "-3.8"));
+    assert!(
+        m.contains("bad.toml") && m.contains("material.young_modulus_gpa") && m.contains("> 0"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(&base, "interaction_range", "0.7"));
+    assert!(
+        m.contains("model.interaction_range") && m.contains("<= 0.5"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(&base, "spheres", "0"));
+    assert!(
+        m.contains("packing.spheres") && m.contains("between 50"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(&base, "test", "\"shear-box\""));
+    assert!(
+        m.contains("bad.toml") && m.contains("line") && m.contains("ucs"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(
+        &base,
+        "poisson_ratio",
+        "0.2\npoisson_ration = 0.2",
+    ));
+    assert!(m.contains("poisson_ration") && m.contains("line"), "{m}");
+
+    let m = parse_err(&without_field(&base, "density_g_cc"));
+    assert!(m.contains("density_g_cc") && m.contains("missing"), "{m}");
+
+    let m = parse_err(&with_field(
+        &base,
+        "limit_compressive_stress_mpa",
+        "[9.5, 9.0, 11.0]",
+    ));
+    assert!(
+        m.contains("limit_compressive_stress_mpa") && m.contains("LCS1 <= LCS2"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(
+        &base,
+        "young_modulus_reduction",
+        "[0.5, 9.0, 24.0]",
+    ));
+    assert!(
+        m.contains("young_modulus_reduction[0]") && m.contains(">= 1"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(&base, "alpha", "\"auto\""));
+    assert!(
+        m.contains("model.alpha") && m.contains("from-packing"),
+        "{m}"
+    );
+
+    let m = parse_err(&with_field(&base, "shape", "\"disc\""));
+    assert!(m.contains("geometry"), "{m}");
+
+    let m = parse_err("not = [valid");
+    assert!(m.contains("bad.toml") && m.contains("line 1"), "{m}");
+
+    match Specimen::load(Path::new("/nonexistent/specimen.toml")) {
+        Err(SpecimenError::Read { file, .. }) => assert!(file.contains("nonexistent")),
+        other => panic!("{other:?}"),
+    }
+}
