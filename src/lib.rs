@@ -11,4 +11,5 @@ pub mod pack;
 pub mod particles;
 pub mod session;
 pub mod specimen;
+pub mod validate;
 pub mod world;

@@ -30,6 +30,24 @@ enum Command {
     Run(RunArgs),
     /// Pack a specimen and write its spheres as CSV.
     Pack(PackArgs),
+    /// Run the paper's tests and print the comparison table.
+    Validate(ValidateArgs),
+}
+
+#[derive(clap::Args)]
+struct ValidateArgs {
+    /// Every test at a reduced sphere count (minutes instead of an hour).
+    #[arg(long)]
+    quick: bool,
+    /// Write the rows as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Folder of the specimen files.
+    #[arg(long, default_value = "specimens")]
+    specimens: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -110,6 +128,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             run(spec, &args.opts)
         }
         Some(Command::Pack(args)) => pack(args),
+        Some(Command::Validate(args)) => validate(args),
     }
 }
 
@@ -293,5 +312,29 @@ fn pack(args: PackArgs) -> Result<()> {
         .collect();
     println!("N_c histogram {}", hist.join(" "));
     println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn validate(args: ValidateArgs) -> Result<()> {
+    use demlab::validate::{TABLE_HEADER, TABLE_RULE, table_row};
+    let pool = thread_pool(args.threads)?;
+    let t0 = Instant::now();
+    println!("{TABLE_HEADER}");
+    println!("{TABLE_RULE}");
+    let rows = pool.install(|| {
+        demlab::validate::validate(&args.specimens, args.quick, |r| {
+            println!("{}", table_row(r));
+        })
+    })?;
+    println!(
+        "\n{} rows in {:.0} s",
+        rows.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    if let Some(path) = &args.json {
+        std::fs::write(path, serde_json::to_string_pretty(&rows)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }

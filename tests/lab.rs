@@ -1,0 +1,206 @@
+//! Quick versions of the paper's lab tests (§10) at small sphere counts.
+//!
+//! Bands: the paper's values are for 13,000–42,000 spheres and the authors' meshes. At 1,200
+//! spheres with α from Eq. 22 on demlab's packing (α ≈ 1.8, see the lab notes), peaks and
+//! moduli come out 20–45 % above the experiments, so the absolute bands here are
+//! [0.6, 1.7] × the experiment: wide enough for that known bias, narrow enough that a law that
+//! loses its strength, its plasticity or its confinement falls outside. The shape checks
+//! (brittle drop, ductile plateau, ordering with confinement, unloading stiffness) are sharp.
+
+use demlab::lab::Sample;
+use demlab::session::{Progress, RunOptions, Session};
+use demlab::specimen::Specimen;
+use std::path::Path;
+
+const SPHERES: usize = 1200;
+
+fn run(name: &str, edit: impl Fn(&str) -> String) -> Session {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("specimens")
+        .join(format!("{name}.toml"));
+    let text = edit(&std::fs::read_to_string(&path).unwrap());
+    let spec = Specimen::parse(&text, name).unwrap();
+    let mut s = Session::new(
+        spec,
+        &RunOptions {
+            spheres: Some(SPHERES),
+            sample_every: Some(25),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    loop {
+        match s.advance(2000) {
+            Ok(Progress::Finished) => break,
+            Ok(Progress::Running) => {}
+            Err(e) => panic!("{name}: {e}"),
+        }
+        assert!(s.world().step_count < 2_000_000, "{name} does not end");
+    }
+    s
+}
+
+fn same(t: &str) -> String {
+    t.to_string()
+}
+
+fn stress_at(samples: &[Sample], strain: f64) -> f64 {
+    samples
+        .iter()
+        .find(|s| s.axial_strain >= strain)
+        .map(|s| s.axial_stress_mpa)
+        .unwrap_or(f64::NAN)
+}
+
+#[test]
+fn ucs_on_cement_is_brittle_with_paper_like_strength_and_modulus() {
+    let s = run("cement-ucs", same);
+    let sum = s.summary();
+    eprintln!("cement UCS at {SPHERES}: {sum:?}");
+    assert!(sum.finished);
+    assert!(
+        (0.6 * 17.0..1.7 * 17.0).contains(&sum.peak_stress_mpa),
+        "peak {}",
+        sum.peak_stress_mpa
+    );
+    let e = sum.young_modulus_gpa.unwrap();
+    assert!((0.6 * 3.8..1.7 * 3.8).contains(&e), "E {e}");
+    let nu = sum.poisson_ratio.unwrap();
+    assert!((0.05..0.35).contains(&nu), "nu {nu}");
+    // Brittle: the test ended on the stress drop, not at the strain limit.
+    let last = s.samples().last().unwrap();
+    assert!(last.axial_stress_mpa < 0.65 * sum.peak_stress_mpa);
+    assert!(last.axial_strain < 0.015);
+    assert!(sum.broken_bonds_tension + sum.broken_bonds_shear > sum.bonds / 50);
+    // The jacket pressure acted: 70 psi = 0.483 MPa.
+    assert!((last.confinement_mpa - 0.4826).abs() < 1e-3);
+}
+
+#[test]
+fn triaxial_peak_rises_with_confinement_and_turns_ductile() {
+    let low = run("cement-triaxial-500psi", same);
+    let high = run("cement-triaxial-4000psi", same);
+    let (pl, ph) = (low.summary(), high.summary());
+    eprintln!("500 psi: {pl:?}\n4000 psi: {ph:?}");
+    // Hydrostatic stage first: confinement reached before axial loading starts.
+    let first = high
+        .samples()
+        .iter()
+        .find(|s| s.axial_strain > 0.0)
+        .unwrap();
+    assert!((first.confinement_mpa - 27.58).abs() < 0.1, "{first:?}");
+    assert!(ph.peak_stress_mpa > pl.peak_stress_mpa * 1.3);
+    // Brittle at 500 psi: a clear drop after the peak.
+    let last_low = low.samples().last().unwrap();
+    assert!(
+        last_low.axial_stress_mpa < 0.7 * pl.peak_stress_mpa,
+        "{last_low:?}"
+    );
+    // Ductile at 4000 psi: no drop up to 2 % axial strain.
+    let at2 = stress_at(high.samples(), 0.02);
+    assert!(
+        at2 > 0.9 * ph.peak_stress_mpa,
+        "{at2} vs peak {}",
+        ph.peak_stress_mpa
+    );
+    // The skin forces add up to p·A_lateral by construction; the factor is reported.
+    assert!(ph.confinement_area_factor > 1.0 && ph.confinement_area_factor < 2.0);
+}
+
+#[test]
+fn usc_hardens_and_the_wall_carries_growing_lateral_stress() {
+    let s = run("cement-usc", same);
+    let samples = s.samples();
+    let at = |e: f64| {
+        samples
+            .iter()
+            .find(|x| x.axial_strain >= e)
+            .copied()
+            .unwrap()
+    };
+    let (a, b, c) = (at(0.01), at(0.02), at(0.029));
+    eprintln!("USC: {a:?}\n{b:?}\n{c:?}");
+    assert!(a.lateral_stress_mpa > 0.5);
+    assert!(
+        b.lateral_stress_mpa > a.lateral_stress_mpa && c.lateral_stress_mpa > b.lateral_stress_mpa
+    );
+    assert!(c.axial_stress_mpa > b.axial_stress_mpa && b.axial_stress_mpa > a.axial_stress_mpa);
+    // Radial strain is held by the wall.
+    assert!(
+        c.radial_strain.abs() < 0.1 * c.axial_strain,
+        "{}",
+        c.radial_strain
+    );
+}
+
+#[test]
+fn bts_on_cement_splits_in_tension_near_the_measured_strength() {
+    let s = run("cement-bts", same);
+    let sum = s.summary();
+    eprintln!("cement BTS at {SPHERES}: {sum:?}");
+    assert!(
+        (0.6 * 2.9..1.7 * 2.9).contains(&sum.peak_stress_mpa),
+        "sigma_t {}",
+        sum.peak_stress_mpa
+    );
+    // At 1,200 spheres the disc is 14 spheres across: it splits, but crushed material under the
+    // flat platens keeps carrying load, so only a moderate drop is certain here.
+    let last = s.samples().last().unwrap();
+    assert!(last.bts_stress_mpa < 0.9 * sum.peak_stress_mpa, "{last:?}");
+    assert!(sum.broken_bonds_tension > sum.broken_bonds_shear);
+}
+
+#[test]
+fn unload_reload_cycles_unload_stiffly_and_leave_growing_residual_strain() {
+    let s = run("concrete-triaxial-40mpa-cycles", same);
+    let samples = s.samples();
+    // Loops: where the platen reversed and where it resumed loading.
+    let mut reversals = Vec::new();
+    let mut minima = Vec::new();
+    for w in samples.windows(3) {
+        if w[1].axial_strain > w[0].axial_strain && w[1].axial_strain > w[2].axial_strain {
+            reversals.push(w[1]);
+        }
+        if w[1].axial_strain < w[0].axial_strain && w[1].axial_strain <= w[2].axial_strain {
+            minima.push(w[1]);
+        }
+    }
+    assert!(
+        reversals.len() >= 2 && minima.len() >= 2,
+        "{} {}",
+        reversals.len(),
+        minima.len()
+    );
+    // Residual strain after unloading grows loop by loop.
+    assert!(minima[0].axial_strain > 0.0);
+    assert!(minima[1].axial_strain > minima[0].axial_strain);
+    // Unloading slope: at least the initial loading slope (elastic unloading with K_n0,
+    // Eq. 52b), measured over the first third of the unloading branch.
+    let first_loading: Vec<&Sample> = samples
+        .iter()
+        .filter(|x| x.axial_strain > 0.0 && x.step < reversals[0].step)
+        .collect();
+    let q_peak = reversals[0].deviatoric_stress_mpa;
+    let lo = first_loading
+        .iter()
+        .find(|x| x.deviatoric_stress_mpa > 0.1 * q_peak)
+        .unwrap();
+    let hi = first_loading
+        .iter()
+        .find(|x| x.deviatoric_stress_mpa > 0.4 * q_peak)
+        .unwrap();
+    let loading_slope =
+        (hi.deviatoric_stress_mpa - lo.deviatoric_stress_mpa) / (hi.axial_strain - lo.axial_strain);
+    let unload: Vec<&Sample> = samples
+        .iter()
+        .filter(|x| x.step > reversals[0].step && x.step <= minima[0].step)
+        .collect();
+    let third = unload
+        .iter()
+        .find(|x| x.deviatoric_stress_mpa < 0.66 * q_peak)
+        .unwrap();
+    let unloading_slope = (reversals[0].deviatoric_stress_mpa - third.deviatoric_stress_mpa)
+        / (reversals[0].axial_strain - third.axial_strain);
+    eprintln!("loading slope {loading_slope:.0} MPa, unloading slope {unloading_slope:.0} MPa");
+    assert!(unloading_slope > 0.9 * loading_slope);
+}
