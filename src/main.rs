@@ -32,6 +32,19 @@ enum Command {
     Pack(PackArgs),
     /// Run the paper's tests and print the comparison table.
     Validate(ValidateArgs),
+    /// Time the step loop of a cement UCS run.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    #[arg(long, default_value_t = 70_000)]
+    spheres: usize,
+    #[arg(long, default_value_t = 1000)]
+    steps: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -48,6 +61,12 @@ struct ValidateArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// α of Eq. 21 for every test instead of the files': a number, or "from-packing".
+    #[arg(long, value_parser = demlab::session::parse_alpha)]
+    alpha: Option<demlab::session::AlphaOverride>,
+    /// Run only the tests whose name contains this.
+    #[arg(long)]
+    only: Option<String>,
 }
 
 #[derive(clap::Args)]
@@ -84,6 +103,9 @@ struct CommonRun {
     /// Sample every K steps.
     #[arg(long, default_value_t = 50)]
     sample_every: u64,
+    /// α of Eq. 21 instead of the file's: a number, or "from-packing" (Eq. 22).
+    #[arg(long, value_parser = demlab::session::parse_alpha)]
+    alpha: Option<demlab::session::AlphaOverride>,
 }
 
 #[derive(clap::Args)]
@@ -129,6 +151,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         }
         Some(Command::Pack(args)) => pack(args),
         Some(Command::Validate(args)) => validate(args),
+        Some(Command::Bench(args)) => bench(args),
     }
 }
 
@@ -164,6 +187,7 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         spheres: opts.spheres,
         seed: opts.seed,
         sample_every: Some(opts.sample_every),
+        alpha: opts.alpha,
     };
     let mut session = Session::new(spec, &run_opts)?;
     let p = &session.packing;
@@ -178,10 +202,10 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         p.porosity,
         p.coordination,
         session.alpha,
-        if session.specimen.alpha.is_some() {
-            "from the file"
-        } else {
-            "Eq. 22"
+        match (opts.alpha, session.specimen.alpha) {
+            (Some(demlab::session::AlphaOverride::Value(_)), _) => "from --alpha",
+            (Some(_), _) | (None, None) => "Eq. 22",
+            (None, Some(_)) => "from the file",
         },
         session.world().bonds.len(),
         session.world().dt
@@ -322,9 +346,15 @@ fn validate(args: ValidateArgs) -> Result<()> {
     println!("{TABLE_HEADER}");
     println!("{TABLE_RULE}");
     let rows = pool.install(|| {
-        demlab::validate::validate(&args.specimens, args.quick, |r| {
-            println!("{}", table_row(r));
-        })
+        demlab::validate::validate(
+            &args.specimens,
+            args.quick,
+            args.alpha,
+            args.only.as_deref(),
+            |r| {
+                println!("{}", table_row(r));
+            },
+        )
     })?;
     println!(
         "\n{} rows in {:.0} s",
@@ -337,4 +367,50 @@ fn validate(args: ValidateArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// Packs (or loads the cached packing), creates the bonds, then times exactly the step loop of
+/// a UCS run (platen moving, jacket pressure on, sampling off).
+fn bench(args: BenchArgs) -> Result<()> {
+    let pool = thread_pool(args.threads)?;
+    let threads = pool.current_num_threads();
+    pool.install(|| -> Result<()> {
+        let spec = Specimen::parse(DEFAULT_SPECIMEN, "specimens/cement-ucs.toml (embedded)")?;
+        let t0 = Instant::now();
+        let mut session = Session::new(
+            spec,
+            &RunOptions {
+                spheres: Some(args.spheres),
+                sample_every: Some(u64::MAX),
+                ..RunOptions::default()
+            },
+        )?;
+        let setup = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        session.advance(args.steps)?;
+        let wall = t1.elapsed().as_secs_f64();
+        let w = session.world();
+        let n = w.particles.len();
+        let rate = n as f64 * args.steps as f64 / wall;
+        println!("spheres            {n}");
+        println!("bonds per sphere   {:.2}", w.coordination());
+        println!("steps              {}", args.steps);
+        println!("threads            {threads}");
+        println!(
+            "setup s            {setup:.2}{}",
+            if session.packing_from_cache {
+                " (cached packing)"
+            } else {
+                ""
+            }
+        );
+        println!("wall s             {wall:.3}");
+        println!("particle-steps/s   {rate:.3e}");
+        println!(
+            "memory per sphere  {:.0} B",
+            w.memory_bytes() as f64 / n as f64
+        );
+        println!("particle_steps_per_s={rate:.0}");
+        Ok(())
+    })
 }

@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 /// Bump when the algorithm changes, so cached packings are not reused across versions.
-const ALGORITHM_VERSION: u32 = 3;
+const ALGORITHM_VERSION: u32 = 4;
 /// Sweeps over which the radii grow to their final size.
 const GROWTH_SWEEPS: usize = 400;
 /// Upper bound on the relaxation sweeps after growth.
@@ -182,12 +182,44 @@ pub fn pack(req: &PackRequest) -> Result<Packing, PackError> {
         }
     }
     repair_overlaps(&pos, &mut radius);
+    let (pos, radius) = morton_order(pos, radius);
     let skin = pos
         .iter()
         .zip(&radius)
         .map(|(p, &r)| p.truncate().length() + r >= env.radius - 0.5 * r)
         .collect();
     Ok(Packing { pos, radius, skin })
+}
+
+/// Spread the low 21 bits of `v` to every third bit.
+fn spread_bits(v: u64) -> u64 {
+    let mut x = v & 0x1f_ffff;
+    x = (x | x << 32) & 0x1f_0000_0000_ffff;
+    x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// Sort the spheres along a Morton (Z-order) curve, so that neighbours in space are
+/// neighbours in memory: the time loop then reads its particle and bond arrays nearly in order.
+fn morton_order(pos: Vec<DVec3>, radius: Vec<f64>) -> (Vec<DVec3>, Vec<f64>) {
+    let (lo, hi) = pos.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let scale = ((1u64 << 21) - 1) as f64 / (hi - lo).max_element().max(f64::MIN_POSITIVE);
+    let key = |p: DVec3| {
+        let q = (p - lo) * scale;
+        spread_bits(q.x as u64) | spread_bits(q.y as u64) << 1 | spread_bits(q.z as u64) << 2
+    };
+    let mut order: Vec<(u64, usize)> = pos.iter().enumerate().map(|(i, p)| (key(*p), i)).collect();
+    order.sort_unstable();
+    (
+        order.iter().map(|&(_, i)| pos[i]).collect(),
+        order.iter().map(|&(_, i)| radius[i]).collect(),
+    )
 }
 
 /// Largest overlap 1 − d/(r_i + r_j) a packing keeps: half the paper's β = 0.1, so every

@@ -18,6 +18,29 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// Take a sample every this many steps (default 50).
     pub sample_every: Option<u64>,
+    /// α of Eq. 21 instead of the file's.
+    pub alpha: Option<AlphaOverride>,
+}
+
+/// An α given on the command line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaOverride {
+    /// Eq. 22 on the packing.
+    FromPacking,
+    Value(f64),
+}
+
+/// Parse an α override: "from-packing" (Eq. 22) or a positive number.
+pub fn parse_alpha(text: &str) -> Result<AlphaOverride, String> {
+    if text == "from-packing" {
+        return Ok(AlphaOverride::FromPacking);
+    }
+    match text.parse::<f64>() {
+        Ok(a) if a > 0.0 && a.is_finite() => Ok(AlphaOverride::Value(a)),
+        _ => Err(format!(
+            "--alpha {text}: must be a number > 0 or \"from-packing\" (Eq. 22)"
+        )),
+    }
 }
 
 /// Errors of a session.
@@ -73,7 +96,11 @@ impl Session {
                 beta,
             });
         }
-        let alpha = specimen.alpha.unwrap_or(pstats.alpha);
+        let alpha = match options.alpha {
+            Some(AlphaOverride::Value(a)) => a,
+            Some(AlphaOverride::FromPacking) => pstats.alpha,
+            None => specimen.alpha.unwrap_or(pstats.alpha),
+        };
         let mut settings = specimen.settings;
         settings.alpha = alpha;
         let particles = Particles::new(packing.pos, packing.radius, packing.skin, specimen.density);

@@ -52,11 +52,16 @@ pub enum ValidateError {
 }
 
 /// Run one specimen file to its end; returns its summary.
-pub fn run_to_end(spec: Specimen, spheres: Option<usize>) -> Result<Summary, ValidateError> {
+pub fn run_to_end(
+    spec: Specimen,
+    spheres: Option<usize>,
+    alpha: Option<crate::session::AlphaOverride>,
+) -> Result<Summary, ValidateError> {
     let mut session = Session::new(
         spec,
         &RunOptions {
             spheres,
+            alpha,
             ..RunOptions::default()
         },
     )?;
@@ -109,17 +114,23 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
     rows
 }
 
-/// Validate every paper test found in `dir`, printing each row as it completes.
+/// Validate every paper test found in `dir` (those containing `only`, if given), calling
+/// `on_row` for each row as it completes.
 pub fn validate(
     dir: &Path,
     quick: bool,
+    alpha: Option<crate::session::AlphaOverride>,
+    only: Option<&str>,
     mut on_row: impl FnMut(&Row),
 ) -> Result<Vec<Row>, ValidateError> {
     let mut all = Vec::new();
-    for name in PAPER_TESTS {
+    for name in PAPER_TESTS
+        .iter()
+        .filter(|n| only.is_none_or(|o| n.contains(o)))
+    {
         let spec = Specimen::load(&dir.join(format!("{name}.toml")))?;
         let spheres = quick.then(|| QUICK_SPHERES.min(spec.file.packing.spheres));
-        let summary = run_to_end(spec.clone(), spheres)?;
+        let summary = run_to_end(spec.clone(), spheres, alpha)?;
         for r in rows_for(&spec, &summary) {
             on_row(&r);
             all.push(r);

@@ -781,6 +781,43 @@ impl World {
             .collect()
     }
 
+    /// Bytes held by the particle, bond, contact and wall arrays (capacity, not length).
+    pub fn memory_bytes(&self) -> usize {
+        fn cap<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let p = &self.particles;
+        let b = &self.bonds;
+        let c = &self.contacts;
+        cap(&p.pos)
+            + cap(&p.initial_pos)
+            + cap(&p.vel)
+            + cap(&p.omega)
+            + cap(&p.radius)
+            + cap(&p.mass)
+            + cap(&p.inertia)
+            + cap(&p.skin)
+            + cap(&b.pairs)
+            + cap(&b.geom)
+            + cap(&b.state)
+            + cap(&b.force)
+            + cap(&b.torque_unit)
+            + cap(&b.normal_force)
+            + cap(&c.pairs)
+            + cap(&c.kn)
+            + cap(&c.cn)
+            + cap(&c.shear)
+            + cap(&c.force)
+            + cap(&c.torque_unit)
+            + cap(&c.adj_start)
+            + cap(&c.adj)
+            + cap(&c.ref_pos)
+            + cap(&self.bond_adj_start)
+            + cap(&self.bond_adj)
+            + cap(&self.plane_shear)
+            + cap(&self.confinement_area)
+    }
+
     /// Number of frictional contacts currently in touch.
     pub fn active_contacts(&self) -> usize {
         self.contacts
