@@ -378,6 +378,8 @@ pub struct Summary {
     pub dt_s: f64,
     pub wall_s: f64,
     pub alpha: f64,
+    /// How α was set: "Eq. 22", "fixed …" or "calibrated on E0".
+    pub alpha_mode: String,
     pub porosity: f64,
     pub coordination: f64,
     pub confinement_mpa: f64,

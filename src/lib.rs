@@ -9,6 +9,7 @@ pub mod lab;
 pub mod law;
 pub mod pack;
 pub mod particles;
+pub mod render;
 pub mod session;
 pub mod specimen;
 pub mod validate;

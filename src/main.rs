@@ -63,7 +63,7 @@ struct ValidateArgs {
     threads: Option<usize>,
     /// α of Eq. 21 for every test instead of the files': a number, or "from-packing".
     #[arg(long, value_parser = demlab::session::parse_alpha)]
-    alpha: Option<demlab::session::AlphaOverride>,
+    alpha: Option<demlab::specimen::AlphaMode>,
     /// Run only the tests whose name contains this.
     #[arg(long)]
     only: Option<String>,
@@ -103,9 +103,18 @@ struct CommonRun {
     /// Sample every K steps.
     #[arg(long, default_value_t = 50)]
     sample_every: u64,
-    /// α of Eq. 21 instead of the file's: a number, or "from-packing" (Eq. 22).
+    /// α of Eq. 21 instead of the file's: a number, "from-packing" (Eq. 22) or "calibrate-elastic".
     #[arg(long, value_parser = demlab::session::parse_alpha)]
-    alpha: Option<demlab::session::AlphaOverride>,
+    alpha: Option<demlab::specimen::AlphaMode>,
+    /// Write renders and the stress–strain plot as PNG into this folder.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Also render a frame every K steps (with --png).
+    #[arg(long)]
+    png_every: Option<u64>,
+    /// Colour field of the renders: damage, displacement-x, displacement, broken-mode.
+    #[arg(long, default_value = "damage", value_parser = demlab::render::ColorField::parse)]
+    png_field: demlab::render::ColorField,
 }
 
 #[derive(clap::Args)]
@@ -202,11 +211,7 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         p.porosity,
         p.coordination,
         session.alpha,
-        match (opts.alpha, session.specimen.alpha) {
-            (Some(demlab::session::AlphaOverride::Value(_)), _) => "from --alpha",
-            (Some(_), _) | (None, None) => "Eq. 22",
-            (None, Some(_)) => "from the file",
-        },
+        session.alpha_mode.label(),
         session.world().bonds.len(),
         session.world().dt
     );
@@ -236,8 +241,12 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         .max_axial_strain
         .min(max_strain);
     let mut written = 0;
+    if let Some(dir) = &opts.png {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut next_frame = opts.png_every.unwrap_or(u64::MAX);
     let outcome = loop {
-        let chunk = 200;
+        let chunk = opts.png_every.map_or(200, |k| k.clamp(1, 200));
         let r = session.advance(chunk);
         for s in &session.samples()[written..] {
             writeln!(csv, "{}", s.csv_row())?;
@@ -254,6 +263,11 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
                 s.broken_tension + s.broken_shear,
                 session.rig().stage
             ));
+        }
+        if let (Some(dir), true) = (&opts.png, session.world().step_count >= next_frame) {
+            let path = dir.join(format!("{name}_{:08}.png", session.world().step_count));
+            write_render(&session, &path, opts.png_field, false)?;
+            next_frame += opts.png_every.unwrap_or(u64::MAX);
         }
         match r {
             Err(e) => break Err(e),
@@ -297,6 +311,24 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         summary.wall_s
     );
     println!("wrote {} and {}", csv_path.display(), json_path.display());
+    if let Some(dir) = &opts.png {
+        let field = opts.png_field;
+        let tag = format!("{field:?}").to_lowercase();
+        let outside = dir.join(format!("{name}_{tag}.png"));
+        let section = dir.join(format!("{name}_{tag}_section.png"));
+        let curve = dir.join(format!("{name}_curve.png"));
+        write_render(&session, &outside, field, false)?;
+        write_render(&session, &section, field, true)?;
+        demlab::render::session_curve(&session, 900, 600)
+            .save(&curve)
+            .with_context(|| format!("cannot write {}", curve.display()))?;
+        println!(
+            "wrote {}, {} and {}",
+            outside.display(),
+            section.display(),
+            curve.display()
+        );
+    }
     if let Err(e) = outcome {
         anyhow::bail!("{e}; the samples up to here are in {}", csv_path.display());
     }
@@ -413,4 +445,29 @@ fn bench(args: BenchArgs) -> Result<()> {
         println!("particle_steps_per_s={rate:.0}");
         Ok(())
     })
+}
+
+fn write_render(
+    session: &Session,
+    path: &Path,
+    field: demlab::render::ColorField,
+    section: bool,
+) -> Result<()> {
+    use demlab::render::{RenderOptions, axial_section, default_view, render, session_caption};
+    let view = default_view(session.specimen.test());
+    let mut caption = session_caption(session);
+    if section {
+        caption.push("section through the axis".into());
+    }
+    let opts = RenderOptions {
+        view,
+        section: section.then(|| axial_section(view)),
+        field,
+        show_broken: true,
+        caption,
+        ..RenderOptions::default()
+    };
+    render(session.world(), &opts)
+        .save(path)
+        .with_context(|| format!("cannot write {}", path.display()))
 }

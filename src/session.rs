@@ -5,9 +5,10 @@
 //! into the solver: they read `samples()`, `world()` (read-only) and `summary()`.
 
 use crate::lab::{Rig, Sample, Summary, secant_elastic};
+use crate::pack::Packing;
 use crate::pack::{PackingStats, pack_cached, stats};
 use crate::particles::Particles;
-use crate::specimen::Specimen;
+use crate::specimen::{AlphaMode, Specimen, TestKind};
 use crate::world::{Instability, World};
 use std::time::Instant;
 
@@ -19,28 +20,12 @@ pub struct RunOptions {
     /// Take a sample every this many steps (default 50).
     pub sample_every: Option<u64>,
     /// α of Eq. 21 instead of the file's.
-    pub alpha: Option<AlphaOverride>,
+    pub alpha: Option<AlphaMode>,
 }
 
-/// An α given on the command line.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AlphaOverride {
-    /// Eq. 22 on the packing.
-    FromPacking,
-    Value(f64),
-}
-
-/// Parse an α override: "from-packing" (Eq. 22) or a positive number.
-pub fn parse_alpha(text: &str) -> Result<AlphaOverride, String> {
-    if text == "from-packing" {
-        return Ok(AlphaOverride::FromPacking);
-    }
-    match text.parse::<f64>() {
-        Ok(a) if a > 0.0 && a.is_finite() => Ok(AlphaOverride::Value(a)),
-        _ => Err(format!(
-            "--alpha {text}: must be a number > 0 or \"from-packing\" (Eq. 22)"
-        )),
-    }
+/// Parse an α override of the command line.
+pub fn parse_alpha(text: &str) -> Result<AlphaMode, String> {
+    AlphaMode::parse(text).map_err(|e| format!("--alpha {e}"))
 }
 
 /// Errors of a session.
@@ -58,6 +43,8 @@ pub enum SessionError {
         overlap: f64,
         beta: f64,
     },
+    #[error("{file}: the elastic calibration of alpha measured a modulus of {modulus} Pa")]
+    Calibration { file: String, modulus: f64 },
 }
 
 /// What `advance` ended with.
@@ -76,6 +63,9 @@ pub struct Session {
     pub packing_from_cache: bool,
     pub packing_seconds: f64,
     pub alpha: f64,
+    pub alpha_mode: AlphaMode,
+    /// The elastic probes of `alpha = "calibrate-elastic"`.
+    pub calibration: Option<Calibration>,
     sample_every: u64,
     run_seconds: f64,
     stopped: Option<String>,
@@ -96,10 +86,17 @@ impl Session {
                 beta,
             });
         }
-        let alpha = match options.alpha {
-            Some(AlphaOverride::Value(a)) => a,
-            Some(AlphaOverride::FromPacking) => pstats.alpha,
-            None => specimen.alpha.unwrap_or(pstats.alpha),
+        let alpha_mode = options.alpha.unwrap_or(specimen.alpha);
+        let mut calibration = None;
+        let alpha = match alpha_mode {
+            AlphaMode::Value(a) => a,
+            AlphaMode::FromPacking => pstats.alpha,
+            AlphaMode::CalibrateElastic => {
+                let c = calibrate_alpha(&specimen, &packing, pstats.alpha)?;
+                let a = c.alpha;
+                calibration = Some(c);
+                a
+            }
         };
         let mut settings = specimen.settings;
         settings.alpha = alpha;
@@ -115,6 +112,8 @@ impl Session {
             packing_from_cache: from_cache,
             packing_seconds,
             alpha,
+            alpha_mode,
+            calibration,
             sample_every: options.sample_every.unwrap_or(50).max(1),
             run_seconds: 0.0,
             stopped: None,
@@ -196,6 +195,7 @@ impl Session {
             dt_s: self.world.dt,
             wall_s: self.run_seconds,
             alpha: self.alpha,
+            alpha_mode: self.alpha_mode.label(),
             porosity: self.packing.porosity,
             coordination: self.packing.coordination,
             confinement_mpa: self.specimen.confinement / 1e6,
@@ -204,4 +204,79 @@ impl Session {
             stopped_reason: self.stopped.clone(),
         }
     }
+}
+
+/// The result of `alpha = "calibrate-elastic"`.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Calibration {
+    pub alpha: f64,
+    /// (α tried, Young modulus measured [Pa]) per probe.
+    pub probes: Vec<(f64, f64)>,
+}
+
+/// Young modulus of the packing with effective-area factor `alpha`, from a uniaxial elastic
+/// probe: strengths and compressive limits removed, frictionless platens, no confinement,
+/// compressed to 3e-4 axial strain at the file's rate; secant between 1e-4 and 2.9e-4.
+fn elastic_probe(spec: &Specimen, packing: &Packing, alpha: f64) -> f64 {
+    let mut probe = spec.clone();
+    probe.file.test = TestKind::Ucs;
+    probe.confinement = 0.0;
+    probe.file.loading.platen_friction = 0.0;
+    probe.file.loading.cycles.clear();
+    probe.file.loading.max_axial_strain = 3e-4;
+    let unbreakable = 1e30;
+    probe.law.tensile_strength = unbreakable;
+    probe.law.shear_strength = unbreakable;
+    probe.law.limit_compressive_stress = [unbreakable; 3];
+    let mut settings = probe.settings;
+    settings.alpha = alpha;
+    let particles = Particles::new(
+        packing.pos.clone(),
+        packing.radius.clone(),
+        packing.skin.clone(),
+        spec.density,
+    );
+    let mut world = World::new(particles, probe.law, settings);
+    let mut rig = Rig::new(&probe, &mut world);
+    let mut samples = Vec::new();
+    while !rig.finished() && world.step_count < 1_000_000 {
+        rig.drive(&mut world);
+        if world.step().is_err() {
+            break;
+        }
+        samples.push(rig.measure(&world));
+    }
+    let at = |e: f64| {
+        samples
+            .iter()
+            .find(|s| s.axial_strain >= e)
+            .map(|s| (s.axial_strain, s.axial_stress_mpa * 1e6))
+    };
+    match (at(1e-4), at(2.9e-4)) {
+        (Some((e1, s1)), Some((e2, s2))) if e2 > e1 => (s2 - s1) / (e2 - e1),
+        _ => f64::NAN,
+    }
+}
+
+/// α that makes the probe's modulus E0. The modulus is proportional to α but for the platen
+/// contacts (whose stiffness does not scale with α), so two fixed-point updates suffice.
+fn calibrate_alpha(
+    spec: &Specimen,
+    packing: &Packing,
+    start: f64,
+) -> Result<Calibration, SessionError> {
+    let mut alpha = start;
+    let mut probes = Vec::new();
+    for _ in 0..2 {
+        let e = elastic_probe(spec, packing, alpha);
+        probes.push((alpha, e));
+        if !(e.is_finite() && e > 0.0) {
+            return Err(SessionError::Calibration {
+                file: spec.origin.clone(),
+                modulus: e,
+            });
+        }
+        alpha *= spec.law.young_modulus / e;
+    }
+    Ok(Calibration { alpha, probes })
 }

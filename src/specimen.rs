@@ -83,7 +83,44 @@ pub struct MaterialSpec {
     pub softening_shear: f64,
 }
 
-/// α of Eq. 21: a number, or "from-packing" for Eq. 22 evaluated on the packing.
+/// How α of Eq. 21 is set for a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaMode {
+    /// Eq. 22, α = 40·P/N_c, evaluated on the packing: the paper's formula.
+    FromPacking,
+    /// A fixed value (the paper's tables list 1.0 for its meshes).
+    Value(f64),
+    /// α such that the packing's elastic Young modulus in a small-strain uniaxial probe equals
+    /// E0: the paper's premise that E0 enters the contact law directly (§5.1), applied to a
+    /// packing that is not the authors'. Calibrates on stiffness only, never on strength.
+    CalibrateElastic,
+}
+
+impl AlphaMode {
+    /// Parse "from-packing", "calibrate-elastic" or a positive number.
+    pub fn parse(text: &str) -> Result<AlphaMode, String> {
+        match text {
+            "from-packing" => Ok(AlphaMode::FromPacking),
+            "calibrate-elastic" => Ok(AlphaMode::CalibrateElastic),
+            _ => match text.parse::<f64>() {
+                Ok(a) if a > 0.0 && a <= 100.0 => Ok(AlphaMode::Value(a)),
+                _ => Err(format!(
+                    "{text}: must be a number > 0 and <= 100, \"from-packing\" (Eq. 22) or \"calibrate-elastic\""
+                )),
+            },
+        }
+    }
+
+    pub fn label(&self) -> String {
+        match self {
+            AlphaMode::FromPacking => "Eq. 22".into(),
+            AlphaMode::Value(a) => format!("fixed {a}"),
+            AlphaMode::CalibrateElastic => "calibrated on E0".into(),
+        }
+    }
+}
+
+/// α of Eq. 21 as written: a number, or "from-packing" (Eq. 22) or "calibrate-elastic".
 #[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum AlphaSpec {
@@ -301,8 +338,7 @@ pub struct Specimen {
     pub origin: String,
     pub law: LawParams,
     pub settings: SolverSettings,
-    /// `None`: α from Eq. 22 on the packing.
-    pub alpha: Option<f64>,
+    pub alpha: AlphaMode,
     pub density: f64,
     pub envelope: Envelope,
     pub confinement: f64,
@@ -431,15 +467,14 @@ impl Specimen {
 
         let md = &file.model;
         let alpha = match &md.alpha {
-            AlphaSpec::Value(a) => Some(check("model.alpha", *a, 0.0, 100.0, true)?),
-            AlphaSpec::Keyword(k) if k == "from-packing" => None,
-            AlphaSpec::Keyword(k) => {
-                return Err(bad(
+            AlphaSpec::Value(a) => AlphaMode::Value(check("model.alpha", *a, 0.0, 100.0, true)?),
+            AlphaSpec::Keyword(k) => AlphaMode::parse(k).map_err(|_| {
+                bad(
                     "model.alpha",
                     format!("\"{k}\""),
-                    "must be a number > 0 or \"from-packing\" (Eq. 22)",
-                ));
-            }
+                    "must be a number > 0, \"from-packing\" (Eq. 22) or \"calibrate-elastic\"",
+                )
+            })?,
         };
         check(
             "model.interaction_range",
@@ -616,7 +651,10 @@ impl Specimen {
         };
         let settings = SolverSettings {
             interaction_range: md.interaction_range,
-            alpha: alpha.unwrap_or(1.0),
+            alpha: match alpha {
+                AlphaMode::Value(a) => a,
+                _ => 1.0,
+            },
             local_damping: md.local_damping,
             damping_reading,
             global_damping_translation: md.global_damping_translation,

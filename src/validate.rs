@@ -38,6 +38,7 @@ pub struct Row {
     pub spheres: usize,
     pub error_pct: Option<f64>,
     pub alpha: f64,
+    pub alpha_mode: String,
     pub porosity: f64,
     pub coordination: f64,
     pub wall_s: f64,
@@ -55,7 +56,7 @@ pub enum ValidateError {
 pub fn run_to_end(
     spec: Specimen,
     spheres: Option<usize>,
-    alpha: Option<crate::session::AlphaOverride>,
+    alpha: Option<crate::specimen::AlphaMode>,
 ) -> Result<Summary, ValidateError> {
     let mut session = Session::new(
         spec,
@@ -97,6 +98,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
                 _ => None,
             },
             alpha: summary.alpha,
+            alpha_mode: summary.alpha_mode.clone(),
             porosity: summary.porosity,
             coordination: summary.coordination,
             wall_s: summary.wall_s,
@@ -119,7 +121,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
 pub fn validate(
     dir: &Path,
     quick: bool,
-    alpha: Option<crate::session::AlphaOverride>,
+    alpha: Option<crate::specimen::AlphaMode>,
     only: Option<&str>,
     mut on_row: impl FnMut(&Row),
 ) -> Result<Vec<Row>, ValidateError> {

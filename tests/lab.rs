@@ -204,3 +204,19 @@ fn unload_reload_cycles_unload_stiffly_and_leave_growing_residual_strain() {
     eprintln!("loading slope {loading_slope:.0} MPa, unloading slope {unloading_slope:.0} MPa");
     assert!(unloading_slope > 0.9 * loading_slope);
 }
+
+#[test]
+fn elastic_calibration_of_alpha_makes_the_measured_modulus_e0() {
+    let s = run("cement-ucs", |t| {
+        t.replace("alpha = \"from-packing\"", "alpha = \"calibrate-elastic\"")
+    });
+    let sum = s.summary();
+    let cal = s.calibration.as_ref().expect("calibration ran");
+    eprintln!("calibration {cal:?}, UCS E {:?}", sum.young_modulus_gpa);
+    assert_eq!(sum.alpha_mode, "calibrated on E0");
+    assert!((1.0..1.8).contains(&sum.alpha), "alpha {}", sum.alpha);
+    // The probe's own modulus after the last update is E0 to the probe's accuracy; the UCS
+    // run measures it again with rough platens and damage starting: within 8 %.
+    let e = sum.young_modulus_gpa.unwrap();
+    assert!((e / 3.8 - 1.0).abs() < 0.08, "E {e}");
+}

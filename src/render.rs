@@ -1,0 +1,740 @@
+//! A small software renderer for crack patterns and stress–strain curves (PNG, no GPU).
+//!
+//! Spheres are drawn as shaded discs with a depth buffer (orthographic or perspective
+//! camera), optionally cut open by a section plane (as Fig. 18), coloured by a field with a
+//! legend bar (damage, x-displacement as Fig. 21, broken-bond mode as Fig. 17), with broken
+//! bonds marked on top and a caption. Deterministic and single-threaded: a 42,000-sphere frame
+//! at 1024² takes a few tens of milliseconds.
+
+use crate::law::BondStatus;
+use crate::world::World;
+use font8x8::{BASIC_FONTS, UnicodeFonts};
+use glam::DVec3;
+use image::{Rgb, RgbImage};
+
+/// What the colour of a sphere shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ColorField {
+    /// Mean bond damage of the sphere, 0 to 1 (broken bonds count 1).
+    #[default]
+    Damage,
+    /// Displacement along x from the start [m], diverging map symmetric about 0 (Fig. 21).
+    DisplacementX,
+    /// Displacement magnitude [m].
+    Displacement,
+    /// Failure mode of the sphere's broken bonds: intact grey, tension red, shear blue,
+    /// both purple (Fig. 17).
+    BrokenMode,
+}
+
+impl ColorField {
+    pub fn parse(s: &str) -> Result<ColorField, String> {
+        match s {
+            "damage" => Ok(ColorField::Damage),
+            "dispx" | "displacement-x" => Ok(ColorField::DisplacementX),
+            "disp" | "displacement" => Ok(ColorField::Displacement),
+            "mode" | "broken-mode" => Ok(ColorField::BrokenMode),
+            _ => Err(format!(
+                "{s}: must be damage, displacement-x, displacement or broken-mode"
+            )),
+        }
+    }
+    fn title(self) -> &'static str {
+        match self {
+            ColorField::Damage => "bond damage",
+            ColorField::DisplacementX => "x-displacement [mm]",
+            ColorField::Displacement => "displacement [mm]",
+            ColorField::BrokenMode => "broken bonds: tension / shear",
+        }
+    }
+}
+
+/// Which way the camera looks at the specimen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum View {
+    /// Looking along +y at the x–z plane (cylinders: side view).
+    Front,
+    /// Looking along −z at the x–y plane (discs: face view).
+    Top,
+    /// From the front, 30° above, rotated 30° about the axis.
+    Oblique,
+}
+
+/// A half-space to cut away: particles with `(x − point)·normal > 0` are hidden.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Section {
+    pub point: DVec3,
+    pub normal: DVec3,
+}
+
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub width: u32,
+    pub height: u32,
+    pub view: View,
+    /// `None`: orthographic; `Some(f)`: perspective with the eye f specimen-sizes away.
+    pub perspective: Option<f64>,
+    pub section: Option<Section>,
+    pub field: ColorField,
+    /// Mark broken bonds at their contact points.
+    pub show_broken: bool,
+    /// Lines of text at the top.
+    pub caption: Vec<String>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            width: 1024,
+            height: 1024,
+            view: View::Front,
+            perspective: None,
+            section: None,
+            field: ColorField::Damage,
+            show_broken: false,
+            caption: Vec::new(),
+        }
+    }
+}
+
+const BACKGROUND: Rgb<u8> = Rgb([250, 250, 247]);
+const INK: Rgb<u8> = Rgb([30, 30, 30]);
+const TENSION: [f64; 3] = [0.85, 0.15, 0.1];
+const SHEAR: [f64; 3] = [0.1, 0.35, 0.9];
+const INTACT: [f64; 3] = [0.78, 0.78, 0.76];
+
+/// A perceptually ordered map from 0 to 1 (dark blue → teal → yellow, viridis-like).
+pub fn sequential(t: f64) -> [f64; 3] {
+    const STOPS: [[f64; 3]; 5] = [
+        [0.27, 0.00, 0.33],
+        [0.23, 0.32, 0.55],
+        [0.13, 0.57, 0.55],
+        [0.37, 0.79, 0.38],
+        [0.99, 0.91, 0.14],
+    ];
+    lerp_stops(&STOPS, t)
+}
+
+/// A diverging map from −1 (blue) through 0 (white) to +1 (red).
+pub fn diverging(t: f64) -> [f64; 3] {
+    const STOPS: [[f64; 3]; 5] = [
+        [0.02, 0.19, 0.58],
+        [0.45, 0.68, 0.88],
+        [0.97, 0.97, 0.97],
+        [0.94, 0.54, 0.40],
+        [0.70, 0.02, 0.15],
+    ];
+    lerp_stops(&STOPS, 0.5 * (t + 1.0))
+}
+
+fn lerp_stops(stops: &[[f64; 3]], t: f64) -> [f64; 3] {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (stops.len() - 1) as f64;
+    let k = (x as usize).min(stops.len() - 2);
+    let w = x - k as f64;
+    let (a, b) = (stops[k], stops[k + 1]);
+    [
+        a[0] + w * (b[0] - a[0]),
+        a[1] + w * (b[1] - a[1]),
+        a[2] + w * (b[2] - a[2]),
+    ]
+}
+
+fn to_rgb(c: [f64; 3]) -> Rgb<u8> {
+    Rgb(c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
+}
+
+struct Camera {
+    right: DVec3,
+    up: DVec3,
+    forward: DVec3,
+    center: DVec3,
+    scale: f64,
+    eye_distance: Option<f64>,
+    cx: f64,
+    cy: f64,
+}
+
+impl Camera {
+    /// Screen position, depth (larger is farther) and the projected size of unit length.
+    fn project(&self, p: DVec3) -> (f64, f64, f64, f64) {
+        let q = p - self.center;
+        let depth = q.dot(self.forward);
+        let k = match self.eye_distance {
+            Some(e) => e / (e + depth),
+            None => 1.0,
+        };
+        let s = self.scale * k;
+        (
+            self.cx + q.dot(self.right) * s,
+            self.cy - q.dot(self.up) * s,
+            depth,
+            s,
+        )
+    }
+}
+
+/// Per-sphere values of a field, and the range the legend shows.
+fn field_values(world: &World, field: ColorField) -> (Vec<[f64; 3]>, f64, f64) {
+    let p = &world.particles;
+    match field {
+        ColorField::Damage => {
+            let d = world.particle_damage();
+            (d.iter().map(|v| sequential(*v)).collect(), 0.0, 1.0)
+        }
+        ColorField::DisplacementX => {
+            let ux: Vec<f64> = (0..p.len()).map(|i| p.displacement(i).x).collect();
+            let m = ux.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-12);
+            (
+                ux.iter().map(|v| diverging(v / m)).collect(),
+                -m * 1e3,
+                m * 1e3,
+            )
+        }
+        ColorField::Displacement => {
+            let u: Vec<f64> = (0..p.len()).map(|i| p.displacement(i).length()).collect();
+            let m = u.iter().fold(0.0f64, |a, v| a.max(*v)).max(1e-12);
+            (u.iter().map(|v| sequential(v / m)).collect(), 0.0, m * 1e3)
+        }
+        ColorField::BrokenMode => {
+            let mut tension = vec![false; p.len()];
+            let mut shear = vec![false; p.len()];
+            for (b, s) in world.bonds.state.iter().enumerate() {
+                let [i, j] = world.bonds.pairs[b];
+                match s.status {
+                    BondStatus::BrokenTension => {
+                        tension[i as usize] = true;
+                        tension[j as usize] = true;
+                    }
+                    BondStatus::BrokenShear => {
+                        shear[i as usize] = true;
+                        shear[j as usize] = true;
+                    }
+                    BondStatus::Intact => {}
+                }
+            }
+            let c = (0..p.len())
+                .map(|i| match (tension[i], shear[i]) {
+                    (true, true) => [0.55, 0.2, 0.65],
+                    (true, false) => TENSION,
+                    (false, true) => SHEAR,
+                    (false, false) => INTACT,
+                })
+                .collect();
+            (c, 0.0, 1.0)
+        }
+    }
+}
+
+/// Render the specimen of `world`.
+pub fn render(world: &World, opts: &RenderOptions) -> RgbImage {
+    let (w, h) = (opts.width.max(64), opts.height.max(64));
+    let mut img = RgbImage::from_pixel(w, h, BACKGROUND);
+    let p = &world.particles;
+    if p.is_empty() {
+        return img;
+    }
+    let (right, up, forward) = match opts.view {
+        View::Front => (DVec3::X, DVec3::Z, DVec3::Y),
+        View::Top => (DVec3::X, DVec3::Y, -DVec3::Z),
+        View::Oblique => {
+            let yaw = 30f64.to_radians();
+            let pitch = 30f64.to_radians();
+            let fwd = DVec3::new(
+                yaw.sin() * pitch.cos(),
+                yaw.cos() * pitch.cos(),
+                -pitch.sin(),
+            );
+            let right = fwd.cross(DVec3::Z).normalize();
+            let up = right.cross(fwd);
+            (right, up, fwd)
+        }
+    };
+    // Fit the initial configuration (so a sequence of frames keeps its scale).
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for (x, r) in p.initial_pos.iter().zip(&p.radius) {
+        lo = lo.min(*x - *r);
+        hi = hi.max(*x + *r);
+    }
+    let center = 0.5 * (lo + hi);
+    let extent = hi - lo;
+    let corners = (0..8).map(|k| {
+        DVec3::new(
+            if k & 1 == 0 { -0.5 } else { 0.5 },
+            if k & 2 == 0 { -0.5 } else { 0.5 },
+            if k & 4 == 0 { -0.5 } else { 0.5 },
+        ) * extent
+    });
+    let (mut sw, mut sh): (f64, f64) = (0.0, 0.0);
+    for c in corners {
+        sw = sw.max(2.0 * c.dot(right).abs());
+        sh = sh.max(2.0 * c.dot(up).abs());
+    }
+    let top_margin = 16.0 * opts.caption.len() as f64 + 24.0;
+    let bottom_margin = 70.0;
+    let avail_w = w as f64 * 0.92;
+    let avail_h = h as f64 - top_margin - bottom_margin;
+    let size = extent.length();
+    let cam = Camera {
+        right,
+        up,
+        forward,
+        center,
+        scale: (avail_w / sw).min(avail_h / sh),
+        eye_distance: opts.perspective.map(|f| f * size),
+        cx: w as f64 * 0.5,
+        cy: top_margin + avail_h * 0.5,
+    };
+    let (colors, lo_v, hi_v) = field_values(world, opts.field);
+    let mut depth = vec![f64::INFINITY; (w * h) as usize];
+    let visible = |x: DVec3| match opts.section {
+        Some(s) => (x - s.point).dot(s.normal) <= 0.0,
+        None => true,
+    };
+    for ((&x, &radius), &c) in p.pos.iter().zip(&p.radius).zip(&colors) {
+        if !visible(x) {
+            continue;
+        }
+        let (sx, sy, d, s) = cam.project(x);
+        let rad = radius * s;
+        let (x0, x1) = (
+            (sx - rad).floor().max(0.0) as u32,
+            (sx + rad).ceil().min(w as f64 - 1.0) as u32,
+        );
+        let (y0, y1) = (
+            (sy - rad).floor().max(0.0) as u32,
+            (sy + rad).ceil().min(h as f64 - 1.0) as u32,
+        );
+        for py in y0..=y1 {
+            for px in x0..=x1 {
+                let dx = (px as f64 + 0.5 - sx) / rad;
+                let dy = (py as f64 + 0.5 - sy) / rad;
+                let q = dx * dx + dy * dy;
+                if q > 1.0 {
+                    continue;
+                }
+                let nz = (1.0 - q).sqrt();
+                let z = d - radius * nz;
+                let k = (py * w + px) as usize;
+                if z < depth[k] {
+                    depth[k] = z;
+                    // Light from the upper left, in front.
+                    let lambert =
+                        (0.45 * nz + 0.35 * (-dx * 0.5 - dy * 0.5 + 0.7).max(0.0)).min(1.0);
+                    let shade = 0.35 + 0.65 * lambert;
+                    img.put_pixel(px, py, to_rgb([c[0] * shade, c[1] * shade, c[2] * shade]));
+                }
+            }
+        }
+    }
+    if opts.show_broken {
+        for (b, st) in world.bonds.state.iter().enumerate() {
+            if !st.status.is_broken() {
+                continue;
+            }
+            let [i, j] = world.bonds.pairs[b];
+            let (i, j) = (i as usize, j as usize);
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let c = p.pos[i] + (p.pos[j] - p.pos[i]) * (ri / (ri + rj));
+            if !visible(c) {
+                continue;
+            }
+            let (sx, sy, d, s) = cam.project(c);
+            let color = if st.status == BondStatus::BrokenTension {
+                TENSION
+            } else {
+                SHEAR
+            };
+            let rad = (0.35 * ri.min(rj) * s).max(1.5);
+            let (x0, x1) = (
+                (sx - rad).max(0.0) as u32,
+                (sx + rad).min(w as f64 - 1.0) as u32,
+            );
+            let (y0, y1) = (
+                (sy - rad).max(0.0) as u32,
+                (sy + rad).min(h as f64 - 1.0) as u32,
+            );
+            for py in y0..=y1 {
+                for px in x0..=x1 {
+                    let dx = px as f64 + 0.5 - sx;
+                    let dy = py as f64 + 0.5 - sy;
+                    let k = (py * w + px) as usize;
+                    // Markers show through at most a sphere radius of what is in front.
+                    if dx * dx + dy * dy <= rad * rad && d - 1.5 * ri <= depth[k] {
+                        img.put_pixel(px, py, to_rgb(color));
+                    }
+                }
+            }
+        }
+    }
+    for (k, line) in opts.caption.iter().enumerate() {
+        draw_text(&mut img, 12, 10 + 16 * k as u32, line, INK, 2);
+    }
+    draw_legend(&mut img, opts.field, lo_v, hi_v);
+    img
+}
+
+fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
+    let (w, h) = img.dimensions();
+    let bar_w = (w as f64 * 0.5) as u32;
+    let x0 = (w - bar_w) / 2;
+    let y0 = h - 46;
+    match field {
+        ColorField::BrokenMode => {
+            let items = [("intact", INTACT), ("tension", TENSION), ("shear", SHEAR)];
+            let step = bar_w / 3;
+            for (k, (label, c)) in items.iter().enumerate() {
+                let x = x0 + k as u32 * step;
+                fill_rect(img, x, y0, 16, 12, to_rgb(*c));
+                draw_text(img, x + 22, y0 + 2, label, INK, 1);
+            }
+        }
+        _ => {
+            for dx in 0..bar_w {
+                let t = dx as f64 / (bar_w - 1) as f64;
+                let c = match field {
+                    ColorField::DisplacementX => diverging(2.0 * t - 1.0),
+                    _ => sequential(t),
+                };
+                fill_rect(img, x0 + dx, y0, 1, 12, to_rgb(c));
+            }
+            let fmt = |v: f64| {
+                if v.abs() >= 0.01 || v == 0.0 {
+                    format!("{v:.3}")
+                } else {
+                    format!("{v:.2e}")
+                }
+            };
+            draw_text(img, x0, y0 + 16, &fmt(lo), INK, 1);
+            let hs = fmt(hi);
+            draw_text(img, x0 + bar_w - 8 * hs.len() as u32, y0 + 16, &hs, INK, 1);
+        }
+    }
+    let title = field.title();
+    draw_text(
+        img,
+        (w - 8 * title.len() as u32) / 2,
+        y0 - 14,
+        title,
+        INK,
+        1,
+    );
+}
+
+fn fill_rect(img: &mut RgbImage, x: u32, y: u32, w: u32, h: u32, c: Rgb<u8>) {
+    let (iw, ih) = img.dimensions();
+    for py in y..(y + h).min(ih) {
+        for px in x..(x + w).min(iw) {
+            img.put_pixel(px, py, c);
+        }
+    }
+}
+
+/// 8×8 bitmap text; `scale` 1 draws 8-pixel glyphs, 2 draws them 12 pixels high (1.5×).
+pub fn draw_text(img: &mut RgbImage, x: u32, y: u32, text: &str, c: Rgb<u8>, scale: u32) {
+    let (iw, ih) = img.dimensions();
+    let size = if scale >= 2 { 12 } else { 8 };
+    let mut cx = x;
+    for ch in text.chars() {
+        let glyph = BASIC_FONTS.get(ch).or_else(|| BASIC_FONTS.get('?'));
+        if let Some(g) = glyph {
+            for py in 0..size {
+                for px in 0..size {
+                    let (gx, gy) = (px * 8 / size, py * 8 / size);
+                    if g[gy as usize] >> gx & 1 == 1 {
+                        let (tx, ty) = (cx + px, y + py);
+                        if tx < iw && ty < ih {
+                            img.put_pixel(tx, ty, c);
+                        }
+                    }
+                }
+            }
+        }
+        cx += size;
+    }
+}
+
+/// A series for [`plot`].
+pub struct Series<'a> {
+    pub label: &'a str,
+    pub points: Vec<(f64, f64)>,
+    pub color: [f64; 3],
+}
+
+/// A line plot with axes, ticks, labels, a legend and reference points (drawn as rings).
+pub fn plot(
+    width: u32,
+    height: u32,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    references: &[(&str, f64, f64)],
+) -> RgbImage {
+    let mut img = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
+    let (l, r, t, b) = (70.0, 20.0, 40.0, 50.0);
+    let (pw, ph) = (width as f64 - l - r, height as f64 - t - b);
+    let mut xmax: f64 = 0.0;
+    let mut ymax: f64 = 0.0;
+    let mut ymin: f64 = 0.0;
+    for s in series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                xmax = xmax.max(x);
+                ymax = ymax.max(y);
+                ymin = ymin.min(y);
+            }
+        }
+    }
+    for &(_, x, y) in references {
+        xmax = xmax.max(x);
+        ymax = ymax.max(y);
+    }
+    let xmax = nice_ceiling(xmax.max(1e-12));
+    let ymax = nice_ceiling(ymax.max(1e-12));
+    let ymin = if ymin < 0.0 {
+        -nice_ceiling(-ymin)
+    } else {
+        0.0
+    };
+    let to_px = |x: f64, y: f64| (l + x / xmax * pw, t + (ymax - y) / (ymax - ymin) * ph);
+    let grey = Rgb([225, 225, 225]);
+    for k in 0..=5 {
+        let gx = l + pw * k as f64 / 5.0;
+        let gy = t + ph * k as f64 / 5.0;
+        line(&mut img, gx, t, gx, t + ph, grey);
+        line(&mut img, l, gy, l + pw, gy, grey);
+        let xv = xmax * k as f64 / 5.0;
+        let yv = ymax - (ymax - ymin) * k as f64 / 5.0;
+        let xs = format_tick(xv);
+        draw_text(
+            &mut img,
+            (gx - 4.0 * xs.len() as f64) as u32,
+            (t + ph + 6.0) as u32,
+            &xs,
+            INK,
+            1,
+        );
+        let ys = format_tick(yv);
+        draw_text(
+            &mut img,
+            (l - 6.0 - 8.0 * ys.len() as f64).max(0.0) as u32,
+            (gy - 4.0) as u32,
+            &ys,
+            INK,
+            1,
+        );
+    }
+    line(&mut img, l, t, l, t + ph, INK);
+    line(&mut img, l, t + ph, l + pw, t + ph, INK);
+    if ymin < 0.0 {
+        let (_, y0) = to_px(0.0, 0.0);
+        line(&mut img, l, y0, l + pw, y0, INK);
+    }
+    for s in series {
+        let c = to_rgb(s.color);
+        for pair in s.points.windows(2) {
+            let (a, b2) = (to_px(pair[0].0, pair[0].1), to_px(pair[1].0, pair[1].1));
+            line(&mut img, a.0, a.1, b2.0, b2.1, c);
+            line(&mut img, a.0, a.1 + 1.0, b2.0, b2.1 + 1.0, c);
+        }
+    }
+    for &(label, x, y) in references {
+        let (px, py) = to_px(x, y);
+        for k in 0..64 {
+            let a = k as f64 / 64.0 * std::f64::consts::TAU;
+            for rr in [5.0, 6.0] {
+                let (qx, qy) = (px + rr * a.cos(), py + rr * a.sin());
+                if qx >= 0.0 && qy >= 0.0 && (qx as u32) < width && (qy as u32) < height {
+                    img.put_pixel(qx as u32, qy as u32, INK);
+                }
+            }
+        }
+        draw_text(
+            &mut img,
+            (px + 10.0) as u32,
+            (py - 4.0).max(0.0) as u32,
+            label,
+            INK,
+            1,
+        );
+    }
+    draw_text(&mut img, l as u32, 12, title, INK, 2);
+    draw_text(
+        &mut img,
+        (l + pw / 2.0 - 4.0 * x_label.len() as f64) as u32,
+        height - 18,
+        x_label,
+        INK,
+        1,
+    );
+    draw_text(&mut img, 4, (t - 14.0) as u32, y_label, INK, 1);
+    let mut ly = t + 8.0;
+    for s in series {
+        let x = l + pw - 8.0 * s.label.len() as f64 - 30.0;
+        fill_rect(&mut img, x as u32, ly as u32 + 3, 18, 3, to_rgb(s.color));
+        draw_text(&mut img, x as u32 + 24, ly as u32, s.label, INK, 1);
+        ly += 14.0;
+    }
+    img
+}
+
+fn nice_ceiling(v: f64) -> f64 {
+    let e = 10f64.powf(v.log10().floor());
+    for m in [1.0, 2.0, 2.5, 5.0, 10.0] {
+        if m * e >= v * 0.999 {
+            return m * e;
+        }
+    }
+    10.0 * e
+}
+
+fn format_tick(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.1}")
+    } else if v.abs() >= 0.001 {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
+fn line(img: &mut RgbImage, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgb<u8>) {
+    let (w, h) = img.dimensions();
+    let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        let (x, y) = (x0 + t * (x1 - x0), y0 + t * (y1 - y0));
+        if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
+            img.put_pixel(x as u32, y as u32, c);
+        }
+    }
+}
+
+/// The default view of a specimen: discs face-on, cylinders from the side.
+pub fn default_view(kind: crate::specimen::TestKind) -> View {
+    if kind == crate::specimen::TestKind::Bts {
+        View::Top
+    } else {
+        View::Front
+    }
+}
+
+/// The section through the axis that Fig. 18 shows: the half nearer the camera removed.
+pub fn axial_section(view: View) -> Section {
+    match view {
+        View::Top => Section {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        _ => Section {
+            point: DVec3::ZERO,
+            normal: -DVec3::Y,
+        },
+    }
+}
+
+/// A caption for a frame of a session.
+pub fn session_caption(session: &crate::session::Session) -> Vec<String> {
+    let kind = session.specimen.test();
+    let w = session.world();
+    let (bt, bs) = w.bonds.broken_counts();
+    let mut lines = vec![format!(
+        "{} - {} - {} spheres",
+        session.specimen.name(),
+        kind.label(),
+        w.particles.len()
+    )];
+    if let Some(s) = session.latest() {
+        let stress = if kind == crate::specimen::TestKind::Bts {
+            format!("sigma_t {:.2} MPa", s.bts_stress_mpa)
+        } else {
+            format!("axial stress {:.2} MPa", s.axial_stress_mpa)
+        };
+        lines.push(format!(
+            "strain {:.3} %   {}   broken bonds {} tension / {} shear",
+            100.0 * s.axial_strain,
+            stress,
+            bt,
+            bs
+        ));
+    }
+    lines
+}
+
+/// The stress–strain curve of a session as a plot, with the paper's reference values.
+pub fn session_curve(session: &crate::session::Session, width: u32, height: u32) -> RgbImage {
+    use crate::specimen::TestKind;
+    let kind = session.specimen.test();
+    let samples = session.samples();
+    let loading: Vec<&crate::lab::Sample> =
+        samples.iter().filter(|s| s.axial_strain > 0.0).collect();
+    let pct = |s: &crate::lab::Sample| 100.0 * s.axial_strain;
+    let mut series = Vec::new();
+    if kind == TestKind::Bts {
+        series.push(Series {
+            label: "sigma_t = 2P/(pi D t)",
+            points: loading.iter().map(|s| (pct(s), s.bts_stress_mpa)).collect(),
+            color: [0.8, 0.1, 0.1],
+        });
+    } else {
+        series.push(Series {
+            label: "axial stress",
+            points: loading
+                .iter()
+                .map(|s| (pct(s), s.axial_stress_mpa))
+                .collect(),
+            color: [0.1, 0.2, 0.7],
+        });
+        if kind == TestKind::Triaxial {
+            series.push(Series {
+                label: "deviatoric stress",
+                points: loading
+                    .iter()
+                    .map(|s| (pct(s), s.deviatoric_stress_mpa))
+                    .collect(),
+                color: [0.1, 0.6, 0.3],
+            });
+        }
+        if kind == TestKind::Usc {
+            series.push(Series {
+                label: "lateral stress (wall)",
+                points: loading
+                    .iter()
+                    .map(|s| (pct(s), s.lateral_stress_mpa))
+                    .collect(),
+                color: [0.85, 0.45, 0.05],
+            });
+        }
+    }
+    let mut refs = Vec::new();
+    let peak_strain = 100.0 * session.rig().strain_at_peak;
+    if let Some(r) = session.specimen.reference("peak_stress_mpa") {
+        if let Some(e) = r.experiment {
+            refs.push(("experiment", peak_strain, e));
+        }
+        if let Some(d) = r.paper_dem {
+            refs.push(("paper DEM", peak_strain, d));
+        }
+    }
+    let title = format!("{} ({})", session.specimen.name(), kind.label());
+    let y_label = if kind == TestKind::Bts {
+        "sigma_t [MPa]"
+    } else {
+        "stress [MPa]"
+    };
+    let x_label = if kind == TestKind::Bts {
+        "platen displacement / diameter [%]"
+    } else {
+        "axial strain [%]"
+    };
+    plot(width, height, &title, x_label, y_label, &series, &refs)
+}

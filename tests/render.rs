@@ -1,0 +1,103 @@
+//! The software renderer: image size, the section plane, colours that follow the field.
+
+use demlab::law::{FailureCriterion, LawParams};
+use demlab::particles::Particles;
+use demlab::render::{ColorField, RenderOptions, Section, View, diverging, render, sequential};
+use demlab::world::{SolverSettings, World};
+use glam::DVec3;
+
+fn law() -> LawParams {
+    LawParams {
+        young_modulus: 3.8e9,
+        poisson_ratio: 0.2,
+        tensile_strength: 4.8e6,
+        shear_strength: 8.5e6,
+        static_friction: 0.3,
+        dynamic_friction: 0.4,
+        limit_compressive_stress: [8.5e6, 9e6, 11e6],
+        young_reduction: [3.0, 9.0, 24.0],
+        softening_normal: 0.2,
+        softening_shear: 0.2,
+        failure_criterion: FailureCriterion::Uncoupled,
+    }
+}
+
+/// Two spheres side by side along x, the left one in front (y < 0).
+fn two_spheres() -> World {
+    let p = Particles::new(
+        vec![
+            DVec3::new(-1e-3, -0.5e-3, 0.0),
+            DVec3::new(1e-3, 0.5e-3, 0.0),
+        ],
+        vec![0.9e-3, 0.9e-3],
+        vec![false, false],
+        1700.0,
+    );
+    World::new(p, law(), SolverSettings::default())
+}
+
+fn opts(field: ColorField, section: Option<Section>) -> RenderOptions {
+    RenderOptions {
+        width: 400,
+        height: 300,
+        view: View::Front,
+        field,
+        section,
+        ..RenderOptions::default()
+    }
+}
+
+#[test]
+fn image_has_the_requested_size_and_draws_both_spheres() {
+    let w = two_spheres();
+    let img = render(&w, &opts(ColorField::Damage, None));
+    assert_eq!(img.dimensions(), (400, 300));
+    let bg = *img.get_pixel(2, 150);
+    // The left third and the right third each contain sphere pixels.
+    let drawn = |x0: u32, x1: u32| (x0..x1).any(|x| *img.get_pixel(x, 150) != bg);
+    assert!(drawn(60, 190) && drawn(210, 340));
+}
+
+#[test]
+fn the_section_plane_hides_the_half_in_front_of_it() {
+    let w = two_spheres();
+    let bg = *render(&w, &opts(ColorField::Damage, None)).get_pixel(2, 150);
+    let cut = Section {
+        point: DVec3::ZERO,
+        normal: -DVec3::Y,
+    };
+    let img = render(&w, &opts(ColorField::Damage, Some(cut)));
+    let drawn = |x0: u32, x1: u32| (x0..x1).any(|x| *img.get_pixel(x, 150) != bg);
+    assert!(!drawn(60, 190), "the front sphere (y < 0) is cut away");
+    assert!(drawn(210, 340), "the back sphere stays");
+}
+
+#[test]
+fn colours_follow_the_displacement_field() {
+    let mut w = two_spheres();
+    w.particles.pos[0].x -= 1e-4; // left sphere moves −x, right one +x
+    w.particles.pos[1].x += 1e-4;
+    let img = render(&w, &opts(ColorField::DisplacementX, None));
+    // Find the brightest-shaded pixel row through each sphere centre and compare hues.
+    let row = 150;
+    let left: Vec<_> = (60..190).map(|x| *img.get_pixel(x, row)).collect();
+    let right: Vec<_> = (210..340).map(|x| *img.get_pixel(x, row)).collect();
+    let blue = left
+        .iter()
+        .filter(|p| p[2] as i32 > p[0] as i32 + 40)
+        .count();
+    let red = right
+        .iter()
+        .filter(|p| p[0] as i32 > p[2] as i32 + 40)
+        .count();
+    assert!(blue > 20, "negative x-displacement is blue");
+    assert!(red > 20, "positive x-displacement is red");
+}
+
+#[test]
+fn colour_maps_run_between_their_ends() {
+    assert!(sequential(0.0)[2] > sequential(0.0)[0] && sequential(1.0)[0] > 0.9);
+    let w = diverging(0.0);
+    assert!(w.iter().all(|c| *c > 0.9));
+    assert!(diverging(-1.0)[2] > 0.5 && diverging(1.0)[0] > 0.6);
+}
