@@ -227,6 +227,15 @@ pub fn normal_law(
     let delta_e = delta - plastic_compaction;
     if delta_e >= 0.0 {
         let trial = g.kn * delta_e;
+        // Below LCS1·Ā the trial cannot exceed the envelope (which is ≥ min(K_n0·δ, LCS1·Ā)
+        // and δ ≥ δ_e): skip evaluating it. Same result, fewer flops on the common path.
+        if trial <= p.limit_compressive_stress[0] * g.area {
+            return NormalOutcome {
+                force: -trial,
+                plastic_compaction,
+                damage_normal,
+            };
+        }
         let envelope = compression_envelope(p, g, delta);
         if trial > envelope {
             NormalOutcome {

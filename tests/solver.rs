@@ -305,3 +305,55 @@ fn one_and_two_threads_give_bit_identical_results() {
         && x.y.to_bits() == y.y.to_bits()
         && x.z.to_bits() == y.z.to_bits()));
 }
+
+#[test]
+fn a_time_step_far_too_large_stops_the_run_with_a_message() {
+    let mut w = World::new(cluster(3), strong_material(), undamped());
+    w.dt *= 50.0;
+    w.particles.vel[0] = DVec3::new(0.5, 0.0, 0.0);
+    let err = (0..10_000)
+        .find_map(|_| w.step().err())
+        .expect("must go unstable");
+    let msg = err.to_string();
+    eprintln!("{msg}");
+    assert!(
+        msg.contains("instability") && msg.contains("time step"),
+        "{msg}"
+    );
+    assert!(
+        w.particles.pos.iter().all(|p| p.is_finite()),
+        "state kept finite"
+    );
+}
+
+#[test]
+fn unbonded_spheres_that_meet_collide_as_frictional_contacts() {
+    // Two spheres 30 % apart (beyond β: no bond) approach, touch and bounce back.
+    let r = 0.5e-3;
+    let p = Particles::new(
+        vec![DVec3::ZERO, DVec3::new(2.6 * r, 0.0, 0.0)],
+        vec![r, r],
+        vec![false, false],
+        DENSITY,
+    );
+    let mut w = World::new(p, strong_material(), undamped());
+    assert_eq!(w.bonds.len(), 0);
+    // A tenth of the default step, so the collision spans ~35 steps and its restitution
+    // error is about 1 %.
+    w.dt *= 0.1;
+    w.particles.vel[0] = DVec3::new(1.0, 0.0, 0.0);
+    w.particles.vel[1] = DVec3::new(-1.0, 0.0, 0.0);
+    let mut touched = false;
+    for _ in 0..40_000 {
+        w.step().unwrap();
+        touched |= w.active_contacts() > 0;
+    }
+    assert!(touched, "the contact was found during the run");
+    assert!(w.contact_refreshes() > 1);
+    // Elastic, undamped: they separate with the speed they came with.
+    let v = w.particles.vel[1].x - w.particles.vel[0].x;
+    assert!(
+        (v - 2.0).abs() < 0.02,
+        "relative speed after the bounce {v}"
+    );
+}
