@@ -7,6 +7,7 @@
 pub mod contact;
 pub mod lab;
 pub mod law;
+pub mod live;
 pub mod pack;
 pub mod particles;
 pub mod render;
