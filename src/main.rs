@@ -230,7 +230,8 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     writeln!(csv, "{}", demlab::lab::Sample::CSV_HEADER)?;
     let bar = ProgressBar::new(1000);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}").unwrap(),
+        ProgressStyle::with_template("{spinner} [{elapsed_precise} | left {eta}] {bar:30} {msg}")
+            .unwrap(),
     );
     let max_strain = opts.max_strain.unwrap_or(f64::INFINITY);
     let kind = session.specimen.test();

@@ -1,7 +1,7 @@
 //! The time loop: bonds, contacts, walls and central-difference integration (paper §3–§6).
 //!
-//! [`World::step`] reads as the paper: (1) refresh the frictional-contact list when a particle
-//! has moved more than half the Verlet skin (§4.3); (2) evaluate every bond once with the local
+//! [`World::step`] reads as the paper: (1) the frictional-contact list, refreshed whenever a
+//! particle has moved more than half the Verlet skin (§4.3); (2) evaluate every bond once with the local
 //! constitutive law (§5–§8) into a per-bond force buffer; (3) the same for frictional contacts;
 //! (4) per particle, gather its interactions in a fixed order, add walls, confinement and the
 //! global damping (§6), and integrate (Eqs. 5–10); (5) move the platens.
@@ -542,7 +542,8 @@ impl World {
     /// smallest radius in one step, returns [`Instability`] and leaves the state as it was
     /// computed (the caller keeps what it has written).
     pub fn step(&mut self) -> Result<(), Instability> {
-        // (1) §4.3: refresh new-contact candidates when anyone has used half the skin.
+        // (1) §4.3: the contact list is refreshed at the end of the previous step when
+        // someone used half the skin (below), so it is current here.
         // (2)–(3) §5–§8: each interaction once.
         self.evaluate_bonds();
         self.evaluate_contacts();
