@@ -5,20 +5,14 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use demlab::law::*;
 use glam::DVec3;
 
+/// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    LawParams {
-        young_modulus: 3.8e9,
-        poisson_ratio: 0.2,
-        tensile_strength: 4.8e6,
-        shear_strength: 8.5e6,
-        static_friction: 0.3,
-        dynamic_friction: 0.4,
-        limit_compressive_stress: [8.5e6, 9.0e6, 11.0e6],
-        young_reduction: [3.0, 9.0, 24.0],
-        softening_normal: 0.2,
-        softening_shear: 0.2,
-        failure_criterion: FailureCriterion::Uncoupled,
-    }
+    demlab::specimen::Specimen::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specimens/cement-ucs.toml"
+    )))
+    .expect("the cement specimen file")
+    .law
 }
 
 fn bench(c: &mut Criterion) {

@@ -443,20 +443,13 @@ pub fn rotate_onto_plane(shear_disp: DVec3, n: DVec3, twist: f64) -> DVec3 {
 mod tests {
     use super::*;
 
-    pub fn cement() -> LawParams {
-        LawParams {
-            young_modulus: 3.8e9,
-            poisson_ratio: 0.2,
-            tensile_strength: 4.8e6,
-            shear_strength: 8.5e6,
-            static_friction: 0.3,
-            dynamic_friction: 0.4,
-            limit_compressive_stress: [8.5e6, 9.0e6, 11.0e6],
-            young_reduction: [3.0, 9.0, 24.0],
-            softening_normal: 0.2,
-            softening_shear: 0.2,
-            failure_criterion: FailureCriterion::Uncoupled,
-        }
+    fn cement() -> LawParams {
+        crate::specimen::Specimen::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/specimens/cement-ucs.toml"
+        )))
+        .expect("the cement specimen file")
+        .law
     }
 
     fn geom(p: &LawParams) -> BondGeom {

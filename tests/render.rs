@@ -1,25 +1,19 @@
 //! The software renderer: image size, the section plane, colours that follow the field.
 
-use demlab::law::{FailureCriterion, LawParams};
+use demlab::law::LawParams;
 use demlab::particles::Particles;
 use demlab::render::{ColorField, RenderOptions, Section, View, diverging, render, sequential};
 use demlab::world::{SolverSettings, World};
 use glam::DVec3;
 
+/// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn law() -> LawParams {
-    LawParams {
-        young_modulus: 3.8e9,
-        poisson_ratio: 0.2,
-        tensile_strength: 4.8e6,
-        shear_strength: 8.5e6,
-        static_friction: 0.3,
-        dynamic_friction: 0.4,
-        limit_compressive_stress: [8.5e6, 9e6, 11e6],
-        young_reduction: [3.0, 9.0, 24.0],
-        softening_normal: 0.2,
-        softening_shear: 0.2,
-        failure_criterion: FailureCriterion::Uncoupled,
-    }
+    demlab::specimen::Specimen::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specimens/cement-ucs.toml"
+    )))
+    .expect("the cement specimen file")
+    .law
 }
 
 /// Two spheres side by side along x, the left one in front (y < 0).

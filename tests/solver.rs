@@ -2,7 +2,7 @@
 //! conservation, objectivity under rigid rotation, grid search and thread-count independence.
 
 use demlab::contact::{brute_force_pairs, find_pairs};
-use demlab::law::{FailureCriterion, LawParams};
+use demlab::law::LawParams;
 use demlab::particles::Particles;
 use demlab::world::{DampingReading, SolverSettings, World};
 use glam::{DMat3, DVec3};
@@ -11,20 +11,17 @@ use rand_pcg::Pcg64;
 use std::f64::consts::PI;
 
 fn strong_material() -> LawParams {
-    // Cement elastic constants, strengths so high that nothing yields or breaks.
-    LawParams {
-        young_modulus: 3.8e9,
-        poisson_ratio: 0.2,
-        tensile_strength: 1e12,
-        shear_strength: 1e12,
-        static_friction: 0.3,
-        dynamic_friction: 0.4,
-        limit_compressive_stress: [1e12, 1e12, 1e12],
-        young_reduction: [3.0, 9.0, 24.0],
-        softening_normal: 0.2,
-        softening_shear: 0.2,
-        failure_criterion: FailureCriterion::Uncoupled,
-    }
+    // Cement's elastic constants (Tables 2, 3), strengths so high that nothing yields or breaks.
+    let mut law = demlab::specimen::Specimen::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specimens/cement-ucs.toml"
+    )))
+    .expect("the cement specimen file")
+    .law;
+    law.tensile_strength = 1e12;
+    law.shear_strength = 1e12;
+    law.limit_compressive_stress = [1e12; 3];
+    law
 }
 
 fn undamped() -> SolverSettings {
