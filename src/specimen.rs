@@ -289,8 +289,17 @@ pub struct LoadingSpec {
     /// Sphere–platen Coulomb friction.
     #[serde(default = "d_platen_friction")]
     pub platen_friction: f64,
+    /// How the confining pressure becomes forces on the skin: "projected-area" (π r_i² p_c
+    /// scaled to the lateral area, §10.1.1) or "voronoi" (each skin sphere's tributary area
+    /// on the lateral surface).
+    #[serde(default = "d_transfer")]
+    pub confinement_transfer: String,
     #[serde(default)]
     pub cycles: Vec<CycleSpec>,
+}
+
+fn d_transfer() -> String {
+    "projected-area".into()
 }
 
 /// A value the paper reports.
@@ -622,6 +631,16 @@ impl Specimen {
             10.0,
             false,
         )?;
+        if !matches!(
+            l.confinement_transfer.as_str(),
+            "projected-area" | "voronoi"
+        ) {
+            return Err(bad(
+                "loading.confinement_transfer",
+                format!("\"{}\"", l.confinement_transfer),
+                "must be \"projected-area\" (§10.1.1) or \"voronoi\"",
+            ));
+        }
         let mut last = 0.0;
         for (k, c) in l.cycles.iter().enumerate() {
             let f = format!("loading.cycles[{k}].unload_at_axial_strain");

@@ -259,3 +259,59 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn voronoi_tributary_areas_tile_the_lateral_surface() {
+    use demlab::lab::tributary_areas;
+    use glam::DVec3;
+    // A regular arrangement: 12 columns × 6 rows on a cylinder of radius 1, height 2.
+    let (r, h) = (1.0, 2.0);
+    let mut pos = Vec::new();
+    for row in 0..6 {
+        for col in 0..12 {
+            let th = (col as f64 + 0.5 * (row % 2) as f64) / 12.0 * std::f64::consts::TAU;
+            pos.push(DVec3::new(th.cos(), th.sin(), (row as f64 + 0.5) / 6.0 * h));
+        }
+    }
+    pos.push(DVec3::new(0.0, 0.0, 1.0)); // an interior sphere: not skin
+    let mut skin = vec![true; 72];
+    skin.push(false);
+    let areas = tributary_areas(&pos, &skin, r, h);
+    let lateral = std::f64::consts::TAU * r * h;
+    let total: f64 = areas.iter().sum();
+    assert!(
+        (total - lateral).abs() < 1e-9 * lateral,
+        "{total} vs {lateral}"
+    );
+    assert_eq!(areas[72], 0.0);
+    // Equal cells in a regular pattern, to the sampling resolution (8 samples per cell edge).
+    let mean = lateral / 72.0;
+    for a in &areas[..72] {
+        assert!((a / mean - 1.0).abs() < 0.15, "{a} vs {mean}");
+    }
+}
+
+#[test]
+fn the_confinement_transfer_is_checked() {
+    let base = good();
+    assert!(
+        Specimen::parse(
+            &with_field(
+                &base,
+                "platen_friction",
+                "0.3\nconfinement_transfer = \"voronoi\""
+            ),
+            "v.toml"
+        )
+        .is_ok()
+    );
+    let m = parse_err(&with_field(
+        &base,
+        "platen_friction",
+        "0.3\nconfinement_transfer = \"hydraulic\"",
+    ));
+    assert!(
+        m.contains("loading.confinement_transfer") && m.contains("voronoi"),
+        "{m}"
+    );
+}
