@@ -416,7 +416,12 @@ pub fn pack_cached(req: &PackRequest) -> Result<(Packing, bool), PackError> {
     let packing = pack(req)?;
     let write = || -> std::io::Result<()> {
         std::fs::create_dir_all(path.parent().unwrap_or(Path::new(".")))?;
-        let tmp = path.with_extension("tmp");
+        // A private temporary name: concurrent runs may pack the same request at once.
+        let tmp = path.with_extension(format!(
+            "tmp.{}.{:?}",
+            std::process::id(),
+            std::thread::current().id()
+        ));
         std::fs::write(&tmp, to_csv(&packing))?;
         std::fs::rename(&tmp, &path)
     };
