@@ -444,12 +444,7 @@ mod tests {
     use super::*;
 
     fn cement() -> LawParams {
-        crate::specimen::Specimen::load(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/specimens/cement-ucs.toml"
-        )))
-        .expect("the cement specimen file")
-        .law
+        crate::specimen::default_specimen().law
     }
 
     fn geom(p: &LawParams) -> BondGeom {

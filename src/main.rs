@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The specimen `cargo run` uses with no arguments: the cement UCS at a small sphere count.
-const DEFAULT_SPECIMEN: &str = include_str!("../specimens/cement-ucs.toml");
 const DEFAULT_SPHERES: usize = 4000;
 
 #[derive(Parser)]
@@ -146,7 +145,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             println!(
                 "        `demlab --help` lists the commands; `demlab run specimens/<file>.toml` runs any test."
             );
-            let spec = Specimen::parse(DEFAULT_SPECIMEN, "specimens/cement-ucs.toml (embedded)")?;
+            let spec = demlab::specimen::default_specimen();
             let opts = CommonRun {
                 spheres: Some(DEFAULT_SPHERES),
                 sample_every: 50,
@@ -408,7 +407,7 @@ fn bench(args: BenchArgs) -> Result<()> {
     let pool = thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     pool.install(|| -> Result<()> {
-        let spec = Specimen::parse(DEFAULT_SPECIMEN, "specimens/cement-ucs.toml (embedded)")?;
+        let spec = demlab::specimen::default_specimen();
         let t0 = Instant::now();
         let mut session = Session::new(
             spec,

@@ -8,6 +8,19 @@ use crate::world::{DampingReading, SolverSettings};
 use serde::Deserialize;
 use std::path::Path;
 
+/// The specimen `demlab` runs with no arguments, and the tests' reference material: the cement
+/// UCS of §10.1.1 (Tables 2, 3), embedded at build time.
+pub const DEFAULT_SPECIMEN_TOML: &str = include_str!("../specimens/cement-ucs.toml");
+
+/// [`DEFAULT_SPECIMEN_TOML`], parsed.
+pub fn default_specimen() -> Specimen {
+    Specimen::parse(
+        DEFAULT_SPECIMEN_TOML,
+        "specimens/cement-ucs.toml (embedded)",
+    )
+    .expect("the embedded specimen file is valid (tested)")
+}
+
 /// 1 psi in pascal.
 pub const PSI: f64 = 6_894.757_293_168;
 

@@ -7,12 +7,7 @@ use std::f64::consts::PI;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    demlab::specimen::Specimen::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specimens/cement-ucs.toml"
-    )))
-    .expect("the cement specimen file")
-    .law
+    demlab::specimen::default_specimen().law
 }
 
 fn geom(p: &LawParams) -> BondGeom {

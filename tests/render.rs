@@ -8,12 +8,7 @@ use glam::DVec3;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn law() -> LawParams {
-    demlab::specimen::Specimen::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specimens/cement-ucs.toml"
-    )))
-    .expect("the cement specimen file")
-    .law
+    demlab::specimen::default_specimen().law
 }
 
 /// Two spheres side by side along x, the left one in front (y < 0).
