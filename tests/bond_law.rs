@@ -211,6 +211,15 @@ fn coupled_criterion_lowers_shear_strength_in_tension() {
     assert!((s - 0.5 * p.shear_strength * g.area).abs() < 1e-9 * s);
 }
 
+/// Pure normal compression by `delta` from d0, no shear, at rest.
+fn compressed(delta: f64) -> BondKinematics {
+    BondKinematics {
+        normal_disp: -delta,
+        normal_vel: 0.0,
+        shear_increment: DVec3::ZERO,
+    }
+}
+
 #[test]
 fn compression_hardens_with_the_trilinear_slopes_and_keeps_plastic_set() {
     let p = cement();
@@ -227,12 +236,7 @@ fn compression_hardens_with_the_trilinear_slopes_and_keeps_plastic_set() {
     let mut curve = Vec::new();
     for k in 0..=4000 {
         let delta = delta_max * k as f64 / 4000.0;
-        let kin = BondKinematics {
-            normal_disp: -delta,
-            normal_vel: 0.0,
-            shear_increment: DVec3::ZERO,
-        };
-        let (f, next) = bond_law(&p, &g, &s, &kin);
+        let (f, next) = bond_law(&p, &g, &s, &compressed(delta));
         s = next;
         curve.push((delta, -f.normal_elastic));
     }
@@ -257,12 +261,7 @@ fn compression_hardens_with_the_trilinear_slopes_and_keeps_plastic_set() {
     let mut prev = None;
     for k in 0..=1000 {
         let delta = delta_max - (delta_max - predicted) * k as f64 / 1000.0;
-        let kin = BondKinematics {
-            normal_disp: -delta,
-            normal_vel: 0.0,
-            shear_increment: DVec3::ZERO,
-        };
-        let (f, next) = bond_law(&p, &g, &s, &kin);
+        let (f, next) = bond_law(&p, &g, &s, &compressed(delta));
         s = next;
         let force = -f.normal_elastic;
         if let Some((d0, f0)) = prev {
