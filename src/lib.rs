@@ -5,11 +5,13 @@
 //! Application to geomaterials and concrete". See `ARCHITECTURE.md` for the map.
 
 pub mod contact;
+pub mod frame;
 pub mod lab;
 pub mod law;
 pub mod live;
 pub mod pack;
 pub mod particles;
+pub mod record;
 pub mod render;
 pub mod session;
 pub mod specimen;

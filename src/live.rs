@@ -5,23 +5,29 @@
 //! waits for a step (it reads whatever snapshot is there). Commands go the other way through a
 //! channel. A panic in the solver thread becomes [`RunState::Failed`] with its message.
 
+use crate::frame::Frame;
 use crate::lab::Sample;
-use crate::law::BondStatus;
+use crate::record::{RecordOptions, Recorder};
 use crate::session::{Progress, RunOptions, Session};
 use crate::specimen::Specimen;
+use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// What a viewer asks of the solver thread.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Command {
     Pause,
     Resume,
     /// Run this many steps, then pause.
     Step(u64),
-    /// End the run (the thread exits).
+    /// Record the run from now on to an .rrd file (the same content as `demlab run --record`).
+    Record(PathBuf, RecordOptions),
+    /// Finish the recording (flush and close the file).
+    StopRecording,
+    /// End the run (the thread exits; a recording is finished first).
     Stop,
 }
 
@@ -37,68 +43,44 @@ pub enum RunState {
     Failed(String),
 }
 
-/// A broken bond for display: the contact point and how it failed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BrokenBond {
-    pub point: [f32; 3],
-    pub tension: bool,
-}
-
-/// What a viewer draws: the state after some step, in f32 (display precision).
+/// What a viewer draws: the state after some step and the curve so far.
 #[derive(Clone, Debug, Default)]
 pub struct Snapshot {
-    pub step: u64,
-    pub time_s: f64,
-    pub positions: Vec<[f32; 3]>,
-    pub radii: Vec<f32>,
-    /// Displacement from the start [m].
-    pub displacement: Vec<[f32; 3]>,
-    /// Mean bond damage per sphere, 0 to 1.
-    pub damage: Vec<f32>,
-    pub broken: Vec<BrokenBond>,
+    pub frame: Frame,
     /// Every sample so far (the stress–strain curve).
     pub samples: Vec<Sample>,
-    /// Platen positions along the loading axis [m] and the axis.
-    pub platens: Vec<([f32; 3], [f32; 3])>,
+    /// The recording in progress: its file and the frames logged.
+    pub recording: Option<(PathBuf, u64)>,
+    /// The last thing worth telling the user (a recording finished or failed).
+    pub notice: Option<String>,
+    /// Sphere count, bonds, N_c, α and Δt of the prepared specimen.
+    pub setup: String,
 }
 
 impl Snapshot {
     /// Take a snapshot of a session.
     pub fn of(session: &Session) -> Snapshot {
         let w = session.world();
-        let p = &w.particles;
-        let f = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32];
-        let broken = w
-            .bonds
-            .state
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.status.is_broken())
-            .map(|(b, s)| {
-                let [i, j] = w.bonds.pairs[b];
-                let (i, j) = (i as usize, j as usize);
-                let (ri, rj) = (p.radius[i], p.radius[j]);
-                BrokenBond {
-                    point: f(p.pos[i] + (p.pos[j] - p.pos[i]) * (ri / (ri + rj))),
-                    tension: s.status == BondStatus::BrokenTension,
-                }
-            })
-            .collect();
         Snapshot {
-            step: w.step_count,
-            time_s: w.time,
-            positions: p.pos.iter().map(|x| f(*x)).collect(),
-            radii: p.radius.iter().map(|r| *r as f32).collect(),
-            displacement: (0..p.len()).map(|i| f(p.displacement(i))).collect(),
-            damage: w.particle_damage().into_iter().map(|d| d as f32).collect(),
-            broken,
+            frame: Frame::of(session),
             samples: session.samples().to_vec(),
-            platens: w
-                .planes
-                .iter()
-                .map(|pl| (f(pl.point), f(pl.normal)))
-                .collect(),
+            recording: None,
+            notice: None,
+            setup: format!(
+                "{} spheres, {} bonds, N_c {:.2}, porosity {:.3}, alpha {:.3} ({}), dt {:.2e} s",
+                w.particles.len(),
+                w.bonds.len(),
+                session.packing.coordination,
+                session.packing.porosity,
+                session.alpha,
+                session.alpha_mode.label(),
+                w.dt
+            ),
         }
+    }
+
+    pub fn step(&self) -> u64 {
+        self.frame.step
     }
 }
 
@@ -194,15 +176,28 @@ fn solver_loop(
     shared: &Shared,
 ) {
     let set_state = |s: RunState| *shared.state.lock().unwrap_or_else(|e| e.into_inner()) = s;
-    let publish = |session: &Session| {
-        let snap = Arc::new(Snapshot::of(session));
-        *shared.snapshot.lock().unwrap_or_else(|e| e.into_inner()) = Some(snap);
+    let mut notice: Option<String> = None;
+    let publish = |session: &Session, recorder: &Option<Recorder>, notice: &Option<String>| {
+        let mut snap = Snapshot::of(session);
+        snap.recording = recorder
+            .as_ref()
+            .map(|r| (r.path().to_path_buf(), r.frames()));
+        snap.notice = notice.clone();
+        *shared.snapshot.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(snap));
     };
     let mut session = match Session::new(spec, &options) {
         Ok(s) => s,
         Err(e) => return set_state(RunState::Failed(e.to_string())),
     };
-    publish(&session);
+    let mut recorder: Option<Recorder> = None;
+    // Finish a recording, saying how it went.
+    let finish = |recorder: &mut Option<Recorder>, session: &Session| -> Option<String> {
+        recorder.take().map(|mut r| match r.finish(session) {
+            Ok(()) => format!("recorded {} frames to {}", r.frames(), r.path().display()),
+            Err(e) => e.to_string(),
+        })
+    };
+    publish(&session, &recorder, &notice);
     let mut running = !paused;
     let mut budget: Option<u64> = None;
     set_state(if running {
@@ -216,21 +211,30 @@ fn solver_loop(
             match rx.try_recv() {
                 Ok(c) => Some(c),
                 Err(TryRecvError::Empty) => None,
-                Err(TryRecvError::Disconnected) => return,
+                Err(TryRecvError::Disconnected) => {
+                    finish(&mut recorder, &session);
+                    return;
+                }
             }
         } else {
             match rx.recv() {
                 Ok(c) => Some(c),
-                Err(_) => return,
+                Err(_) => {
+                    finish(&mut recorder, &session);
+                    return;
+                }
             }
         };
         match command {
-            Some(Command::Stop) => return,
+            Some(Command::Stop) => {
+                finish(&mut recorder, &session);
+                return;
+            }
             Some(Command::Pause) => {
                 running = false;
                 budget = None;
                 set_state(RunState::Paused);
-                publish(&session);
+                publish(&session, &recorder, &notice);
                 continue;
             }
             Some(Command::Resume) => {
@@ -241,14 +245,41 @@ fn solver_loop(
                 running = true;
                 budget = Some(n);
             }
+            Some(Command::Record(path, opts)) => {
+                let previous = finish(&mut recorder, &session)
+                    .map(|n| format!("{n}; "))
+                    .unwrap_or_default();
+                notice = Some(match Recorder::create(&path, &session, opts) {
+                    Ok(mut r) => match r.update(&session) {
+                        Ok(()) => {
+                            recorder = Some(r);
+                            format!("{previous}recording to {}", path.display())
+                        }
+                        Err(e) => format!("{previous}{e}"),
+                    },
+                    Err(e) => format!("{previous}{e}"),
+                });
+                publish(&session, &recorder, &notice);
+                continue;
+            }
+            Some(Command::StopRecording) => {
+                if let Some(n) = finish(&mut recorder, &session) {
+                    notice = Some(n);
+                }
+                publish(&session, &recorder, &notice);
+                continue;
+            }
             None => {}
         }
         if !running {
             continue;
         }
         if session.finished() {
+            if let Some(n) = finish(&mut recorder, &session) {
+                notice = Some(n);
+            }
             set_state(RunState::Finished);
-            publish(&session);
+            publish(&session, &recorder, &notice);
             running = false;
             continue;
         }
@@ -260,7 +291,14 @@ fn solver_loop(
             if chunk == 0 {
                 break;
             }
-            match session.advance(chunk) {
+            let result = session.advance(chunk);
+            if let Some(r) = recorder.as_mut()
+                && let Err(e) = r.update(&session)
+            {
+                notice = Some(e.to_string());
+                recorder = None;
+            }
+            match result {
                 Ok(p) => {
                     if let Some(b) = budget.as_mut() {
                         *b -= chunk;
@@ -270,12 +308,20 @@ fn solver_loop(
                     }
                 }
                 Err(e) => {
-                    publish(&session);
+                    if let Some(n) = finish(&mut recorder, &session) {
+                        notice = Some(n);
+                    }
+                    publish(&session, &recorder, &notice);
                     return set_state(RunState::Failed(e.to_string()));
                 }
             }
         }
-        publish(&session);
+        if session.finished()
+            && let Some(n) = finish(&mut recorder, &session)
+        {
+            notice = Some(n);
+        }
+        publish(&session, &recorder, &notice);
         if budget == Some(0) {
             running = false;
             budget = None;

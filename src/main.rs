@@ -33,6 +33,44 @@ enum Command {
     Validate(ValidateArgs),
     /// Time the step loop of a cement UCS run.
     Bench(BenchArgs),
+    /// Draw a saved frame (`demlab run --frame F.json`) as PNG, from any camera.
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// A frame saved by `demlab run --frame`.
+    frame: PathBuf,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+    /// Colour field: damage, displacement-x/-y/-z, displacement, broken-mode, axial-stress.
+    #[arg(long, default_value = "damage", value_parser = demlab::render::ColorField::parse)]
+    field: demlab::render::ColorField,
+    /// Camera: front, top or oblique (default: top for discs, front otherwise).
+    #[arg(long, value_parser = demlab::render::View::parse)]
+    view: Option<demlab::render::View>,
+    /// Orbit camera instead: degrees about the axis from the front (with --pitch).
+    #[arg(long)]
+    yaw: Option<f64>,
+    /// Orbit camera: degrees above the horizontal plane.
+    #[arg(long, default_value_t = 20.0)]
+    pitch: f64,
+    /// Perspective with the eye this many specimen sizes away (default: orthographic).
+    #[arg(long)]
+    perspective: Option<f64>,
+    /// Cut the specimen open through its axis (Fig. 18).
+    #[arg(long)]
+    section: bool,
+    /// Hide the broken-bond markers.
+    #[arg(long)]
+    no_broken: bool,
+    #[arg(long, default_value_t = 1024)]
+    width: u32,
+    #[arg(long, default_value_t = 1024)]
+    height: u32,
+    #[arg(long, default_value_t = 1.0)]
+    zoom: f64,
 }
 
 #[derive(clap::Args)]
@@ -111,9 +149,19 @@ struct CommonRun {
     /// Also render a frame every K steps (with --png).
     #[arg(long)]
     png_every: Option<u64>,
-    /// Colour field of the renders: damage, displacement-x, displacement, broken-mode.
+    /// Colour field of the renders and the recording: damage, displacement-x, -y, -z,
+    /// displacement, broken-mode, axial-stress.
     #[arg(long, default_value = "damage", value_parser = demlab::render::ColorField::parse)]
     png_field: demlab::render::ColorField,
+    /// Record the run to a Rerun .rrd file.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Log the particles to the recording every K steps (the curves at every sample).
+    #[arg(long, default_value_t = 1000)]
+    record_every: u64,
+    /// Save the end state as a frame (JSON) that `demlab render` draws again.
+    #[arg(long)]
+    frame: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -160,6 +208,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Pack(args)) => pack(args),
         Some(Command::Validate(args)) => validate(args),
         Some(Command::Bench(args)) => bench(args),
+        Some(Command::Render(args)) => render_frame(args),
     }
 }
 
@@ -245,9 +294,35 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let mut next_frame = opts.png_every.unwrap_or(u64::MAX);
+    let mut recorder = match &opts.record {
+        Some(path) => {
+            if let Some(dir) = path.parent()
+                && !dir.as_os_str().is_empty()
+            {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            anyhow::ensure!(opts.record_every >= 1, "--record-every must be at least 1");
+            let mut r = demlab::record::Recorder::create(
+                path,
+                &session,
+                demlab::record::RecordOptions {
+                    every: opts.record_every,
+                    field: opts.png_field,
+                },
+            )?;
+            r.update(&session)?;
+            Some(r)
+        }
+        None => None,
+    };
+    let interrupted = interrupt_flag();
     let outcome = loop {
         let chunk = opts.png_every.map_or(200, |k| k.clamp(1, 200));
         let r = session.advance(chunk);
+        if let Some(rec) = recorder.as_mut() {
+            rec.update(&session)?;
+        }
         for s in &session.samples()[written..] {
             writeln!(csv, "{}", s.csv_row())?;
         }
@@ -270,9 +345,13 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
             next_frame += opts.png_every.unwrap_or(u64::MAX);
         }
         match r {
-            Err(e) => break Err(e),
+            Err(e) => break Err(e.to_string()),
             Ok(Progress::Finished) => break Ok(()),
             Ok(Progress::Running) => {}
+        }
+        if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
+            session.stop("interrupted (Ctrl-C)");
+            break Err("interrupted (Ctrl-C)".to_string());
         }
         if let Some(m) = opts.max_steps
             && session.world().step_count >= m
@@ -290,6 +369,21 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     };
     bar.finish_and_clear();
     csv.flush()?;
+    if let Some(mut rec) = recorder.take() {
+        rec.finish(&session)?;
+        println!(
+            "recorded {} frames to {} ({:.1} MB)",
+            rec.frames(),
+            rec.path().display(),
+            std::fs::metadata(rec.path()).map_or(0.0, |m| m.len() as f64 / 1e6)
+        );
+    }
+    if let Some(path) = &opts.frame {
+        let frame = demlab::frame::Frame::of(&session);
+        std::fs::write(path, serde_json::to_string(&frame)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote the end frame to {}", path.display());
+    }
     let summary = session.summary();
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("cannot write {}", json_path.display()))?;
@@ -453,9 +547,10 @@ fn write_render(
     field: demlab::render::ColorField,
     section: bool,
 ) -> Result<()> {
-    use demlab::render::{RenderOptions, axial_section, default_view, render, session_caption};
+    use demlab::render::{RenderOptions, axial_section, default_view, render};
     let view = default_view(session.specimen.test());
-    let mut caption = session_caption(session);
+    let frame = demlab::frame::Frame::of(session);
+    let mut caption = frame.caption.clone();
     if section {
         caption.push("section through the axis".into());
     }
@@ -467,7 +562,76 @@ fn write_render(
         caption,
         ..RenderOptions::default()
     };
-    render(session.world(), &opts)
+    render(&frame, &opts)
         .save(path)
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// A flag that Ctrl-C raises: the run loop sees it, stops the session and finishes the CSV,
+/// summary and recording before exiting.
+fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static FLAG: std::sync::OnceLock<std::sync::Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = std::sync::Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        // A second Ctrl-C while finishing exits at once.
+        let _ = ctrlc::set_handler(move || {
+            if f.swap(true, Ordering::Relaxed) {
+                std::process::exit(130);
+            }
+        });
+        flag
+    })
+    .clone()
+}
+
+fn render_frame(args: RenderArgs) -> Result<()> {
+    use demlab::render::{RenderOptions, View, axial_section, render};
+    let frame = demlab::frame::Frame::load(&args.frame).map_err(anyhow::Error::msg)?;
+    anyhow::ensure!(
+        (64..=8192).contains(&args.width) && (64..=8192).contains(&args.height),
+        "--width and --height must be between 64 and 8192 pixels"
+    );
+    anyhow::ensure!(
+        args.zoom.is_finite() && args.zoom > 0.0,
+        "--zoom must be a positive number"
+    );
+    let view = match (args.yaw, args.view) {
+        (Some(yaw), _) => View::Orbit {
+            yaw_deg: yaw,
+            pitch_deg: args.pitch,
+        },
+        (None, Some(v)) => v,
+        (None, None) if frame.test == "BTS" || frame.test == "bts" => View::Top,
+        (None, None) => View::Front,
+    };
+    let mut caption = frame.caption.clone();
+    if args.section {
+        caption.push("section through the axis".into());
+    }
+    let opts = RenderOptions {
+        width: args.width,
+        height: args.height,
+        view,
+        perspective: args.perspective,
+        zoom: args.zoom,
+        section: args.section.then(|| axial_section(view)),
+        field: args.field,
+        show_broken: !args.no_broken,
+        caption,
+        ..RenderOptions::default()
+    };
+    let t0 = Instant::now();
+    let img = render(&frame, &opts);
+    img.save(&args.out)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    println!(
+        "rendered {} spheres, {} broken bonds in {:.3} s to {}",
+        frame.len(),
+        frame.broken.len(),
+        t0.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
 }

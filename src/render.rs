@@ -1,13 +1,13 @@
 //! A small software renderer for crack patterns and stress–strain curves (PNG, no GPU).
 //!
 //! Spheres are drawn as shaded discs with a depth buffer (orthographic or perspective
-//! camera), optionally cut open by a section plane (as Fig. 18), coloured by a field with a
-//! legend bar (damage, x-displacement as Fig. 21, broken-bond mode as Fig. 17), with broken
-//! bonds marked on top and a caption. Deterministic and single-threaded: a 42,000-sphere frame
-//! at 1024² takes a few tens of milliseconds.
+//! camera, preset or orbiting), optionally cut open by a section plane (as Fig. 18), coloured
+//! by a field with a legend bar (damage, x-displacement as Fig. 21, broken-bond mode as
+//! Fig. 17, axial stress), with broken bonds marked on top and a caption. It draws a
+//! [`Frame`], so the command line, the recorder and the desktop lab share it. Deterministic
+//! and single-threaded: a 42,000-sphere frame at 1024² takes a few tens of milliseconds.
 
-use crate::law::BondStatus;
-use crate::world::World;
+use crate::frame::{FailureMode, Frame};
 use font8x8::{BASIC_FONTS, UnicodeFonts};
 use glam::DVec3;
 use image::{Rgb, RgbImage};
@@ -20,31 +20,70 @@ pub enum ColorField {
     Damage,
     /// Displacement along x from the start [m], diverging map symmetric about 0 (Fig. 21).
     DisplacementX,
+    /// Displacement along y [m], diverging.
+    DisplacementY,
+    /// Displacement along z (the loading axis of cylinders) [m], diverging.
+    DisplacementZ,
     /// Displacement magnitude [m].
     Displacement,
     /// Failure mode of the sphere's broken bonds: intact grey, tension red, shear blue,
     /// both purple (Fig. 17).
     BrokenMode,
+    /// Compressive axial stress of the sphere from its bond forces [MPa], diverging.
+    AxialStress,
 }
 
 impl ColorField {
+    /// Every field, in the order a menu lists them.
+    pub const ALL: [ColorField; 7] = [
+        ColorField::Damage,
+        ColorField::DisplacementX,
+        ColorField::DisplacementY,
+        ColorField::DisplacementZ,
+        ColorField::Displacement,
+        ColorField::BrokenMode,
+        ColorField::AxialStress,
+    ];
+
     pub fn parse(s: &str) -> Result<ColorField, String> {
         match s {
             "damage" => Ok(ColorField::Damage),
             "dispx" | "displacement-x" => Ok(ColorField::DisplacementX),
+            "dispy" | "displacement-y" => Ok(ColorField::DisplacementY),
+            "dispz" | "displacement-z" => Ok(ColorField::DisplacementZ),
             "disp" | "displacement" => Ok(ColorField::Displacement),
             "mode" | "broken-mode" => Ok(ColorField::BrokenMode),
+            "stress" | "axial-stress" => Ok(ColorField::AxialStress),
             _ => Err(format!(
-                "{s}: must be damage, displacement-x, displacement or broken-mode"
+                "{s}: must be damage, displacement-x, displacement-y, displacement-z, \
+                 displacement, broken-mode or axial-stress"
             )),
         }
     }
-    fn title(self) -> &'static str {
+
+    /// The name `parse` reads, for file names and menus.
+    pub fn key(self) -> &'static str {
+        match self {
+            ColorField::Damage => "damage",
+            ColorField::DisplacementX => "displacement-x",
+            ColorField::DisplacementY => "displacement-y",
+            ColorField::DisplacementZ => "displacement-z",
+            ColorField::Displacement => "displacement",
+            ColorField::BrokenMode => "broken-mode",
+            ColorField::AxialStress => "axial-stress",
+        }
+    }
+
+    /// The legend's title.
+    pub fn title(self) -> &'static str {
         match self {
             ColorField::Damage => "bond damage",
             ColorField::DisplacementX => "x-displacement [mm]",
+            ColorField::DisplacementY => "y-displacement [mm]",
+            ColorField::DisplacementZ => "z-displacement [mm]",
             ColorField::Displacement => "displacement [mm]",
             ColorField::BrokenMode => "broken bonds: tension / shear",
+            ColorField::AxialStress => "axial stress, compression + [MPa]",
         }
     }
 }
@@ -58,6 +97,41 @@ pub enum View {
     Top,
     /// From the front, 30° above, rotated 30° about the axis.
     Oblique,
+    /// Orbiting: `yaw_deg` about the z axis from the front, `pitch_deg` above the x–y plane
+    /// (clamped to ±89°); the picture fits the specimen's bounding sphere, so the scale stays
+    /// put while the camera turns.
+    Orbit { yaw_deg: f64, pitch_deg: f64 },
+}
+
+impl View {
+    pub fn parse(s: &str) -> Result<View, String> {
+        match s {
+            "front" => Ok(View::Front),
+            "top" => Ok(View::Top),
+            "oblique" => Ok(View::Oblique),
+            _ => Err(format!("{s}: must be front, top or oblique")),
+        }
+    }
+
+    /// Camera axes: right, up and forward (into the picture).
+    fn axes(self) -> (DVec3, DVec3, DVec3) {
+        let orbit = |yaw: f64, pitch: f64| {
+            let (yaw, pitch) = (yaw.to_radians(), pitch.clamp(-89.0, 89.0).to_radians());
+            let fwd = DVec3::new(
+                yaw.sin() * pitch.cos(),
+                yaw.cos() * pitch.cos(),
+                -pitch.sin(),
+            );
+            let right = fwd.cross(DVec3::Z).normalize();
+            (right, right.cross(fwd), fwd)
+        };
+        match self {
+            View::Front => (DVec3::X, DVec3::Z, DVec3::Y),
+            View::Top => (DVec3::X, DVec3::Y, -DVec3::Z),
+            View::Oblique => orbit(30.0, 30.0),
+            View::Orbit { yaw_deg, pitch_deg } => orbit(yaw_deg, pitch_deg),
+        }
+    }
 }
 
 /// A half-space to cut away: particles with `(x − point)·normal > 0` are hidden.
@@ -74,10 +148,16 @@ pub struct RenderOptions {
     pub view: View,
     /// `None`: orthographic; `Some(f)`: perspective with the eye f specimen-sizes away.
     pub perspective: Option<f64>,
+    /// 1 fits the specimen; 2 shows it twice as large.
+    pub zoom: f64,
+    /// Shift of the picture centre in fractions of the specimen size (right, up).
+    pub pan: [f64; 2],
     pub section: Option<Section>,
     pub field: ColorField,
     /// Mark broken bonds at their contact points.
     pub show_broken: bool,
+    /// Draw the legend bar.
+    pub legend: bool,
     /// Lines of text at the top.
     pub caption: Vec<String>,
 }
@@ -89,9 +169,12 @@ impl Default for RenderOptions {
             height: 1024,
             view: View::Front,
             perspective: None,
+            zoom: 1.0,
+            pan: [0.0, 0.0],
             section: None,
             field: ColorField::Damage,
             show_broken: false,
+            legend: true,
             caption: Vec::new(),
         }
     }
@@ -102,6 +185,15 @@ const INK: Rgb<u8> = Rgb([30, 30, 30]);
 const TENSION: [f64; 3] = [0.85, 0.15, 0.1];
 const SHEAR: [f64; 3] = [0.1, 0.35, 0.9];
 const INTACT: [f64; 3] = [0.78, 0.78, 0.76];
+
+/// The marker colour of a failure mode (tension red, shear blue), as RGB bytes.
+pub fn mode_color(mode: FailureMode) -> [u8; 3] {
+    to_rgb(match mode {
+        FailureMode::Tension => TENSION,
+        FailureMode::Shear => SHEAR,
+    })
+    .0
+}
 
 /// A perceptually ordered map from 0 to 1 (dark blue → teal → yellow, viridis-like).
 pub fn sequential(t: f64) -> [f64; 3] {
@@ -165,7 +257,7 @@ impl Camera {
         let q = p - self.center;
         let depth = q.dot(self.forward);
         let k = match self.eye_distance {
-            Some(e) => e / (e + depth),
+            Some(e) => e / (e + depth).max(1e-3 * e),
             None => 1.0,
         };
         let s = self.scale * k;
@@ -178,47 +270,44 @@ impl Camera {
     }
 }
 
-/// Per-sphere values of a field, and the range the legend shows.
-fn field_values(world: &World, field: ColorField) -> (Vec<[f64; 3]>, f64, f64) {
-    let p = &world.particles;
+/// Per-sphere colours of a field, and the range the legend shows.
+pub fn field_colors(frame: &Frame, field: ColorField) -> (Vec<[f64; 3]>, f64, f64) {
+    let diverging_of = |v: Vec<f64>, unit: f64| {
+        let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12);
+        (
+            v.iter().map(|x| diverging(x / m)).collect(),
+            -m * unit,
+            m * unit,
+        )
+    };
+    let component = |k: usize| frame.displacement.iter().map(|u| u[k] as f64).collect();
     match field {
-        ColorField::Damage => {
-            let d = world.particle_damage();
-            (d.iter().map(|v| sequential(*v)).collect(), 0.0, 1.0)
-        }
-        ColorField::DisplacementX => {
-            let ux: Vec<f64> = (0..p.len()).map(|i| p.displacement(i).x).collect();
-            let m = ux.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-12);
-            (
-                ux.iter().map(|v| diverging(v / m)).collect(),
-                -m * 1e3,
-                m * 1e3,
-            )
-        }
+        ColorField::Damage => (
+            frame.damage.iter().map(|v| sequential(*v as f64)).collect(),
+            0.0,
+            1.0,
+        ),
+        ColorField::DisplacementX => diverging_of(component(0), 1e3),
+        ColorField::DisplacementY => diverging_of(component(1), 1e3),
+        ColorField::DisplacementZ => diverging_of(component(2), 1e3),
         ColorField::Displacement => {
-            let u: Vec<f64> = (0..p.len()).map(|i| p.displacement(i).length()).collect();
+            let u: Vec<f64> = frame
+                .displacement
+                .iter()
+                .map(|u| (u[0] as f64).hypot(u[1] as f64).hypot(u[2] as f64))
+                .collect();
             let m = u.iter().fold(0.0f64, |a, v| a.max(*v)).max(1e-12);
             (u.iter().map(|v| sequential(v / m)).collect(), 0.0, m * 1e3)
         }
+        ColorField::AxialStress => diverging_of(
+            frame.axial_stress_mpa.iter().map(|v| *v as f64).collect(),
+            1.0,
+        ),
         ColorField::BrokenMode => {
-            let mut tension = vec![false; p.len()];
-            let mut shear = vec![false; p.len()];
-            for (b, s) in world.bonds.state.iter().enumerate() {
-                let [i, j] = world.bonds.pairs[b];
-                match s.status {
-                    BondStatus::BrokenTension => {
-                        tension[i as usize] = true;
-                        tension[j as usize] = true;
-                    }
-                    BondStatus::BrokenShear => {
-                        shear[i as usize] = true;
-                        shear[j as usize] = true;
-                    }
-                    BondStatus::Intact => {}
-                }
-            }
-            let c = (0..p.len())
-                .map(|i| match (tension[i], shear[i]) {
+            let c = frame
+                .broken_per_sphere()
+                .into_iter()
+                .map(|[t, s]| match (t > 0, s > 0) {
                     (true, true) => [0.55, 0.2, 0.65],
                     (true, false) => TENSION,
                     (false, true) => SHEAR,
@@ -230,77 +319,73 @@ fn field_values(world: &World, field: ColorField) -> (Vec<[f64; 3]>, f64, f64) {
     }
 }
 
-/// Render the specimen of `world`.
-pub fn render(world: &World, opts: &RenderOptions) -> RgbImage {
+fn v3(a: [f32; 3]) -> DVec3 {
+    DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
+}
+
+/// Render a frame.
+pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
     let (w, h) = (opts.width.max(64), opts.height.max(64));
     let mut img = RgbImage::from_pixel(w, h, BACKGROUND);
-    let p = &world.particles;
-    if p.is_empty() {
+    if frame.is_empty() {
         return img;
     }
-    let (right, up, forward) = match opts.view {
-        View::Front => (DVec3::X, DVec3::Z, DVec3::Y),
-        View::Top => (DVec3::X, DVec3::Y, -DVec3::Z),
-        View::Oblique => {
-            let yaw = 30f64.to_radians();
-            let pitch = 30f64.to_radians();
-            let fwd = DVec3::new(
-                yaw.sin() * pitch.cos(),
-                yaw.cos() * pitch.cos(),
-                -pitch.sin(),
-            );
-            let right = fwd.cross(DVec3::Z).normalize();
-            let up = right.cross(fwd);
-            (right, up, fwd)
-        }
-    };
+    let (right, up, forward) = opts.view.axes();
     // Fit the initial configuration (so a sequence of frames keeps its scale).
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (x, r) in p.initial_pos.iter().zip(&p.radius) {
-        lo = lo.min(*x - *r);
-        hi = hi.max(*x + *r);
-    }
+    let (lo, hi) = (v3(frame.initial_bounds[0]), v3(frame.initial_bounds[1]));
     let center = 0.5 * (lo + hi);
     let extent = hi - lo;
-    let corners = (0..8).map(|k| {
-        DVec3::new(
-            if k & 1 == 0 { -0.5 } else { 0.5 },
-            if k & 2 == 0 { -0.5 } else { 0.5 },
-            if k & 4 == 0 { -0.5 } else { 0.5 },
-        ) * extent
-    });
-    let (mut sw, mut sh): (f64, f64) = (0.0, 0.0);
-    for c in corners {
-        sw = sw.max(2.0 * c.dot(right).abs());
-        sh = sh.max(2.0 * c.dot(up).abs());
-    }
-    let top_margin = 16.0 * opts.caption.len() as f64 + 24.0;
-    let bottom_margin = 70.0;
-    let avail_w = w as f64 * 0.92;
-    let avail_h = h as f64 - top_margin - bottom_margin;
     let size = extent.length();
+    let (sw, sh) = if matches!(opts.view, View::Orbit { .. }) {
+        (size, size)
+    } else {
+        let (mut sw, mut sh): (f64, f64) = (0.0, 0.0);
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { -0.5 } else { 0.5 },
+                if k & 2 == 0 { -0.5 } else { 0.5 },
+                if k & 4 == 0 { -0.5 } else { 0.5 },
+            ) * extent;
+            sw = sw.max(2.0 * c.dot(right).abs());
+            sh = sh.max(2.0 * c.dot(up).abs());
+        }
+        (sw, sh)
+    };
+    let top_margin = 16.0 * opts.caption.len() as f64 + 24.0;
+    let bottom_margin = if opts.legend { 70.0 } else { 12.0 };
+    let avail_w = w as f64 * 0.92;
+    let avail_h = (h as f64 - top_margin - bottom_margin).max(16.0);
+    let zoom = if opts.zoom.is_finite() && opts.zoom > 0.0 {
+        opts.zoom
+    } else {
+        1.0
+    };
     let cam = Camera {
         right,
         up,
         forward,
-        center,
-        scale: (avail_w / sw).min(avail_h / sh),
+        center: center - size * (opts.pan[0] * right + opts.pan[1] * up),
+        scale: zoom * (avail_w / sw.max(1e-12)).min(avail_h / sh.max(1e-12)),
         eye_distance: opts.perspective.map(|f| f * size),
         cx: w as f64 * 0.5,
         cy: top_margin + avail_h * 0.5,
     };
-    let (colors, lo_v, hi_v) = field_values(world, opts.field);
+    let (colors, lo_v, hi_v) = field_colors(frame, opts.field);
     let mut depth = vec![f64::INFINITY; (w * h) as usize];
     let visible = |x: DVec3| match opts.section {
         Some(s) => (x - s.point).dot(s.normal) <= 0.0,
         None => true,
     };
-    for ((&x, &radius), &c) in p.pos.iter().zip(&p.radius).zip(&colors) {
+    for ((&x, &radius), &c) in frame.positions.iter().zip(&frame.radii).zip(&colors) {
+        let (x, radius) = (v3(x), radius as f64);
         if !visible(x) {
             continue;
         }
         let (sx, sy, d, s) = cam.project(x);
         let rad = radius * s;
+        if sx + rad < 0.0 || sy + rad < 0.0 || sx - rad > w as f64 || sy - rad > h as f64 {
+            continue;
+        }
         let (x0, x1) = (
             (sx - rad).floor().max(0.0) as u32,
             (sx + rad).ceil().min(w as f64 - 1.0) as u32,
@@ -332,24 +417,23 @@ pub fn render(world: &World, opts: &RenderOptions) -> RgbImage {
         }
     }
     if opts.show_broken {
-        for (b, st) in world.bonds.state.iter().enumerate() {
-            if !st.status.is_broken() {
-                continue;
-            }
-            let [i, j] = world.bonds.pairs[b];
-            let (i, j) = (i as usize, j as usize);
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let c = p.pos[i] + (p.pos[j] - p.pos[i]) * (ri / (ri + rj));
+        for b in &frame.broken {
+            let c = v3(b.point);
             if !visible(c) {
                 continue;
             }
+            let [i, j] = b.pair;
+            let ri = frame.radii[i as usize] as f64;
+            let rj = frame.radii[j as usize] as f64;
             let (sx, sy, d, s) = cam.project(c);
-            let color = if st.status == BondStatus::BrokenTension {
-                TENSION
-            } else {
-                SHEAR
+            let color = match b.mode {
+                FailureMode::Tension => TENSION,
+                FailureMode::Shear => SHEAR,
             };
             let rad = (0.35 * ri.min(rj) * s).max(1.5);
+            if sx + rad < 0.0 || sy + rad < 0.0 || sx - rad > w as f64 || sy - rad > h as f64 {
+                continue;
+            }
             let (x0, x1) = (
                 (sx - rad).max(0.0) as u32,
                 (sx + rad).min(w as f64 - 1.0) as u32,
@@ -371,10 +455,20 @@ pub fn render(world: &World, opts: &RenderOptions) -> RgbImage {
             }
         }
     }
+    // Large type when the longest line fits, small otherwise.
+    let longest = opts
+        .caption
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u32;
+    let scale = if 16 * longest + 24 <= w { 2 } else { 1 };
     for (k, line) in opts.caption.iter().enumerate() {
-        draw_text(&mut img, 12, 10 + 16 * k as u32, line, INK, 2);
+        draw_text(&mut img, 12, 10 + 8 * scale * k as u32, line, INK, scale);
     }
-    draw_legend(&mut img, opts.field, lo_v, hi_v);
+    if opts.legend {
+        draw_legend(&mut img, opts.field, lo_v, hi_v);
+    }
     img
 }
 
@@ -397,7 +491,10 @@ fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
             for dx in 0..bar_w {
                 let t = dx as f64 / (bar_w - 1) as f64;
                 let c = match field {
-                    ColorField::DisplacementX => diverging(2.0 * t - 1.0),
+                    ColorField::DisplacementX
+                    | ColorField::DisplacementY
+                    | ColorField::DisplacementZ
+                    | ColorField::AxialStress => diverging(2.0 * t - 1.0),
                     _ => sequential(t),
                 };
                 fill_rect(img, x0 + dx, y0, 1, 12, to_rgb(c));
@@ -417,7 +514,7 @@ fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
     let title = field.title();
     draw_text(
         img,
-        (w - 8 * title.len() as u32) / 2,
+        w.saturating_sub(8 * title.len() as u32) / 2,
         y0 - 14,
         title,
         INK,
@@ -635,10 +732,15 @@ pub fn axial_section(view: View) -> Section {
             point: DVec3::ZERO,
             normal: DVec3::Z,
         },
-        _ => Section {
-            point: DVec3::ZERO,
-            normal: -DVec3::Y,
-        },
+        // A plane through the axis facing the camera.
+        _ => {
+            let (_, _, fwd) = view.axes();
+            let n = DVec3::new(fwd.x, fwd.y, 0.0);
+            Section {
+                point: DVec3::ZERO,
+                normal: -n.try_normalize().unwrap_or(DVec3::Y),
+            }
+        }
     }
 }
 
@@ -672,9 +774,19 @@ pub fn session_caption(session: &crate::session::Session) -> Vec<String> {
 
 /// The stress–strain curve of a session as a plot, with the paper's reference values.
 pub fn session_curve(session: &crate::session::Session, width: u32, height: u32) -> RgbImage {
+    curve_plot(&session.specimen, session.samples(), width, height)
+}
+
+/// The stress–strain curve of `samples` of a test on `specimen` as a plot, with the paper's
+/// reference values at the strain of the peak.
+pub fn curve_plot(
+    specimen: &crate::specimen::Specimen,
+    samples: &[crate::lab::Sample],
+    width: u32,
+    height: u32,
+) -> RgbImage {
     use crate::specimen::TestKind;
-    let kind = session.specimen.test();
-    let samples = session.samples();
+    let kind = specimen.test();
     let loading: Vec<&crate::lab::Sample> =
         samples.iter().filter(|s| s.axial_strain > 0.0).collect();
     let pct = |s: &crate::lab::Sample| 100.0 * s.axial_strain;
@@ -716,8 +828,12 @@ pub fn session_curve(session: &crate::session::Session, width: u32, height: u32)
         }
     }
     let mut refs = Vec::new();
-    let peak_strain = 100.0 * session.rig().strain_at_peak;
-    if let Some(r) = session.specimen.reference("peak_stress_mpa") {
+    let peak_strain = 100.0
+        * samples
+            .iter()
+            .max_by(|a, b| a.test_stress_mpa(kind).total_cmp(&b.test_stress_mpa(kind)))
+            .map_or(0.0, |s| s.axial_strain);
+    if let Some(r) = specimen.reference("peak_stress_mpa") {
         if let Some(e) = r.experiment {
             refs.push(("experiment", peak_strain, e));
         }
@@ -725,7 +841,7 @@ pub fn session_curve(session: &crate::session::Session, width: u32, height: u32)
             refs.push(("paper DEM", peak_strain, d));
         }
     }
-    let title = format!("{} ({})", session.specimen.name(), kind.label());
+    let title = format!("{} ({})", specimen.name(), kind.label());
     let y_label = if kind == TestKind::Bts {
         "sigma_t [MPa]"
     } else {

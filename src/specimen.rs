@@ -715,6 +715,43 @@ impl Specimen {
         &self.file.name
     }
 
+    /// The same specimen with another confining pressure [MPa] and/or axial strain rate
+    /// [1/s], checked as the file's own values are (the GUI's loading controls and the
+    /// confinement sweep use this). The text gets a comment that says what changed.
+    pub fn with_loading(
+        &self,
+        confinement_mpa: Option<f64>,
+        axial_strain_rate_per_s: Option<f64>,
+    ) -> Result<Specimen, SpecimenError> {
+        let mut file = self.file.clone();
+        let mut note = String::new();
+        if let Some(mpa) = confinement_mpa {
+            if file.loading.confinement_psi.is_some() {
+                file.loading.confinement_psi = Some(mpa * 1e6 / PSI);
+            } else {
+                file.loading.confinement_mpa = Some(mpa);
+            }
+            note.push_str(&format!("\n# run with confinement {mpa} MPa"));
+        }
+        if let Some(rate) = axial_strain_rate_per_s {
+            file.loading.axial_strain_rate_per_s = rate;
+            note.push_str(&format!("\n# run with axial strain rate {rate} 1/s"));
+        }
+        if note.is_empty() {
+            return Ok(self.clone());
+        }
+        Specimen::from_file(file, format!("{}{note}\n", self.text), &self.origin)
+    }
+
+    /// The confining pressure in the unit the file uses: (value, "psi" or "MPa").
+    pub fn confinement_in_file_unit(&self) -> (f64, &'static str) {
+        if self.file.loading.confinement_psi.is_some() {
+            (self.confinement / PSI, "psi")
+        } else {
+            (self.confinement * 1e-6, "MPa")
+        }
+    }
+
     pub fn test(&self) -> TestKind {
         self.file.test
     }

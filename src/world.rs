@@ -782,6 +782,37 @@ impl World {
             .collect()
     }
 
+    /// Compressive axial stress per particle [Pa], the Love–Weber average of its bond forces:
+    /// σ_i = −(1/V_i) Σ_b l_z f_z with l the branch vector from the centre to the contact
+    /// point and f the bond force on the particle; V_i = (4/3)π r_i³ / solid_fraction, so the
+    /// cells fill the specimen. Bonds only (broken ones still carry compression); frictional
+    /// contacts of never-bonded pairs are left out, they carry little before the peak.
+    pub fn particle_axial_stress(&self, solid_fraction: f64) -> Vec<f64> {
+        let p = &self.particles;
+        let sf = solid_fraction.clamp(0.05, 1.0);
+        (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let r = p.radius[i];
+                let volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r / sf;
+                let sum: f64 = self
+                    .bonds_of(i)
+                    .iter()
+                    .map(|&b| {
+                        let b = b as usize;
+                        let [a, c] = self.bonds.pairs[b];
+                        let (a, c) = (a as usize, c as usize);
+                        let (other, sign) = if a == i { (c, 1.0) } else { (a, -1.0) };
+                        let ro = p.radius[other];
+                        let branch = (p.pos[other] - p.pos[i]) * (r / (r + ro));
+                        branch.z * sign * self.bonds.force[b].z
+                    })
+                    .sum();
+                -sum / volume
+            })
+            .collect()
+    }
+
     /// Bytes held by the particle, bond, contact and wall arrays (capacity, not length).
     pub fn memory_bytes(&self) -> usize {
         fn cap<T>(v: &Vec<T>) -> usize {

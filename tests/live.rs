@@ -37,26 +37,26 @@ fn commands_drive_the_solver_thread_and_snapshots_follow() {
         r.state() == RunState::Paused
     });
     let first = run.latest().expect("a snapshot of the prepared specimen");
-    assert_eq!(first.step, 0);
-    assert_eq!(first.positions.len(), 400);
-    assert_eq!(first.radii.len(), 400);
+    assert_eq!(first.step(), 0);
+    assert_eq!(first.frame.positions.len(), 400);
+    assert_eq!(first.frame.radii.len(), 400);
 
     run.send(Command::Step(120));
     wait_for(&run, "120 steps", |r| {
-        r.state() == RunState::Paused && r.latest().is_some_and(|s| s.step == 120)
+        r.state() == RunState::Paused && r.latest().is_some_and(|s| s.step() == 120)
     });
     assert_eq!(run.latest().unwrap().samples.len(), 12);
 
     run.send(Command::Resume);
     wait_for(&run, "running on", |r| {
-        r.latest().is_some_and(|s| s.step > 500)
+        r.latest().is_some_and(|s| s.step() > 500)
     });
     run.send(Command::Pause);
     wait_for(&run, "paused", |r| r.state() == RunState::Paused);
-    let held = run.latest().unwrap().step;
+    let held = run.latest().unwrap().step();
     std::thread::sleep(Duration::from_millis(200));
     assert_eq!(
-        run.latest().unwrap().step,
+        run.latest().unwrap().step(),
         held,
         "a paused run does not step"
     );

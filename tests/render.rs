@@ -1,5 +1,6 @@
 //! The software renderer: image size, the section plane, colours that follow the field.
 
+use demlab::frame::Frame;
 use demlab::law::LawParams;
 use demlab::particles::Particles;
 use demlab::render::{ColorField, RenderOptions, Section, View, diverging, render, sequential};
@@ -39,7 +40,7 @@ fn opts(field: ColorField, section: Option<Section>) -> RenderOptions {
 #[test]
 fn image_has_the_requested_size_and_draws_both_spheres() {
     let w = two_spheres();
-    let img = render(&w, &opts(ColorField::Damage, None));
+    let img = render(&Frame::of_world(&w, 0.64), &opts(ColorField::Damage, None));
     assert_eq!(img.dimensions(), (400, 300));
     let bg = *img.get_pixel(2, 150);
     // The left third and the right third each contain sphere pixels.
@@ -50,12 +51,15 @@ fn image_has_the_requested_size_and_draws_both_spheres() {
 #[test]
 fn the_section_plane_hides_the_half_in_front_of_it() {
     let w = two_spheres();
-    let bg = *render(&w, &opts(ColorField::Damage, None)).get_pixel(2, 150);
+    let bg = *render(&Frame::of_world(&w, 0.64), &opts(ColorField::Damage, None)).get_pixel(2, 150);
     let cut = Section {
         point: DVec3::ZERO,
         normal: -DVec3::Y,
     };
-    let img = render(&w, &opts(ColorField::Damage, Some(cut)));
+    let img = render(
+        &Frame::of_world(&w, 0.64),
+        &opts(ColorField::Damage, Some(cut)),
+    );
     let drawn = |x0: u32, x1: u32| (x0..x1).any(|x| *img.get_pixel(x, 150) != bg);
     assert!(!drawn(60, 190), "the front sphere (y < 0) is cut away");
     assert!(drawn(210, 340), "the back sphere stays");
@@ -66,7 +70,10 @@ fn colours_follow_the_displacement_field() {
     let mut w = two_spheres();
     w.particles.pos[0].x -= 1e-4; // left sphere moves −x, right one +x
     w.particles.pos[1].x += 1e-4;
-    let img = render(&w, &opts(ColorField::DisplacementX, None));
+    let img = render(
+        &Frame::of_world(&w, 0.64),
+        &opts(ColorField::DisplacementX, None),
+    );
     // Find the brightest-shaded pixel row through each sphere centre and compare hues.
     let row = 150;
     let left: Vec<_> = (60..190).map(|x| *img.get_pixel(x, row)).collect();
@@ -89,4 +96,57 @@ fn colour_maps_run_between_their_ends() {
     let w = diverging(0.0);
     assert!(w.iter().all(|c| *c > 0.9));
     assert!(diverging(-1.0)[2] > 0.5 && diverging(1.0)[0] > 0.6);
+}
+
+#[test]
+fn an_orbit_camera_sees_the_back_sphere_in_front_after_half_a_turn() {
+    // Front view: the left sphere (x < 0) is nearer. Turned 180° about z, the camera looks
+    // from behind: the right sphere is nearer and appears on the left.
+    let mut w = two_spheres();
+    w.particles.pos[0].x -= 1e-4;
+    w.particles.pos[1].x += 1e-4;
+    let frame = Frame::of_world(&w, 0.64);
+    let o = |yaw: f64| RenderOptions {
+        view: View::Orbit {
+            yaw_deg: yaw,
+            pitch_deg: 0.0,
+        },
+        ..opts(ColorField::DisplacementX, None)
+    };
+    let reds_left = |img: &image::RgbImage| {
+        (0..200)
+            .filter(|&x| {
+                let p = img.get_pixel(x, 150);
+                p[0] as i32 > p[2] as i32 + 40
+            })
+            .count()
+    };
+    let front = render(&frame, &o(0.0));
+    let back = render(&frame, &o(180.0));
+    assert_eq!(
+        reds_left(&front),
+        0,
+        "from the front the +x (red) sphere is on the right"
+    );
+    assert!(reds_left(&back) > 20, "from behind it is on the left");
+}
+
+#[test]
+fn a_frame_survives_its_json_round_trip_and_bad_frames_are_refused() {
+    let mut w = two_spheres();
+    w.particles.pos[1].x += 1e-4;
+    let frame = Frame::of_world(&w, 0.64);
+    let dir = std::env::temp_dir().join(format!("demlab-frame-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("f.json");
+    std::fs::write(&path, serde_json::to_string(&frame).unwrap()).unwrap();
+    let back = Frame::load(&path).unwrap();
+    assert_eq!(back.positions, frame.positions);
+    assert_eq!(back.displacement, frame.displacement);
+    let mut bad = frame.clone();
+    bad.damage.pop();
+    std::fs::write(&path, serde_json::to_string(&bad).unwrap()).unwrap();
+    let err = Frame::load(&path).unwrap_err();
+    assert!(err.contains("damage") && err.contains("f.json"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
 }

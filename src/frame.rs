@@ -1,0 +1,225 @@
+//! A frame: what a picture, a recording and the desktop lab show of a world at one step.
+//!
+//! Display precision (f32: 5 nm on a 5 cm specimen), no solver internals, serialisable so
+//! that `demlab run --frame F.json` can save the end state and `demlab render F.json` can
+//! draw it again from any camera without re-running the test.
+
+use crate::law::BondStatus;
+use crate::session::Session;
+use crate::world::World;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// How a bond failed (Eqs. 46–51): the mode decides the colour of its marker.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FailureMode {
+    Tension,
+    Shear,
+}
+
+/// A broken bond: its two spheres, its contact point and how it failed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BrokenBond {
+    pub pair: [u32; 2],
+    /// The contact point between the two centres, weighted by the radii [m].
+    pub point: [f32; 3],
+    pub mode: FailureMode,
+}
+
+/// A platen: a point on it and its normal into the specimen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlatenFrame {
+    pub point: [f32; 3],
+    pub normal: [f32; 3],
+}
+
+/// One step of a run, for display.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Frame {
+    pub specimen: String,
+    /// "ucs", "triaxial", "usc" or "bts".
+    pub test: String,
+    pub step: u64,
+    pub time_s: f64,
+    pub axial_strain: f64,
+    /// The test's stress (σ_t for BTS, axial stress otherwise) [MPa].
+    pub stress_mpa: f64,
+    /// Lines a picture puts in its caption.
+    pub caption: Vec<String>,
+    pub positions: Vec<[f32; 3]>,
+    pub radii: Vec<f32>,
+    /// Displacement from the start [m].
+    pub displacement: Vec<[f32; 3]>,
+    /// Mean bond damage per sphere, 0 to 1 (broken bonds count 1).
+    pub damage: Vec<f32>,
+    /// Compressive axial stress per sphere from its bond forces (Love–Weber average) [MPa].
+    pub axial_stress_mpa: Vec<f32>,
+    pub broken: Vec<BrokenBond>,
+    pub platens: Vec<PlatenFrame>,
+    /// Box of the initial configuration, spheres included: pictures fit this, so a sequence
+    /// keeps its scale while the specimen deforms.
+    pub initial_bounds: [[f32; 3]; 2],
+}
+
+fn f32x3(v: DVec3) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+/// The broken bonds of a world.
+pub fn broken_bonds(world: &World) -> Vec<BrokenBond> {
+    let p = &world.particles;
+    world
+        .bonds
+        .state
+        .iter()
+        .enumerate()
+        .filter_map(|(b, s)| {
+            let mode = match s.status {
+                BondStatus::Intact => return None,
+                BondStatus::BrokenTension => FailureMode::Tension,
+                BondStatus::BrokenShear => FailureMode::Shear,
+            };
+            let [i, j] = world.bonds.pairs[b];
+            let (iu, ju) = (i as usize, j as usize);
+            let (ri, rj) = (p.radius[iu], p.radius[ju]);
+            Some(BrokenBond {
+                pair: [i, j],
+                point: f32x3(p.pos[iu] + (p.pos[ju] - p.pos[iu]) * (ri / (ri + rj))),
+                mode,
+            })
+        })
+        .collect()
+}
+
+impl Frame {
+    /// A frame of a bare world (no test around it).
+    pub fn of_world(world: &World, solid_fraction: f64) -> Frame {
+        let p = &world.particles;
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (x, r) in p.initial_pos.iter().zip(&p.radius) {
+            lo = lo.min(*x - *r);
+            hi = hi.max(*x + *r);
+        }
+        if p.is_empty() {
+            (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
+        }
+        Frame {
+            step: world.step_count,
+            time_s: world.time,
+            positions: p.pos.iter().map(|x| f32x3(*x)).collect(),
+            radii: p.radius.iter().map(|r| *r as f32).collect(),
+            displacement: (0..p.len()).map(|i| f32x3(p.displacement(i))).collect(),
+            damage: world
+                .particle_damage()
+                .into_iter()
+                .map(|d| d as f32)
+                .collect(),
+            axial_stress_mpa: world
+                .particle_axial_stress(solid_fraction)
+                .into_iter()
+                .map(|s| (s * 1e-6) as f32)
+                .collect(),
+            broken: broken_bonds(world),
+            platens: world
+                .planes
+                .iter()
+                .map(|pl| PlatenFrame {
+                    point: f32x3(pl.point),
+                    normal: f32x3(pl.normal),
+                })
+                .collect(),
+            initial_bounds: [f32x3(lo), f32x3(hi)],
+            ..Frame::default()
+        }
+    }
+
+    /// A frame of a session, with its caption (test, spheres, step, strain, stress, bonds).
+    pub fn of(session: &Session) -> Frame {
+        let w = session.world();
+        let mut f = Frame::of_world(w, 1.0 - session.packing.porosity);
+        let kind = session.specimen.test();
+        f.specimen = session.specimen.name().to_string();
+        f.test = kind.label().to_string();
+        if let Some(s) = session.latest() {
+            f.axial_strain = s.axial_strain;
+            f.stress_mpa = s.test_stress_mpa(kind);
+        }
+        f.caption = crate::render::session_caption(session);
+        f
+    }
+
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Broken bonds per sphere: (tension, shear).
+    pub fn broken_per_sphere(&self) -> Vec<[u16; 2]> {
+        let mut n = vec![[0u16; 2]; self.len()];
+        for b in &self.broken {
+            let k = match b.mode {
+                FailureMode::Tension => 0,
+                FailureMode::Shear => 1,
+            };
+            for i in b.pair {
+                if let Some(c) = n.get_mut(i as usize) {
+                    c[k] = c[k].saturating_add(1);
+                }
+            }
+        }
+        n
+    }
+
+    /// (broken in tension, broken in shear).
+    pub fn broken_counts(&self) -> (usize, usize) {
+        let t = self
+            .broken
+            .iter()
+            .filter(|b| b.mode == FailureMode::Tension)
+            .count();
+        (t, self.broken.len() - t)
+    }
+
+    /// Check that the per-sphere arrays agree in length and the broken bonds name spheres
+    /// that exist (a frame file may come from anywhere).
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.len();
+        for (name, len) in [
+            ("radii", self.radii.len()),
+            ("displacement", self.displacement.len()),
+            ("damage", self.damage.len()),
+            ("axial_stress_mpa", self.axial_stress_mpa.len()),
+        ] {
+            if len != n {
+                return Err(format!(
+                    "field `{name}` has {len} entries, `positions` has {n}: they must agree"
+                ));
+            }
+        }
+        if let Some(b) = self
+            .broken
+            .iter()
+            .find(|b| b.pair.iter().any(|&i| i as usize >= n))
+        {
+            return Err(format!(
+                "field `broken` names sphere {:?}, but there are {n} spheres",
+                b.pair
+            ));
+        }
+        Ok(())
+    }
+
+    /// Read a frame saved as JSON, checked.
+    pub fn load(path: &std::path::Path) -> Result<Frame, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let f: Frame = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a demlab frame: {e}", path.display()))?;
+        f.check().map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(f)
+    }
+}

@@ -1,0 +1,452 @@
+//! Headless recording of a run to a Rerun `.rrd` file (through `re_sdk`, no viewer).
+//!
+//! What a recording holds (entity paths are part of the interface: tests and blueprints use
+//! them):
+//! - `specimen/particles`: `Points3D` (positions as f32, radii, colour of the chosen field),
+//!   with the per-sphere fields as their own components: `damage` (mean bond damage),
+//!   `displacement` (vector, m), `displacement_x` (m), `broken_bonds` (count) and
+//!   `axial_stress_mpa`;
+//! - `specimen/broken_bonds`: `Points3D` at the contact points of the broken bonds, red for
+//!   tension and blue for shear, with a `pair` component naming the two spheres: the crack
+//!   pattern, growing as bonds break;
+//! - `specimen/platens` (line strips: each platen as a square in its plane) and
+//!   `specimen/outline` (static: the specimen's envelope);
+//! - `curves/*`: the stress–strain curve as scalar series (axial and deviatoric stress,
+//!   confinement, lateral stress, σ_t, radial and volumetric strain, broken bonds) and
+//!   `curves/reference/*`, the paper's values as horizontal lines;
+//! - `metadata/specimen` (the specimen file's text) and `metadata/run` (packing figures,
+//!   α, Δt, sphere and bond counts), static.
+//!
+//! Timelines: `step`, `sim_time` (a duration) and `axial_strain_ppm` (axial strain × 10⁶, a
+//! sequence, so the time-series view can plot against strain). The blueprint puts the 3D
+//! view and the curves side by side and selects the strain timeline (the step timeline for
+//! tests with unload–reload cycles, whose strain goes back).
+//!
+//! A recording stays readable when a run ends early: every frame goes to the file sink as
+//! it is logged and [`Recorder::finish`] (also run on drop) flushes it.
+
+use crate::frame::{FailureMode, Frame};
+use crate::lab::Sample;
+use crate::render::{ColorField, field_colors, mode_color};
+use crate::session::Session;
+use crate::specimen::TestKind;
+use re_sdk::RecordingStream;
+use re_sdk::blueprint::{Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView};
+use re_sdk_types::archetypes::{LineStrips3D, Points3D, Scalars, SeriesLines, TextDocument};
+use re_sdk_types::components::{Color, Vector3D};
+use re_sdk_types::external::arrow::array::{ArrayRef, Float32Array, UInt16Array, UInt32Array};
+use re_sdk_types::{AnyValues, components::MediaType};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Errors of the recorder.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot record to {path}: {message}")]
+    Open { path: String, message: String },
+    #[error("recording to {path} failed: {message}")]
+    Log { path: String, message: String },
+}
+
+/// How a run is recorded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordOptions {
+    /// Log the particles every this many steps (the curves are logged at every sample).
+    pub every: u64,
+    /// The colour the particles get in the 3D view.
+    pub field: ColorField,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        RecordOptions {
+            every: 1000,
+            field: ColorField::Damage,
+        }
+    }
+}
+
+/// The timeline that carries the axial strain.
+pub const STRAIN_TIMELINE: &str = "axial_strain_ppm";
+
+/// A run being recorded.
+pub struct Recorder {
+    rec: RecordingStream,
+    path: PathBuf,
+    options: RecordOptions,
+    kind: TestKind,
+    /// The next step at which the particles are logged.
+    next_frame_step: u64,
+    frames: u64,
+    samples_logged: usize,
+    references: Vec<(&'static str, f64)>,
+    radii_logged: bool,
+    finished: bool,
+}
+
+fn log_err(path: &Path, e: impl std::fmt::Display) -> RecordError {
+    RecordError::Log {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The series of the curves and the sample value each one plots.
+type Series = (&'static str, fn(&Sample) -> f64);
+
+fn series_of(kind: TestKind) -> Vec<Series> {
+    let mut s: Vec<Series> = vec![
+        ("axial_stress_mpa", |s| s.axial_stress_mpa),
+        ("radial_strain", |s| s.radial_strain),
+        ("volumetric_strain", |s| s.volumetric_strain),
+        ("broken_bonds", |s| {
+            (s.broken_tension + s.broken_shear) as f64
+        }),
+    ];
+    match kind {
+        TestKind::Triaxial => {
+            s.push(("deviatoric_stress_mpa", |s| s.deviatoric_stress_mpa));
+            s.push(("confinement_mpa", |s| s.confinement_mpa));
+        }
+        TestKind::Usc => s.push(("lateral_stress_mpa", |s| s.lateral_stress_mpa)),
+        TestKind::Bts => {
+            s.push(("bts_stress_mpa", |s| s.bts_stress_mpa));
+            s.push(("bts_load_n", |s| s.bts_load_n));
+        }
+        TestKind::Ucs => {}
+    }
+    s
+}
+
+fn rgb(c: [f64; 3]) -> Color {
+    let b = c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    Color::from_rgb(b[0], b[1], b[2])
+}
+
+impl Recorder {
+    /// Open `path` and log the static parts: metadata, the specimen outline, the blueprint.
+    pub fn create(
+        path: &Path,
+        session: &Session,
+        options: RecordOptions,
+    ) -> Result<Recorder, RecordError> {
+        let kind = session.specimen.test();
+        let has_cycles = !session.specimen.file.loading.cycles.is_empty();
+        let timeline = if has_cycles { "step" } else { STRAIN_TIMELINE };
+        let blueprint = Blueprint::new(Horizontal::new([
+            Spatial3DView::new("specimen")
+                .with_origin("/specimen")
+                .into(),
+            TimeSeriesView::new("stress-strain")
+                .with_origin("/curves")
+                .into(),
+        ]))
+        .with_time_panel(TimePanel::new().with_timeline(timeline));
+        let rec = re_sdk::RecordingStreamBuilder::new("demlab")
+            .recording_name(session.specimen.name())
+            .with_blueprint(blueprint)
+            .save(path)
+            .map_err(|e| RecordError::Open {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        let mut references = Vec::new();
+        if let Some(r) = session.specimen.reference("peak_stress_mpa") {
+            if let Some(e) = r.experiment {
+                references.push(("experiment_peak_mpa", e));
+            }
+            if let Some(d) = r.paper_dem {
+                references.push(("paper_dem_peak_mpa", d));
+            }
+        }
+        let r = Recorder {
+            rec,
+            path: path.to_path_buf(),
+            options,
+            kind,
+            next_frame_step: 0,
+            frames: 0,
+            samples_logged: 0,
+            references,
+            radii_logged: false,
+            finished: false,
+        };
+        r.log_static(session)?;
+        Ok(r)
+    }
+
+    fn log_static(&self, session: &Session) -> Result<(), RecordError> {
+        let e = |x| log_err(&self.path, x);
+        let spec = &session.specimen;
+        self.rec
+            .log_static(
+                "metadata/specimen",
+                &TextDocument::new(format!(
+                    "# {}\n\nFrom `{}`.\n\n```toml\n{}\n```\n",
+                    spec.name(),
+                    spec.origin,
+                    spec.text
+                ))
+                .with_media_type(MediaType::markdown()),
+            )
+            .map_err(e)?;
+        let p = &session.packing;
+        let w = session.world();
+        let run = format!(
+            "# Run\n\n| quantity | value |\n|---|---|\n| test | {} |\n| spheres | {} |\n\
+             | bonds | {} |\n| porosity | {:.4} |\n| N_c | {:.3} |\n| alpha (Eq. 21) | {:.4} ({}) |\n\
+             | alpha from Eq. 22 | {:.4} |\n| dt [s] | {:.4e} |\n| confinement [MPa] | {:.3} |\n\
+             | axial strain rate [1/s] | {} |\n| demlab | {} |\n",
+            spec.test().label(),
+            w.particles.len(),
+            w.bonds.len(),
+            p.porosity,
+            p.coordination,
+            session.alpha,
+            session.alpha_mode.label(),
+            p.alpha,
+            w.dt,
+            spec.confinement * 1e-6,
+            spec.file.loading.axial_strain_rate_per_s,
+            env!("CARGO_PKG_VERSION"),
+        );
+        self.rec
+            .log_static(
+                "metadata/run",
+                &TextDocument::new(run).with_media_type(MediaType::markdown()),
+            )
+            .map_err(e)?;
+        self.rec
+            .log_static(
+                "specimen/outline",
+                &LineStrips3D::new(outline(session))
+                    .with_colors([Color::from_rgb(120, 120, 120)])
+                    .with_radii([(0.002 * spec.envelope.height) as f32]),
+            )
+            .map_err(e)?;
+        for (name, _) in series_of(self.kind) {
+            self.rec
+                .log_static(
+                    format!("curves/{name}"),
+                    &SeriesLines::new().with_names([name]),
+                )
+                .map_err(e)?;
+        }
+        for (name, _) in &self.references {
+            self.rec
+                .log_static(
+                    format!("curves/reference/{name}"),
+                    &SeriesLines::new()
+                        .with_names([*name])
+                        .with_colors([Color::from_rgb(150, 150, 150)]),
+                )
+                .map_err(e)?;
+        }
+        Ok(())
+    }
+
+    fn set_time(&self, step: u64, time_s: f64, strain: f64) {
+        self.rec.set_time_sequence("step", step as i64);
+        self.rec.set_duration_secs("sim_time", time_s);
+        self.rec
+            .set_time_sequence(STRAIN_TIMELINE, (strain * 1e6).round() as i64);
+    }
+
+    /// Log what is new since the last call: every new sample, and the particles if a frame
+    /// is due (every `options.every` steps, and always at the first call).
+    pub fn update(&mut self, session: &Session) -> Result<(), RecordError> {
+        self.log_samples(session)?;
+        if session.world().step_count >= self.next_frame_step {
+            self.log_frame(session)?;
+        }
+        Ok(())
+    }
+
+    fn log_samples(&mut self, session: &Session) -> Result<(), RecordError> {
+        let samples = session.samples();
+        let series = series_of(self.kind);
+        for s in &samples[self.samples_logged.min(samples.len())..] {
+            self.set_time(s.step, s.time_s, s.axial_strain);
+            for (name, value) in &series {
+                self.rec
+                    .log(format!("curves/{name}"), &Scalars::single(value(s)))
+                    .map_err(|e| log_err(&self.path, e))?;
+            }
+        }
+        self.samples_logged = samples.len();
+        Ok(())
+    }
+
+    /// Log the particles, broken bonds and platens now.
+    pub fn log_frame(&mut self, session: &Session) -> Result<(), RecordError> {
+        let frame = Frame::of(session);
+        let e = |x| log_err(&self.path, x);
+        self.set_time(frame.step, frame.time_s, frame.axial_strain);
+        let (colors, _, _) = field_colors(&frame, self.options.field);
+        let mut points = Points3D::new(frame.positions.iter().copied())
+            .with_colors(colors.iter().map(|c| rgb(*c)));
+        if !self.radii_logged {
+            // Radii never change: logged once, the viewer carries them forward.
+            points = points.with_radii(frame.radii.iter().copied());
+            self.radii_logged = true;
+        }
+        self.rec.log("specimen/particles", &points).map_err(e)?;
+        let broken = frame.broken_per_sphere();
+        let f32s = |v: Vec<f32>| -> ArrayRef { Arc::new(Float32Array::from(v)) };
+        let fields = AnyValues::default()
+            .with_component_from_data("damage", f32s(frame.damage.clone()))
+            .with_component_from_data(
+                "displacement_x",
+                f32s(frame.displacement.iter().map(|u| u[0]).collect()),
+            )
+            .with_component_from_data("axial_stress_mpa", f32s(frame.axial_stress_mpa.clone()))
+            .with_component_from_data(
+                "broken_bonds",
+                Arc::new(UInt16Array::from(
+                    broken
+                        .iter()
+                        .map(|[t, s]| t.saturating_add(*s))
+                        .collect::<Vec<u16>>(),
+                )),
+            )
+            .with_component::<Vector3D>("displacement", frame.displacement.iter().copied());
+        self.rec.log("specimen/particles", &fields).map_err(e)?;
+        let marker = (0.4 * frame.radii.iter().copied().fold(f32::INFINITY, f32::min)).max(0.0);
+        let crack = Points3D::new(frame.broken.iter().map(|b| b.point))
+            .with_colors(frame.broken.iter().map(|b| {
+                let [r, g, bl] = mode_color(b.mode);
+                Color::from_rgb(r, g, bl)
+            }))
+            .with_radii([marker]);
+        self.rec.log("specimen/broken_bonds", &crack).map_err(e)?;
+        let pairs = AnyValues::default()
+            .with_component_from_data(
+                "pair",
+                Arc::new(UInt32Array::from(
+                    frame
+                        .broken
+                        .iter()
+                        .flat_map(|b| b.pair)
+                        .collect::<Vec<u32>>(),
+                )),
+            )
+            .with_component_from_data(
+                "tension",
+                Arc::new(UInt16Array::from(
+                    frame
+                        .broken
+                        .iter()
+                        .map(|b| u16::from(b.mode == FailureMode::Tension))
+                        .collect::<Vec<u16>>(),
+                )),
+            );
+        self.rec.log("specimen/broken_bonds", &pairs).map_err(e)?;
+        let size = 1.2 * 2.0 * session.specimen.envelope.radius;
+        let squares: Vec<Vec<[f32; 3]>> = frame
+            .platens
+            .iter()
+            .map(|p| platen_square(p.point, p.normal, size as f32))
+            .collect();
+        self.rec
+            .log(
+                "specimen/platens",
+                &LineStrips3D::new(squares)
+                    .with_colors([Color::from_rgb(60, 60, 60)])
+                    .with_radii([(0.004 * session.specimen.envelope.height) as f32]),
+            )
+            .map_err(e)?;
+        for (name, value) in &self.references {
+            self.rec
+                .log(format!("curves/reference/{name}"), &Scalars::single(*value))
+                .map_err(e)?;
+        }
+        self.frames += 1;
+        let every = self.options.every.max(1);
+        self.next_frame_step = (frame.step / every + 1) * every;
+        Ok(())
+    }
+
+    /// Frames of particles logged so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Log the last samples and a last frame (unless one was logged at this step), then
+    /// flush the file: after this the recording is complete.
+    pub fn finish(&mut self, session: &Session) -> Result<(), RecordError> {
+        self.log_samples(session)?;
+        let step = session.world().step_count;
+        let last_logged = self
+            .next_frame_step
+            .saturating_sub(self.options.every.max(1));
+        if self.frames == 0 || last_logged != step {
+            self.log_frame(session)?;
+        }
+        self.flush()
+    }
+
+    /// Write everything logged so far to the file.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        self.rec
+            .flush_blocking()
+            .map_err(|e| log_err(&self.path, e))?;
+        self.finished = true;
+        Ok(())
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = self.rec.flush_blocking();
+        }
+    }
+}
+
+/// A square of side `size` in the plane through `point` normal to `normal`.
+fn platen_square(point: [f32; 3], normal: [f32; 3], size: f32) -> Vec<[f32; 3]> {
+    let n = glam::Vec3::from(normal).normalize_or(glam::Vec3::Z);
+    let a = n.any_orthonormal_vector();
+    let b = n.cross(a);
+    let c = glam::Vec3::from(point);
+    let h = 0.5 * size;
+    [
+        (-1.0, -1.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, -1.0),
+    ]
+    .iter()
+    .map(|(u, v)| (c + h * (u * a + v * b)).to_array())
+    .collect()
+}
+
+/// The envelope: a cylinder (two circles and four generators) or a disc (two circles).
+fn outline(session: &Session) -> Vec<Vec<[f32; 3]>> {
+    let env = &session.specimen.envelope;
+    let (r, h) = (env.radius as f32, env.height as f32);
+    let p = &session.world().particles;
+    let mean = p.initial_pos.iter().copied().sum::<glam::DVec3>() / p.len().max(1) as f64;
+    let center = mean.as_vec3();
+    let circle = |z: f32| -> Vec<[f32; 3]> {
+        (0..=72)
+            .map(|k| {
+                let t = k as f32 / 72.0 * std::f32::consts::TAU;
+                [center.x + r * t.cos(), center.y + r * t.sin(), z]
+            })
+            .collect()
+    };
+    let (z0, z1) = (center.z - 0.5 * h, center.z + 0.5 * h);
+    let mut strips = vec![circle(z0), circle(z1)];
+    for k in 0..4 {
+        let t = k as f32 * std::f32::consts::FRAC_PI_2;
+        let (x, y) = (center.x + r * t.cos(), center.y + r * t.sin());
+        strips.push(vec![[x, y, z0], [x, y, z1]]);
+    }
+    strips
+}

@@ -1,0 +1,922 @@
+//! The desktop lab's window: controls on the left, the 3D view in the middle, the live
+//! stress–strain plot on the right, a status bar below. It drives [`LiveRun`], the same
+//! session API the command line uses, and never waits for the solver.
+
+use crate::view3d::{View3d, ViewSettings};
+use demlab::lab::Sample;
+use demlab::live::{Command, LiveRun, RunState, Snapshot};
+use demlab::record::RecordOptions;
+use demlab::render::{ColorField, curve_plot, render};
+use demlab::session::RunOptions;
+use demlab::specimen::{Specimen, TestKind};
+use eframe::egui;
+use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// How the window starts (the command line of `demlab-ui`).
+#[derive(Clone, Debug, Default)]
+pub struct LaunchOptions {
+    /// The specimen file to open (default: `specimens/cement-ucs.toml`, or the built-in one).
+    pub specimen: Option<PathBuf>,
+    /// The folder whose `.toml` files the specimen list shows.
+    pub specimens_dir: PathBuf,
+    /// Sphere count (default: the smaller of the file's and 4000, so a first run is quick).
+    pub spheres: Option<usize>,
+    /// Start at once and pause after this many steps.
+    pub run_steps: Option<u64>,
+    /// Run the confinement sweep at once.
+    pub sweep: bool,
+    /// Save a screenshot of the window here once the run (or the sweep) got to `run_steps`
+    /// (or its end), then close.
+    pub screenshot: Option<PathBuf>,
+}
+
+/// The sphere count the window starts with when the command line gives none.
+pub const DEFAULT_SPHERES: usize = 4000;
+
+/// One test of the confinement sweep.
+struct SweepRun {
+    label: String,
+    confinement_mpa: f64,
+    run: LiveRun,
+    snapshot: Option<Arc<Snapshot>>,
+    thumb: View3d,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Tab {
+    /// One test, in 3D.
+    Test,
+    /// The brittle–ductile confinement sweep.
+    Sweep,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Shot {
+    Idle,
+    /// Waiting this many more frames (so the texture is on screen) before asking.
+    Settling(u32),
+    Requested,
+    Done,
+}
+
+/// The desktop lab.
+pub struct LabApp {
+    specimens: Vec<PathBuf>,
+    /// The specimen as read from its file (the loading controls override it per run).
+    base: Specimen,
+    path_text: String,
+    pub spheres: usize,
+    /// Confining pressure in the file's unit.
+    pub confinement: f64,
+    pub confinement_unit: &'static str,
+    pub strain_rate_per_s: f64,
+    /// The specimen and sphere count the current run was started with.
+    run_spec: Specimen,
+    run_spheres: usize,
+    run: Option<LiveRun>,
+    snapshot: Option<Arc<Snapshot>>,
+    pub view: ViewSettings,
+    view3d: View3d,
+    pub tab: Tab,
+    sweep: Vec<SweepRun>,
+    pub sweep_text: String,
+    pub sweep_spheres: usize,
+    pub record_path: String,
+    /// The last message for the user (errors of input, files written).
+    pub message: String,
+    launch: LaunchOptions,
+    step_sent: bool,
+    shot: Shot,
+    last_frame: Option<Instant>,
+    /// Frames per second of the window, smoothed.
+    pub fps: f64,
+}
+
+/// Drop a run on a helper thread: joining a solver that is still packing takes a while, and
+/// the window must not freeze meanwhile.
+fn retire(run: LiveRun) {
+    std::thread::spawn(move || drop(run));
+}
+
+fn list_specimens(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn default_sweep(base: &Specimen) -> String {
+    if base.confinement_in_file_unit().1 == "psi" {
+        "0, 500, 1000, 2000, 4000".into()
+    } else {
+        "0, 4.5, 9, 30, 60".into()
+    }
+}
+
+impl LabApp {
+    /// A window with the launch options' specimen ready (packing starts at once, paused).
+    pub fn new(launch: LaunchOptions) -> LabApp {
+        let specimens = list_specimens(&launch.specimens_dir);
+        let path = launch
+            .specimen
+            .clone()
+            .or_else(|| {
+                let p = launch.specimens_dir.join("cement-ucs.toml");
+                p.exists().then_some(p)
+            })
+            .or_else(|| specimens.first().cloned());
+        let (base, message) = match &path {
+            Some(p) => match Specimen::load(p) {
+                Ok(s) => (s, String::new()),
+                Err(e) => (demlab::specimen::default_specimen(), e.to_string()),
+            },
+            None => (demlab::specimen::default_specimen(), String::new()),
+        };
+        let spheres = launch
+            .spheres
+            .unwrap_or(base.file.packing.spheres.min(DEFAULT_SPHERES));
+        let (confinement, confinement_unit) = base.confinement_in_file_unit();
+        let mut app = LabApp {
+            specimens,
+            path_text: path.map(|p| p.display().to_string()).unwrap_or_default(),
+            spheres,
+            confinement,
+            confinement_unit,
+            strain_rate_per_s: base.file.loading.axial_strain_rate_per_s,
+            run_spec: base.clone(),
+            run_spheres: spheres,
+            view: ViewSettings::facing(base.test() == TestKind::Bts),
+            sweep_text: default_sweep(&base),
+            sweep_spheres: 1000,
+            record_path: format!("demlab-out/{}.rrd", base.name()),
+            base,
+            run: None,
+            snapshot: None,
+            view3d: View3d::default(),
+            tab: if launch.sweep { Tab::Sweep } else { Tab::Test },
+            sweep: Vec::new(),
+            message,
+            shot: if launch.screenshot.is_some() {
+                Shot::Settling(u32::MAX)
+            } else {
+                Shot::Idle
+            },
+            launch,
+            step_sent: false,
+            last_frame: None,
+            fps: 0.0,
+        };
+        if app.launch.sweep {
+            app.start_sweep();
+        } else {
+            app.reset();
+        }
+        app
+    }
+
+    /// The specimen with the loading controls applied, or why not.
+    fn configured(&self) -> Result<Specimen, String> {
+        let mpa = if self.confinement_unit == "psi" {
+            self.confinement * demlab::specimen::PSI * 1e-6
+        } else {
+            self.confinement
+        };
+        let base_conf = self.base.confinement * 1e-6;
+        let conf = ((mpa - base_conf).abs() > 1e-12).then_some(mpa);
+        let rate =
+            ((self.strain_rate_per_s - self.base.file.loading.axial_strain_rate_per_s).abs() > 0.0)
+                .then_some(self.strain_rate_per_s);
+        self.base
+            .with_loading(conf, rate)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Start a new run with the current settings, paused once the specimen is prepared.
+    pub fn reset(&mut self) {
+        match self.configured() {
+            Ok(spec) => {
+                if let Some(old) = self.run.take() {
+                    retire(old);
+                }
+                self.snapshot = None;
+                self.run_spheres = self.spheres;
+                self.run_spec = spec.clone();
+                self.step_sent = false;
+                self.run = Some(LiveRun::spawn(
+                    spec,
+                    RunOptions {
+                        spheres: Some(self.spheres),
+                        sample_every: Some(50),
+                        ..RunOptions::default()
+                    },
+                    true,
+                ));
+            }
+            Err(e) => self.message = e,
+        }
+    }
+
+    /// Open another specimen file.
+    pub fn open(&mut self, path: &Path) {
+        match Specimen::load(path) {
+            Ok(s) => {
+                let (c, unit) = s.confinement_in_file_unit();
+                self.confinement = c;
+                self.confinement_unit = unit;
+                self.strain_rate_per_s = s.file.loading.axial_strain_rate_per_s;
+                self.spheres = self
+                    .launch
+                    .spheres
+                    .unwrap_or(s.file.packing.spheres.min(DEFAULT_SPHERES));
+                self.view = ViewSettings::facing(s.test() == TestKind::Bts);
+                self.sweep_text = default_sweep(&s);
+                self.record_path = format!("demlab-out/{}.rrd", s.name());
+                self.path_text = path.display().to_string();
+                self.base = s;
+                self.message.clear();
+                self.reset();
+            }
+            Err(e) => self.message = e.to_string(),
+        }
+    }
+
+    pub fn state(&self) -> Option<RunState> {
+        self.run.as_ref().map(|r| r.state())
+    }
+
+    /// The newest snapshot of the current run.
+    pub fn snapshot(&self) -> Option<&Arc<Snapshot>> {
+        self.snapshot.as_ref()
+    }
+
+    pub fn start(&mut self) {
+        if self.run.is_none() {
+            self.reset();
+        }
+        if let Some(r) = &self.run {
+            r.send(Command::Resume);
+        }
+    }
+
+    pub fn pause(&mut self) {
+        if let Some(r) = &self.run {
+            r.send(Command::Pause);
+        }
+    }
+
+    pub fn step(&mut self, steps: u64) {
+        if let Some(r) = &self.run {
+            r.send(Command::Step(steps));
+        }
+    }
+
+    /// Start the confinement sweep: one run per value of `sweep_text`, all at once.
+    pub fn start_sweep(&mut self) {
+        if matches!(self.base.test(), TestKind::Bts | TestKind::Usc) {
+            self.message = format!(
+                "{} is a {} test: it takes no confinement; open a UCS or triaxial specimen for the sweep",
+                self.base.name(),
+                self.base.test().label()
+            );
+            return;
+        }
+        let values: Result<Vec<f64>, _> = self
+            .sweep_text
+            .split(',')
+            .map(|s| s.trim().parse::<f64>())
+            .collect();
+        let values = match values {
+            Ok(v) if !v.is_empty() && v.iter().all(|x| x.is_finite() && *x >= 0.0) => v,
+            _ => {
+                self.message = format!(
+                    "sweep confinements: \"{}\" must be non-negative numbers in {} separated by commas",
+                    self.sweep_text, self.confinement_unit
+                );
+                return;
+            }
+        };
+        for old in self.sweep.drain(..) {
+            retire(old.run);
+        }
+        let to_mpa = if self.confinement_unit == "psi" {
+            demlab::specimen::PSI * 1e-6
+        } else {
+            1.0
+        };
+        for v in values {
+            let mpa = v * to_mpa;
+            match self.base.with_loading(Some(mpa), None) {
+                Ok(spec) => self.sweep.push(SweepRun {
+                    label: format!("{v} {}", self.confinement_unit),
+                    confinement_mpa: mpa,
+                    run: LiveRun::spawn(
+                        spec,
+                        RunOptions {
+                            spheres: Some(self.sweep_spheres),
+                            sample_every: Some(50),
+                            ..RunOptions::default()
+                        },
+                        false,
+                    ),
+                    snapshot: None,
+                    thumb: View3d::default(),
+                }),
+                Err(e) => {
+                    self.message = e.to_string();
+                    return;
+                }
+            }
+        }
+        self.tab = Tab::Sweep;
+    }
+
+    /// Runs of the sweep: (label, state, step).
+    pub fn sweep_status(&self) -> Vec<(String, RunState, u64)> {
+        self.sweep
+            .iter()
+            .map(|s| {
+                (
+                    s.label.clone(),
+                    s.run.state(),
+                    s.snapshot.as_ref().map_or(0, |x| x.step()),
+                )
+            })
+            .collect()
+    }
+
+    fn poll(&mut self) {
+        if let Some(r) = &self.run
+            && let Some(s) = r.latest()
+            && !self
+                .snapshot
+                .as_ref()
+                .is_some_and(|old| Arc::ptr_eq(old, &s))
+        {
+            self.snapshot = Some(s);
+        }
+        for s in &mut self.sweep {
+            if let Some(x) = s.run.latest() {
+                s.snapshot = Some(x);
+            }
+        }
+        // `--run-steps`: once prepared, run that many steps.
+        if let (Some(k), false, Some(run)) = (self.launch.run_steps, self.step_sent, &self.run)
+            && self.tab == Tab::Test
+            && run.state() == RunState::Paused
+        {
+            run.send(Command::Step(k));
+            self.step_sent = true;
+        }
+    }
+
+    fn busy(&self) -> bool {
+        let live = |s: RunState| matches!(s, RunState::Preparing | RunState::Running);
+        self.run.as_ref().is_some_and(|r| live(r.state()))
+            || self.sweep.iter().any(|s| live(s.run.state()))
+    }
+
+    /// Whether the `--screenshot` moment has come.
+    fn ready_for_screenshot(&self) -> bool {
+        let k = self.launch.run_steps.unwrap_or(u64::MAX);
+        let done = |state: &RunState, step: u64| {
+            matches!(state, RunState::Finished | RunState::Failed(_)) || step >= k
+        };
+        match self.tab {
+            Tab::Test => match (&self.run, &self.snapshot) {
+                (Some(r), Some(s)) => {
+                    let st = r.state();
+                    (st != RunState::Running && done(&st, s.step()))
+                        || matches!(st, RunState::Failed(_))
+                }
+                (Some(r), None) => matches!(r.state(), RunState::Failed(_)),
+                _ => true,
+            },
+            Tab::Sweep => {
+                !self.sweep.is_empty()
+                    && self
+                        .sweep
+                        .iter()
+                        .all(|s| done(&s.run.state(), s.snapshot.as_ref().map_or(0, |x| x.step())))
+            }
+        }
+    }
+
+    fn handle_screenshot(&mut self, ctx: &egui::Context) {
+        let Some(path) = self.launch.screenshot.clone() else {
+            return;
+        };
+        match self.shot {
+            Shot::Settling(u32::MAX) if self.ready_for_screenshot() => {
+                // The sweep runs stop on their own; hold the finished ones still.
+                for s in &self.sweep {
+                    s.run.send(Command::Pause);
+                }
+                self.shot = Shot::Settling(5);
+            }
+            Shot::Settling(n) if n != u32::MAX => {
+                self.shot = if n == 0 {
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
+                        egui::UserData::default(),
+                    ));
+                    Shot::Requested
+                } else {
+                    Shot::Settling(n - 1)
+                };
+            }
+            Shot::Requested => {
+                let image = ctx.input(|i| {
+                    i.raw.events.iter().find_map(|e| match e {
+                        egui::Event::Screenshot { image, .. } => Some(image.clone()),
+                        _ => None,
+                    })
+                });
+                if let Some(image) = image {
+                    let [w, h] = image.size;
+                    let saved =
+                        image::RgbaImage::from_raw(w as u32, h as u32, image.as_raw().to_vec())
+                            .map(|img| img.save(&path));
+                    match saved {
+                        Some(Ok(())) => eprintln!("saved the screenshot to {}", path.display()),
+                        Some(Err(e)) => eprintln!("cannot write {}: {e}", path.display()),
+                        None => eprintln!("the screenshot had no pixels"),
+                    }
+                    self.shot = Shot::Done;
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn controls(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Specimen");
+        let current = self.path_text.clone();
+        let mut chosen: Option<PathBuf> = None;
+        egui::ComboBox::from_label("file")
+            .selected_text(
+                Path::new(&current)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| self.base.name().to_string()),
+            )
+            .show_ui(ui, |ui| {
+                for p in &self.specimens {
+                    let name = p.file_stem().unwrap_or_default().to_string_lossy();
+                    if ui
+                        .selectable_label(p.display().to_string() == current, name)
+                        .clicked()
+                    {
+                        chosen = Some(p.clone());
+                    }
+                }
+            });
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.path_text).desired_width(150.0));
+            if ui.button("Open").clicked() {
+                chosen = Some(PathBuf::from(self.path_text.trim()));
+            }
+        });
+        if let Some(p) = chosen {
+            self.open(&p);
+        }
+        ui.label(format!(
+            "{} test · {}",
+            self.base.test().label(),
+            self.base.file.description
+        ));
+        ui.separator();
+        ui.heading("Run");
+        egui::Grid::new("loading").num_columns(2).show(ui, |ui| {
+            ui.label("spheres");
+            ui.add(
+                egui::DragValue::new(&mut self.spheres)
+                    .range(100..=200_000)
+                    .speed(50),
+            );
+            ui.end_row();
+            ui.label(format!("confinement [{}]", self.confinement_unit));
+            let confinable = !matches!(self.base.test(), TestKind::Bts | TestKind::Usc);
+            ui.add_enabled(
+                confinable,
+                egui::DragValue::new(&mut self.confinement)
+                    .range(0.0..=1e5)
+                    .speed(10.0),
+            );
+            ui.end_row();
+            ui.label("strain rate [1/s]");
+            ui.add(
+                egui::DragValue::new(&mut self.strain_rate_per_s)
+                    .range(1e-4..=1e3)
+                    .speed(0.05),
+            );
+            ui.end_row();
+        });
+        let changed = self.configured().ok().is_none_or(|s| {
+            s.confinement != self.run_spec.confinement
+                || s.file.loading.axial_strain_rate_per_s
+                    != self.run_spec.file.loading.axial_strain_rate_per_s
+        }) || self.spheres != self.run_spheres;
+        if changed {
+            ui.colored_label(
+                egui::Color32::from_rgb(180, 90, 0),
+                "settings changed: Reset applies them",
+            );
+        }
+        ui.horizontal(|ui| {
+            if ui.button("Start").clicked() {
+                self.start();
+            }
+            if ui.button("Pause").clicked() {
+                self.pause();
+            }
+            if ui.button("Step").on_hover_text("run 100 steps").clicked() {
+                self.step(100);
+            }
+            if ui.button("Reset").clicked() {
+                self.reset();
+            }
+        });
+        ui.separator();
+        ui.heading("View");
+        egui::ComboBox::from_label("colour")
+            .selected_text(self.view.field.title())
+            .show_ui(ui, |ui| {
+                for f in ColorField::ALL {
+                    ui.selectable_value(&mut self.view.field, f, f.title());
+                }
+            });
+        ui.checkbox(&mut self.view.show_broken, "broken bonds");
+        ui.checkbox(&mut self.view.section, "section plane");
+        ui.add_enabled(
+            self.view.section,
+            egui::Slider::new(&mut self.view.section_offset, -1.0..=1.0).text("cut position"),
+        );
+        ui.checkbox(&mut self.view.perspective, "perspective");
+        ui.horizontal(|ui| {
+            if ui.button("Front").clicked() {
+                self.view.yaw_deg = 0.0;
+                self.view.pitch_deg = 0.0;
+            }
+            if ui.button("Top").clicked() {
+                self.view.yaw_deg = 0.0;
+                self.view.pitch_deg = 89.0;
+            }
+            if ui.button("Fit").clicked() {
+                self.view.zoom = 1.0;
+                self.view.pan = [0.0, 0.0];
+            }
+        });
+        ui.small("drag: orbit · right-drag: pan · wheel: zoom");
+        ui.separator();
+        ui.heading("Record & export");
+        ui.add(egui::TextEdit::singleline(&mut self.record_path).desired_width(200.0));
+        let recording = self.snapshot.as_ref().and_then(|s| s.recording.clone());
+        ui.horizontal(|ui| match &recording {
+            None => {
+                if ui.button("Record .rrd").clicked()
+                    && let Some(r) = &self.run
+                {
+                    let path = PathBuf::from(self.record_path.trim());
+                    if let Some(dir) = path.parent() {
+                        let _ = std::fs::create_dir_all(dir);
+                    }
+                    r.send(Command::Record(
+                        path,
+                        RecordOptions {
+                            every: 500,
+                            field: self.view.field,
+                        },
+                    ));
+                }
+            }
+            Some((p, n)) => {
+                ui.label(format!("● {n} frames to {}", p.display()));
+                if ui.button("Stop recording").clicked()
+                    && let Some(r) = &self.run
+                {
+                    r.send(Command::StopRecording);
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Save view PNG").clicked() {
+                self.export_view();
+            }
+            if ui.button("Save plot PNG").clicked() {
+                self.export_plot();
+            }
+        });
+        ui.separator();
+        ui.heading("Brittle–ductile sweep");
+        ui.horizontal(|ui| {
+            ui.label(format!("confinements [{}]", self.confinement_unit));
+        });
+        ui.add(egui::TextEdit::singleline(&mut self.sweep_text).desired_width(200.0));
+        ui.horizontal(|ui| {
+            ui.label("spheres");
+            ui.add(
+                egui::DragValue::new(&mut self.sweep_spheres)
+                    .range(100..=50_000)
+                    .speed(50),
+            );
+            if ui.button("Run sweep").clicked() {
+                self.start_sweep();
+            }
+        });
+        if !self.message.is_empty() {
+            ui.separator();
+            ui.colored_label(egui::Color32::from_rgb(170, 30, 30), &self.message);
+        }
+    }
+
+    fn export_view(&mut self) {
+        let Some(s) = &self.snapshot else { return };
+        let path = PathBuf::from(format!(
+            "demlab-out/{}-view-{:08}.png",
+            self.run_spec.name(),
+            s.step()
+        ));
+        let img = render(&s.frame, &self.view.render_options(&s.frame, [1200, 1200]));
+        self.message = save_png(&path, |p| img.save(p));
+    }
+
+    fn export_plot(&mut self) {
+        let Some(s) = &self.snapshot else { return };
+        let path = PathBuf::from(format!(
+            "demlab-out/{}-curve-{:08}.png",
+            self.run_spec.name(),
+            s.step()
+        ));
+        let img = curve_plot(&self.run_spec, &s.samples, 900, 600);
+        self.message = save_png(&path, |p| img.save(p));
+    }
+
+    fn status_bar(&self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let state = match self.state() {
+                Some(RunState::Preparing) => "packing and creating bonds…".to_string(),
+                Some(RunState::Failed(m)) => format!("failed: {m}"),
+                Some(s) => format!("{s:?}").to_lowercase(),
+                None => "no run".into(),
+            };
+            ui.strong(format!("{} · {state}", self.run_spec.name()));
+            if let Some(s) = &self.snapshot {
+                let kind = self.run_spec.test();
+                let (bt, bs) = s.frame.broken_counts();
+                if let Some(last) = s.samples.last() {
+                    ui.label(format!(
+                        "step {} · strain {:.3} % · {} {:.2} MPa · broken {bt} tension / {bs} shear",
+                        s.step(),
+                        100.0 * last.axial_strain,
+                        if kind == TestKind::Bts {
+                            "σ_t"
+                        } else {
+                            "σ_axial"
+                        },
+                        last.test_stress_mpa(kind),
+                    ));
+                } else {
+                    ui.label(format!("step {}", s.step()));
+                }
+                ui.label(&s.setup);
+                if let Some(n) = &s.notice {
+                    ui.label(n);
+                }
+            }
+            ui.label(format!(
+                "{:.0} fps · render {:.0} ms",
+                self.fps, self.view3d.last_render_ms
+            ));
+        });
+    }
+
+    fn curve_plot(&self, ui: &mut egui::Ui) {
+        let kind = self.run_spec.test();
+        let samples: &[Sample] = self.snapshot.as_ref().map_or(&[], |s| &s.samples);
+        let pct = |s: &Sample| 100.0 * s.axial_strain;
+        let stress = |s: &Sample| s.test_stress_mpa(kind);
+        let height = ui.available_height();
+        ui.label(egui::RichText::new("stress–strain").strong());
+        Plot::new("stress-strain")
+            .legend(Legend::default())
+            .height(0.62 * height)
+            .x_axis_label(if kind == TestKind::Bts {
+                "platen displacement / D [%]"
+            } else {
+                "axial strain [%]"
+            })
+            .y_axis_label("stress [MPa]")
+            .show(ui, |p| {
+                let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
+                    samples.iter().map(|s| [pct(s), f(s)]).collect()
+                };
+                let main = if kind == TestKind::Bts {
+                    "σ_t = 2P/(πDt)"
+                } else {
+                    "axial stress"
+                };
+                p.line(Line::new(main, pts(&stress)).width(2.0));
+                if kind == TestKind::Triaxial {
+                    p.line(Line::new("deviatoric", pts(&|s| s.deviatoric_stress_mpa)));
+                }
+                if kind == TestKind::Usc {
+                    p.line(Line::new("lateral (wall)", pts(&|s| s.lateral_stress_mpa)));
+                }
+                if let Some(peak) = samples
+                    .iter()
+                    .max_by(|a, b| stress(a).total_cmp(&stress(b)))
+                    && stress(peak) > 0.0
+                {
+                    p.points(
+                        Points::new(
+                            format!("peak {:.2} MPa", stress(peak)),
+                            vec![[pct(peak), stress(peak)]],
+                        )
+                        .radius(5.0),
+                    );
+                }
+                if let Some(r) = self.run_spec.reference("peak_stress_mpa") {
+                    if let Some(e) = r.experiment {
+                        p.hline(HLine::new(format!("experiment {e} MPa"), e));
+                    }
+                    if let Some(d) = r.paper_dem {
+                        p.hline(HLine::new(format!("paper's DEM {d} MPa"), d));
+                    }
+                }
+            });
+        if kind != TestKind::Bts {
+            ui.label(egui::RichText::new("radial and volumetric strain").strong());
+            Plot::new("strains")
+                .legend(Legend::default())
+                .x_axis_label("axial strain [%]")
+                .y_axis_label("strain [%]")
+                .show(ui, |p| {
+                    let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
+                        samples.iter().map(|s| [pct(s), 100.0 * f(s)]).collect()
+                    };
+                    p.line(Line::new("radial", pts(&|s| s.radial_strain)));
+                    p.line(Line::new("volumetric", pts(&|s| s.volumetric_strain)));
+                });
+        }
+    }
+
+    fn sweep_panel(&mut self, ui: &mut egui::Ui) {
+        if self.sweep.is_empty() {
+            ui.label("Set the confinements on the left and press Run sweep.");
+            return;
+        }
+        let kind = self.base.test();
+        ui.label(
+            egui::RichText::new(format!(
+                "{}: deviatoric stress against axial strain at growing confinement",
+                self.base.name()
+            ))
+            .strong(),
+        );
+        let height = ui.available_height();
+        Plot::new("sweep")
+            .legend(Legend::default())
+            .height(0.5 * height)
+            .x_axis_label("axial strain [%]")
+            .y_axis_label("deviatoric stress [MPa]")
+            .show(ui, |p| {
+                for s in &self.sweep {
+                    let pts: PlotPoints = s
+                        .snapshot
+                        .as_ref()
+                        .map(|x| {
+                            x.samples
+                                .iter()
+                                .filter(|v| v.axial_strain > 0.0)
+                                .map(|v| {
+                                    [
+                                        100.0 * v.axial_strain,
+                                        if kind == TestKind::Bts {
+                                            v.bts_stress_mpa
+                                        } else {
+                                            v.axial_stress_mpa - s.confinement_mpa
+                                        },
+                                    ]
+                                })
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    p.line(Line::new(s.label.clone(), pts).width(2.0));
+                }
+            });
+        let n = self.sweep.len().max(1) as f32;
+        let w = (ui.available_width() / n - 8.0).max(60.0);
+        let h = ui.available_height().max(60.0);
+        ui.horizontal(|ui| {
+            for s in &mut self.sweep {
+                ui.vertical(|ui| {
+                    let peak = s.snapshot.as_ref().and_then(|x| {
+                        x.samples
+                            .iter()
+                            .map(|v| v.axial_stress_mpa - s.confinement_mpa)
+                            .max_by(f64::total_cmp)
+                    });
+                    ui.label(format!(
+                        "{} · peak {} · {}",
+                        s.label,
+                        peak.map_or("-".into(), |p| format!("{p:.1} MPa")),
+                        match s.run.state() {
+                            RunState::Failed(_) => "failed".to_string(),
+                            st => format!("{st:?}").to_lowercase(),
+                        }
+                    ));
+                    if let Some(snap) = &s.snapshot {
+                        let mut settings = ViewSettings {
+                            yaw_deg: 0.0,
+                            pitch_deg: 0.0,
+                            field: ColorField::Damage,
+                            show_broken: true,
+                            section: true,
+                            ..ViewSettings::default()
+                        };
+                        ui.allocate_ui(egui::vec2(w, h - 24.0), |ui| {
+                            s.thumb.show(ui, snap, &mut settings);
+                        });
+                    }
+                });
+            }
+        });
+    }
+}
+
+fn save_png(path: &Path, save: impl FnOnce(&Path) -> image::ImageResult<()>) -> String {
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    match save(path) {
+        Ok(()) => format!("wrote {}", path.display()),
+        Err(e) => format!("cannot write {}: {e}", path.display()),
+    }
+}
+
+impl eframe::App for LabApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let now = Instant::now();
+        if let Some(t) = self.last_frame {
+            let dt = now.duration_since(t).as_secs_f64().max(1e-4);
+            self.fps = if self.fps == 0.0 {
+                1.0 / dt
+            } else {
+                0.9 * self.fps + 0.1 / dt
+            };
+        }
+        self.last_frame = Some(now);
+        self.poll();
+        let ctx = ui.ctx().clone();
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(250.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
+            });
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        if self.tab == Tab::Test {
+            egui::Panel::right("plot")
+                .resizable(true)
+                .default_size(380.0)
+                .show(ui, |ui| self.curve_plot(ui));
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut self.tab, Tab::Test, "Test");
+                ui.selectable_value(&mut self.tab, Tab::Sweep, "Confinement sweep");
+            });
+            match self.tab {
+                Tab::Test => match self.snapshot.clone() {
+                    Some(s) => {
+                        let mut v = self.view.clone();
+                        self.view3d.show(ui, &s, &mut v);
+                        self.view = v;
+                    }
+                    None => {
+                        ui.centered_and_justified(|ui| {
+                            ui.spinner();
+                            ui.label(format!(
+                                "packing {} spheres and creating bonds…",
+                                self.run_spheres
+                            ));
+                        });
+                    }
+                },
+                Tab::Sweep => self.sweep_panel(ui),
+            }
+        });
+        self.handle_screenshot(&ctx);
+        if self.busy() || matches!(self.shot, Shot::Settling(_) | Shot::Requested) {
+            ctx.request_repaint_after(std::time::Duration::from_millis(15));
+        }
+    }
+}
