@@ -8,7 +8,7 @@
 use crate::frame::Frame;
 use crate::lab::Sample;
 use crate::record::{RecordOptions, Recorder};
-use crate::session::{Progress, RunOptions, Session};
+use crate::session::{Preparation, Progress, RunOptions, Session};
 use crate::specimen::Specimen;
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
@@ -91,6 +91,7 @@ struct Shared {
 
 /// A run on its own thread.
 pub struct LiveRun {
+    preparation: Arc<Preparation>,
     commands: Sender<Command>,
     shared: Arc<Shared>,
     handle: Option<JoinHandle<()>>,
@@ -101,7 +102,8 @@ const PUBLISH_EVERY: Duration = Duration::from_millis(50);
 
 impl LiveRun {
     /// Start preparing `spec` on a new thread; it starts paused if `paused`.
-    pub fn spawn(spec: Specimen, options: RunOptions, paused: bool) -> LiveRun {
+    pub fn spawn(spec: Specimen, mut options: RunOptions, paused: bool) -> LiveRun {
+        let preparation = options.preparation.get_or_insert_default().clone();
         let (tx, rx) = channel();
         let shared = Arc::new(Shared {
             snapshot: Mutex::new(None),
@@ -130,10 +132,16 @@ impl LiveRun {
             })
             .expect("spawn the solver thread");
         LiveRun {
+            preparation,
             commands: tx,
             shared,
             handle: Some(handle),
         }
+    }
+
+    /// While preparing: the stage (packing, creating bonds…) and the fraction done.
+    pub fn preparation(&self) -> (String, f64) {
+        self.preparation.get()
     }
 
     /// Send a command; ignored once the thread has ended.

@@ -245,6 +245,7 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         seed: opts.seed,
         sample_every: Some(opts.sample_every),
         alpha: opts.alpha,
+        ..RunOptions::default()
     };
     let mut session = Session::new(spec, &run_opts)?;
     let p = &session.packing;

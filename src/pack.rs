@@ -126,6 +126,11 @@ pub enum PackError {
 
 /// Pack spheres into the envelope.
 pub fn pack(req: &PackRequest) -> Result<Packing, PackError> {
+    pack_with_progress(req, &|_| {})
+}
+
+/// [`pack`], telling `progress` the fraction done (0 to 1) as it goes.
+pub fn pack_with_progress(req: &PackRequest, progress: &dyn Fn(f64)) -> Result<Packing, PackError> {
     if req.spheres < 2 {
         return Err(PackError::TooFew(req.spheres));
     }
@@ -165,6 +170,9 @@ pub fn pack(req: &PackRequest) -> Result<Packing, PackError> {
         }
         relax_sweep(&pos, &radius, &env, &mut next);
         std::mem::swap(&mut pos, &mut next);
+        if k % 8 == 0 {
+            progress(0.85 * k as f64 / GROWTH_SWEEPS as f64);
+        }
     }
     let mut reference = f64::INFINITY;
     for k in 0..MAX_RELAX_SWEEPS {
@@ -181,8 +189,10 @@ pub fn pack(req: &PackRequest) -> Result<Packing, PackError> {
             reference = mean_overlap;
         }
     }
+    progress(0.95);
     repair_overlaps(&pos, &mut radius);
     let (pos, radius) = morton_order(pos, radius);
+    progress(1.0);
     let skin = pos
         .iter()
         .zip(&radius)
@@ -406,6 +416,14 @@ pub fn cache_dir() -> PathBuf {
 /// Pack, or load the packing from the cache if it was made before with the same request.
 /// Returns the packing and whether it came from the cache.
 pub fn pack_cached(req: &PackRequest) -> Result<(Packing, bool), PackError> {
+    pack_cached_with_progress(req, &|_| {})
+}
+
+/// [`pack_cached`] with the packer's progress (0 to 1).
+pub fn pack_cached_with_progress(
+    req: &PackRequest,
+    progress: &dyn Fn(f64),
+) -> Result<(Packing, bool), PackError> {
     let path = cache_dir().join("packings").join(req.cache_key());
     if let Ok(text) = std::fs::read_to_string(&path)
         && let Some(p) = parse_csv(&text)
@@ -413,7 +431,7 @@ pub fn pack_cached(req: &PackRequest) -> Result<(Packing, bool), PackError> {
     {
         return Ok((p, true));
     }
-    let packing = pack(req)?;
+    let packing = pack_with_progress(req, progress)?;
     let write = || -> std::io::Result<()> {
         std::fs::create_dir_all(path.parent().unwrap_or(Path::new(".")))?;
         // A private temporary name: concurrent runs may pack the same request at once.

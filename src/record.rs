@@ -11,16 +11,18 @@
 //!   pattern, growing as bonds break;
 //! - `specimen/platens` (line strips: each platen as a square in its plane) and
 //!   `specimen/outline` (static: the specimen's envelope);
-//! - `curves/*`: the stress–strain curve as scalar series (axial and deviatoric stress,
-//!   confinement, lateral stress, σ_t, radial and volumetric strain, broken bonds) and
-//!   `curves/reference/*`, the paper's values as horizontal lines;
+//! - `curves/stress/*` (axial and deviatoric stress, confinement, lateral stress, σ_t, all
+//!   MPa, with `curves/stress/reference/*`, the paper's values as horizontal lines),
+//!   `curves/strain/*` (axial, radial and volumetric strain) and `curves/counts/*` (broken
+//!   bonds in tension and shear, the BTS load in N): the stress–strain curve as scalar series;
 //! - `metadata/specimen` (the specimen file's text) and `metadata/run` (packing figures,
 //!   α, Δt, sphere and bond counts), static.
 //!
 //! Timelines: `step`, `sim_time` (a duration) and `axial_strain_ppm` (axial strain × 10⁶, a
 //! sequence, so the time-series view can plot against strain). The blueprint puts the 3D
-//! view and the curves side by side and selects the strain timeline (the step timeline for
-//! tests with unload–reload cycles, whose strain goes back).
+//! view beside the stress and strain plots, selects the strain timeline (the step timeline for
+//! tests with unload–reload cycles, whose strain goes back) and follows the newest data, so
+//! a finished file opens at its end.
 //!
 //! A recording stays readable when a run ends early: every frame goes to the file sink as
 //! it is logged and [`Recorder::finish`] (also run on drop) flushes it.
@@ -31,8 +33,11 @@ use crate::render::{ColorField, field_colors, mode_color};
 use crate::session::Session;
 use crate::specimen::TestKind;
 use re_sdk::RecordingStream;
-use re_sdk::blueprint::{Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView};
+use re_sdk::blueprint::{
+    Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical,
+};
 use re_sdk_types::archetypes::{LineStrips3D, Points3D, Scalars, SeriesLines, TextDocument};
+use re_sdk_types::blueprint::components::PlayState;
 use re_sdk_types::components::{Color, Vector3D};
 use re_sdk_types::external::arrow::array::{ArrayRef, Float32Array, UInt16Array, UInt32Array};
 use re_sdk_types::{AnyValues, components::MediaType};
@@ -91,31 +96,36 @@ fn log_err(path: &Path, e: impl std::fmt::Display) -> RecordError {
     }
 }
 
-/// The series of the curves and the sample value each one plots.
+/// The series of the curves (entity path under `curves/`) and the sample value each plots.
+/// Stresses, strains and counts live apart so that each plot gets an axis of its own.
 type Series = (&'static str, fn(&Sample) -> f64);
 
 fn series_of(kind: TestKind) -> Vec<Series> {
     let mut s: Vec<Series> = vec![
-        ("axial_stress_mpa", |s| s.axial_stress_mpa),
-        ("radial_strain", |s| s.radial_strain),
-        ("volumetric_strain", |s| s.volumetric_strain),
-        ("broken_bonds", |s| {
-            (s.broken_tension + s.broken_shear) as f64
-        }),
+        ("stress/axial_stress_mpa", |s| s.axial_stress_mpa),
+        ("strain/radial_strain", |s| s.radial_strain),
+        ("strain/volumetric_strain", |s| s.volumetric_strain),
+        ("strain/axial_strain", |s| s.axial_strain),
+        ("counts/broken_bonds_tension", |s| s.broken_tension as f64),
+        ("counts/broken_bonds_shear", |s| s.broken_shear as f64),
     ];
     match kind {
         TestKind::Triaxial => {
-            s.push(("deviatoric_stress_mpa", |s| s.deviatoric_stress_mpa));
-            s.push(("confinement_mpa", |s| s.confinement_mpa));
+            s.push(("stress/deviatoric_stress_mpa", |s| s.deviatoric_stress_mpa));
+            s.push(("stress/confinement_mpa", |s| s.confinement_mpa));
         }
-        TestKind::Usc => s.push(("lateral_stress_mpa", |s| s.lateral_stress_mpa)),
+        TestKind::Usc => s.push(("stress/lateral_stress_mpa", |s| s.lateral_stress_mpa)),
         TestKind::Bts => {
-            s.push(("bts_stress_mpa", |s| s.bts_stress_mpa));
-            s.push(("bts_load_n", |s| s.bts_load_n));
+            s.push(("stress/bts_stress_mpa", |s| s.bts_stress_mpa));
+            s.push(("counts/bts_load_n", |s| s.bts_load_n));
         }
         TestKind::Ucs => {}
     }
     s
+}
+
+fn series_name(path: &str) -> &str {
+    path.rsplit('/').next().unwrap_or(path)
 }
 
 fn rgb(c: [f64; 3]) -> Color {
@@ -133,15 +143,29 @@ impl Recorder {
         let kind = session.specimen.test();
         let has_cycles = !session.specimen.file.loading.cycles.is_empty();
         let timeline = if has_cycles { "step" } else { STRAIN_TIMELINE };
-        let blueprint = Blueprint::new(Horizontal::new([
-            Spatial3DView::new("specimen")
-                .with_origin("/specimen")
+        let blueprint = Blueprint::new(
+            Horizontal::new([
+                Spatial3DView::new("specimen")
+                    .with_origin("/specimen")
+                    .into(),
+                Vertical::new([
+                    TimeSeriesView::new("stress [MPa]")
+                        .with_origin("/curves/stress")
+                        .into(),
+                    TimeSeriesView::new("strain")
+                        .with_origin("/curves/strain")
+                        .into(),
+                ])
+                .with_row_shares(vec![2.0, 1.0])
                 .into(),
-            TimeSeriesView::new("stress-strain")
-                .with_origin("/curves")
-                .into(),
-        ]))
-        .with_time_panel(TimePanel::new().with_timeline(timeline));
+            ])
+            .with_column_shares(vec![1.0, 1.2]),
+        )
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(timeline)
+                .with_play_state(PlayState::Following),
+        );
         let rec = re_sdk::RecordingStreamBuilder::new("demlab")
             .recording_name(session.specimen.name())
             .with_blueprint(blueprint)
@@ -228,14 +252,14 @@ impl Recorder {
             self.rec
                 .log_static(
                     format!("curves/{name}"),
-                    &SeriesLines::new().with_names([name]),
+                    &SeriesLines::new().with_names([series_name(name)]),
                 )
                 .map_err(e)?;
         }
         for (name, _) in &self.references {
             self.rec
                 .log_static(
-                    format!("curves/reference/{name}"),
+                    format!("curves/stress/reference/{name}"),
                     &SeriesLines::new()
                         .with_names([*name])
                         .with_colors([Color::from_rgb(150, 150, 150)]),
@@ -357,7 +381,10 @@ impl Recorder {
             .map_err(e)?;
         for (name, value) in &self.references {
             self.rec
-                .log(format!("curves/reference/{name}"), &Scalars::single(*value))
+                .log(
+                    format!("curves/stress/reference/{name}"),
+                    &Scalars::single(*value),
+                )
                 .map_err(e)?;
         }
         self.frames += 1;

@@ -158,6 +158,8 @@ pub struct RenderOptions {
     pub show_broken: bool,
     /// Draw the legend bar.
     pub legend: bool,
+    /// Outline the platens (squares in their planes, drawn over the spheres).
+    pub show_platens: bool,
     /// Lines of text at the top.
     pub caption: Vec<String>,
 }
@@ -175,6 +177,7 @@ impl Default for RenderOptions {
             field: ColorField::Damage,
             show_broken: false,
             legend: true,
+            show_platens: true,
             caption: Vec::new(),
         }
     }
@@ -182,6 +185,7 @@ impl Default for RenderOptions {
 
 const BACKGROUND: Rgb<u8> = Rgb([250, 250, 247]);
 const INK: Rgb<u8> = Rgb([30, 30, 30]);
+const PLATEN: Rgb<u8> = Rgb([90, 90, 90]);
 const TENSION: [f64; 3] = [0.85, 0.15, 0.1];
 const SHEAR: [f64; 3] = [0.1, 0.35, 0.9];
 const INTACT: [f64; 3] = [0.78, 0.78, 0.76];
@@ -450,6 +454,41 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
                     // Markers show through at most a sphere radius of what is in front.
                     if dx * dx + dy * dy <= rad * rad && d - 1.5 * ri <= depth[k] {
                         img.put_pixel(px, py, to_rgb(color));
+                    }
+                }
+            }
+        }
+    }
+    if opts.show_platens {
+        let half = 0.6 * (extent.x.max(extent.y));
+        for pl in &frame.platens {
+            let n = v3(pl.normal).try_normalize().unwrap_or(DVec3::Z);
+            let a = n.any_orthonormal_vector();
+            let b = n.cross(a);
+            // The platen's centre: its plane's point nearest the specimen's centre.
+            let p = v3(pl.point);
+            let c = center - n * (center - p).dot(n);
+            let corners: Vec<DVec3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .iter()
+                .map(|(u, v)| c + half * (u * a + v * b))
+                .collect();
+            // Edges sampled in 3D and depth-tested, so the specimen hides the far edges.
+            for k in 0..4 {
+                let (p0, p1) = (corners[k], corners[(k + 1) % 4]);
+                let (x0, y0, _, _) = cam.project(p0);
+                let (x1, y1, _, _) = cam.project(p1);
+                let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).clamp(1, 8192);
+                for i in 0..=n {
+                    let (sx, sy, d, _) = cam.project(p0.lerp(p1, i as f64 / n as f64));
+                    for dy in [0.0, 1.0] {
+                        let (px, py) = (sx.floor(), (sy + dy - 0.5).floor());
+                        if px < 0.0 || py < 0.0 || px >= w as f64 || py >= h as f64 {
+                            continue;
+                        }
+                        let idx = (py as u32 * w + px as u32) as usize;
+                        if d <= depth[idx] {
+                            img.put_pixel(px as u32, py as u32, PLATEN);
+                        }
                     }
                 }
             }

@@ -6,15 +6,46 @@
 
 use crate::lab::{Rig, Sample, Summary, secant_elastic};
 use crate::pack::Packing;
-use crate::pack::{PackingStats, pack_cached, stats};
+use crate::pack::{PackingStats, pack_cached_with_progress, stats};
 use crate::particles::Particles;
 use crate::specimen::{AlphaMode, Specimen, TestKind};
 use crate::world::{Instability, World};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
+
+/// How far the preparation of a session is (packing, bonds, α calibration), for a window
+/// that shows it while another thread prepares.
+#[derive(Debug, Default)]
+pub struct Preparation {
+    permille: AtomicU32,
+    stage: Mutex<String>,
+}
+
+impl Preparation {
+    pub fn set(&self, stage: &str, fraction: f64) {
+        self.permille.store(
+            (fraction.clamp(0.0, 1.0) * 1000.0) as u32,
+            Ordering::Relaxed,
+        );
+        let mut s = self.stage.lock().unwrap_or_else(|e| e.into_inner());
+        if s.as_str() != stage {
+            *s = stage.to_string();
+        }
+    }
+
+    /// The stage and the fraction done of the whole preparation.
+    pub fn get(&self) -> (String, f64) {
+        let s = self.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        (s, self.permille.load(Ordering::Relaxed) as f64 / 1000.0)
+    }
+}
 
 /// Overrides of a specimen file for one run.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
+    /// Where to report how the preparation goes.
+    pub preparation: Option<Arc<Preparation>>,
     pub spheres: Option<usize>,
     pub seed: Option<u64>,
     /// Take a sample every this many steps (default 50).
@@ -75,7 +106,14 @@ impl Session {
     pub fn new(specimen: Specimen, options: &RunOptions) -> Result<Session, SessionError> {
         let request = specimen.pack_request(options.spheres, options.seed);
         let t0 = Instant::now();
-        let (packing, from_cache) = pack_cached(&request)?;
+        let report = |stage: &str, f: f64| {
+            if let Some(p) = &options.preparation {
+                p.set(stage, f);
+            }
+        };
+        report("packing", 0.0);
+        let (packing, from_cache) =
+            pack_cached_with_progress(&request, &|f| report("packing", 0.8 * f))?;
         let packing_seconds = t0.elapsed().as_secs_f64();
         let beta = specimen.settings.interaction_range;
         let pstats = stats(&packing, &specimen.envelope, beta);
@@ -92,17 +130,20 @@ impl Session {
             AlphaMode::Value(a) => a,
             AlphaMode::FromPacking => pstats.alpha,
             AlphaMode::CalibrateElastic => {
+                report("calibrating alpha on E0", 0.85);
                 let c = calibrate_alpha(&specimen, &packing, pstats.alpha)?;
                 let a = c.alpha;
                 calibration = Some(c);
                 a
             }
         };
+        report("creating bonds", 0.95);
         let mut settings = specimen.settings;
         settings.alpha = alpha;
         let particles = Particles::new(packing.pos, packing.radius, packing.skin, specimen.density);
         let mut world = World::new(particles, specimen.law, settings);
         let rig = Rig::new(&specimen, &mut world);
+        report("ready", 1.0);
         Ok(Session {
             specimen,
             world,

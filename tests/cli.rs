@@ -87,3 +87,78 @@ fn pack_writes_the_spheres_and_reports_the_figures() {
     assert_eq!(text.lines().next(), Some("x,y,z,r,skin"));
     assert_eq!(text.lines().count(), 801);
 }
+
+#[test]
+fn run_saves_a_frame_that_render_draws_from_another_camera() {
+    let dir = std::env::temp_dir().join(format!("demlab-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let frame = dir.join("f.json");
+    let out = demlab()
+        .args([
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-bts.toml"),
+            "--spheres",
+            "500",
+            "--max-steps",
+            "400",
+        ])
+        .arg("--csv")
+        .arg(dir.join("r.csv"))
+        .arg("--summary")
+        .arg(dir.join("r.json"))
+        .arg("--frame")
+        .arg(&frame)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let png = dir.join("oblique.png");
+    let out = demlab()
+        .arg("render")
+        .arg(&frame)
+        .args([
+            "--yaw",
+            "30",
+            "--pitch",
+            "40",
+            "--section",
+            "--field",
+            "axial-stress",
+            "--width",
+            "640",
+            "--height",
+            "480",
+        ])
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("500 spheres"));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (640, 480));
+
+    // A frame that is not one: the file is named, no panic.
+    std::fs::write(dir.join("bad.json"), "{\"positions\": 3}").unwrap();
+    let out = demlab()
+        .arg("render")
+        .arg(dir.join("bad.json"))
+        .arg("--out")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.json") && !err.contains("panicked"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -134,7 +134,7 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
         "/metadata/specimen",
         "/metadata/run",
         "/specimen/outline",
-        "/curves/axial_stress_mpa",
+        "/curves/stress/axial_stress_mpa",
     ] {
         assert!(c.statics.contains(e), "static {e}; have {:?}", c.statics);
     }
@@ -163,11 +163,14 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
     // The crack grows: never fewer broken bonds in a later frame.
     assert!(broken.windows(2).all(|w| w[0].1 <= w[1].1));
     // One stress value per sample.
-    let stress = c.rows("/curves/axial_stress_mpa", "Scalars:scalars");
+    let stress = c.rows("/curves/stress/axial_stress_mpa", "Scalars:scalars");
     assert_eq!(stress.len(), session.samples().len());
     assert!(
-        c.rows("/curves/reference/experiment_peak_mpa", "Scalars:scalars")
-            .len() as u64
+        c.rows(
+            "/curves/stress/reference/experiment_peak_mpa",
+            "Scalars:scalars"
+        )
+        .len() as u64
             == frames
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -10,7 +10,7 @@ use demlab::render::{ColorField, curve_plot, render};
 use demlab::session::RunOptions;
 use demlab::specimen::{Specimen, TestKind};
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points};
+use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points, log_grid_spacer};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -93,6 +93,8 @@ pub struct LabApp {
     last_frame: Option<Instant>,
     /// Frames per second of the window, smoothed.
     pub fps: f64,
+    /// Frames drawn and seconds spent while a run was stepping (the `--screenshot` report).
+    running_frames: (u64, f64),
 }
 
 /// Drop a run on a helper thread: joining a solver that is still packing takes a while, and
@@ -173,6 +175,7 @@ impl LabApp {
             step_sent: false,
             last_frame: None,
             fps: 0.0,
+            running_frames: (0, 0.0),
         };
         if app.launch.sweep {
             app.start_sweep();
@@ -443,6 +446,14 @@ impl LabApp {
                     let saved =
                         image::RgbaImage::from_raw(w as u32, h as u32, image.as_raw().to_vec())
                             .map(|img| img.save(&path));
+                    let (n, secs) = self.running_frames;
+                    if n > 0 {
+                        eprintln!(
+                            "{n} frames in {secs:.1} s while the solver ran: {:.1} frames per second, last render {:.1} ms",
+                            n as f64 / secs,
+                            self.view3d.last_render_ms
+                        );
+                    }
                     match saved {
                         Some(Ok(())) => eprintln!("saved the screenshot to {}", path.display()),
                         Some(Err(e)) => eprintln!("cannot write {}: {e}", path.display()),
@@ -554,6 +565,7 @@ impl LabApp {
                 }
             });
         ui.checkbox(&mut self.view.show_broken, "broken bonds");
+        ui.checkbox(&mut self.view.show_platens, "platens");
         ui.checkbox(&mut self.view.section, "section plane");
         ui.add_enabled(
             self.view.section,
@@ -707,6 +719,8 @@ impl LabApp {
         ui.label(egui::RichText::new("stress–strain").strong());
         Plot::new("stress-strain")
             .legend(Legend::default())
+            // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
+            .x_grid_spacer(log_grid_spacer(5))
             .height(0.62 * height)
             .x_axis_label(if kind == TestKind::Bts {
                 "platen displacement / D [%]"
@@ -756,6 +770,8 @@ impl LabApp {
             ui.label(egui::RichText::new("radial and volumetric strain").strong());
             Plot::new("strains")
                 .legend(Legend::default())
+                // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
+                .x_grid_spacer(log_grid_spacer(5))
                 .x_axis_label("axial strain [%]")
                 .y_axis_label("strain [%]")
                 .show(ui, |p| {
@@ -784,6 +800,8 @@ impl LabApp {
         let height = ui.available_height();
         Plot::new("sweep")
             .legend(Legend::default())
+            // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
+            .x_grid_spacer(log_grid_spacer(5))
             .height(0.5 * height)
             .x_axis_label("axial strain [%]")
             .y_axis_label("deviatoric stress [MPa]")
@@ -812,6 +830,9 @@ impl LabApp {
                     p.line(Line::new(s.label.clone(), pts).width(2.0));
                 }
             });
+        ui.small(
+            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
+        );
         let n = self.sweep.len().max(1) as f32;
         let w = (ui.available_width() / n - 8.0).max(60.0);
         let h = ui.available_height().max(60.0);
@@ -840,6 +861,10 @@ impl LabApp {
                             field: ColorField::Damage,
                             show_broken: true,
                             section: true,
+                            // The orbit camera fits the bounding sphere; a tall thumbnail
+                            // of a 1:2 cylinder can show it larger.
+                            zoom: ((h - 24.0) / w).clamp(1.0, 2.0) as f64,
+                            annotate: false,
                             ..ViewSettings::default()
                         };
                         ui.allocate_ui(egui::vec2(w, h - 24.0), |ui| {
@@ -867,6 +892,13 @@ impl eframe::App for LabApp {
         let now = Instant::now();
         if let Some(t) = self.last_frame {
             let dt = now.duration_since(t).as_secs_f64().max(1e-4);
+            let stepping = |s: RunState| s == RunState::Running;
+            if self.run.as_ref().is_some_and(|r| stepping(r.state()))
+                || self.sweep.iter().any(|s| stepping(s.run.state()))
+            {
+                self.running_frames.0 += 1;
+                self.running_frames.1 += dt;
+            }
             self.fps = if self.fps == 0.0 {
                 1.0 / dt
             } else {
@@ -902,12 +934,18 @@ impl eframe::App for LabApp {
                         self.view = v;
                     }
                     None => {
-                        ui.centered_and_justified(|ui| {
-                            ui.spinner();
-                            ui.label(format!(
-                                "packing {} spheres and creating bonds…",
-                                self.run_spheres
-                            ));
+                        let (stage, done) = self
+                            .run
+                            .as_ref()
+                            .map_or((String::new(), 0.0), |r| r.preparation());
+                        ui.add_space(ui.available_height() * 0.4);
+                        ui.vertical_centered(|ui| {
+                            ui.label(format!("preparing {} spheres: {stage}", self.run_spheres));
+                            ui.add(
+                                egui::ProgressBar::new(done as f32)
+                                    .desired_width(320.0)
+                                    .show_percentage(),
+                            );
                         });
                     }
                 },

@@ -20,11 +20,14 @@ pub struct ViewSettings {
     pub pan: [f64; 2],
     pub field: ColorField,
     pub show_broken: bool,
+    pub show_platens: bool,
     /// Cut the specimen by a plane through its axis, facing the camera (Fig. 18).
     pub section: bool,
     /// Where the cut is, as a fraction of the specimen radius from the axis (−1 to 1).
     pub section_offset: f64,
     pub perspective: bool,
+    /// Draw the caption and the legend bar (thumbnails leave them out).
+    pub annotate: bool,
 }
 
 impl Default for ViewSettings {
@@ -36,9 +39,11 @@ impl Default for ViewSettings {
             pan: [0.0, 0.0],
             field: ColorField::Damage,
             show_broken: true,
+            show_platens: true,
             section: false,
             section_offset: 0.0,
             perspective: false,
+            annotate: true,
         }
     }
 }
@@ -85,8 +90,13 @@ impl ViewSettings {
             section,
             field: self.field,
             show_broken: self.show_broken,
-            legend: true,
-            caption: frame.caption.clone(),
+            legend: self.annotate,
+            show_platens: self.show_platens,
+            caption: if self.annotate {
+                frame.caption.clone()
+            } else {
+                Vec::new()
+            },
         }
     }
 }
