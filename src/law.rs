@@ -434,7 +434,17 @@ pub fn rotate_onto_plane(shear_disp: DVec3, n: DVec3, twist: f64) -> DVec3 {
     if twist == 0.0 {
         v
     } else {
-        let (s, c) = twist.sin_cos();
+        // The twist of one step is tiny (|ω·n|Δt ≈ 1e-6 rad): Taylor terms to t⁵ are exact
+        // in f64 below 1e-3 rad and cheaper than sin_cos.
+        let (s, c) = if twist.abs() < 1e-3 {
+            let t2 = twist * twist;
+            (
+                twist * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0)),
+                1.0 - 0.5 * t2 * (1.0 - t2 / 12.0),
+            )
+        } else {
+            twist.sin_cos()
+        };
         v * c + n.cross(v) * s
     }
 }

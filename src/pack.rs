@@ -62,13 +62,25 @@ pub struct PackRequest {
     /// Σ sphere volumes / envelope volume to reach.
     pub solid_fraction: f64,
     pub seed: u64,
+    /// Largest overlap, as a fraction of r_i + r_j, that the mesh repair leaves (default
+    /// [`MAX_OVERLAP`]; the repair never shrinks a sphere below half its radius, so a few
+    /// pairs of very dense packings keep slightly more); it must stay below β so every
+    /// overlapping pair is bonded (`Session::new` checks).
+    pub max_overlap: f64,
 }
 
 impl PackRequest {
     /// A file name that identifies the packing for the cache.
     pub fn cache_key(&self) -> String {
+        // The default overlap is left out of the key, so packings cached before it was a
+        // parameter stay valid.
+        let overlap = if self.max_overlap == MAX_OVERLAP {
+            String::new()
+        } else {
+            format!("_ov{:.4}", self.max_overlap)
+        };
         format!(
-            "v{}_cyl_r{:.6e}_h{:.6e}_n{}_ratio{:.4}_phi{:.4}_seed{}.csv",
+            "v{}_cyl_r{:.6e}_h{:.6e}_n{}_ratio{:.4}_phi{:.4}{overlap}_seed{}.csv",
             ALGORITHM_VERSION,
             self.envelope.radius,
             self.envelope.height,
@@ -190,7 +202,7 @@ pub fn pack_with_progress(req: &PackRequest, progress: &dyn Fn(f64)) -> Result<P
         }
     }
     progress(0.95);
-    repair_overlaps(&pos, &mut radius);
+    repair_overlaps(&pos, &mut radius, req.max_overlap);
     let (pos, radius) = morton_order(pos, radius);
     progress(1.0);
     let skin = pos
@@ -237,9 +249,9 @@ fn morton_order(pos: Vec<DVec3>, radius: Vec<f64>) -> (Vec<DVec3>, Vec<f64>) {
 pub const MAX_OVERLAP: f64 = 0.05;
 
 /// Mesh repair: the few pairs that the relaxation left overlapping by more than
-/// [`MAX_OVERLAP`] (force chains of the jammed packing) get their smaller sphere shrunk to that
+/// `max_overlap` (force chains of the jammed packing) get their smaller sphere shrunk to that
 /// overlap. Only the smaller sphere of a pair shrinks, so one pass suffices.
-fn repair_overlaps(pos: &[DVec3], radius: &mut [f64]) {
+fn repair_overlaps(pos: &[DVec3], radius: &mut [f64], max_overlap: f64) {
     let r_max = radius.iter().cloned().fold(0.0, f64::max);
     let r = &*radius;
     let pairs = crate::contact::find_pairs(pos, 2.0 * r_max, |i, j| r[i] + r[j]);
@@ -247,13 +259,13 @@ fn repair_overlaps(pos: &[DVec3], radius: &mut [f64]) {
     for (i, j) in pairs {
         let (i, j) = (i as usize, j as usize);
         let d = pos[i].distance(pos[j]);
-        if 1.0 - d / (r[i] + r[j]) > MAX_OVERLAP {
+        if 1.0 - d / (r[i] + r[j]) > max_overlap {
             let (small, big) = if (r[i], i) < (r[j], j) {
                 (i, j)
             } else {
                 (j, i)
             };
-            let allowed = d / (1.0 - MAX_OVERLAP) - r[big];
+            let allowed = d / (1.0 - max_overlap) - r[big];
             new[small] = new[small].min(allowed.max(0.5 * r[small]));
         }
     }

@@ -249,11 +249,20 @@ pub struct PackingSpec {
     /// r_max/r_min of the uniform radius distribution, 1 to 5.
     #[serde(default = "d_ratio")]
     pub radius_ratio: f64,
-    /// Σ V_sphere / V_envelope to pack to, 0.3 to 0.7.
+    /// Σ V_sphere / V_envelope to pack to, 0.3 to 0.8 (above about 0.66 the spheres overlap).
     #[serde(default = "d_phi")]
     pub solid_fraction: f64,
     #[serde(default = "d_seed")]
     pub seed: u64,
+    /// Largest initial overlap the packer leaves, as a fraction of r_i + r_j (0.05 by
+    /// default; below β). Overlaps are stress-free: bonds start at their initial distance.
+    /// A denser packing needs more: solid_fraction 0.75 with 0.08 gives P ≈ 0.27, N_c ≈ 9.4.
+    #[serde(default = "d_max_overlap")]
+    pub max_overlap: f64,
+}
+
+fn d_max_overlap() -> f64 {
+    crate::pack::MAX_OVERLAP
 }
 
 /// One unload–reload loop.
@@ -594,7 +603,17 @@ impl Specimen {
             ));
         }
         check("packing.radius_ratio", p.radius_ratio, 1.0, 5.0, false)?;
-        check("packing.solid_fraction", p.solid_fraction, 0.3, 0.7, false)?;
+        check("packing.solid_fraction", p.solid_fraction, 0.3, 0.8, false)?;
+        if !(p.max_overlap >= 0.0 && p.max_overlap < md.interaction_range) {
+            return Err(bad(
+                "packing.max_overlap",
+                format!("{}", p.max_overlap),
+                &format!(
+                    "0 to below model.interaction_range = {} (an overlap beyond β would start unbonded and loaded)",
+                    md.interaction_range
+                ),
+            ));
+        }
 
         let l = &file.loading;
         let confinement = match (l.confinement_psi, l.confinement_mpa) {
@@ -764,6 +783,7 @@ impl Specimen {
             radius_ratio: self.file.packing.radius_ratio,
             solid_fraction: self.file.packing.solid_fraction,
             seed: seed.unwrap_or(self.file.packing.seed),
+            max_overlap: self.file.packing.max_overlap,
         }
     }
 

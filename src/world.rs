@@ -117,8 +117,6 @@ pub struct Bonds {
     pub force: Vec<DVec3>,
     /// `d/(r_i + r_j)·n × F`: the torque on i is r_i times this, on j r_j times this.
     torque_unit: Vec<DVec3>,
-    /// Elastic normal force of the last evaluation, + tension [N].
-    pub normal_force: Vec<f64>,
 }
 
 impl Bonds {
@@ -297,7 +295,6 @@ impl World {
                 state: vec![BondState::default(); nb],
                 force: vec![DVec3::ZERO; nb],
                 torque_unit: vec![DVec3::ZERO; nb],
-                normal_force: vec![0.0; nb],
             },
             contacts: Contacts::default(),
             law,
@@ -359,8 +356,7 @@ impl World {
                 let mut kt = self.wall_stiffness(p.radius[i]);
                 let mut kr = 0.0;
                 let mut zeta: f64 = 0.0;
-                for &b in self.bonds_of(i) {
-                    let b = b as usize;
+                for b in self.bonds_of(i) {
                     let g = &self.bonds.geom[b];
                     let [a, c] = self.bonds.pairs[b];
                     let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
@@ -377,15 +373,20 @@ impl World {
             .reduce(|| f64::INFINITY, f64::min)
     }
 
-    /// The bonds of particle `p`, sorted by partner.
-    pub fn bonds_of(&self, p: usize) -> &[u32] {
+    /// The bonds of particle `p` (indices into `bonds`), sorted by partner.
+    pub fn bonds_of(&self, p: usize) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.bond_entries(p).iter().map(|&e| (e >> 1) as usize)
+    }
+
+    /// `p`'s adjacency entries, `bond << 1 | side`.
+    fn bond_entries(&self, p: usize) -> &[u32] {
         &self.bond_adj[self.bond_adj_start[p] as usize..self.bond_adj_start[p + 1] as usize]
     }
 
     fn is_bonded(&self, i: usize, j: usize) -> bool {
-        self.bonds_of(i)
-            .binary_search_by(|&b| {
-                let [a, c] = self.bonds.pairs[b as usize];
+        self.bond_entries(i)
+            .binary_search_by(|&e| {
+                let [a, c] = self.bonds.pairs[(e >> 1) as usize];
                 let partner = if a as usize == i { c } else { a };
                 partner.cmp(&(j as u32))
             })
@@ -456,15 +457,13 @@ impl World {
             state,
             force,
             torque_unit: tq,
-            normal_force,
         } = &mut self.bonds;
         state
             .par_iter_mut()
             .zip(force.par_iter_mut())
             .zip(tq.par_iter_mut())
-            .zip(normal_force.par_iter_mut())
             .enumerate()
-            .for_each(|(b, (((s, f), t), fnorm))| {
+            .for_each(|(b, ((s, f), t))| {
                 let [i, j] = pairs[b];
                 let (i, j) = (i as usize, j as usize);
                 let g = &geom[b];
@@ -481,7 +480,6 @@ impl World {
                 let total = out.normal_total() * m.n + out.shear;
                 *f = total;
                 *t = torque_unit(&m, total, p.radius[i], p.radius[j]);
-                *fnorm = out.normal_elastic;
             });
     }
 
@@ -529,7 +527,6 @@ impl World {
         gather(
             p,
             self.particles.radius[p],
-            &self.bonds.pairs,
             &self.bonds.force,
             &self.bonds.torque_unit,
             &self.bond_adj_start,
@@ -646,7 +643,6 @@ impl World {
                     let (mut f, mut t) = gather(
                         i,
                         r,
-                        &bonds.pairs,
                         &bonds.force,
                         &bonds.torque_unit,
                         bond_adj_start,
@@ -763,13 +759,13 @@ impl World {
             .into_par_iter()
             .map(|i| {
                 let bonds = self.bonds_of(i);
-                if bonds.is_empty() {
+                let count = bonds.len();
+                if count == 0 {
                     return 0.0;
                 }
                 let sum: f64 = bonds
-                    .iter()
-                    .map(|&b| {
-                        let s = &self.bonds.state[b as usize];
+                    .map(|b| {
+                        let s = &self.bonds.state[b];
                         if s.status.is_broken() {
                             1.0
                         } else {
@@ -777,7 +773,7 @@ impl World {
                         }
                     })
                     .sum();
-                sum / bonds.len() as f64
+                sum / count as f64
             })
             .collect()
     }
@@ -797,9 +793,7 @@ impl World {
                 let volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r / sf;
                 let sum: f64 = self
                     .bonds_of(i)
-                    .iter()
-                    .map(|&b| {
-                        let b = b as usize;
+                    .map(|b| {
                         let [a, c] = self.bonds.pairs[b];
                         let (a, c) = (a as usize, c as usize);
                         let (other, sign) = if a == i { (c, 1.0) } else { (a, -1.0) };
@@ -834,7 +828,6 @@ impl World {
             + cap(&b.state)
             + cap(&b.force)
             + cap(&b.torque_unit)
-            + cap(&b.normal_force)
             + cap(&c.pairs)
             + cap(&c.kn)
             + cap(&c.cn)
@@ -865,7 +858,6 @@ impl World {
 fn gather(
     p: usize,
     r: f64,
-    pairs: &[[u32; 2]],
     force: &[DVec3],
     tq: &[DVec3],
     adj_start: &[u32],
@@ -874,9 +866,9 @@ fn gather(
 ) -> (DVec3, DVec3) {
     let mut f = DVec3::ZERO;
     let mut t = DVec3::ZERO;
-    for &b in &adj[adj_start[p] as usize..adj_start[p + 1] as usize] {
-        let b = b as usize;
-        if pairs[b][0] as usize == p {
+    for &e in &adj[adj_start[p] as usize..adj_start[p + 1] as usize] {
+        let b = (e >> 1) as usize;
+        if e & 1 == 0 {
             f += force[b];
         } else {
             f -= force[b];
@@ -885,9 +877,9 @@ fn gather(
     }
     let c = contacts;
     if !c.adj_start.is_empty() {
-        for &k in &c.adj[c.adj_start[p] as usize..c.adj_start[p + 1] as usize] {
-            let k = k as usize;
-            if c.pairs[k][0] as usize == p {
+        for &e in &c.adj[c.adj_start[p] as usize..c.adj_start[p + 1] as usize] {
+            let k = (e >> 1) as usize;
+            if e & 1 == 0 {
                 f += c.force[k];
             } else {
                 f -= c.force[k];
@@ -899,7 +891,8 @@ fn gather(
 }
 
 /// CSR adjacency of `pairs` (sorted by (i, j)): for each particle, its pair indices in pair
-/// order, which is also partner order.
+/// order, which is also partner order, each as `index << 1 | side` (side 1: the particle is
+/// the pair's second), so the gather knows the force's sign without reading the pair.
 fn adjacency(n: usize, pairs: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; n + 1];
     for &[i, j] in pairs {
@@ -912,9 +905,9 @@ fn adjacency(n: usize, pairs: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
     let mut fill = start.clone();
     let mut adj = vec![0u32; 2 * pairs.len()];
     for (b, &[i, j]) in pairs.iter().enumerate() {
-        adj[fill[i as usize] as usize] = b as u32;
+        adj[fill[i as usize] as usize] = (b as u32) << 1;
         fill[i as usize] += 1;
-        adj[fill[j as usize] as usize] = b as u32;
+        adj[fill[j as usize] as usize] = ((b as u32) << 1) | 1;
         fill[j as usize] += 1;
     }
     (start, adj)

@@ -68,6 +68,7 @@ fn request(spheres: usize, seed: u64) -> PackRequest {
         radius_ratio: 2.0,
         solid_fraction: 0.64,
         seed,
+        max_overlap: demlab::pack::MAX_OVERLAP,
     }
 }
 
@@ -313,5 +314,55 @@ fn the_confinement_transfer_is_checked() {
     assert!(
         m.contains("loading.confinement_transfer") && m.contains("voronoi"),
         "{m}"
+    );
+}
+
+#[test]
+fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
+    // The lever of `packing.max_overlap` (see the issue note on N_c): the same request at a
+    // higher solid fraction with 8 % overlaps allowed must come out denser and better
+    // connected than the default, its overlaps within the allowance and β.
+    let base = request(3000, 11);
+    let dense = PackRequest {
+        solid_fraction: 0.75,
+        max_overlap: 0.08,
+        ..base.clone()
+    };
+    let env = base.envelope;
+    let a = stats(&pack(&base).unwrap(), &env, 0.1);
+    let b = stats(&pack(&dense).unwrap(), &env, 0.1);
+    assert!(
+        b.porosity < a.porosity - 0.05,
+        "{} vs {}",
+        b.porosity,
+        a.porosity
+    );
+    assert!(
+        b.coordination > a.coordination + 0.5,
+        "{} vs {}",
+        b.coordination,
+        a.coordination
+    );
+    // The repair never shrinks a sphere below half its radius, so a few pairs of the dense
+    // packing keep a little more than the allowance; all stay within β.
+    assert!(
+        b.max_overlap < 0.09 && a.max_overlap <= 0.05 + 1e-9,
+        "{} {}",
+        b.max_overlap,
+        a.max_overlap
+    );
+    assert_ne!(base.cache_key(), dense.cache_key());
+}
+
+#[test]
+fn an_overlap_allowance_at_or_beyond_beta_is_refused() {
+    let text = demlab::specimen::DEFAULT_SPECIMEN_TOML
+        .replace("[packing]", "[packing]\nmax_overlap = 0.1");
+    let err = demlab::specimen::Specimen::parse(&text, "dense.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("dense.toml") && err.contains("packing.max_overlap"),
+        "{err}"
     );
 }
