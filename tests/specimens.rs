@@ -326,7 +326,7 @@ fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
     let dense = PackRequest {
         solid_fraction: 0.75,
         max_overlap: 0.08,
-        ..base.clone()
+        ..base
     };
     let env = base.envelope;
     let a = stats(&pack(&base).unwrap(), &env, 0.1);
