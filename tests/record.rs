@@ -240,3 +240,39 @@ fn a_run_stopped_by_ctrl_c_leaves_a_readable_recording() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_recorder_dropped_mid_run_without_finishing_leaves_a_readable_file() {
+    // What a panic or a numerical blow-up unwinding through the run loop does: the recorder
+    // is dropped, never finished. Drop flushes; the frames logged so far are all there.
+    let dir = scratch("drop");
+    let path = dir.join("dropped.rrd");
+    let mut session = Session::new(
+        specimen("cement-bts"),
+        &RunOptions {
+            spheres: Some(400),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    {
+        let mut rec = Recorder::create(
+            &path,
+            &session,
+            RecordOptions {
+                every: 100,
+                ..RecordOptions::default()
+            },
+        )
+        .unwrap();
+        for _ in 0..5 {
+            rec.update(&session).unwrap();
+            session.advance(100).unwrap();
+        }
+        assert_eq!(rec.frames(), 5);
+    }
+    let c = decode(&path);
+    assert_eq!(c.rows("/specimen/particles", "Points3D:positions").len(), 5);
+    assert!(c.statics.contains("/metadata/specimen"));
+    std::fs::remove_dir_all(&dir).ok();
+}
