@@ -799,7 +799,8 @@ impl LabApp {
         );
         let height = ui.available_height();
         Plot::new("sweep")
-            .legend(Legend::default())
+            // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
+            .legend(Legend::default().follow_insertion_order(true))
             // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
             .x_grid_spacer(log_grid_spacer(5))
             .height(0.5 * height)
