@@ -158,6 +158,9 @@ pub fn linear_softening_damage(x: f64, softening: f64) -> f64 {
 /// K^d/K = (1 − d)/(1 + δ·d). Unloading and reloading follow this secant (Fig. 8).
 #[inline]
 pub fn secant_factor(damage: f64, softening: f64) -> f64 {
+    if damage == 0.0 {
+        return 1.0;
+    }
     (1.0 - damage).max(0.0) / (1.0 + softening * damage)
 }
 
@@ -252,9 +255,14 @@ pub fn normal_law(
         }
     } else if cohesive {
         let opening = -delta_e;
-        let onset = p.tensile_strength * g.area / g.kn;
-        let damage =
-            damage_normal.max(linear_softening_damage(opening / onset, p.softening_normal));
+        // Below the strength (K_n·w ≤ σ_t·Ā) no damage grows: tested without a division,
+        // the common case of an intact bond.
+        let damage = if g.kn * opening <= p.tensile_strength * g.area {
+            damage_normal
+        } else {
+            let onset = p.tensile_strength * g.area / g.kn;
+            damage_normal.max(linear_softening_damage(opening / onset, p.softening_normal))
+        };
         NormalOutcome {
             force: g.kn * secant_factor(damage, p.softening_normal) * opening,
             plastic_compaction,
@@ -346,7 +354,11 @@ pub fn bond_law(
         let strength = shear_strength(p, g, normal.force);
         let magnitude = shear_disp.length();
         let onset_damage = if strength > 0.0 {
-            linear_softening_damage(magnitude * ks / strength, p.softening_shear)
+            if magnitude * ks <= strength {
+                0.0
+            } else {
+                linear_softening_damage(magnitude * ks / strength, p.softening_shear)
+            }
         } else if magnitude > 0.0 {
             1.0
         } else {

@@ -210,7 +210,8 @@ struct PairMotion {
 fn pair_motion(p: &Particles, i: usize, j: usize, dt: f64) -> PairMotion {
     let dx = p.pos[j] - p.pos[i];
     let d = dx.length();
-    let n = dx / d;
+    // One division and three multiplications instead of three divisions (`DVec3 / f64`).
+    let n = dx * d.recip();
     let (ri, rj) = (p.radius[i], p.radius[j]);
     let (vi, vj) = (p.vel[i], p.vel[j]);
     let (wi, wj) = (p.omega[i], p.omega[j]);
@@ -221,7 +222,7 @@ fn pair_motion(p: &Particles, i: usize, j: usize, dt: f64) -> PairMotion {
     // second order and accumulates into a spurious shear force).
     let mid = dx - 0.5 * dv * dt;
     let d_mid = mid.length();
-    let n_mid = mid / d_mid;
+    let n_mid = mid * d_mid.recip();
     // Contact point splits the centre distance in the ratio of the radii (Fig. 5).
     let arm_i = d_mid * ri / (ri + rj);
     let arm_j = d_mid - arm_i;
