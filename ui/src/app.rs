@@ -192,11 +192,10 @@ impl LabApp {
         } else {
             self.confinement
         };
-        let base_conf = self.base.confinement * 1e-6;
-        let conf = ((mpa - base_conf).abs() > 1e-12).then_some(mpa);
-        let rate =
-            ((self.strain_rate_per_s - self.base.file.loading.axial_strain_rate_per_s).abs() > 0.0)
-                .then_some(self.strain_rate_per_s);
+        // Only what the user changed is overridden, so an untouched specimen runs as its file.
+        let conf = ((mpa - self.base.confinement * 1e-6).abs() > 1e-12).then_some(mpa);
+        let rate = (self.strain_rate_per_s != self.base.file.loading.axial_strain_rate_per_s)
+            .then_some(self.strain_rate_per_s);
         self.base
             .with_loading(conf, rate)
             .map_err(|e| e.to_string())

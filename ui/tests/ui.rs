@@ -137,3 +137,27 @@ fn the_sweep_starts_one_run_per_confinement() {
     let labels: Vec<String> = h.state().sweep_status().into_iter().map(|s| s.0).collect();
     assert_eq!(labels, ["0 psi", "1000 psi"]);
 }
+
+#[test]
+fn changed_loading_is_flagged_until_reset_applies_it() {
+    let mut h = harness(300);
+    wait(&mut h, "prepared", |a| a.state() == Some(RunState::Paused));
+    assert!(
+        h.query_by_label("settings changed: Reset applies them")
+            .is_none()
+    );
+    h.state_mut().confinement = 500.0; // psi, the cement UCS file has 70
+    h.step();
+    h.get_by_label("settings changed: Reset applies them");
+    h.get_by_label("Reset").click();
+    // One frame handles the click (the hint was drawn before the button), the next redraws.
+    h.step();
+    h.step();
+    wait(&mut h, "the run with the new confinement", |a| {
+        a.state() == Some(RunState::Paused)
+    });
+    assert!(
+        h.query_by_label("settings changed: Reset applies them")
+            .is_none()
+    );
+}
