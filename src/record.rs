@@ -82,6 +82,8 @@ pub struct Recorder {
     kind: TestKind,
     /// The next step at which the particles are logged.
     next_frame_step: u64,
+    /// The step of the last frame logged.
+    last_frame_step: Option<u64>,
     frames: u64,
     samples_logged: usize,
     references: Vec<(&'static str, f64)>,
@@ -189,6 +191,7 @@ impl Recorder {
             options,
             kind,
             next_frame_step: 0,
+            last_frame_step: None,
             frames: 0,
             samples_logged: 0,
             references,
@@ -390,6 +393,7 @@ impl Recorder {
         self.frames += 1;
         let every = self.options.every.max(1);
         self.next_frame_step = (frame.step / every + 1) * every;
+        self.last_frame_step = Some(frame.step);
         Ok(())
     }
 
@@ -407,10 +411,7 @@ impl Recorder {
     pub fn finish(&mut self, session: &Session) -> Result<(), RecordError> {
         self.log_samples(session)?;
         let step = session.world().step_count;
-        let last_logged = self
-            .next_frame_step
-            .saturating_sub(self.options.every.max(1));
-        if self.frames == 0 || last_logged != step {
+        if self.last_frame_step != Some(step) {
             self.log_frame(session)?;
         }
         self.flush()

@@ -146,6 +146,10 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
     let particles = c.rows("/specimen/particles", "Points3D:positions");
     assert_eq!(particles.len() as u64, frames);
     assert!(particles.iter().all(|(_, n)| *n == 600));
+    assert!(
+        particles.windows(2).all(|w| w[0].0 < w[1].0),
+        "one frame per step at most"
+    );
     // Frames at step 0, every `every` steps, and the last step.
     assert_eq!(particles.first().unwrap().0, 0);
     assert_eq!(particles.last().unwrap().0, steps as i64);
@@ -231,6 +235,10 @@ fn a_run_stopped_by_ctrl_c_leaves_a_readable_recording() {
     let c = decode(&rrd);
     let particles = c.rows("/specimen/particles", "Points3D:positions");
     assert!(particles.len() >= 2, "{particles:?}");
+    assert!(
+        particles.windows(2).all(|w| w[0].0 < w[1].0),
+        "{particles:?}"
+    );
     let json = std::fs::read_to_string(dir.join("cut.json")).unwrap();
     let summary: serde_json::Value = serde_json::from_str(&json).unwrap();
     // The last frame is at the step the run stopped.
