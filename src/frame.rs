@@ -34,6 +34,37 @@ pub struct PlatenFrame {
     pub normal: [f32; 3],
 }
 
+impl PlatenFrame {
+    /// The platen drawn as a square of half-side `half` in its plane, centred where the
+    /// plane comes nearest `center` (the specimen's centre), corners in order.
+    pub fn square(&self, center: DVec3, half: f64) -> [DVec3; 4] {
+        let n = v3(self.normal).try_normalize().unwrap_or(DVec3::Z);
+        let (a, b) = (
+            n.any_orthonormal_vector(),
+            n.cross(n.any_orthonormal_vector()),
+        );
+        let c = center - n * (center - v3(self.point)).dot(n);
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(u, v)| c + half * (u * a + v * b))
+    }
+}
+
+/// Box of a set of spheres: (lowest corner, highest corner), radii included.
+pub fn bounds(centres: &[DVec3], radii: &[f64]) -> (DVec3, DVec3) {
+    if centres.is_empty() {
+        return (DVec3::ZERO, DVec3::ZERO);
+    }
+    centres.iter().zip(radii).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), (x, r)| (lo.min(*x - *r), hi.max(*x + *r)),
+    )
+}
+
+/// A display position as f64.
+pub(crate) fn v3(a: [f32; 3]) -> DVec3 {
+    DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
+}
+
 /// One step of a run, for display.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Frame {
@@ -96,14 +127,7 @@ impl Frame {
     /// A frame of a bare world (no test around it).
     pub fn of_world(world: &World, solid_fraction: f64) -> Frame {
         let p = &world.particles;
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for (x, r) in p.initial_pos.iter().zip(&p.radius) {
-            lo = lo.min(*x - *r);
-            hi = hi.max(*x + *r);
-        }
-        if p.is_empty() {
-            (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
-        }
+        let (lo, hi) = bounds(&p.initial_pos, &p.radius);
         Frame {
             step: world.step_count,
             time_s: world.time,
@@ -151,6 +175,11 @@ impl Frame {
 
     pub fn len(&self) -> usize {
         self.positions.len()
+    }
+
+    /// Centre of the initial configuration's box.
+    pub fn center(&self) -> DVec3 {
+        0.5 * (v3(self.initial_bounds[0]) + v3(self.initial_bounds[1]))
     }
 
     pub fn is_empty(&self) -> bool {

@@ -264,7 +264,14 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         session.world().bonds.len(),
         session.world().dt
     );
-    for path in [&csv_path, &json_path] {
+    // Every output's folder, made before the run so none fails at its end.
+    let outputs = [
+        Some(&csv_path),
+        Some(&json_path),
+        opts.record.as_ref(),
+        opts.frame.as_ref(),
+    ];
+    for path in outputs.into_iter().flatten() {
         if let Some(dir) = path.parent()
             && !dir.as_os_str().is_empty()
         {
@@ -297,12 +304,6 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     let mut next_frame = opts.png_every.unwrap_or(u64::MAX);
     let mut recorder = match &opts.record {
         Some(path) => {
-            if let Some(dir) = path.parent()
-                && !dir.as_os_str().is_empty()
-            {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("cannot create {}", dir.display()))?;
-            }
             anyhow::ensure!(opts.record_every >= 1, "--record-every must be at least 1");
             let mut r = demlab::record::Recorder::create(
                 path,

@@ -79,7 +79,8 @@ pub struct Recorder {
     rec: RecordingStream,
     path: PathBuf,
     options: RecordOptions,
-    kind: TestKind,
+    /// The curves' entity paths and what each plots.
+    series: Vec<Series<String>>,
     /// The next step at which the particles are logged.
     next_frame_step: u64,
     /// The step of the last frame logged.
@@ -100,7 +101,7 @@ fn log_err(path: &Path, e: impl std::fmt::Display) -> RecordError {
 
 /// The series of the curves (entity path under `curves/`) and the sample value each plots.
 /// Stresses, strains and counts live apart so that each plot gets an axis of its own.
-type Series = (&'static str, fn(&Sample) -> f64);
+type Series<Path = &'static str> = (Path, fn(&Sample) -> f64);
 
 fn series_of(kind: TestKind) -> Vec<Series> {
     let mut s: Vec<Series> = vec![
@@ -189,7 +190,10 @@ impl Recorder {
             rec,
             path: path.to_path_buf(),
             options,
-            kind,
+            series: series_of(kind)
+                .into_iter()
+                .map(|(name, f)| (format!("curves/{name}"), f))
+                .collect(),
             next_frame_step: 0,
             last_frame_step: None,
             frames: 0,
@@ -251,11 +255,11 @@ impl Recorder {
                     .with_radii([(0.002 * spec.envelope.height) as f32]),
             )
             .map_err(e)?;
-        for (name, _) in series_of(self.kind) {
+        for (path, _) in &self.series {
             self.rec
                 .log_static(
-                    format!("curves/{name}"),
-                    &SeriesLines::new().with_names([series_name(name)]),
+                    path.as_str(),
+                    &SeriesLines::new().with_names([series_name(path)]),
                 )
                 .map_err(e)?;
         }
@@ -291,12 +295,11 @@ impl Recorder {
 
     fn log_samples(&mut self, session: &Session) -> Result<(), RecordError> {
         let samples = session.samples();
-        let series = series_of(self.kind);
         for s in &samples[self.samples_logged.min(samples.len())..] {
             self.set_time(s.step, s.time_s, s.axial_strain);
-            for (name, value) in &series {
+            for (path, value) in &self.series {
                 self.rec
-                    .log(format!("curves/{name}"), &Scalars::single(value(s)))
+                    .log(path.as_str(), &Scalars::single(value(s)))
                     .map_err(|e| log_err(&self.path, e))?;
             }
         }
@@ -368,11 +371,18 @@ impl Recorder {
                 )),
             );
         self.rec.log("specimen/broken_bonds", &pairs).map_err(e)?;
-        let size = 1.2 * 2.0 * session.specimen.envelope.radius;
+        let half = 1.2 * session.specimen.envelope.radius;
         let squares: Vec<Vec<[f32; 3]>> = frame
             .platens
             .iter()
-            .map(|p| platen_square(p.point, p.normal, size as f32))
+            .map(|p| {
+                let c = p.square(frame.center(), half);
+                // Closed: back to the first corner.
+                [c[0], c[1], c[2], c[3], c[0]]
+                    .iter()
+                    .map(|x| x.as_vec3().to_array())
+                    .collect()
+            })
             .collect();
         self.rec
             .log(
@@ -435,32 +445,13 @@ impl Drop for Recorder {
     }
 }
 
-/// A square of side `size` in the plane through `point` normal to `normal`.
-fn platen_square(point: [f32; 3], normal: [f32; 3], size: f32) -> Vec<[f32; 3]> {
-    let n = glam::Vec3::from(normal).normalize_or(glam::Vec3::Z);
-    let a = n.any_orthonormal_vector();
-    let b = n.cross(a);
-    let c = glam::Vec3::from(point);
-    let h = 0.5 * size;
-    [
-        (-1.0, -1.0),
-        (1.0, -1.0),
-        (1.0, 1.0),
-        (-1.0, 1.0),
-        (-1.0, -1.0),
-    ]
-    .iter()
-    .map(|(u, v)| (c + h * (u * a + v * b)).to_array())
-    .collect()
-}
-
 /// The envelope: a cylinder (two circles and four generators) or a disc (two circles).
 fn outline(session: &Session) -> Vec<Vec<[f32; 3]>> {
     let env = &session.specimen.envelope;
     let (r, h) = (env.radius as f32, env.height as f32);
     let p = &session.world().particles;
-    let mean = p.initial_pos.iter().copied().sum::<glam::DVec3>() / p.len().max(1) as f64;
-    let center = mean.as_vec3();
+    let (lo, hi) = crate::frame::bounds(&p.initial_pos, &p.radius);
+    let center = (0.5 * (lo + hi)).as_vec3();
     let circle = |z: f32| -> Vec<[f32; 3]> {
         (0..=72)
             .map(|k| {

@@ -7,7 +7,7 @@
 //! [`Frame`], so the command line, the recorder and the desktop lab share it. Deterministic
 //! and single-threaded: a 42,000-sphere frame at 1024² takes a few tens of milliseconds.
 
-use crate::frame::{FailureMode, Frame};
+use crate::frame::{FailureMode, Frame, v3};
 use font8x8::{BASIC_FONTS, UnicodeFonts};
 use glam::DVec3;
 use image::{Rgb, RgbImage};
@@ -323,10 +323,6 @@ pub fn field_colors(frame: &Frame, field: ColorField) -> (Vec<[f64; 3]>, f64, f6
     }
 }
 
-fn v3(a: [f32; 3]) -> DVec3 {
-    DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
-}
-
 /// Render a frame.
 pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
     let (w, h) = (opts.width.max(64), opts.height.max(64));
@@ -462,16 +458,7 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
     if opts.show_platens {
         let half = 0.6 * (extent.x.max(extent.y));
         for pl in &frame.platens {
-            let n = v3(pl.normal).try_normalize().unwrap_or(DVec3::Z);
-            let a = n.any_orthonormal_vector();
-            let b = n.cross(a);
-            // The platen's centre: its plane's point nearest the specimen's centre.
-            let p = v3(pl.point);
-            let c = center - n * (center - p).dot(n);
-            let corners: Vec<DVec3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                .iter()
-                .map(|(u, v)| c + half * (u * a + v * b))
-                .collect();
+            let corners = pl.square(center, half);
             // Edges sampled in 3D and depth-tested, so the specimen hides the far edges.
             for k in 0..4 {
                 let (p0, p1) = (corners[k], corners[(k + 1) % 4]);

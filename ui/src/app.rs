@@ -185,13 +185,18 @@ impl LabApp {
         app
     }
 
+    /// A confining pressure in the file's unit (the controls' unit), in MPa.
+    fn to_mpa(&self, value: f64) -> f64 {
+        if self.confinement_unit == "psi" {
+            value * demlab::specimen::PSI * 1e-6
+        } else {
+            value
+        }
+    }
+
     /// The specimen with the loading controls applied, or why not.
     fn configured(&self) -> Result<Specimen, String> {
-        let mpa = if self.confinement_unit == "psi" {
-            self.confinement * demlab::specimen::PSI * 1e-6
-        } else {
-            self.confinement
-        };
+        let mpa = self.to_mpa(self.confinement);
         // Only what the user changed is overridden, so an untouched specimen runs as its file.
         let conf = ((mpa - self.base.confinement * 1e-6).abs() > 1e-12).then_some(mpa);
         let rate = (self.strain_rate_per_s != self.base.file.loading.axial_strain_rate_per_s)
@@ -308,13 +313,8 @@ impl LabApp {
         for old in self.sweep.drain(..) {
             retire(old.run);
         }
-        let to_mpa = if self.confinement_unit == "psi" {
-            demlab::specimen::PSI * 1e-6
-        } else {
-            1.0
-        };
         for v in values {
-            let mpa = v * to_mpa;
+            let mpa = self.to_mpa(v);
             match self.base.with_loading(Some(mpa), None) {
                 Ok(spec) => self.sweep.push(SweepRun {
                     label: format!("{v} {}", self.confinement_unit),
@@ -656,7 +656,7 @@ impl LabApp {
             s.step()
         ));
         let img = render(&s.frame, &self.view.render_options(&s.frame, [1200, 1200]));
-        self.message = save_png(&path, |p| img.save(p));
+        self.message = save_png(&path, &img);
     }
 
     fn export_plot(&mut self) {
@@ -667,7 +667,7 @@ impl LabApp {
             s.step()
         ));
         let img = curve_plot(&self.run_spec, &s.samples, 900, 600);
-        self.message = save_png(&path, |p| img.save(p));
+        self.message = save_png(&path, &img);
     }
 
     fn status_bar(&self, ui: &mut egui::Ui) {
@@ -877,11 +877,11 @@ impl LabApp {
     }
 }
 
-fn save_png(path: &Path, save: impl FnOnce(&Path) -> image::ImageResult<()>) -> String {
+fn save_png(path: &Path, img: &image::RgbImage) -> String {
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);
     }
-    match save(path) {
+    match img.save(path) {
         Ok(()) => format!("wrote {}", path.display()),
         Err(e) => format!("cannot write {}: {e}", path.display()),
     }

@@ -68,12 +68,8 @@ impl ViewSettings {
             // A vertical plane through the axis whose normal points at the camera.
             let yaw = self.yaw_deg.to_radians();
             let toward_camera = -DVec3::new(yaw.sin(), yaw.cos(), 0.0);
+            let center = frame.center();
             let [lo, hi] = frame.initial_bounds;
-            let center = DVec3::new(
-                0.5 * (lo[0] + hi[0]) as f64,
-                0.5 * (lo[1] + hi[1]) as f64,
-                0.5 * (lo[2] + hi[2]) as f64,
-            );
             let radius = 0.5 * (hi[0] - lo[0]) as f64;
             Section {
                 point: center + toward_camera * (self.section_offset * radius),
