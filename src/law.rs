@@ -142,7 +142,7 @@ impl BondForce {
 /// Damage reached at normalised displacement `x = u/u^l` for softening parameter δ (Eq. 49):
 /// 0 below the onset, (x − 1)/δ on the softening branch, 1 at and beyond u^f = u^l(1 + δ).
 /// δ = 0 is brittle: the damage jumps to 1 once the strength is exceeded.
-#[inline]
+#[inline(always)]
 pub fn linear_softening_damage(x: f64, softening: f64) -> f64 {
     if x <= 1.0 {
         0.0
@@ -156,7 +156,7 @@ pub fn linear_softening_damage(x: f64, softening: f64) -> f64 {
 /// Secant stiffness factor K^d/K of a bond with damage d (Eq. 46): the point reached on the
 /// softening branch lies at u = u^l(1 + δ·d) with force (1 − d)·𝓕, so
 /// K^d/K = (1 − d)/(1 + δ·d). Unloading and reloading follow this secant (Fig. 8).
-#[inline]
+#[inline(always)]
 pub fn secant_factor(damage: f64, softening: f64) -> f64 {
     if damage == 0.0 {
         return 1.0;
@@ -218,6 +218,7 @@ pub struct NormalOutcome {
 /// Damage in tension does not soften compression: a closed crack transmits compression with the
 /// undamaged stiffness (unilateral damage), which is the physically sound reading of Fig. 8
 /// where damage is drawn on the tensile branch only.
+#[inline(always)]
 pub fn normal_law(
     p: &LawParams,
     g: &BondGeom,
@@ -278,7 +279,7 @@ pub fn normal_law(
 }
 
 /// Shear strength of an intact bond for the current elastic normal force (Eq. 42, Fig. 7).
-#[inline]
+#[inline(always)]
 pub fn shear_strength(p: &LawParams, g: &BondGeom, normal_elastic: f64) -> f64 {
     let cohesion = p.shear_strength * g.area;
     if normal_elastic <= 0.0 {
@@ -296,16 +297,13 @@ pub fn shear_strength(p: &LawParams, g: &BondGeom, normal_elastic: f64) -> f64 {
 
 /// Coulomb friction on a shear spring (Eq. 45): an elastic predictor K_s·u_s capped at
 /// μ·|F_nc|. Returns the capped spring displacement (the slip is removed from it).
-#[inline]
+#[inline(always)]
 pub fn coulomb_cap(shear_disp: DVec3, ks: f64, friction: f64, compressive_force: f64) -> DVec3 {
     let limit = friction * compressive_force.max(0.0);
-    let trial = ks * shear_disp.length();
-    if trial > limit {
-        if trial > 0.0 {
-            shear_disp * (limit / trial)
-        } else {
-            DVec3::ZERO
-        }
+    // Compared squared: the square root is taken only when the spring slips.
+    let trial2 = ks * ks * shear_disp.length_squared();
+    if trial2 > limit * limit {
+        shear_disp * (limit / trial2.sqrt())
     } else {
         shear_disp
     }
@@ -328,7 +326,20 @@ pub fn bond_law(
     state: &BondState,
     kin: &BondKinematics,
 ) -> (BondForce, BondState) {
-    let ks = g.kn * p.shear_ratio();
+    bond_law_with_shear_ratio(p, p.shear_ratio(), g, state, kin)
+}
+
+/// [`bond_law`] with K_s/K_n = 1/(2(1 + ν)) (Eq. 36) computed once by the caller: the step
+/// loop hoists that division out of its bond pass.
+#[inline(always)]
+pub fn bond_law_with_shear_ratio(
+    p: &LawParams,
+    shear_ratio: f64,
+    g: &BondGeom,
+    state: &BondState,
+    kin: &BondKinematics,
+) -> (BondForce, BondState) {
+    let ks = g.kn * shear_ratio;
     let mut next = *state;
     let cohesive = !state.status.is_broken();
     let normal = normal_law(
@@ -352,14 +363,16 @@ pub fn bond_law(
         shear = ks * next.shear_disp;
     } else {
         let strength = shear_strength(p, g, normal.force);
-        let magnitude = shear_disp.length();
+        let trial2 = ks * ks * shear_disp.length_squared();
+        // Below the strength (compared squared, no square root) no damage grows: the
+        // common case of an intact bond.
         let onset_damage = if strength > 0.0 {
-            if magnitude * ks <= strength {
+            if trial2 <= strength * strength {
                 0.0
             } else {
-                linear_softening_damage(magnitude * ks / strength, p.softening_shear)
+                linear_softening_damage(trial2.sqrt() / strength, p.softening_shear)
             }
-        } else if magnitude > 0.0 {
+        } else if trial2 > 0.0 {
             1.0
         } else {
             0.0
@@ -431,18 +444,28 @@ pub fn contact_law(
 /// rotation that carries the old normal onto the new one, to second order in the step's
 /// rotation), then turned about `n` by the pair's mean spin `twist = ½(ω_i + ω_j)·n·Δt`.
 /// A rigidly rotating pair thus carries its shear force with it and creates none.
-#[inline]
+#[inline(always)]
 pub fn rotate_onto_plane(shear_disp: DVec3, n: DVec3, twist: f64) -> DVec3 {
     let len2 = shear_disp.length_squared();
     if len2 == 0.0 {
         return shear_disp;
     }
-    let projected = shear_disp - shear_disp.dot(n) * n;
+    let along = shear_disp.dot(n);
+    let projected = shear_disp - along * n;
     let plen2 = projected.length_squared();
     if plen2 == 0.0 {
         return DVec3::ZERO;
     }
-    let v = projected * (len2 / plen2).sqrt();
+    // Rescale by sqrt(len2/plen2) = sqrt(1 + x), x = along²/plen2. In a step the normal
+    // turns by ~1e-6 rad, so x ~ 1e-12: the series to x² is exact in f64 below 1e-5 and
+    // needs no square root.
+    let x = along * along / plen2;
+    let scale = if x < 1e-5 {
+        1.0 + 0.5 * x * (1.0 - 0.25 * x)
+    } else {
+        (1.0 + x).sqrt()
+    };
+    let v = projected * scale;
     if twist == 0.0 {
         v
     } else {

@@ -12,8 +12,8 @@
 
 use crate::contact::find_pairs;
 use crate::law::{
-    BondForce, BondGeom, BondKinematics, BondState, BondStatus, LawParams, bond_law, contact_law,
-    coulomb_cap, rotate_onto_plane,
+    BondForce, BondGeom, BondKinematics, BondState, BondStatus, LawParams,
+    bond_law_with_shear_ratio, contact_law, coulomb_cap, rotate_onto_plane,
 };
 use crate::particles::Particles;
 use glam::DVec3;
@@ -201,18 +201,21 @@ pub struct World {
 struct PairMotion {
     n: DVec3,
     d: f64,
+    /// 1/(r_i + r_j), shared by the contact-point split and the torque arm.
+    inv_radius_sum: f64,
     normal_vel: f64,
     shear_increment: DVec3,
     twist: f64,
 }
 
-#[inline]
+#[inline(always)]
 fn pair_motion(p: &Particles, i: usize, j: usize, dt: f64) -> PairMotion {
     let dx = p.pos[j] - p.pos[i];
     let d = dx.length();
     // One division and three multiplications instead of three divisions (`DVec3 / f64`).
     let n = dx * d.recip();
     let (ri, rj) = (p.radius[i], p.radius[j]);
+    let inv_radius_sum = (ri + rj).recip();
     let (vi, vj) = (p.vel[i], p.vel[j]);
     let (wi, wj) = (p.omega[i], p.omega[j]);
     let dv = vj - vi;
@@ -221,25 +224,26 @@ fn pair_motion(p: &Particles, i: usize, j: usize, dt: f64) -> PairMotion {
     // rotation to third order in the step's rotation (with the current normal the error is
     // second order and accumulates into a spurious shear force).
     let mid = dx - 0.5 * dv * dt;
-    let d_mid = mid.length();
-    let n_mid = mid * d_mid.recip();
-    // Contact point splits the centre distance in the ratio of the radii (Fig. 5).
-    let arm_i = d_mid * ri / (ri + rj);
-    let arm_j = d_mid - arm_i;
-    let rel = dv + wj.cross(-arm_j * n_mid) - wi.cross(arm_i * n_mid);
-    let inc = (rel - rel.dot(n_mid) * n_mid) * dt;
+    // The contact point splits the centre distance in the ratio of the radii (Fig. 5), so
+    // the arms are fractions of the branch vector itself: no length or unit vector needed.
+    let arm_i = mid * (ri * inv_radius_sum);
+    let arm_j = mid - arm_i;
+    let rel = dv - wj.cross(arm_j) - wi.cross(arm_i);
+    let inc = (rel - rel.dot(mid) / mid.length_squared() * mid) * dt;
     PairMotion {
         n,
         d,
+        inv_radius_sum,
         normal_vel: dv.dot(n),
         shear_increment: inc - inc.dot(n) * n,
         twist: 0.5 * (wi + wj).dot(n) * dt,
     }
 }
 
+/// `d/(r_i + r_j)·n × F`: the torque arm of i is r_i·d/(r_i + r_j) along n (Fig. 5).
 #[inline]
-fn torque_unit(m: &PairMotion, force: DVec3, ri: f64, rj: f64) -> DVec3 {
-    m.n.cross(force) * (m.d / (ri + rj))
+fn torque_unit(m: &PairMotion, force: DVec3) -> DVec3 {
+    m.n.cross(force) * (m.d * m.inv_radius_sum)
 }
 
 fn reduced_mass(mi: f64, mj: f64) -> f64 {
@@ -451,6 +455,7 @@ impl World {
     pub fn evaluate_bonds(&mut self) {
         let dt = self.dt;
         let law = &self.law;
+        let shear_ratio = law.shear_ratio();
         let p = &self.particles;
         let Bonds {
             pairs,
@@ -476,11 +481,11 @@ impl World {
                     normal_vel: m.normal_vel,
                     shear_increment: m.shear_increment,
                 };
-                let (out, next) = bond_law(law, g, &st, &kin);
+                let (out, next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
                 *s = next;
                 let total = out.normal_total() * m.n + out.shear;
                 *f = total;
-                *t = torque_unit(&m, total, p.radius[i], p.radius[j]);
+                *t = torque_unit(&m, total);
             });
     }
 
@@ -519,7 +524,7 @@ impl World {
                 *us = next;
                 let total = out.normal_total() * m.n + out.shear;
                 *f = total;
-                *t = torque_unit(&m, total, p.radius[i], p.radius[j]);
+                *t = torque_unit(&m, total);
             });
     }
 
@@ -655,13 +660,15 @@ impl World {
                     let w = omega[k];
                     // Rigid walls.
                     let kw = young * PI * r;
-                    let cw = 2.0 * xi * (mass[i] * kw).sqrt();
+                    // Only the few spheres touching a wall need the wall's damping (a root).
+                    let wall_damping = || 2.0 * xi * (mass[i] * kw).sqrt();
                     for (wi, wall) in planes.iter().enumerate() {
                         let overlap = r - (x - wall.point).dot(wall.normal);
                         if overlap <= 0.0 {
                             pshear[k][wi] = DVec3::ZERO;
                             continue;
                         }
+                        let cw = wall_damping();
                         let v_rel = v - wall.velocity;
                         let vn = v_rel.dot(wall.normal);
                         let fn_ = (kw * overlap - cw * vn).max(0.0);
@@ -683,7 +690,7 @@ impl World {
                         let overlap = rho + r - cyl.radius;
                         if overlap > 0.0 && rho > 0.0 {
                             let e = radial / rho;
-                            let fn_ = (kw * overlap + cw * v.dot(e)).max(0.0);
+                            let fn_ = (kw * overlap + wall_damping() * v.dot(e)).max(0.0);
                             f -= fn_ * e;
                             part.cylinder_radial += fn_;
                         }
@@ -698,13 +705,14 @@ impl World {
                         }
                     }
                     // §6, Eqs. 39–40: non-viscous global damping against the velocity.
-                    let vlen = v.length();
-                    if vlen > 0.0 && alpha_t > 0.0 {
-                        f -= (alpha_t * f.length() / vlen) * v;
+                    // |F|/|v| as one root of a quotient of squares.
+                    let v2 = v.length_squared();
+                    if v2 > 0.0 && alpha_t > 0.0 {
+                        f -= (alpha_t * (f.length_squared() / v2).sqrt()) * v;
                     }
-                    let wlen = w.length();
-                    if wlen > 0.0 && alpha_r > 0.0 {
-                        t -= (alpha_r * t.length() / wlen) * w;
+                    let w2 = w.length_squared();
+                    if w2 > 0.0 && alpha_r > 0.0 {
+                        t -= (alpha_r * (t.length_squared() / w2).sqrt()) * w;
                     }
                     // §3.2, Eqs. 5–10: central differences.
                     let v_new = v + f * (dt / mass[i]);
@@ -713,15 +721,17 @@ impl World {
                     vel[k] = v_new;
                     omega[k] = w_new;
                     pos[k] = x_new;
-                    let speed = v_new.length();
-                    if !(speed.is_finite() && x_new.is_finite() && w_new.is_finite()) {
+                    // Squared speed here, one root per chunk below.
+                    let speed2 = v_new.length_squared();
+                    if !(speed2.is_finite() && x_new.is_finite() && w_new.is_finite()) {
                         part.non_finite = true;
                     }
-                    part.max_speed = part.max_speed.max(speed);
+                    part.max_speed = part.max_speed.max(speed2);
                     part.max_move2 = part
                         .max_move2
                         .max(x_new.distance_squared(contacts.ref_pos[i]));
                 }
+                part.max_speed = part.max_speed.sqrt();
                 part
             })
             .collect_into_vec(partials);
@@ -855,7 +865,7 @@ impl World {
 }
 
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn gather(
     p: usize,
     r: f64,

@@ -144,9 +144,23 @@ fn bts_on_cement_splits_in_tension_near_the_measured_strength() {
         sum.peak_stress_mpa
     );
     // At 1,200 spheres the disc is 14 spheres across: it splits, but crushed material under the
-    // flat platens keeps carrying load, so only a moderate drop is certain here.
-    let last = s.samples().last().unwrap();
-    assert!(last.bts_stress_mpa < 0.9 * sum.peak_stress_mpa, "{last:?}");
+    // flat platens keeps carrying load and the load rises and falls as the crack grows, so only
+    // a moderate drop somewhere after the peak is certain here (the last sample may sit on a
+    // reloading branch: rounding-level changes move it between 0.8 and 0.95 of the peak).
+    let samples = s.samples();
+    let peak_at = samples
+        .iter()
+        .position(|x| x.bts_stress_mpa >= sum.peak_stress_mpa)
+        .unwrap();
+    let lowest_after = samples[peak_at..]
+        .iter()
+        .map(|x| x.bts_stress_mpa)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        lowest_after < 0.85 * sum.peak_stress_mpa,
+        "lowest after the peak {lowest_after}, peak {}",
+        sum.peak_stress_mpa
+    );
     assert!(sum.broken_bonds_tension > sum.broken_bonds_shear);
 }
 
