@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 /// Bump when the algorithm changes, so cached packings are not reused across versions.
-const ALGORITHM_VERSION: u32 = 4;
+const ALGORITHM_VERSION: u32 = 5;
 /// Sweeps over which the radii grow to their final size.
 const GROWTH_SWEEPS: usize = 400;
 /// Upper bound on the relaxation sweeps after growth.
@@ -63,9 +63,8 @@ pub struct PackRequest {
     pub solid_fraction: f64,
     pub seed: u64,
     /// Largest overlap, as a fraction of r_i + r_j, that the mesh repair leaves (default
-    /// [`MAX_OVERLAP`]; the repair never shrinks a sphere below half its radius, so a few
-    /// pairs of very dense packings keep slightly more); it must stay below β so every
-    /// overlapping pair is bonded (`Session::new` checks).
+    /// [`MAX_OVERLAP`]); it must stay below β so every overlapping pair is bonded
+    /// (`Session::new` checks).
     pub max_overlap: f64,
 }
 
@@ -244,13 +243,17 @@ fn morton_order(pos: Vec<DVec3>, radius: Vec<f64>) -> (Vec<DVec3>, Vec<f64>) {
     )
 }
 
-/// Largest overlap 1 − d/(r_i + r_j) a packing keeps: half the paper's β = 0.1, so every
-/// overlapping pair is well inside the bonding range.
-pub const MAX_OVERLAP: f64 = 0.05;
+/// Largest overlap 1 − d/(r_i + r_j) a packing keeps by default: just inside the paper's
+/// β = 0.1, so every overlapping pair is bonded. With solid fraction 0.78 it gives the
+/// paper's quasi-optimal mesh (P ≈ 0.26, N_c ≈ 9.5, α ≈ 1.1: Eq. 22's premise, §5.1).
+pub const MAX_OVERLAP: f64 = 0.09;
 
 /// Mesh repair: the few pairs that the relaxation left overlapping by more than
 /// `max_overlap` (force chains of the jammed packing) get their smaller sphere shrunk to that
-/// overlap. Only the smaller sphere of a pair shrinks, so one pass suffices.
+/// overlap; where that would take the smaller sphere below half its radius, both spheres of
+/// the pair shrink by the common factor that brings the pair to the allowance instead. Every
+/// pair's proposal resolves that pair on its own and shrinking never deepens another overlap,
+/// so one pass (each sphere taking its smallest proposal) leaves every overlap within it.
 fn repair_overlaps(pos: &[DVec3], radius: &mut [f64], max_overlap: f64) {
     let r_max = radius.iter().cloned().fold(0.0, f64::max);
     let r = &*radius;
@@ -259,14 +262,21 @@ fn repair_overlaps(pos: &[DVec3], radius: &mut [f64], max_overlap: f64) {
     for (i, j) in pairs {
         let (i, j) = (i as usize, j as usize);
         let d = pos[i].distance(pos[j]);
-        if 1.0 - d / (r[i] + r[j]) > max_overlap {
+        let reach = d / (1.0 - max_overlap);
+        if r[i] + r[j] > reach {
             let (small, big) = if (r[i], i) < (r[j], j) {
                 (i, j)
             } else {
                 (j, i)
             };
-            let allowed = d / (1.0 - max_overlap) - r[big];
-            new[small] = new[small].min(allowed.max(0.5 * r[small]));
+            let allowed = reach - r[big];
+            if allowed >= 0.5 * r[small] {
+                new[small] = new[small].min(allowed);
+            } else {
+                let f = reach / (r[i] + r[j]);
+                new[small] = new[small].min(f * r[small]);
+                new[big] = new[big].min(f * r[big]);
+            }
         }
     }
     radius.copy_from_slice(&new);

@@ -234,7 +234,7 @@ fn d_ratio() -> f64 {
     2.0
 }
 fn d_phi() -> f64 {
-    0.64
+    0.78
 }
 fn d_seed() -> u64 {
     1
@@ -249,14 +249,16 @@ pub struct PackingSpec {
     /// r_max/r_min of the uniform radius distribution, 1 to 5.
     #[serde(default = "d_ratio")]
     pub radius_ratio: f64,
-    /// Σ V_sphere / V_envelope to pack to, 0.3 to 0.8 (above about 0.66 the spheres overlap).
+    /// Σ V_sphere / V_envelope to pack to, 0.3 to 0.8 (above about 0.66 the spheres overlap;
+    /// 0.78 by default, with `max_overlap` 0.09: P ≈ 0.26, N_c ≈ 9.5, the paper's mesh).
     #[serde(default = "d_phi")]
     pub solid_fraction: f64,
     #[serde(default = "d_seed")]
     pub seed: u64,
-    /// Largest initial overlap the packer leaves, as a fraction of r_i + r_j (0.05 by
+    /// Largest initial overlap the packer leaves, as a fraction of r_i + r_j (0.09 by
     /// default; below β). Overlaps are stress-free: bonds start at their initial distance.
-    /// A denser packing needs more: solid_fraction 0.75 with 0.08 gives P ≈ 0.27, N_c ≈ 9.4.
+    /// A random close packing without overlaps (solid fraction 0.64) has P = 0.36 and
+    /// N_c ≈ 8.3 within β = 0.1; the overlaps bring both to the paper's mesh.
     #[serde(default = "d_max_overlap")]
     pub max_overlap: f64,
 }

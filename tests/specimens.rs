@@ -66,7 +66,7 @@ fn request(spheres: usize, seed: u64) -> PackRequest {
         },
         spheres,
         radius_ratio: 2.0,
-        solid_fraction: 0.64,
+        solid_fraction: 0.78,
         seed,
         max_overlap: demlab::pack::MAX_OVERLAP,
     }
@@ -90,19 +90,21 @@ fn packing_fills_the_envelope_densely_with_flat_ends() {
         "porosity {:.3}, N_c {:.2}, alpha {:.2}, max overlap {:.3}, skin {}",
         s.porosity, s.coordination, s.alpha, s.max_overlap, s.skin_spheres
     );
-    // The porosity of the specimen volume is what the packer targets (1 − 0.64), less the
-    // radius lost by the mesh repair of the few strongest overlaps.
+    // The issue's targets, the paper's mesh (§5.1): porosity of the specimen volume 0.25–0.36
+    // (the packer aims at 1 − 0.78 = 0.22; the mesh repair of the strongest overlaps shrinks a
+    // few spheres, measured 0.25–0.27 from 3,000 to 42,000 spheres), N_c near 10 within β,
+    // so α of Eq. 22 near 1.
     assert!(
-        (0.34..0.40).contains(&s.porosity),
+        (0.24..0.30).contains(&s.porosity),
         "porosity {}",
         s.porosity
     );
-    // Within β = 0.1 a random dense packing of r_max/r_min = 2 spheres has N_c ≈ 8–9.
     assert!(
-        (7.5..10.5).contains(&s.coordination),
+        (9.0..10.5).contains(&s.coordination),
         "N_c {}",
         s.coordination
     );
+    assert!((0.9..1.3).contains(&s.alpha), "alpha {}", s.alpha);
     assert!(s.max_overlap <= demlab::pack::MAX_OVERLAP + 1e-12);
     assert!(s.max_protrusion < 1e-9);
     assert_eq!(s.coordination_histogram.iter().sum::<usize>(), 3000);
@@ -319,14 +321,15 @@ fn the_confinement_transfer_is_checked() {
 
 #[test]
 fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
-    // The lever of `packing.max_overlap` (see the issue note on N_c): the same request at a
-    // higher solid fraction with 8 % overlaps allowed must come out denser and better
-    // connected than the default, its overlaps within the allowance and β.
-    let base = request(3000, 11);
-    let dense = PackRequest {
-        solid_fraction: 0.75,
-        max_overlap: 0.08,
-        ..base
+    // The lever of `packing.max_overlap` (see the issue note on N_c): the default request
+    // (solid fraction 0.78, 9 % overlaps allowed) must come out denser and better connected
+    // than a random close packing with small overlaps (0.64, 5 %), the overlaps of each
+    // within its allowance and β.
+    let dense = request(3000, 11);
+    let base = PackRequest {
+        solid_fraction: 0.64,
+        max_overlap: 0.05,
+        ..dense
     };
     let env = base.envelope;
     let a = stats(&pack(&base).unwrap(), &env, 0.1);
@@ -343,10 +346,8 @@ fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
         b.coordination,
         a.coordination
     );
-    // The repair never shrinks a sphere below half its radius, so a few pairs of the dense
-    // packing keep a little more than the allowance; all stay within β.
     assert!(
-        b.max_overlap < 0.09 && a.max_overlap <= 0.05 + 1e-9,
+        b.max_overlap <= 0.09 + 1e-9 && a.max_overlap <= 0.05 + 1e-9,
         "{} {}",
         b.max_overlap,
         a.max_overlap
@@ -356,8 +357,8 @@ fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
 
 #[test]
 fn an_overlap_allowance_at_or_beyond_beta_is_refused() {
-    let text = demlab::specimen::DEFAULT_SPECIMEN_TOML
-        .replace("[packing]", "[packing]\nmax_overlap = 0.1");
+    let text =
+        demlab::specimen::DEFAULT_SPECIMEN_TOML.replace("max_overlap = 0.09", "max_overlap = 0.1");
     let err = demlab::specimen::Specimen::parse(&text, "dense.toml")
         .unwrap_err()
         .to_string();
