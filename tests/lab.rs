@@ -58,13 +58,16 @@ fn ucs_on_cement_is_brittle_with_paper_like_strength_and_modulus() {
     let sum = s.summary();
     eprintln!("cement UCS at {SPHERES}: {sum:?}");
     assert!(sum.finished);
+    // Bands for 1,200 spheres with α from Eq. 22 (1.27 there: P 0.283, N_c 9.0): measured
+    // 24.1 MPa (+42 %; +30 % at the paper's 42,000) and E = 4.40 GPa (+16 %; +8 % at 42,000).
+    // A modulus off by 30 % means the stiffness law or the packing broke.
     assert!(
-        (0.6 * 17.0..1.7 * 17.0).contains(&sum.peak_stress_mpa),
+        (0.8 * 17.0..1.6 * 17.0).contains(&sum.peak_stress_mpa),
         "peak {}",
         sum.peak_stress_mpa
     );
     let e = sum.young_modulus_gpa.unwrap();
-    assert!((0.6 * 3.8..1.7 * 3.8).contains(&e), "E {e}");
+    assert!((0.8 * 3.8..1.3 * 3.8).contains(&e), "E {e}");
     let nu = sum.poisson_ratio.unwrap();
     assert!((0.05..0.35).contains(&nu), "nu {nu}");
     // Brittle: the test ended on the stress drop, not at the strain limit.
