@@ -2,19 +2,20 @@
 //!
 //! Method: radius expansion with geometric relaxation (a force-biased algorithm in the spirit of
 //! Mościński–Bargieł). Centres start uniformly at random inside the envelope with small radii;
-//! each iteration pushes every overlapping pair apart (Jacobi sweep: both spheres move, the
-//! smaller one more, in proportion to the other's volume) and projects every sphere back inside
-//! the envelope, which makes the ends flat and the lateral surface smooth (every outer sphere
-//! rests on the envelope, none pokes out). Radii grow by 0.5 % whenever the largest overlap is
-//! below 2 % of a radius, until the requested solid fraction is reached; then the packing is
-//! relaxed until the overlaps stop changing.
+//! the solid fraction then rises linearly to the target over a fixed schedule of sweeps, each of
+//! which pushes every overlapping pair apart (Jacobi sweep: both spheres move, the smaller one
+//! more, in proportion to the other's volume) and projects every sphere back inside the envelope,
+//! which makes the ends flat and the lateral surface smooth (every outer sphere rests on the
+//! envelope, none pokes out); then the packing is relaxed until the overlaps stop improving.
 //!
-//! A target solid fraction just above random close packing leaves small residual overlaps
-//! (a few per cent of a radius). That is intended: the paper's mesher left overlaps and gaps
-//! too (§4.2), the model bonds every pair within the interaction range at its initial distance
-//! (Eqs. 16–17), so a packing whose every overlap lies within β is stress-free when the bonds
-//! are created. [`PackingStats::max_overlap`] reports the largest one; packing fails if it
-//! would exceed β.
+//! The specimens ask for a solid fraction (Σ V_sphere / V_envelope) of 0.78, well above random
+//! close packing (0.64), so the jammed packing keeps overlaps; the mesh repair then shrinks the
+//! spheres of the pairs that overlap by more than the allowance (0.09 of r_i + r_j by default).
+//! That is intended: the paper's mesher left overlaps and gaps too (§4.2), the model bonds every
+//! pair within the interaction range at its initial distance (Eqs. 16–17), so a packing whose
+//! every overlap lies within β is stress-free when the bonds are created, and the overlaps bring
+//! the packing to the paper's quasi-optimal mesh (P ≈ 0.25, N_c ≈ 10 within β: α ≈ 1 in Eq. 22).
+//! [`PackingStats::max_overlap`] reports the largest overlap; a session refuses one beyond β.
 //!
 //! Everything is deterministic for a seed: the random numbers come from a seeded PCG stream,
 //! each sweep is a pure function of the previous positions, and the grid search returns sorted
