@@ -39,10 +39,8 @@ impl PlatenFrame {
     /// plane comes nearest `center` (the specimen's centre), corners in order.
     pub fn square(&self, center: DVec3, half: f64) -> [DVec3; 4] {
         let n = v3(self.normal).try_normalize().unwrap_or(DVec3::Z);
-        let (a, b) = (
-            n.any_orthonormal_vector(),
-            n.cross(n.any_orthonormal_vector()),
-        );
+        let a = n.any_orthonormal_vector();
+        let b = n.cross(a);
         let c = center - n * (center - v3(self.point)).dot(n);
         [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
             .map(|(u, v)| c + half * (u * a + v * b))

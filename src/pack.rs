@@ -72,21 +72,15 @@ pub struct PackRequest {
 impl PackRequest {
     /// A file name that identifies the packing for the cache.
     pub fn cache_key(&self) -> String {
-        // The default overlap is left out of the key, so packings cached before it was a
-        // parameter stay valid.
-        let overlap = if self.max_overlap == MAX_OVERLAP {
-            String::new()
-        } else {
-            format!("_ov{:.4}", self.max_overlap)
-        };
         format!(
-            "v{}_cyl_r{:.6e}_h{:.6e}_n{}_ratio{:.4}_phi{:.4}{overlap}_seed{}.csv",
+            "v{}_cyl_r{:.6e}_h{:.6e}_n{}_ratio{:.4}_phi{:.4}_ov{:.4}_seed{}.csv",
             ALGORITHM_VERSION,
             self.envelope.radius,
             self.envelope.height,
             self.spheres,
             self.radius_ratio,
             self.solid_fraction,
+            self.max_overlap,
             self.seed
         )
     }

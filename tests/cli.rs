@@ -11,10 +11,25 @@ fn demlab() -> Command {
     c
 }
 
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("demlab-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Assert that a command succeeded, showing its stderr when not.
+fn assert_success(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn a_bad_specimen_file_exits_non_zero_with_the_field_named() {
-    let dir = std::env::temp_dir().join(format!("demlab-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("cli");
     let bad = dir.join("bad.toml");
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -53,8 +68,7 @@ fn a_bad_specimen_file_exits_non_zero_with_the_field_named() {
 
 #[test]
 fn pack_writes_the_spheres_and_reports_the_figures() {
-    let dir = std::env::temp_dir().join(format!("demlab-pack-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("pack");
     let csv = dir.join("p.csv");
     let out = demlab()
         .args([
@@ -67,11 +81,7 @@ fn pack_writes_the_spheres_and_reports_the_figures() {
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     for key in [
         "porosity",
@@ -90,8 +100,7 @@ fn pack_writes_the_spheres_and_reports_the_figures() {
 
 #[test]
 fn run_saves_a_frame_that_render_draws_from_another_camera() {
-    let dir = std::env::temp_dir().join(format!("demlab-render-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("render");
     let frame = dir.join("f.json");
     let out = demlab()
         .args([
@@ -110,11 +119,7 @@ fn run_saves_a_frame_that_render_draws_from_another_camera() {
         .arg(&frame)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let png = dir.join("oblique.png");
     let out = demlab()
         .arg("render")
@@ -136,11 +141,7 @@ fn run_saves_a_frame_that_render_draws_from_another_camera() {
         .arg(&png)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("500 spheres"));
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (640, 480));

@@ -718,8 +718,7 @@ impl LabApp {
         ui.label(egui::RichText::new("stress–strain").strong());
         Plot::new("stress-strain")
             .legend(Legend::default())
-            // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
-            .x_grid_spacer(log_grid_spacer(5))
+            .x_grid_spacer(strain_grid())
             .height(0.62 * height)
             .x_axis_label(if kind == TestKind::Bts {
                 "platen displacement / D [%]"
@@ -769,8 +768,7 @@ impl LabApp {
             ui.label(egui::RichText::new("radial and volumetric strain").strong());
             Plot::new("strains")
                 .legend(Legend::default())
-                // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
-                .x_grid_spacer(log_grid_spacer(5))
+                .x_grid_spacer(strain_grid())
                 .x_axis_label("axial strain [%]")
                 .y_axis_label("strain [%]")
                 .show(ui, |p| {
@@ -800,8 +798,7 @@ impl LabApp {
         Plot::new("sweep")
             // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
             .legend(Legend::default().follow_insertion_order(true))
-            // Steps of 0.04, 0.2, 1 %: the default decades leave strains below 1 % unlabelled.
-            .x_grid_spacer(log_grid_spacer(5))
+            .x_grid_spacer(strain_grid())
             .height(0.5 * height)
             .x_axis_label("axial strain [%]")
             .y_axis_label("deviatoric stress [MPa]")
@@ -875,6 +872,12 @@ impl LabApp {
             }
         });
     }
+}
+
+/// Grid of the strain axes, in steps of 0.04, 0.2, 1 %: egui_plot's default decades leave
+/// strains below 1 % unlabelled.
+fn strain_grid() -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    log_grid_spacer(5)
 }
 
 fn save_png(path: &Path, img: &image::RgbImage) -> String {
