@@ -43,16 +43,19 @@ pub struct Sample {
     pub bts_stress_mpa: f64,
     pub broken_tension: usize,
     pub broken_shear: usize,
+    /// Frictional contacts in touch between spheres that were never bonded: the contacts a
+    /// compaction creates as pores close (§4.3, Eq. 45).
+    pub contacts: usize,
 }
 
 impl Sample {
     pub const CSV_HEADER: &'static str = "step,time_s,axial_strain,radial_strain,volumetric_strain,\
 axial_stress_mpa,deviatoric_stress_mpa,confinement_mpa,lateral_stress_mpa,bts_load_n,\
-bts_stress_mpa,broken_tension,broken_shear";
+bts_stress_mpa,broken_tension,broken_shear,contacts";
 
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{}",
+            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{}",
             self.step,
             self.time_s,
             self.axial_strain,
@@ -65,7 +68,8 @@ bts_stress_mpa,broken_tension,broken_shear";
             self.bts_load_n,
             self.bts_stress_mpa,
             self.broken_tension,
-            self.broken_shear
+            self.broken_shear,
+            self.contacts
         )
     }
 
@@ -315,6 +319,7 @@ impl Rig {
             confinement_mpa: world.confining_pressure / 1e6,
             broken_tension: bt,
             broken_shear: bs,
+            contacts: world.touching_contacts(),
             ..Sample::default()
         };
         if let Some(cyl) = world.cylinder {
@@ -362,6 +367,11 @@ impl Rig {
         }
     }
 
+    /// Loading axis: z for cylinders, y for the BTS disc.
+    pub fn axis(&self) -> DVec3 {
+        self.axis
+    }
+
     pub fn finished(&self) -> bool {
         self.stage == Stage::Done
     }
@@ -392,6 +402,64 @@ pub struct Summary {
     pub confinement_area_factor: f64,
     pub finished: bool,
     pub stopped_reason: Option<String>,
+}
+
+/// One inclination bin of the bond orientation study: the interface stresses that the paper's
+/// Fig. 11 plots against the angle of the contact normal (§9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct OrientationBin {
+    /// Bin centre: angle between the bond normal and the plane normal to the loading axis [°]
+    /// (0 across the load, 90 along it).
+    pub inclination_deg: f64,
+    /// Bonds in the bin (intact and broken: a broken bond still carries compression).
+    pub bonds: usize,
+    /// Mean normal stress F_n/Ā (Eq. 20) over the bin, compression positive [MPa].
+    pub normal_stress_mpa: f64,
+    /// Mean shear stress |F_s|/Ā (Eq. 31) over the bin [MPa].
+    pub shear_stress_mpa: f64,
+}
+
+/// Mean interface stresses of the bonds binned by inclination to the loading axis in
+/// `bins` equal bins over 0–90° (the micro–macro study of §9, Fig. 11). Divided by the
+/// specimen's axial stress, the normal stress of the bins near 90° is the paper's ratio
+/// r = σ_nc/σ_a, which it found to be 0.55–0.65 in its UCS and triaxial tests on cement.
+/// Summed in bond order on one thread: the same for any thread count.
+pub fn orientation_study(world: &World, axis: DVec3, bins: usize) -> Vec<OrientationBin> {
+    let bins = bins.max(1);
+    let width = 90.0 / bins as f64;
+    let mut out: Vec<OrientationBin> = (0..bins)
+        .map(|k| OrientationBin {
+            inclination_deg: (k as f64 + 0.5) * width,
+            ..OrientationBin::default()
+        })
+        .collect();
+    let pos = &world.particles.pos;
+    let b = &world.bonds;
+    for (k, &[i, j]) in b.pairs.iter().enumerate() {
+        let d = pos[j as usize] - pos[i as usize];
+        let len = d.length();
+        if len == 0.0 {
+            continue;
+        }
+        let n = d / len;
+        let inclination = n.dot(axis).abs().min(1.0).asin().to_degrees();
+        let bin = ((inclination / width) as usize).min(bins - 1);
+        let f = b.force[k];
+        // The force on i is f_n·n + f_s with f_n > 0 in tension (law.rs conventions).
+        let normal = f.dot(n);
+        let area = b.geom[k].area;
+        let o = &mut out[bin];
+        o.bonds += 1;
+        o.normal_stress_mpa += -normal / area / 1e6;
+        o.shear_stress_mpa += (f - normal * n).length() / area / 1e6;
+    }
+    for o in &mut out {
+        if o.bonds > 0 {
+            o.normal_stress_mpa /= o.bonds as f64;
+            o.shear_stress_mpa /= o.bonds as f64;
+        }
+    }
+    out
 }
 
 /// Secant modulus and Poisson ratio between 20 % and 50 % of the peak on the loading branch

@@ -52,6 +52,23 @@ pub struct LawParams {
     pub softening_shear: f64,
     /// Fig. 7a or 7b.
     pub failure_criterion: FailureCriterion,
+    /// How compressive plasticity acts on the shear spring (§8: "plasticity effects in the
+    /// normal compressive direction also affect the evolution of the tangential forces").
+    pub plastic_shear: PlasticShear,
+}
+
+/// The two readings of §8's coupling of compressive plasticity to shear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PlasticShear {
+    /// Through the strength only: 𝓕_s = τ_f·Ā + μ1·|F_nc| (Eq. 42) with the plastic F_nc;
+    /// the shear spring keeps K_s = K_n0/(2(1+ν)).
+    #[default]
+    StrengthOnly,
+    /// Also through the stiffness: while the bond loads on the plastic branch of Fig. 10 the
+    /// shear increments see the tangent K_s·E_T/E0, i.e. Eq. 36 with K_n the tangent K_Tn of
+    /// Eq. 53 (a crushed interface stiffens in shear no more than in compression). This is how
+    /// the authors' later code (KRATOS DEM_Dempack) degrades its tangential stiffness.
+    Tangent,
 }
 
 impl LawParams {
@@ -201,6 +218,9 @@ pub struct NormalOutcome {
     pub force: f64,
     pub plastic_compaction: f64,
     pub damage_normal: f64,
+    /// E_T/E0 of this step: 1 on the elastic line (loading below LCS1, unloading, tension),
+    /// 1/YRC_k while loading on the k-th plastic branch (Eq. 53).
+    pub tangent_ratio: f64,
 }
 
 /// Normal law of a bond (§7 in tension, §8 in compression).
@@ -238,6 +258,7 @@ pub fn normal_law(
                 force: -trial,
                 plastic_compaction,
                 damage_normal,
+                tangent_ratio: 1.0,
             };
         }
         let envelope = compression_envelope(p, g, delta);
@@ -246,12 +267,14 @@ pub fn normal_law(
                 force: -envelope,
                 plastic_compaction: delta - envelope / g.kn,
                 damage_normal,
+                tangent_ratio: envelope_tangent_ratio(p, g, envelope),
             }
         } else {
             NormalOutcome {
                 force: -trial,
                 plastic_compaction,
                 damage_normal,
+                tangent_ratio: 1.0,
             }
         }
     } else if cohesive {
@@ -268,13 +291,33 @@ pub fn normal_law(
             force: g.kn * secant_factor(damage, p.softening_normal) * opening,
             plastic_compaction,
             damage_normal: damage,
+            tangent_ratio: 1.0,
         }
     } else {
         NormalOutcome {
             force: 0.0,
             plastic_compaction,
             damage_normal,
+            tangent_ratio: 1.0,
         }
+    }
+}
+
+/// E_T/E0 of the envelope of Fig. 10 at compressive force `force` on it: 1/YRC_k above LCS_k·Ā.
+#[inline]
+pub fn envelope_tangent_ratio(p: &LawParams, g: &BondGeom, force: f64) -> f64 {
+    let s = p.limit_compressive_stress;
+    // At a breakpoint the force equals LCS_k·Ā up to rounding: the branch above it is the
+    // one being loaded.
+    let above = |k: usize| force >= s[k] * g.area * (1.0 - 1e-12);
+    if above(2) {
+        1.0 / p.young_reduction[2]
+    } else if above(1) {
+        1.0 / p.young_reduction[1]
+    } else if above(0) {
+        1.0 / p.young_reduction[0]
+    } else {
+        1.0
     }
 }
 
@@ -355,7 +398,14 @@ pub fn bond_law_with_shear_ratio(
     if cohesive && next.damage_normal >= 1.0 {
         next.status = BondStatus::BrokenTension;
     }
-    let shear_disp = state.shear_disp + kin.shear_increment;
+    // The spring displacement is F_s/K_s of the undamaged spring: on the plastic branch with
+    // `PlasticShear::Tangent` the increment is taken at the tangent stiffness.
+    let shear_disp = match p.plastic_shear {
+        PlasticShear::Tangent if normal.tangent_ratio < 1.0 => {
+            state.shear_disp + normal.tangent_ratio * kin.shear_increment
+        }
+        _ => state.shear_disp + kin.shear_increment,
+    };
     let compressive = (-normal.force).max(0.0);
     let shear;
     if next.status.is_broken() {

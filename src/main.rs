@@ -104,6 +104,10 @@ struct ValidateArgs {
     /// Run only the tests whose name contains this.
     #[arg(long)]
     only: Option<String>,
+    /// Run each test on this many packings (the file's seed and the next ones) and report the
+    /// mean and the range: the scatter of one packing against another.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    seeds: u64,
 }
 
 #[derive(clap::Args)]
@@ -162,6 +166,11 @@ struct CommonRun {
     /// Save the end state as a frame (JSON) that `demlab render` draws again.
     #[arg(long)]
     frame: Option<PathBuf>,
+    /// Write the bond orientation study (the paper's Fig. 11) as CSV: the mean normal and
+    /// shear interface stress of the bonds by inclination to the loading axis, in 10° bins,
+    /// at half the peak and at the peak.
+    #[arg(long)]
+    orientation: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -245,6 +254,7 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         seed: opts.seed,
         sample_every: Some(opts.sample_every),
         alpha: opts.alpha,
+        orientation_bins: opts.orientation.as_ref().map(|_| 9),
         ..RunOptions::default()
     };
     let mut session = Session::new(spec, &run_opts)?;
@@ -407,6 +417,9 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         summary.wall_s
     );
     println!("wrote {} and {}", csv_path.display(), json_path.display());
+    if let Some(path) = &opts.orientation {
+        write_orientation(&session, path)?;
+    }
     if let Some(dir) = &opts.png {
         let field = opts.png_field;
         let tag = format!("{field:?}").to_lowercase();
@@ -428,6 +441,43 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     if let Err(e) = outcome {
         anyhow::bail!("{e}; the samples up to here are in {}", csv_path.display());
     }
+    Ok(())
+}
+
+/// The orientation study as CSV, and the ratio r of the bonds nearest the axis on stdout.
+fn write_orientation(session: &Session, path: &std::path::Path) -> Result<()> {
+    let Some(report) = session.orientation_report() else {
+        println!("no orientation study: the run did not load the specimen");
+        return Ok(());
+    };
+    let mut text = String::from(
+        "stage,axial_stress_mpa,axial_strain,inclination_deg,bonds,normal_stress_mpa,shear_stress_mpa,normal_to_axial_ratio\n",
+    );
+    for (stage, sample, bins) in &report.stages {
+        for b in bins {
+            text += &format!(
+                "{stage},{:.6},{:.6e},{:.1},{},{:.6},{:.6},{:.6}\n",
+                sample.axial_stress_mpa,
+                sample.axial_strain,
+                b.inclination_deg,
+                b.bonds,
+                b.normal_stress_mpa,
+                b.shear_stress_mpa,
+                b.normal_stress_mpa / sample.axial_stress_mpa
+            );
+        }
+        if let Some(top) = bins.last() {
+            println!(
+                "orientation at {stage} ({:.2} MPa): bonds within {:.0}° of the axis carry {:.2} MPa, r = {:.3} (Fig. 11: 0.55-0.65)",
+                sample.axial_stress_mpa,
+                2.0 * (90.0 - top.inclination_deg),
+                top.normal_stress_mpa,
+                top.normal_stress_mpa / sample.axial_stress_mpa
+            );
+        }
+    }
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 
@@ -479,8 +529,12 @@ fn validate(args: ValidateArgs) -> Result<()> {
             args.quick,
             args.alpha,
             args.only.as_deref(),
+            args.seeds as usize,
             |r| {
                 println!("{}", table_row(r));
+                if let Some(why) = &r.stopped {
+                    eprintln!("{}: stopped early: {why}", r.specimen);
+                }
             },
         )
     })?;

@@ -111,6 +111,7 @@ fn series_of(kind: TestKind) -> Vec<Series> {
         ("strain/axial_strain", |s| s.axial_strain),
         ("counts/broken_bonds_tension", |s| s.broken_tension as f64),
         ("counts/broken_bonds_shear", |s| s.broken_shear as f64),
+        ("counts/contacts", |s| s.contacts as f64),
     ];
     match kind {
         TestKind::Triaxial => {

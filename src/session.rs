@@ -4,7 +4,7 @@
 //! `advance` runs steps and samples; `summary` gives the end figures. Neither face reaches
 //! into the solver: they read `samples()`, `world()` (read-only) and `summary()`.
 
-use crate::lab::{Rig, Sample, Summary, secant_elastic};
+use crate::lab::{OrientationBin, Rig, Sample, Summary, orientation_study, secant_elastic};
 use crate::pack::Packing;
 use crate::pack::{PackingStats, pack_cached_with_progress, stats};
 use crate::particles::Particles;
@@ -52,6 +52,17 @@ pub struct RunOptions {
     pub sample_every: Option<u64>,
     /// α of Eq. 21 instead of the file's.
     pub alpha: Option<AlphaMode>,
+    /// Keep a bond orientation study (Fig. 11) in this many inclination bins at every new
+    /// peak of the loading curve; see [`Session::orientation_report`].
+    pub orientation_bins: Option<usize>,
+}
+
+/// The bond orientation study (Fig. 11) at two points of the loading curve.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct OrientationReport {
+    /// (label, the sample, the bins): at the first sample at or above half the peak, and at
+    /// the peak.
+    pub stages: Vec<(String, Sample, Vec<OrientationBin>)>,
 }
 
 /// Parse an α override of the command line.
@@ -100,6 +111,9 @@ pub struct Session {
     sample_every: u64,
     run_seconds: f64,
     stopped: Option<String>,
+    orientation_bins: Option<usize>,
+    /// (test stress, sample, study) at every sample that raised the peak.
+    orientation: Vec<(f64, Sample, Vec<OrientationBin>)>,
 }
 
 impl Session {
@@ -158,6 +172,8 @@ impl Session {
             sample_every: options.sample_every.unwrap_or(50).max(1),
             run_seconds: 0.0,
             stopped: None,
+            orientation_bins: options.orientation_bins,
+            orientation: Vec::new(),
         })
     }
 
@@ -196,6 +212,13 @@ impl Session {
             if self.world.step_count.is_multiple_of(self.sample_every) || self.rig.finished() {
                 let s = self.rig.measure(&self.world);
                 self.samples.push(s);
+                if let Some(bins) = self.orientation_bins {
+                    let stress = s.test_stress_mpa(self.specimen.test());
+                    if self.orientation.last().is_none_or(|o| stress > o.0) {
+                        let study = orientation_study(&self.world, self.rig.axis(), bins);
+                        self.orientation.push((stress, s, study));
+                    }
+                }
             }
         }
         if matches!(result, Ok(Progress::Running)) && self.finished() {
@@ -210,6 +233,20 @@ impl Session {
         if self.stopped.is_none() && !self.rig.finished() {
             self.stopped = Some(reason.to_string());
         }
+    }
+
+    /// The orientation study at half the peak and at the peak (with
+    /// `RunOptions::orientation_bins`; `None` without, or before any loading).
+    pub fn orientation_report(&self) -> Option<OrientationReport> {
+        let (peak, ..) = self.orientation.last()?;
+        let half = self.orientation.iter().find(|o| o.0 >= 0.5 * peak)?;
+        let last = self.orientation.last()?;
+        Some(OrientationReport {
+            stages: [("half_peak", half), ("peak", last)]
+                .into_iter()
+                .map(|(label, (_, s, bins))| (label.to_string(), *s, bins.clone()))
+                .collect(),
+        })
     }
 
     pub fn latest(&self) -> Option<&Sample> {

@@ -2,7 +2,7 @@
 //! in TOML with units in the field names. Unknown fields are rejected; every value is checked
 //! against its allowed range with a message naming the file and the field.
 
-use crate::law::{FailureCriterion, LawParams};
+use crate::law::{FailureCriterion, LawParams, PlasticShear};
 use crate::pack::{Envelope, PackRequest};
 use crate::world::{DampingReading, SolverSettings};
 use serde::Deserialize;
@@ -197,6 +197,14 @@ pub struct ModelSpec {
     /// Δt = safety · Δt_cr, 0 to 1.
     #[serde(default = "d_safety")]
     pub time_step_safety: f64,
+    /// How compressive plasticity acts on shear (§8): "strength-only" (Eq. 42) or
+    /// "tangent" (also the shear stiffness follows E_T/E0, Eqs. 36 and 53).
+    #[serde(default = "d_plastic_shear")]
+    pub plastic_shear: String,
+}
+
+fn d_plastic_shear() -> String {
+    "strength-only".into()
 }
 
 impl Default for ModelSpec {
@@ -211,6 +219,7 @@ impl Default for ModelSpec {
             global_damping_rotation: d_global(),
             failure_criterion: d_criterion(),
             time_step_safety: d_safety(),
+            plastic_shear: d_plastic_shear(),
         }
     }
 }
@@ -538,28 +547,33 @@ impl Specimen {
             1.0,
             true,
         )?;
-        let damping_reading = match md.local_damping_reading.as_str() {
-            "fraction-of-critical" => DampingReading::FractionOfCritical,
-            "literal-eq30" => DampingReading::LiteralEq30,
-            other => {
-                return Err(bad(
-                    "model.local_damping_reading",
-                    format!("\"{other}\""),
-                    "must be \"fraction-of-critical\" (Eq. 27) or \"literal-eq30\"",
-                ));
-            }
+        let keyword = |field: &str, value: &str, options: &[&str], allowed: &str| {
+            options
+                .iter()
+                .position(|k| *k == value)
+                .ok_or_else(|| bad(field, format!("\"{value}\""), allowed))
         };
-        let failure_criterion = match md.failure_criterion.as_str() {
-            "uncoupled" => FailureCriterion::Uncoupled,
-            "coupled" => FailureCriterion::Coupled,
-            other => {
-                return Err(bad(
-                    "model.failure_criterion",
-                    format!("\"{other}\""),
-                    "must be \"uncoupled\" (Fig. 7a) or \"coupled\" (Fig. 7b)",
-                ));
-            }
-        };
+        let damping_reading = [
+            DampingReading::FractionOfCritical,
+            DampingReading::LiteralEq30,
+        ][keyword(
+            "model.local_damping_reading",
+            &md.local_damping_reading,
+            &["fraction-of-critical", "literal-eq30"],
+            "must be \"fraction-of-critical\" (Eq. 27) or \"literal-eq30\"",
+        )?];
+        let failure_criterion = [FailureCriterion::Uncoupled, FailureCriterion::Coupled][keyword(
+            "model.failure_criterion",
+            &md.failure_criterion,
+            &["uncoupled", "coupled"],
+            "must be \"uncoupled\" (Fig. 7a) or \"coupled\" (Fig. 7b)",
+        )?];
+        let plastic_shear = [PlasticShear::StrengthOnly, PlasticShear::Tangent][keyword(
+            "model.plastic_shear",
+            &md.plastic_shear,
+            &["strength-only", "tangent"],
+            "must be \"strength-only\" (Eq. 42) or \"tangent\" (Eqs. 36, 53)",
+        )?];
 
         let g = &file.geometry;
         check("geometry.diameter_mm", g.diameter_mm, 0.0, 1e5, true)?;
@@ -701,6 +715,7 @@ impl Specimen {
             softening_normal: m.softening_normal,
             softening_shear: m.softening_shear,
             failure_criterion,
+            plastic_shear,
         };
         let settings = SolverSettings {
             interaction_range: md.interaction_range,

@@ -34,14 +34,24 @@ pub struct Row {
     pub quantity: String,
     pub experiment: Option<f64>,
     pub paper_dem: Option<f64>,
+    /// demlab's value; with several seeds, their mean.
     pub demlab: Option<f64>,
+    /// The smallest and largest value over the seeds (equal to `demlab` for one seed).
+    pub demlab_min: Option<f64>,
+    pub demlab_max: Option<f64>,
+    /// Packing seeds the value is averaged over (the file's seed and the next ones).
+    pub seeds: usize,
     pub spheres: usize,
     pub error_pct: Option<f64>,
     pub alpha: f64,
     pub alpha_mode: String,
     pub porosity: f64,
     pub coordination: f64,
+    /// Total run time over the seeds.
     pub wall_s: f64,
+    /// Why a run stopped before the end of its loading programme (numerical instability), if
+    /// one did: its row then holds what was measured up to there.
+    pub stopped: Option<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -53,15 +63,18 @@ pub enum ValidateError {
 }
 
 /// Run one specimen file to its end; returns its summary.
+/// A run that goes unstable ends there; its summary says why (`stopped_reason`).
 pub fn run_to_end(
     spec: Specimen,
     spheres: Option<usize>,
+    seed: Option<u64>,
     alpha: Option<crate::specimen::AlphaMode>,
 ) -> Result<Summary, ValidateError> {
     let mut session = Session::new(
         spec,
         &RunOptions {
             spheres,
+            seed,
             alpha,
             ..RunOptions::default()
         },
@@ -92,6 +105,9 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
             experiment,
             paper_dem,
             demlab,
+            demlab_min: demlab,
+            demlab_max: demlab,
+            seeds: 1,
             spheres: summary.spheres,
             error_pct: match (demlab, experiment) {
                 (Some(d), Some(e)) if e != 0.0 => Some(100.0 * (d - e) / e),
@@ -102,6 +118,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
             porosity: summary.porosity,
             coordination: summary.coordination,
             wall_s: summary.wall_s,
+            stopped: summary.stopped_reason.clone(),
         }
     };
     let mut rows: Vec<Row> = spec
@@ -116,13 +133,48 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
     rows
 }
 
-/// Validate every paper test found in `dir` (those containing `only`, if given), calling
-/// `on_row` for each row as it completes.
+/// Merge the rows of the same file run on several packing seeds (same order of quantities):
+/// the mean, the range, the mean packing statistics and the total time.
+pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
+    let Some(first) = runs.first() else {
+        return Vec::new();
+    };
+    let k = runs.len() as f64;
+    let mean = |f: &dyn Fn(&Row) -> f64, i: usize| runs.iter().map(|r| f(&r[i])).sum::<f64>() / k;
+    (0..first.len())
+        .map(|i| {
+            let values: Vec<f64> = runs.iter().filter_map(|r| r[i].demlab).collect();
+            // A quantity one seed could not measure (e.g. no modulus) is reported as missing.
+            let all = values.len() == runs.len();
+            let demlab = all.then(|| values.iter().sum::<f64>() / k);
+            let mut row = first[i].clone();
+            row.demlab = demlab;
+            row.demlab_min = all.then(|| values.iter().copied().fold(f64::INFINITY, f64::min));
+            row.demlab_max = all.then(|| values.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            row.seeds = runs.len();
+            row.error_pct = match (demlab, row.experiment) {
+                (Some(d), Some(e)) if e != 0.0 => Some(100.0 * (d - e) / e),
+                _ => None,
+            };
+            row.alpha = mean(&|r| r.alpha, i);
+            row.porosity = mean(&|r| r.porosity, i);
+            row.coordination = mean(&|r| r.coordination, i);
+            row.wall_s = runs.iter().map(|r| r[i].wall_s).sum();
+            row.stopped = runs.iter().find_map(|r| r[i].stopped.clone());
+            row
+        })
+        .collect()
+}
+
+/// Validate every paper test found in `dir` (those containing `only`, if given) on `seeds`
+/// packings each (the file's seed and the next ones), calling `on_row` for each row as it
+/// completes.
 pub fn validate(
     dir: &Path,
     quick: bool,
     alpha: Option<crate::specimen::AlphaMode>,
     only: Option<&str>,
+    seeds: usize,
     mut on_row: impl FnMut(&Row),
 ) -> Result<Vec<Row>, ValidateError> {
     let mut all = Vec::new();
@@ -132,8 +184,13 @@ pub fn validate(
     {
         let spec = Specimen::load(&dir.join(format!("{name}.toml")))?;
         let spheres = quick.then(|| QUICK_SPHERES.min(spec.file.packing.spheres));
-        let summary = run_to_end(spec.clone(), spheres, alpha)?;
-        for r in rows_for(&spec, &summary) {
+        let first_seed = spec.file.packing.seed;
+        let mut runs = Vec::with_capacity(seeds.max(1));
+        for k in 0..seeds.max(1) as u64 {
+            let summary = run_to_end(spec.clone(), spheres, Some(first_seed + k), alpha)?;
+            runs.push(rows_for(&spec, &summary));
+        }
+        for r in merge_seeds(&runs) {
             on_row(&r);
             all.push(r);
         }
@@ -148,6 +205,20 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 pub const TABLE_HEADER: &str = "| specimen | quantity | experiment | paper DEM | demlab | spheres | error vs experiment | α | P | N_c | run time |";
 pub const TABLE_RULE: &str = "|---|---|---|---|---|---|---|---|---|---|---|";
 
+/// demlab's value; with several seeds "mean (min–max, K seeds)"; marked when a run stopped early.
+fn demlab_cell(r: &Row) -> String {
+    let mut cell = opt(r.demlab, 2);
+    if r.seeds > 1
+        && let (Some(lo), Some(hi)) = (r.demlab_min, r.demlab_max)
+    {
+        cell += &format!(" ({lo:.2}–{hi:.2}, {} seeds)", r.seeds);
+    }
+    if r.stopped.is_some() {
+        cell += " (stopped early)";
+    }
+    cell
+}
+
 /// A Markdown row of the validation table.
 pub fn table_row(r: &Row) -> String {
     format!(
@@ -156,7 +227,7 @@ pub fn table_row(r: &Row) -> String {
         r.quantity,
         opt(r.experiment, 2),
         opt(r.paper_dem, 2),
-        opt(r.demlab, 2),
+        demlab_cell(r),
         r.spheres,
         r.error_pct.map_or("-".into(), |e| format!("{e:+.1} %")),
         r.alpha,

@@ -334,6 +334,15 @@ impl World {
         }
     }
 
+    /// Frictional contacts (pairs never bonded) in touch at the last force evaluation.
+    pub fn touching_contacts(&self) -> usize {
+        self.contacts
+            .force
+            .iter()
+            .filter(|f| **f != DVec3::ZERO)
+            .count()
+    }
+
     /// Number of frictional-contact list refreshes so far.
     pub fn contact_refreshes(&self) -> u64 {
         self.contacts.refreshes

@@ -307,3 +307,57 @@ fn a_broken_bond_carries_no_tension_but_compression_and_friction() {
     assert!((f.normal_elastic - g.kn * u).abs() < 1e-9 * g.kn * u.abs());
     assert!((f.shear.length() - p.dynamic_friction * g.kn * (-u)).abs() < 1e-9 * g.kn * (-u));
 }
+
+/// Compress a bond along the envelope to `delta` (on its plastic branch), then one more step
+/// that both compresses further and shears by `du`; returns the shear force of that step and
+/// of a second step that shears by `du` while unloading elastically.
+fn shear_on_the_plastic_branch(p: &LawParams, g: &BondGeom, delta: f64, du: f64) -> (f64, f64) {
+    let mut s = BondState::default();
+    for k in 1..=400 {
+        let (_, next) = bond_law(p, g, &s, &compressed(delta * k as f64 / 400.0));
+        s = next;
+    }
+    let shear = |d: f64| BondKinematics {
+        normal_disp: -d,
+        normal_vel: 0.0,
+        shear_increment: DVec3::new(du, 0.0, 0.0),
+    };
+    let (loading, next) = bond_law(p, g, &s, &shear(delta * 1.001));
+    let (unloading, _) = bond_law(p, g, &next, &shear(delta * 0.999));
+    (loading.shear.x, unloading.shear.x - loading.shear.x)
+}
+
+#[test]
+fn plastic_shear_reading_sets_the_shear_tangent_on_the_plastic_branch() {
+    let mut p = cement();
+    let g = geom(&p);
+    let ks = g.kn * p.shear_ratio();
+    let n1 = p.limit_compressive_stress[0] * g.area;
+    let n2 = p.limit_compressive_stress[1] * g.area;
+    let d1 = n1 / g.kn;
+    let d2 = d1 + (n2 - n1) * p.young_reduction[0] / g.kn;
+    // On the second plastic branch (E_T = E0/YRC2), far below any shear strength.
+    let delta = 1.2 * d2;
+    let du = 1e-4 * d1;
+    assert_eq!(
+        envelope_tangent_ratio(&p, &g, compression_envelope(&p, &g, delta)),
+        1.0 / p.young_reduction[1]
+    );
+    assert_eq!(envelope_tangent_ratio(&p, &g, 0.5 * n1), 1.0);
+
+    // Eq. 42 only: the spring keeps K_s.
+    assert_eq!(p.plastic_shear, PlasticShear::StrengthOnly);
+    let (loading, unloading) = shear_on_the_plastic_branch(&p, &g, delta, du);
+    assert!((loading / (ks * du) - 1.0).abs() < 1e-9, "{loading}");
+    assert!((unloading / (ks * du) - 1.0).abs() < 1e-9, "{unloading}");
+
+    // Eqs. 36 + 53: K_s·E_T/E0 while loading plastically, K_s again on elastic unloading.
+    p.plastic_shear = PlasticShear::Tangent;
+    let (loading, unloading) = shear_on_the_plastic_branch(&p, &g, delta, du);
+    let tangent = ks * du / p.young_reduction[1];
+    assert!(
+        (loading / tangent - 1.0).abs() < 1e-9,
+        "{loading} vs {tangent}"
+    );
+    assert!((unloading / (ks * du) - 1.0).abs() < 1e-9, "{unloading}");
+}

@@ -163,3 +163,61 @@ fn run_saves_a_frame_that_render_draws_from_another_camera() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn validate_over_seeds_reports_the_mean_and_the_range() {
+    let dir = scratch("validate");
+    let specimens = dir.join("specimens");
+    std::fs::create_dir_all(&specimens).unwrap();
+    // The shale UCS at 600 spheres: the smallest of the paper's tests that still breaks.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specimens/shale-ucs.toml"
+    ))
+    .unwrap()
+    .lines()
+    .map(|l| {
+        if l.starts_with("spheres") {
+            "spheres = 600".to_string()
+        } else {
+            l.to_string()
+        }
+    })
+    .collect::<Vec<_>>()
+    .join("\n");
+    std::fs::write(specimens.join("shale-ucs.toml"), text).unwrap();
+    let json = dir.join("rows.json");
+    let out = demlab()
+        .args(["validate", "--quick", "--seeds", "2", "--only", "shale-ucs"])
+        .arg("--specimens")
+        .arg(&specimens)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("2 seeds"), "{table}");
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(rows.len(), 2, "peak and modulus rows");
+    for r in &rows {
+        assert_eq!(r["seeds"], 2);
+        assert_eq!(r["spheres"], 600);
+        let (lo, mean, hi) = (
+            r["demlab_min"].as_f64().unwrap(),
+            r["demlab"].as_f64().unwrap(),
+            r["demlab_max"].as_f64().unwrap(),
+        );
+        // Two packings give two different values, the mean between them.
+        assert!(lo < mean && mean < hi, "{r}");
+        let e = r["experiment"].as_f64().unwrap();
+        let err = r["error_pct"].as_f64().unwrap();
+        assert!((err - 100.0 * (mean - e) / e).abs() < 1e-9);
+    }
+    let out = demlab()
+        .args(["validate", "--seeds", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "clap refuses 0 seeds");
+}

@@ -1,11 +1,14 @@
 //! Quick versions of the paper's lab tests (§10) at small sphere counts.
 //!
 //! Bands: the paper's values are for 13,000–42,000 spheres and the authors' meshes. At 1,200
-//! spheres with α from Eq. 22 on demlab's packing (α ≈ 1.8, see the lab notes), peaks and
-//! moduli come out 20–45 % above the experiments, so the absolute bands here are
-//! [0.6, 1.7] × the experiment: wide enough for that known bias, narrow enough that a law that
-//! loses its strength, its plasticity or its confinement falls outside. The shape checks
-//! (brittle drop, ductile plateau, ordering with confinement, unloading stiffness) are sharp.
+//! spheres with α from Eq. 22 on demlab's packing (P ≈ 0.28, N_c ≈ 8.9, α ≈ 1.25: the flat
+//! ends and the skin weigh more than at the paper's counts, see the README's validation), the
+//! cement peaks come out about 30 % above the experiment and the moduli about 13 % above E0,
+//! so the absolute bands are wide (peak in [0.8, 1.6] × 17 MPa, E in [0.8, 1.3] × E0): wide
+//! enough for that known bias, narrow enough that a law that loses its strength, its
+//! plasticity or its confinement falls outside. The shape checks (brittle drop, ductile
+//! plateau, ordering with confinement, compaction plateau then hardening, unloading
+//! stiffness) are sharp.
 
 use demlab::lab::Sample;
 use demlab::session::{Progress, RunOptions, Session};
@@ -113,7 +116,7 @@ fn triaxial_peak_rises_with_confinement_and_turns_ductile() {
 }
 
 #[test]
-fn usc_hardens_and_the_wall_carries_growing_lateral_stress() {
+fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral_stress() {
     let s = run("cement-usc", same);
     let samples = s.samples();
     let at = |e: f64| {
@@ -135,6 +138,46 @@ fn usc_hardens_and_the_wall_carries_growing_lateral_stress() {
         c.radial_strain.abs() < 0.1 * c.axial_strain,
         "{}",
         c.radial_strain
+    );
+
+    // Figs. 12-13: after yield the differential stress (axial - lateral) runs flat (the
+    // compaction plateau), then hardens again as the stiffness recovers. Measured over 2 %
+    // windows, which average out the 1,200-sphere noise (about 0.3 MPa).
+    let last = *samples.last().unwrap();
+    assert!(last.axial_strain > 0.119, "runs to 12 %: {last:?}");
+    let tangent = |e0: f64| {
+        let (p, q) = (at(e0), at(e0 + 0.02));
+        (q.axial_stress_mpa - p.axial_stress_mpa) / (q.axial_strain - p.axial_strain)
+    };
+    let softest = (1..=6)
+        .map(|k| tangent(0.01 * k as f64))
+        .fold(f64::INFINITY, f64::min);
+    let end = tangent(0.0995);
+    eprintln!(
+        "USC tangent: softest after yield {softest:.1} MPa, last 2 % {end:.1} MPa; end {last:?}"
+    );
+    assert!(end > 1.2 * softest, "stiffening {end} vs {softest}");
+    let dev = |x: &Sample| x.axial_stress_mpa - x.lateral_stress_mpa;
+    let plateau = [0.01, 0.02, 0.03, 0.04].map(|e| dev(&at(e)));
+    let (lo, hi) = plateau
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    assert!(hi - lo < 0.1 * hi, "plateau 1-4 %: {plateau:?}");
+    assert!(
+        dev(&last) > 1.25 * hi,
+        "hardening after the plateau: {}",
+        dev(&last)
+    );
+    // The hardening comes with new contacts: pores close and spheres that were never bonded
+    // (farther apart than β) touch: none at 1 %, over 1 % of the bond count at 12 %.
+    let bonds = s.summary().bonds;
+    assert!(
+        10 * a.contacts < last.contacts && 100 * last.contacts > bonds,
+        "contacts {} at 1 %, {} at the end, {bonds} bonds",
+        a.contacts,
+        last.contacts
     );
 }
 
@@ -238,4 +281,53 @@ fn elastic_calibration_of_alpha_makes_the_measured_modulus_e0() {
     // run measures it again with rough platens and damage starting: within 8 %.
     let e = sum.young_modulus_gpa.unwrap();
     assert!((e / 3.8 - 1.0).abs() < 0.08, "E {e}");
+}
+
+#[test]
+fn orientation_study_bins_interface_stresses_by_inclination() {
+    use demlab::lab::orientation_study;
+    use demlab::particles::Particles;
+    use demlab::world::{SolverSettings, World};
+    use glam::DVec3;
+    // Two bonded pairs: one along the axis (z), one across it (x).
+    let r = 0.5e-3;
+    let p = Particles::new(
+        vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 2.0 * r),
+            DVec3::new(0.0, 0.01, 0.0),
+            DVec3::new(2.0 * r, 0.01, 0.0),
+        ],
+        vec![r; 4],
+        vec![false; 4],
+        1700.0,
+    );
+    let mut w = World::new(
+        p,
+        demlab::specimen::default_specimen().law,
+        SolverSettings::default(),
+    );
+    assert_eq!(w.bonds.len(), 2);
+    let area = w.bonds.geom[0].area;
+    // Forces on i: the axial bond compressed by 3 MPa and sheared by 1 MPa along x, the
+    // lateral one pulled by 0.5 MPa.
+    let axial = w.bonds.pairs.iter().position(|&[i, _]| i == 0).unwrap();
+    let lateral = 1 - axial;
+    w.bonds.force[axial] = DVec3::new(1e6 * area, 0.0, -3e6 * area);
+    w.bonds.force[lateral] = DVec3::new(0.5e6 * area, 0.0, 0.0);
+    let bins = orientation_study(&w, DVec3::Z, 9);
+    assert_eq!(bins.len(), 9);
+    assert_eq!(
+        (bins[0].inclination_deg, bins[8].inclination_deg),
+        (5.0, 85.0)
+    );
+    assert_eq!(bins.iter().map(|b| b.bonds).sum::<usize>(), 2);
+    assert_eq!((bins[0].bonds, bins[8].bonds), (1, 1));
+    assert!((bins[8].normal_stress_mpa - 3.0).abs() < 1e-9);
+    assert!((bins[8].shear_stress_mpa - 1.0).abs() < 1e-9);
+    assert!(
+        (bins[0].normal_stress_mpa + 0.5).abs() < 1e-9,
+        "tension negative"
+    );
+    assert!(bins[0].shear_stress_mpa.abs() < 1e-9);
 }

@@ -251,6 +251,36 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
         "{m}"
     );
 
+    let m = parse_err(&with_field(
+        &base,
+        "failure_criterion",
+        "\"uncoupled\"\nplastic_shear = \"bogus\"",
+    ));
+    assert!(
+        m.contains("model.plastic_shear") && m.contains("strength-only") && m.contains("tangent"),
+        "{m}"
+    );
+    let tangent = Specimen::parse(
+        &with_field(
+            &base,
+            "failure_criterion",
+            "\"uncoupled\"\nplastic_shear = \"tangent\"",
+        ),
+        "tangent.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        tangent.law.plastic_shear,
+        demlab::law::PlasticShear::Tangent
+    );
+    assert_eq!(
+        Specimen::parse(&base, "good.toml")
+            .unwrap()
+            .law
+            .plastic_shear,
+        demlab::law::PlasticShear::StrengthOnly
+    );
+
     let m = parse_err(&with_field(&base, "shape", "\"disc\""));
     assert!(m.contains("geometry"), "{m}");
 
