@@ -118,7 +118,12 @@ fn series_of(kind: TestKind) -> Vec<Series> {
             s.push(("stress/deviatoric_stress_mpa", |s| s.deviatoric_stress_mpa));
             s.push(("stress/confinement_mpa", |s| s.confinement_mpa));
         }
-        TestKind::Usc => s.push(("stress/lateral_stress_mpa", |s| s.lateral_stress_mpa)),
+        TestKind::Usc => {
+            s.push(("stress/lateral_stress_mpa", |s| s.lateral_stress_mpa));
+            s.push(("stress/differential_stress_mpa", |s| {
+                s.axial_stress_mpa - s.lateral_stress_mpa
+            }));
+        }
         TestKind::Bts => {
             s.push(("stress/bts_stress_mpa", |s| s.bts_stress_mpa));
             s.push(("counts/bts_load_n", |s| s.bts_load_n));

@@ -851,6 +851,15 @@ pub fn curve_plot(
                     .collect(),
                 color: [0.85, 0.45, 0.05],
             });
+            // Fig. 13: the differential stress, whose plateau and recovery show the compaction.
+            series.push(Series {
+                label: "differential (axial - lateral)",
+                points: loading
+                    .iter()
+                    .map(|s| (pct(s), s.axial_stress_mpa - s.lateral_stress_mpa))
+                    .collect(),
+                color: [0.1, 0.6, 0.3],
+            });
         }
     }
     let mut refs = Vec::new();

@@ -94,6 +94,60 @@ pub struct MaterialSpec {
     pub softening_normal: f64,
     /// δ_s (Eq. 47).
     pub softening_shear: f64,
+    /// LCS1–3 at each confining pressure the paper gives a row for (cement: Table 3 for the
+    /// 70 psi UCS, Table 4 for the triaxials), for runs at another confinement than the file's
+    /// (the desktop lab's sweep, [`Specimen::with_loading`]); see [`lcs_at_confinement`].
+    #[serde(default)]
+    pub limit_compressive_stress_by_confinement: Vec<LcsRow>,
+}
+
+/// One row of `limit_compressive_stress_by_confinement`.
+#[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LcsRow {
+    /// Confining pressure [psi]; give this or `confinement_mpa`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confinement_psi: Option<f64>,
+    /// Confining pressure [MPa].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confinement_mpa: Option<f64>,
+    /// LCS1–3 at that pressure [MPa].
+    pub limit_compressive_stress_mpa: [f64; 3],
+}
+
+impl LcsRow {
+    fn confinement_pa(&self) -> f64 {
+        match (self.confinement_psi, self.confinement_mpa) {
+            (Some(psi), _) => psi * PSI,
+            (None, Some(mpa)) => mpa * 1e6,
+            (None, None) => 0.0,
+        }
+    }
+}
+
+/// LCS1–3 [MPa] at confining pressure `p_pa` from rows sorted by pressure: piecewise linear
+/// between the paper's rows, the nearest row beyond them. The interpolation is demlab's: the
+/// paper gives the rows only (Table 4: LCS rises with confinement because the hydrostatic
+/// stage is modelled with one average modulus, §10.1.1).
+pub fn lcs_at_confinement(rows: &[LcsRow], p_pa: f64) -> Option<[f64; 3]> {
+    let first = rows.first()?;
+    let last = rows.last()?;
+    if p_pa <= first.confinement_pa() {
+        return Some(first.limit_compressive_stress_mpa);
+    }
+    if p_pa >= last.confinement_pa() {
+        return Some(last.limit_compressive_stress_mpa);
+    }
+    let k = rows
+        .windows(2)
+        .position(|w| p_pa <= w[1].confinement_pa())?;
+    let (a, b) = (&rows[k], &rows[k + 1]);
+    let t = (p_pa - a.confinement_pa()) / (b.confinement_pa() - a.confinement_pa());
+    let (la, lb) = (
+        a.limit_compressive_stress_mpa,
+        b.limit_compressive_stress_mpa,
+    );
+    Some([0, 1, 2].map(|i| la[i] + t * (lb[i] - la[i])))
 }
 
 /// How α of Eq. 21 is set for a run.
@@ -644,6 +698,50 @@ impl Specimen {
             (None, Some(mpa)) => check("loading.confinement_mpa", mpa, 0.0, 1e4, false)? * 1e6,
             (None, None) => 0.0,
         };
+        let rows = &m.limit_compressive_stress_by_confinement;
+        let table_field = "material.limit_compressive_stress_by_confinement";
+        for (k, row) in rows.iter().enumerate() {
+            let field = format!("{table_field}[{k}]");
+            match (row.confinement_psi, row.confinement_mpa) {
+                (Some(psi), None) => check(&field, psi, 0.0, 1e6, false)?,
+                (None, Some(mpa)) => check(&field, mpa, 0.0, 1e4, false)?,
+                _ => {
+                    return Err(bad(
+                        &field,
+                        "no or both pressures".into(),
+                        "give `confinement_psi` or `confinement_mpa` in each row",
+                    ));
+                }
+            };
+            let l = row.limit_compressive_stress_mpa;
+            if !(l[0] > 0.0 && l[0] <= l[1] && l[1] <= l[2] && l[2].is_finite()) {
+                return Err(bad(
+                    &field,
+                    format!("{l:?}"),
+                    "LCS must be positive and non-decreasing: LCS1 <= LCS2 <= LCS3 (Fig. 10)",
+                ));
+            }
+            if k > 0 && row.confinement_pa() <= rows[k - 1].confinement_pa() {
+                return Err(bad(
+                    &field,
+                    format!("{} MPa", row.confinement_pa() / 1e6),
+                    "rows must be sorted by strictly increasing confinement",
+                ));
+            }
+        }
+        if let Some(at) = lcs_at_confinement(rows, confinement)
+            && (0..3).any(|i| (at[i] - lcs[i]).abs() > 1e-9 * lcs[i].max(1.0))
+        {
+            return Err(bad(
+                table_field,
+                format!("{at:?} at this file's confinement"),
+                &format!(
+                    "must agree with `material.limit_compressive_stress_mpa` = {lcs:?} at the \
+                     file's own confinement ({} MPa)",
+                    confinement / 1e6
+                ),
+            ));
+        }
         if confinement > 0.0 && matches!(file.test, TestKind::Usc | TestKind::Bts) {
             return Err(bad(
                 "loading.confinement_mpa",
@@ -768,6 +866,16 @@ impl Specimen {
                 file.loading.confinement_mpa = Some(mpa);
             }
             note.push_str(&format!("\n# run with confinement {mpa} MPa"));
+            if let Some(lcs) = lcs_at_confinement(
+                &file.material.limit_compressive_stress_by_confinement,
+                mpa * 1e6,
+            ) {
+                file.material.limit_compressive_stress_mpa = lcs;
+                note.push_str(&format!(
+                    " and LCS {:.2}/{:.2}/{:.2} MPa from the file's table",
+                    lcs[0], lcs[1], lcs[2]
+                ));
+            }
         }
         if let Some(rate) = axial_strain_rate_per_s {
             file.loading.axial_strain_rate_per_s = rate;

@@ -397,3 +397,61 @@ fn an_overlap_allowance_at_or_beyond_beta_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn the_lcs_table_follows_the_confinement_of_a_run() {
+    use demlab::specimen::PSI;
+    use demlab::specimen::lcs_at_confinement;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
+    let s500 = Specimen::load(&dir.join("cement-triaxial-500psi.toml")).unwrap();
+    let rows = &s500.file.material.limit_compressive_stress_by_confinement;
+    assert_eq!(rows.len(), 5);
+    // Table 3 below the jacket pressure, Table 4 beyond 4000 psi, linear between rows.
+    assert_eq!(lcs_at_confinement(rows, 0.0), Some([8.5, 9.0, 11.0]));
+    assert_eq!(
+        lcs_at_confinement(rows, 8000.0 * PSI),
+        Some([21.0, 23.0, 26.0])
+    );
+    let mid = lcs_at_confinement(rows, 750.0 * PSI).unwrap();
+    for (got, want) in mid.iter().zip([9.75, 11.0, 13.5]) {
+        assert!((got - want).abs() < 1e-9, "{mid:?}");
+    }
+    assert_eq!(lcs_at_confinement(&[], 1e6), None);
+
+    // A run of the 500 psi file at 2000 psi takes Table 4's 2000 psi row, as the 2000 psi
+    // file does.
+    let moved = s500.with_loading(Some(2000.0 * PSI / 1e6), None).unwrap();
+    let s2000 = Specimen::load(&dir.join("cement-triaxial-2000psi.toml")).unwrap();
+    for i in 0..3 {
+        let (a, b) = (
+            moved.law.limit_compressive_stress[i],
+            s2000.law.limit_compressive_stress[i],
+        );
+        assert!((a - b).abs() < 1e-6 * b, "{a} vs {b}");
+    }
+    assert!((moved.confinement - s2000.confinement).abs() < 1e-6);
+    // Files without a table keep their one row at any confinement.
+    let concrete = Specimen::load(&dir.join("concrete-triaxial-9mpa.toml")).unwrap();
+    let c60 = concrete.with_loading(Some(60.0), None).unwrap();
+    assert_eq!(
+        c60.law.limit_compressive_stress,
+        concrete.law.limit_compressive_stress
+    );
+
+    // The file's own row must agree with its table; rows must be sorted.
+    let base = good();
+    let refused = |text: &str, needles: &[&str]| {
+        let m = parse_err(text);
+        assert!(needles.iter().all(|n| m.contains(n)), "{m}");
+    };
+    refused(
+        &with_field(&base, "limit_compressive_stress_mpa", "[9.0, 9.0, 11.0]"),
+        &["material.limit_compressive_stress_by_confinement", "agree"],
+    );
+    let unsorted = base.replace("{ confinement_psi = 1000,", "{ confinement_psi = 400,");
+    assert_ne!(unsorted, base);
+    refused(
+        &unsorted,
+        &["limit_compressive_stress_by_confinement[2]", "sorted"],
+    );
+}

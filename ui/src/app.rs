@@ -741,6 +741,10 @@ impl LabApp {
                 }
                 if kind == TestKind::Usc {
                     p.line(Line::new("lateral (wall)", pts(&|s| s.lateral_stress_mpa)));
+                    p.line(Line::new(
+                        "differential",
+                        pts(&|s| s.axial_stress_mpa - s.lateral_stress_mpa),
+                    ));
                 }
                 if let Some(peak) = samples
                     .iter()
