@@ -135,6 +135,10 @@ struct CommonRun {
     /// Stop at this axial strain.
     #[arg(long)]
     max_strain: Option<f64>,
+    /// Run at this confining pressure [MPa] instead of the file's (UCS and triaxial files; the
+    /// LCS row follows it where the file has a `limit_compressive_stress_by_confinement` table).
+    #[arg(long)]
+    confinement_mpa: Option<f64>,
     /// Time series CSV (default: demlab-out/<name>.csv).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -236,6 +240,10 @@ fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
 }
 
 fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
+    let spec = match opts.confinement_mpa {
+        Some(mpa) => spec.with_loading(Some(mpa), None)?,
+        None => spec,
+    };
     let name = spec.name().to_string();
     let out_dir = Path::new("demlab-out");
     let csv_path = opts

@@ -221,3 +221,45 @@ fn validate_over_seeds_reports_the_mean_and_the_range() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "clap refuses 0 seeds");
 }
+
+#[test]
+fn confinement_can_be_set_from_the_command_line() {
+    let dir = scratch("confinement");
+    let json = dir.join("s.json");
+    let out = demlab()
+        .args(["run", "specimens/cement-triaxial-500psi.toml"])
+        .args([
+            "--spheres",
+            "300",
+            "--max-steps",
+            "300",
+            "--confinement-mpa",
+            "13.79",
+        ])
+        .arg("--csv")
+        .arg(dir.join("s.csv"))
+        .arg("--summary")
+        .arg(&json)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(
+        (sum["confinement_mpa"].as_f64().unwrap() - 13.79).abs() < 1e-9,
+        "{sum}"
+    );
+
+    let out = demlab()
+        .args(["run", "specimens/cement-bts.toml", "--confinement-mpa", "1"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("cement-bts.toml") && err.contains("confining"),
+        "{err}"
+    );
+}
