@@ -618,7 +618,10 @@ pub fn plot(
         ymax = ymax.max(y);
     }
     let xmax = nice_ceiling(xmax.max(1e-12));
-    let ymax = nice_ceiling(ymax.max(1e-12));
+    // Headroom above the data for the legend (top right), so no curve runs under it.
+    let legend_px = 14.0 * series.len() as f64 + 14.0;
+    let headroom = (ph / (ph - legend_px).max(0.5 * ph)).max(1.0);
+    let ymax = nice_ceiling((ymin + (ymax - ymin) * headroom).max(1e-12));
     let ymin = if ymin < 0.0 {
         -nice_ceiling(-ymin)
     } else {
@@ -633,7 +636,7 @@ pub fn plot(
         line(&mut img, l, gy, l + pw, gy, grey);
         let xv = xmax * k as f64 / 5.0;
         let yv = ymax - (ymax - ymin) * k as f64 / 5.0;
-        let xs = format_tick(xv);
+        let xs = format_tick(xv, xmax / 5.0);
         draw_text(
             &mut img,
             (gx - 4.0 * xs.len() as f64) as u32,
@@ -642,7 +645,7 @@ pub fn plot(
             INK,
             1,
         );
-        let ys = format_tick(yv);
+        let ys = format_tick(yv, (ymax - ymin) / 5.0);
         draw_text(
             &mut img,
             (l - 6.0 - 8.0 * ys.len() as f64).max(0.0) as u32,
@@ -716,17 +719,26 @@ fn nice_ceiling(v: f64) -> f64 {
     10.0 * e
 }
 
-fn format_tick(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else if v.abs() >= 100.0 {
-        format!("{v:.0}")
-    } else if v.abs() >= 1.0 {
-        format!("{v:.1}")
-    } else if v.abs() >= 0.001 {
-        format!("{v:.4}")
+/// A tick label with as many decimals as the tick step needs (0.02 steps: "0.04", not
+/// "0.0400"), trailing zeros dropped.
+fn format_tick(v: f64, step: f64) -> String {
+    if v.abs() < 1e-9 * step.abs().max(f64::MIN_POSITIVE) {
+        return "0".into();
+    }
+    if step.abs() < 1e-4 {
+        return format!("{v:.1e}");
+    }
+    let decimals = if step >= 1.0 {
+        // 2.5 or 1.5 steps need one decimal; whole steps none.
+        usize::from((step - step.round()).abs() > 1e-9)
     } else {
-        format!("{v:.1e}")
+        (-step.log10()).ceil() as usize + 1
+    };
+    let text = format!("{v:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
     }
 }
 
@@ -888,4 +900,23 @@ pub fn curve_plot(
         "axial strain [%]"
     };
     plot(width, height, &title, x_label, y_label, &series, &refs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_tick;
+
+    #[test]
+    fn tick_labels_carry_the_decimals_their_step_needs() {
+        assert_eq!(format_tick(-0.08, 0.02), "-0.08");
+        assert_eq!(format_tick(0.032, 0.016), "0.032");
+        assert_eq!(format_tick(0.0, 0.02), "0");
+        assert_eq!(format_tick(12.0, 3.0), "12");
+        assert_eq!(format_tick(7.5, 2.5), "7.5");
+        assert_eq!(format_tick(150.0, 30.0), "150");
+        assert_eq!(format_tick(0.3, 0.1), "0.3");
+        assert_eq!(format_tick(3e-5, 1e-5), "3.0e-5");
+        // A value off zero by rounding in the tick arithmetic is drawn as zero.
+        assert_eq!(format_tick(1e-17, 0.02), "0");
+    }
 }
