@@ -137,8 +137,11 @@ struct CommonRun {
     max_strain: Option<f64>,
     /// Run at this confining pressure [MPa] instead of the file's (UCS and triaxial files; the
     /// LCS row follows it where the file has a `limit_compressive_stress_by_confinement` table).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "confinement_psi")]
     confinement_mpa: Option<f64>,
+    /// The same in psi (the cement files' unit).
+    #[arg(long)]
+    confinement_psi: Option<f64>,
     /// Time series CSV (default: demlab-out/<name>.csv).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -240,7 +243,10 @@ fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
 }
 
 fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
-    let spec = match opts.confinement_mpa {
+    let confinement_mpa = opts.confinement_mpa.or(opts
+        .confinement_psi
+        .map(|psi| psi * demlab::specimen::PSI / 1e6));
+    let spec = match confinement_mpa {
         Some(mpa) => spec.with_loading(Some(mpa), None)?,
         None => spec,
     };
@@ -338,7 +344,11 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
     };
     let interrupted = interrupt_flag();
     let outcome = loop {
-        let chunk = opts.png_every.map_or(200, |k| k.clamp(1, 200));
+        let mut chunk = opts.png_every.map_or(200, |k| k.clamp(1, 200));
+        if let Some(m) = opts.max_steps {
+            // Stop exactly at K steps, not at the end of the chunk that passes it.
+            chunk = chunk.min(m.saturating_sub(session.world().step_count).max(1));
+        }
         let r = session.advance(chunk);
         if let Some(rec) = recorder.as_mut() {
             rec.update(&session)?;

@@ -2,7 +2,8 @@
 //!
 //! `Session::new` packs (or loads the cached packing), creates the bonds and the rig;
 //! `advance` runs steps and samples; `summary` gives the end figures. Neither face reaches
-//! into the solver: they read `samples()`, `world()` (read-only) and `summary()`.
+//! into the solver: they read `samples()`, `world()` (read-only), `summary()` and
+//! `orientation_report()`.
 
 use crate::lab::{OrientationBin, Rig, Sample, Summary, orientation_study, secant_elastic};
 use crate::pack::Packing;
