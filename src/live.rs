@@ -55,6 +55,8 @@ pub struct Snapshot {
     pub notice: Option<String>,
     /// Sphere count, bonds, N_c, α and Δt of the prepared specimen.
     pub setup: String,
+    /// Interface stresses of the bonds by inclination to the loading axis now (Fig. 11).
+    pub orientation: Vec<crate::lab::OrientationBin>,
 }
 
 impl Snapshot {
@@ -64,6 +66,7 @@ impl Snapshot {
         Snapshot {
             frame: Frame::of(session),
             samples: session.samples().to_vec(),
+            orientation: crate::lab::orientation_study(w, session.rig().axis(), 9),
             recording: None,
             notice: None,
             setup: format!(

@@ -10,7 +10,7 @@ use demlab::render::{ColorField, curve_plot, render};
 use demlab::session::RunOptions;
 use demlab::specimen::{Specimen, TestKind};
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, Plot, PlotPoints, Points, log_grid_spacer};
+use egui_plot::{Bar, BarChart, HLine, Legend, Line, Plot, PlotPoints, Points, log_grid_spacer};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -719,7 +719,7 @@ impl LabApp {
         Plot::new("stress-strain")
             .legend(Legend::default())
             .x_grid_spacer(strain_grid())
-            .height(0.62 * height)
+            .height(0.5 * height)
             .x_axis_label(if kind == TestKind::Bts {
                 "platen displacement / D [%]"
             } else {
@@ -772,6 +772,7 @@ impl LabApp {
             ui.label(egui::RichText::new("radial and volumetric strain").strong());
             Plot::new("strains")
                 .legend(Legend::default())
+                .height(0.22 * height)
                 .x_grid_spacer(strain_grid())
                 .x_axis_label("axial strain [%]")
                 .y_axis_label("strain [%]")
@@ -783,6 +784,51 @@ impl LabApp {
                     p.line(Line::new("volumetric", pts(&|s| s.volumetric_strain)));
                 });
         }
+        self.orientation_plot(ui, kind);
+    }
+
+    /// Fig. 11 live: the mean normal and shear interface stress of the bonds in 10° bins of
+    /// inclination to the loading axis (90° = along it), and the paper's r for the bin nearest
+    /// the axis.
+    fn orientation_plot(&self, ui: &mut egui::Ui, kind: TestKind) {
+        let Some(s) = self.snapshot.as_ref() else {
+            return;
+        };
+        let bins = &s.orientation;
+        let axial = s.samples.last().map_or(0.0, |x| x.test_stress_mpa(kind));
+        let mut title =
+            "bond stresses by inclination (Fig. 11): normal red, shear blue".to_string();
+        if let Some(top) = bins.last()
+            && axial > 0.0
+            && kind != TestKind::Bts
+        {
+            title += &format!(
+                " · r = {:.2} at 80–90° (paper 0.55–0.65)",
+                top.normal_stress_mpa / axial
+            );
+        }
+        ui.label(egui::RichText::new(title).strong());
+        let bar = |f: fn(&demlab::lab::OrientationBin) -> f64, offset: f64| -> Vec<Bar> {
+            bins.iter()
+                .map(|b| Bar::new(b.inclination_deg + offset, f(b)).width(4.0))
+                .collect()
+        };
+        // No legend box (it would hide bars in this small plot): the title names the colours.
+        Plot::new("orientation")
+            .x_axis_label("inclination of the bond normal to the load [°] (90 = along it)")
+            .y_axis_label("stress [MPa]")
+            .include_x(-5.0)
+            .include_x(95.0)
+            .show(ui, |p| {
+                p.bar_chart(
+                    BarChart::new("normal (compression +)", bar(|b| b.normal_stress_mpa, -2.0))
+                        .color(egui::Color32::from_rgb(220, 80, 70)),
+                );
+                p.bar_chart(
+                    BarChart::new("shear", bar(|b| b.shear_stress_mpa, 2.0))
+                        .color(egui::Color32::from_rgb(80, 130, 230)),
+                );
+            });
     }
 
     fn sweep_panel(&mut self, ui: &mut egui::Ui) {
