@@ -15,6 +15,9 @@
 //!   MPa, with `curves/stress/reference/*`, the paper's values as horizontal lines),
 //!   `curves/strain/*` (axial, radial and volumetric strain) and `curves/counts/*` (broken
 //!   bonds in tension and shear, the BTS load in N): the stress–strain curve as scalar series;
+//! - `orientation/normal_stress_mpa` and `orientation/shear_stress_mpa`: `BarChart`s of the
+//!   bonds' mean interface stresses in nine 10° bins of inclination to the load (0–10° first,
+//!   80–90° last; the study of Fig. 11), at every particle frame;
 //! - `metadata/specimen` (the specimen file's text) and `metadata/run` (packing figures,
 //!   α, Δt, sphere and bond counts), static.
 //!
@@ -28,15 +31,17 @@
 //! it is logged and [`Recorder::finish`] (also run on drop) flushes it.
 
 use crate::frame::{FailureMode, Frame};
-use crate::lab::Sample;
+use crate::lab::{Sample, orientation_study};
 use crate::render::{ColorField, field_colors, mode_color};
 use crate::session::Session;
 use crate::specimen::TestKind;
 use re_sdk::RecordingStream;
 use re_sdk::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical,
 };
-use re_sdk_types::archetypes::{LineStrips3D, Points3D, Scalars, SeriesLines, TextDocument};
+use re_sdk_types::archetypes::{
+    BarChart, LineStrips3D, Points3D, Scalars, SeriesLines, TextDocument,
+};
 use re_sdk_types::blueprint::components::PlayState;
 use re_sdk_types::components::{Color, Vector3D};
 use re_sdk_types::external::arrow::array::{ArrayRef, Float32Array, UInt16Array, UInt32Array};
@@ -164,8 +169,11 @@ impl Recorder {
                     TimeSeriesView::new("strain")
                         .with_origin("/curves/strain")
                         .into(),
+                    BarChartView::new("bond stresses by inclination, 0-90° (Fig. 11)")
+                        .with_origin("/orientation")
+                        .into(),
                 ])
-                .with_row_shares(vec![2.0, 1.0])
+                .with_row_shares(vec![2.0, 1.0, 1.0])
                 .into(),
             ])
             .with_column_shares(vec![1.0, 1.2]),
@@ -396,6 +404,23 @@ impl Recorder {
                 &LineStrips3D::new(squares)
                     .with_colors([Color::from_rgb(60, 60, 60)])
                     .with_radii([(0.004 * session.specimen.envelope.height) as f32]),
+            )
+            .map_err(e)?;
+        // The bond orientation study (Fig. 11): one bar per 10° of inclination to the load,
+        // from 0–10° (across it) to 80–90° (along it).
+        let bins = orientation_study(session.world(), session.rig().axis(), 9);
+        let normal: Vec<f64> = bins.iter().map(|b| b.normal_stress_mpa).collect();
+        let shear: Vec<f64> = bins.iter().map(|b| b.shear_stress_mpa).collect();
+        self.rec
+            .log(
+                "orientation/normal_stress_mpa",
+                &BarChart::new(normal.as_slice()).with_color(Color::from_rgb(220, 80, 70)),
+            )
+            .map_err(e)?;
+        self.rec
+            .log(
+                "orientation/shear_stress_mpa",
+                &BarChart::new(shear.as_slice()).with_color(Color::from_rgb(80, 130, 230)),
             )
             .map_err(e)?;
         for (name, value) in &self.references {

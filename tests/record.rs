@@ -161,6 +161,13 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
             "{field}"
         );
     }
+    // The orientation study (Fig. 11) at every particle frame.
+    for e in [
+        "/orientation/normal_stress_mpa",
+        "/orientation/shear_stress_mpa",
+    ] {
+        assert_eq!(c.rows(e, "BarChart:values").len() as u64, frames, "{e}");
+    }
     // The last frame's crack pattern is the run's.
     let broken = c.rows("/specimen/broken_bonds", "Points3D:positions");
     assert_eq!(broken.last().unwrap(), &(steps as i64, bt + bs));
