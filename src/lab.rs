@@ -74,6 +74,11 @@ bts_stress_mpa,broken_tension,broken_shear,contacts";
     }
 
     /// The stress the test is about: σ_t for BTS, the axial stress otherwise [MPa].
+    /// USC: axial minus lateral stress, the "differential stress" of Fig. 13 [MPa].
+    pub fn differential_stress_mpa(&self) -> f64 {
+        self.axial_stress_mpa - self.lateral_stress_mpa
+    }
+
     pub fn test_stress_mpa(&self, kind: TestKind) -> f64 {
         if kind == TestKind::Bts {
             self.bts_stress_mpa

@@ -188,6 +188,12 @@ pub fn secant_factor(damage: f64, softening: f64) -> f64 {
 /// The paper's Fig. 10 is a uniaxial stress–strain curve; at the interface the stress is the
 /// normal force over the effective area Ā (Eq. 20), so the breakpoints are LCS_k·Ā.
 pub fn compression_envelope(p: &LawParams, g: &BondGeom, delta: f64) -> f64 {
+    compression_envelope_and_tangent(p, g, delta).0
+}
+
+/// [`compression_envelope`] and the tangent there as E_T/E0 (Eq. 53): 1 on the elastic line,
+/// 1/YRC_k on the k-th plastic branch.
+pub fn compression_envelope_and_tangent(p: &LawParams, g: &BondGeom, delta: f64) -> (f64, f64) {
     let kn = g.kn;
     let n = [
         p.limit_compressive_stress[0] * g.area,
@@ -196,19 +202,22 @@ pub fn compression_envelope(p: &LawParams, g: &BondGeom, delta: f64) -> f64 {
     ];
     let d1 = n[0] / kn;
     if delta <= d1 {
-        return kn * delta;
+        return (kn * delta, 1.0);
     }
     let k1 = kn / p.young_reduction[0];
     let d2 = d1 + (n[1] - n[0]) / k1;
     if delta <= d2 {
-        return n[0] + k1 * (delta - d1);
+        return (n[0] + k1 * (delta - d1), 1.0 / p.young_reduction[0]);
     }
     let k2 = kn / p.young_reduction[1];
     let d3 = d2 + (n[2] - n[1]) / k2;
     if delta <= d3 {
-        return n[1] + k2 * (delta - d2);
+        return (n[1] + k2 * (delta - d2), 1.0 / p.young_reduction[1]);
     }
-    n[2] + kn / p.young_reduction[2] * (delta - d3)
+    (
+        n[2] + kn / p.young_reduction[2] * (delta - d3),
+        1.0 / p.young_reduction[2],
+    )
 }
 
 /// Result of the normal law.
@@ -261,13 +270,13 @@ pub fn normal_law(
                 tangent_ratio: 1.0,
             };
         }
-        let envelope = compression_envelope(p, g, delta);
+        let (envelope, tangent_ratio) = compression_envelope_and_tangent(p, g, delta);
         if trial > envelope {
             NormalOutcome {
                 force: -envelope,
                 plastic_compaction: delta - envelope / g.kn,
                 damage_normal,
-                tangent_ratio: envelope_tangent_ratio(p, g, envelope),
+                tangent_ratio,
             }
         } else {
             NormalOutcome {
@@ -300,24 +309,6 @@ pub fn normal_law(
             damage_normal,
             tangent_ratio: 1.0,
         }
-    }
-}
-
-/// E_T/E0 of the envelope of Fig. 10 at compressive force `force` on it: 1/YRC_k above LCS_k·Ā.
-#[inline]
-pub fn envelope_tangent_ratio(p: &LawParams, g: &BondGeom, force: f64) -> f64 {
-    let s = p.limit_compressive_stress;
-    // At a breakpoint the force equals LCS_k·Ā up to rounding: the branch above it is the
-    // one being loaded.
-    let above = |k: usize| force >= s[k] * g.area * (1.0 - 1e-12);
-    if above(2) {
-        1.0 / p.young_reduction[2]
-    } else if above(1) {
-        1.0 / p.young_reduction[1]
-    } else if above(0) {
-        1.0 / p.young_reduction[0]
-    } else {
-        1.0
     }
 }
 

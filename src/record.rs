@@ -126,7 +126,7 @@ fn series_of(kind: TestKind) -> Vec<Series> {
         TestKind::Usc => {
             s.push(("stress/lateral_stress_mpa", |s| s.lateral_stress_mpa));
             s.push(("stress/differential_stress_mpa", |s| {
-                s.axial_stress_mpa - s.lateral_stress_mpa
+                s.differential_stress_mpa()
             }));
         }
         TestKind::Bts => {

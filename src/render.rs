@@ -868,7 +868,7 @@ pub fn curve_plot(
                 label: "differential (axial - lateral)",
                 points: loading
                     .iter()
-                    .map(|s| (pct(s), s.axial_stress_mpa - s.lateral_stress_mpa))
+                    .map(|s| (pct(s), s.differential_stress_mpa()))
                     .collect(),
                 color: [0.1, 0.6, 0.3],
             });

@@ -88,6 +88,14 @@ pub fn run_to_end(
     Ok(session.summary())
 }
 
+/// Error of demlab against the experiment [%], where both exist.
+fn error_pct(demlab: Option<f64>, experiment: Option<f64>) -> Option<f64> {
+    match (demlab, experiment) {
+        (Some(d), Some(e)) if e != 0.0 => Some(100.0 * (d - e) / e),
+        _ => None,
+    }
+}
+
 /// The rows of one run: one per reference value the file gives, and the peak stress if it
 /// gives none.
 pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
@@ -109,10 +117,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
             demlab_max: demlab,
             seeds: 1,
             spheres: summary.spheres,
-            error_pct: match (demlab, experiment) {
-                (Some(d), Some(e)) if e != 0.0 => Some(100.0 * (d - e) / e),
-                _ => None,
-            },
+            error_pct: error_pct(demlab, experiment),
             alpha: summary.alpha,
             alpha_mode: summary.alpha_mode.clone(),
             porosity: summary.porosity,
@@ -152,10 +157,7 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
             row.demlab_min = all.then(|| values.iter().copied().fold(f64::INFINITY, f64::min));
             row.demlab_max = all.then(|| values.iter().copied().fold(f64::NEG_INFINITY, f64::max));
             row.seeds = runs.len();
-            row.error_pct = match (demlab, row.experiment) {
-                (Some(d), Some(e)) if e != 0.0 => Some(100.0 * (d - e) / e),
-                _ => None,
-            };
+            row.error_pct = error_pct(demlab, row.experiment);
             row.alpha = mean(&|r| r.alpha, i);
             row.porosity = mean(&|r| r.porosity, i);
             row.coordination = mean(&|r| r.coordination, i);

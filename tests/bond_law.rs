@@ -340,10 +340,10 @@ fn plastic_shear_reading_sets_the_shear_tangent_on_the_plastic_branch() {
     let delta = 1.2 * d2;
     let du = 1e-4 * d1;
     assert_eq!(
-        envelope_tangent_ratio(&p, &g, compression_envelope(&p, &g, delta)),
+        compression_envelope_and_tangent(&p, &g, delta).1,
         1.0 / p.young_reduction[1]
     );
-    assert_eq!(envelope_tangent_ratio(&p, &g, 0.5 * n1), 1.0);
+    assert_eq!(compression_envelope_and_tangent(&p, &g, 0.5 * d1).1, 1.0);
 
     // Eq. 42 only: the spring keeps K_s.
     assert_eq!(p.plastic_shear, PlasticShear::StrengthOnly);

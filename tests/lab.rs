@@ -157,7 +157,7 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
         "USC tangent: softest after yield {softest:.1} MPa, last 2 % {end:.1} MPa; end {last:?}"
     );
     assert!(end > 1.2 * softest, "stiffening {end} vs {softest}");
-    let dev = |x: &Sample| x.axial_stress_mpa - x.lateral_stress_mpa;
+    let dev = |x: &Sample| x.differential_stress_mpa();
     let plateau = [0.01, 0.02, 0.03, 0.04].map(|e| dev(&at(e)));
     let (lo, hi) = plateau
         .iter()

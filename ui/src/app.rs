@@ -743,7 +743,7 @@ impl LabApp {
                     p.line(Line::new("lateral (wall)", pts(&|s| s.lateral_stress_mpa)));
                     p.line(Line::new(
                         "differential",
-                        pts(&|s| s.axial_stress_mpa - s.lateral_stress_mpa),
+                        pts(&|s| s.differential_stress_mpa()),
                     ));
                 }
                 if let Some(peak) = samples
