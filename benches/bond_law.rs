@@ -1,16 +1,31 @@
 //! The cost of one evaluation of the constitutive law, alone (no memory traffic of a real
-//! step): `cargo bench --bench bond_law`.
+//! step): `cargo bench --bench bond_law`. A plain timing loop (best of several rounds), so
+//! the benchmark adds no crates to the build.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
-use demlab::law::*;
+use demlab::model::*;
 use glam::DVec3;
+use std::hint::black_box;
+use std::time::Instant;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    demlab::specimen::default_specimen().law
+    demlab::input::default_specimen().law
 }
 
-fn bench(c: &mut Criterion) {
+/// The best time per call of `f` over `rounds` rounds of `calls` calls [ns].
+fn best_ns(rounds: usize, calls: usize, mut f: impl FnMut()) -> f64 {
+    (0..rounds)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..calls {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e9 / calls as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
     let p = cement();
     let r = 0.45e-3;
     let area = std::f64::consts::PI * r * r;
@@ -41,27 +56,25 @@ fn bench(c: &mut Criterion) {
             )
         })
         .collect();
-    c.bench_function("bond_law x1024 (mixed states)", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for (s, k) in &states {
-                let (f, next) = bond_law(black_box(&p), black_box(&g), s, k);
-                acc += f.normal_total() + next.damage_shear;
-            }
-            black_box(acc)
-        })
+    let per_1024 = best_ns(20, 200, || {
+        let mut acc = 0.0;
+        for (s, k) in &states {
+            let (f, next) = bond_law(black_box(&p), black_box(&g), s, k);
+            acc += f.normal_total() + next.damage_shear;
+        }
+        black_box(acc);
     });
-    c.bench_function("rotate_onto_plane", |b| {
-        let n = DVec3::new(0.01, 0.02, 1.0).normalize();
-        b.iter(|| {
-            rotate_onto_plane(
-                black_box(DVec3::new(1e-9, 2e-9, 0.0)),
-                black_box(n),
-                black_box(1e-7),
-            )
-        })
+    println!(
+        "bond_law, mixed states: {:.2} ns per bond ({per_1024:.0} ns per 1024)",
+        per_1024 / 1024.0
+    );
+    let n = DVec3::new(0.01, 0.02, 1.0).normalize();
+    let rot = best_ns(20, 100_000, || {
+        black_box(rotate_onto_plane(
+            black_box(DVec3::new(1e-9, 2e-9, 0.0)),
+            black_box(n),
+            black_box(1e-7),
+        ));
     });
+    println!("rotate_onto_plane: {rot:.2} ns");
 }
-
-criterion_group!(benches, bench);
-criterion_main!(benches);

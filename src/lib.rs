@@ -3,17 +3,23 @@
 //! Bonded discrete elements with the local constitutive model of Oñate, Zárate, Miquel,
 //! Santasusana, Celigueta et al., "A local constitutive model for the discrete element method.
 //! Application to geomaterials and concrete". See `ARCHITECTURE.md` for the map.
+//!
+//! The layers, from the physics up:
+//! - [`model`]: the constitutive model as pure functions over one interface;
+//! - [`solver`]: particles, neighbour search, interactions and the time loop;
+//! - [`packing`]: dense sphere packings of the specimens;
+//! - [`input`]: specimen files, their checks and units;
+//! - [`lab`]: the test rigs, their measurements, the validation against the paper;
+//! - [`session`]: one run of one test, on the caller's thread or its own;
+//! - [`output`]: CSV, summaries, frames, renders, plots and recordings.
+//!
+//! The `demlab` command line (`src/bin/demlab`) and the desktop lab (`ui/`) are faces over
+//! [`session::Session`].
 
-pub mod contact;
-pub mod frame;
+pub mod input;
 pub mod lab;
-pub mod law;
-pub mod live;
-pub mod pack;
-pub mod particles;
-pub mod record;
-pub mod render;
+pub mod model;
+pub mod output;
+pub mod packing;
 pub mod session;
-pub mod specimen;
-pub mod validate;
-pub mod world;
+pub mod solver;

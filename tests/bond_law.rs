@@ -1,13 +1,13 @@
 //! One bond, no particles: the 1-D force–displacement curves of Figs. 8 and 10 against their
 //! closed forms.
 
-use demlab::law::*;
+use demlab::model::*;
 use glam::DVec3;
 use std::f64::consts::PI;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    demlab::specimen::default_specimen().law
+    demlab::input::default_specimen().law
 }
 
 fn geom(p: &LawParams) -> BondGeom {

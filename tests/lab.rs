@@ -10,9 +10,9 @@
 //! plateau, ordering with confinement, compaction plateau then hardening, unloading
 //! stiffness) are sharp.
 
+use demlab::input::Specimen;
 use demlab::lab::Sample;
 use demlab::session::{Progress, RunOptions, Session};
-use demlab::specimen::Specimen;
 use std::path::Path;
 
 const SPHERES: usize = 1200;
@@ -38,7 +38,7 @@ fn run(name: &str, edit: impl Fn(&str) -> String) -> Session {
             Ok(Progress::Running) => {}
             Err(e) => panic!("{name}: {e}"),
         }
-        assert!(s.world().step_count < 2_000_000, "{name} does not end");
+        assert!(s.world().step_count() < 2_000_000, "{name} does not end");
     }
     s
 }
@@ -286,8 +286,8 @@ fn elastic_calibration_of_alpha_makes_the_measured_modulus_e0() {
 #[test]
 fn orientation_study_bins_interface_stresses_by_inclination() {
     use demlab::lab::orientation_study;
-    use demlab::particles::Particles;
-    use demlab::world::{SolverSettings, World};
+    use demlab::solver::Particles;
+    use demlab::solver::{SolverSettings, World};
     use glam::DVec3;
     // Two bonded pairs: one along the axis (z), one across it (x).
     let r = 0.5e-3;
@@ -304,17 +304,17 @@ fn orientation_study_bins_interface_stresses_by_inclination() {
     );
     let mut w = World::new(
         p,
-        demlab::specimen::default_specimen().law,
+        demlab::input::default_specimen().law,
         SolverSettings::default(),
     );
-    assert_eq!(w.bonds.len(), 2);
-    let area = w.bonds.geom[0].area;
+    assert_eq!(w.bonds().len(), 2);
+    let area = w.bonds().geom[0].area;
     // Forces on i: the axial bond compressed by 3 MPa and sheared by 1 MPa along x, the
     // lateral one pulled by 0.5 MPa.
-    let axial = w.bonds.pairs.iter().position(|&[i, _]| i == 0).unwrap();
+    let axial = w.bonds().pairs.iter().position(|&[i, _]| i == 0).unwrap();
     let lateral = 1 - axial;
-    w.bonds.force[axial] = DVec3::new(1e6 * area, 0.0, -3e6 * area);
-    w.bonds.force[lateral] = DVec3::new(0.5e6 * area, 0.0, 0.0);
+    w.bonds_mut().force[axial] = DVec3::new(1e6 * area, 0.0, -3e6 * area);
+    w.bonds_mut().force[lateral] = DVec3::new(0.5e6 * area, 0.0, 0.0);
     let bins = orientation_study(&w, DVec3::Z, 9);
     assert_eq!(bins.len(), 9);
     assert_eq!(

@@ -1,8 +1,8 @@
 //! The solver on its own thread: commands drive it, snapshots come back, newest wins.
 
-use demlab::live::{Command, LiveRun, RunState};
+use demlab::input::Specimen;
 use demlab::session::RunOptions;
-use demlab::specimen::Specimen;
+use demlab::session::live::{Command, LiveRun, RunState};
 use std::time::{Duration, Instant};
 
 fn spec() -> Specimen {

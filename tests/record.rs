@@ -1,9 +1,9 @@
 //! Rerun recordings read back with the Rerun decoder: entities, logged frames, the broken-bond
 //! count of the last frame, timelines; and a recording cut short by Ctrl-C stays readable.
 
-use demlab::record::{RecordOptions, Recorder, STRAIN_TIMELINE};
+use demlab::input::Specimen;
+use demlab::output::record::{RecordOptions, Recorder, STRAIN_TIMELINE};
 use demlab::session::{Progress, RunOptions, Session};
-use demlab::specimen::Specimen;
 use re_sdk::log::{Chunk, LogMsg};
 use re_sdk_types::external::arrow::array::Array;
 use std::collections::{BTreeMap, BTreeSet};
@@ -114,7 +114,7 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
     .unwrap();
     rec.update(&session).unwrap();
     // Run to the end of the test (past the peak: bonds break) or 60,000 steps.
-    while session.world().step_count < 60_000 {
+    while session.world().step_count() < 60_000 {
         let p = session.advance(100).unwrap();
         rec.update(&session).unwrap();
         if p == Progress::Finished {
@@ -124,9 +124,9 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
     rec.finish(&session).unwrap();
     let frames = rec.frames();
     drop(rec);
-    let (bt, bs) = session.world().bonds.broken_counts();
+    let (bt, bs) = session.world().bonds().broken_counts();
     assert!(bt + bs > 0, "the run broke bonds");
-    let steps = session.world().step_count;
+    let steps = session.world().step_count();
 
     let c = decode(&path);
     // Static parts.

@@ -1,15 +1,17 @@
 //! The software renderer: image size, the section plane, colours that follow the field.
 
-use demlab::frame::Frame;
-use demlab::law::LawParams;
-use demlab::particles::Particles;
-use demlab::render::{ColorField, RenderOptions, Section, View, diverging, render, sequential};
-use demlab::world::{SolverSettings, World};
+use demlab::model::LawParams;
+use demlab::output::frame::Frame;
+use demlab::output::render::{
+    ColorField, RenderOptions, Section, View, diverging, render, sequential,
+};
+use demlab::solver::Particles;
+use demlab::solver::{SolverSettings, World};
 use glam::DVec3;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn law() -> LawParams {
-    demlab::specimen::default_specimen().law
+    demlab::input::default_specimen().law
 }
 
 /// Two spheres side by side along x, the left one in front (y < 0).
@@ -68,8 +70,8 @@ fn the_section_plane_hides_the_half_in_front_of_it() {
 #[test]
 fn colours_follow_the_displacement_field() {
     let mut w = two_spheres();
-    w.particles.pos[0].x -= 1e-4; // left sphere moves −x, right one +x
-    w.particles.pos[1].x += 1e-4;
+    w.particles_mut().pos[0].x -= 1e-4; // left sphere moves −x, right one +x
+    w.particles_mut().pos[1].x += 1e-4;
     let img = render(
         &Frame::of_world(&w, 0.64),
         &opts(ColorField::DisplacementX, None),
@@ -103,8 +105,8 @@ fn an_orbit_camera_sees_the_back_sphere_in_front_after_half_a_turn() {
     // Front view: the left sphere (x < 0) is nearer. Turned 180° about z, the camera looks
     // from behind: the right sphere is nearer and appears on the left.
     let mut w = two_spheres();
-    w.particles.pos[0].x -= 1e-4;
-    w.particles.pos[1].x += 1e-4;
+    w.particles_mut().pos[0].x -= 1e-4;
+    w.particles_mut().pos[1].x += 1e-4;
     let frame = Frame::of_world(&w, 0.64);
     let o = |yaw: f64| RenderOptions {
         view: View::Orbit {
@@ -134,7 +136,7 @@ fn an_orbit_camera_sees_the_back_sphere_in_front_after_half_a_turn() {
 #[test]
 fn a_frame_survives_its_json_round_trip_and_bad_frames_are_refused() {
     let mut w = two_spheres();
-    w.particles.pos[1].x += 1e-4;
+    w.particles_mut().pos[1].x += 1e-4;
     let frame = Frame::of_world(&w, 0.64);
     let dir = std::env::temp_dir().join(format!("demlab-frame-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

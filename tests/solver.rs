@@ -1,10 +1,11 @@
 //! The time loop against closed forms: a bonded pair's oscillation and damping, energy
 //! conservation, objectivity under rigid rotation, grid search and thread-count independence.
 
-use demlab::contact::{brute_force_pairs, find_pairs};
-use demlab::law::LawParams;
-use demlab::particles::Particles;
-use demlab::world::{DampingReading, SolverSettings, World};
+use demlab::model::DampingReading;
+use demlab::model::LawParams;
+use demlab::solver::Particles;
+use demlab::solver::grid::{brute_force_pairs, find_pairs};
+use demlab::solver::{SolverSettings, World};
 use glam::{DMat3, DVec3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -12,7 +13,7 @@ use std::f64::consts::PI;
 
 fn strong_material() -> LawParams {
     // Cement's elastic constants (Tables 2, 3), strengths so high that nothing yields or breaks.
-    let mut law = demlab::specimen::default_specimen().law;
+    let mut law = demlab::input::default_specimen().law;
     law.tensile_strength = 1e12;
     law.shear_strength = 1e12;
     law.limit_compressive_stress = [1e12; 3];
@@ -40,19 +41,19 @@ fn pair(gap: f64, settings: SolverSettings) -> World {
         DENSITY,
     );
     let w = World::new(p, strong_material(), settings);
-    assert_eq!(w.bonds.len(), 1);
+    assert_eq!(w.bonds().len(), 1);
     w
 }
 
 /// Normal displacement u_n of the single bond over time, from an initial opening velocity.
 fn trace(w: &mut World, steps: usize) -> Vec<f64> {
-    w.particles.vel[0] = DVec3::new(-0.01, 0.0, 0.0);
-    w.particles.vel[1] = DVec3::new(0.01, 0.0, 0.0);
-    let d0 = w.bonds.geom[0].d0;
+    w.particles_mut().vel[0] = DVec3::new(-0.01, 0.0, 0.0);
+    w.particles_mut().vel[1] = DVec3::new(0.01, 0.0, 0.0);
+    let d0 = w.bonds().geom[0].d0;
     (0..steps)
         .map(|_| {
             w.step().unwrap();
-            w.particles.pos[0].distance(w.particles.pos[1]) - d0
+            w.particles().pos[0].distance(w.particles().pos[1]) - d0
         })
         .collect()
 }
@@ -69,12 +70,12 @@ fn crossings(u: &[f64], dt: f64) -> Vec<f64> {
 #[test]
 fn bonded_pair_oscillates_with_the_two_body_period() {
     let mut w = pair(0.02, undamped());
-    let g = w.bonds.geom[0];
-    let m = w.particles.mass[0];
+    let g = w.bonds().geom[0];
+    let m = w.particles().mass[0];
     let m_ij = m * m / (2.0 * m);
     let omega = (g.kn / m_ij).sqrt();
     let period = 2.0 * PI / omega;
-    let dt = w.dt;
+    let dt = w.dt();
     let steps = (20.0 * period / dt) as usize;
     let u = trace(&mut w, steps);
     let c = crossings(&u, dt);
@@ -109,13 +110,13 @@ fn local_damping_gives_the_fraction_of_critical_decay() {
         ..undamped()
     };
     let mut w = pair(0.0, settings);
-    let g = w.bonds.geom[0];
-    let m = w.particles.mass[0];
+    let g = w.bonds().geom[0];
+    let m = w.particles().mass[0];
     let m_ij = 0.5 * m;
     let zeta = g.cn / (2.0 * (m_ij * g.kn).sqrt());
     assert!((zeta - xi).abs() < 1e-12, "C_n = 2ξ√(m_ij K_n): ζ = {zeta}");
     let period = 2.0 * PI * (m_ij / g.kn).sqrt();
-    let steps = (6.0 * period / w.dt) as usize;
+    let steps = (6.0 * period / w.dt()) as usize;
     let u = trace(&mut w, steps);
     // Peaks of successive periods: ratio exp(−2πζ/√(1−ζ²)).
     let peaks: Vec<f64> = u
@@ -142,8 +143,8 @@ fn the_literal_reading_of_eq30_overdamps_the_pair() {
         ..undamped()
     };
     let w = pair(0.0, settings);
-    let g = w.bonds.geom[0];
-    let m_ij = 0.5 * w.particles.mass[0];
+    let g = w.bonds().geom[0];
+    let m_ij = 0.5 * w.particles().mass[0];
     let zeta = g.cn / (2.0 * (m_ij * g.kn).sqrt());
     // π·r_c·α·ξ/d with d = 2 r_c: π·0.9/2 ≈ 1.41.
     assert!((zeta - PI * 0.9 / 2.0).abs() < 1e-9, "{zeta}");
@@ -171,11 +172,13 @@ fn cluster(n_side: usize) -> Particles {
 #[test]
 fn without_damping_total_energy_does_not_drift() {
     let mut w = World::new(cluster(4), strong_material(), undamped());
-    assert!(w.bonds.len() > 100);
+    assert!(w.bonds().len() > 100);
     let mut rng = Pcg64::seed_from_u64(3);
-    for i in 0..w.particles.len() {
-        w.particles.vel[i] = (DVec3::new(rng.random(), rng.random(), rng.random()) - 0.5) * 0.02;
-        w.particles.omega[i] = (DVec3::new(rng.random(), rng.random(), rng.random()) - 0.5) * 20.0;
+    for i in 0..w.particles().len() {
+        w.particles_mut().vel[i] =
+            (DVec3::new(rng.random(), rng.random(), rng.random()) - 0.5) * 0.02;
+        w.particles_mut().omega[i] =
+            (DVec3::new(rng.random(), rng.random(), rng.random()) - 0.5) * 20.0;
     }
     let steps = 100_000;
     let window = 2000;
@@ -199,36 +202,36 @@ fn without_damping_total_energy_does_not_drift() {
 #[test]
 fn a_rigidly_rotating_cluster_creates_no_force_and_carries_its_shear() {
     let mut w = World::new(cluster(3), strong_material(), undamped());
-    let n = w.particles.len();
-    let centre = w.particles.pos.iter().copied().sum::<DVec3>() / n as f64;
-    let rel0: Vec<DVec3> = w.particles.pos.iter().map(|p| *p - centre).collect();
+    let n = w.particles().len();
+    let centre = w.particles().pos.iter().copied().sum::<DVec3>() / n as f64;
+    let rel0: Vec<DVec3> = w.particles().pos.iter().map(|p| *p - centre).collect();
     // A shear displacement on bond 0, to check it turns with the body.
-    let [i0, j0] = w.bonds.pairs[0];
-    let n0 = (w.particles.pos[j0 as usize] - w.particles.pos[i0 as usize]).normalize();
+    let [i0, j0] = w.bonds().pairs[0];
+    let n0 = (w.particles().pos[j0 as usize] - w.particles().pos[i0 as usize]).normalize();
     let s0 = n0.any_orthonormal_vector() * 1e-8;
-    w.bonds.state[0].shear_disp = s0;
+    w.bonds_mut().state[0].shear_disp = s0;
     let axis = DVec3::new(0.3, -0.5, 0.8).normalize();
     let rate = 50.0; // rad/s
-    let dt = w.dt;
+    let dt = w.dt();
     let steps = (0.5 * PI / (rate * dt)).round() as usize; // a quarter turn
-    let kn = w.bonds.geom[0].kn;
+    let kn = w.bonds().geom[0].kn;
     let mut worst = 0.0f64;
     for k in 1..=steps {
         let rot = DMat3::from_axis_angle(axis, rate * dt * k as f64);
         for (i, r0) in rel0.iter().enumerate() {
             let new = centre + rot * *r0;
-            w.particles.vel[i] = (new - w.particles.pos[i]) / dt;
-            w.particles.omega[i] = axis * rate;
-            w.particles.pos[i] = new;
+            w.particles_mut().vel[i] = (new - w.particles().pos[i]) / dt;
+            w.particles_mut().omega[i] = axis * rate;
+            w.particles_mut().pos[i] = new;
         }
         w.evaluate_bonds();
-        for b in 1..w.bonds.len() {
-            worst = worst.max(w.bonds.force[b].length());
+        for b in 1..w.bonds().len() {
+            worst = worst.max(w.bonds().force[b].length());
         }
     }
     // Zero-force bonds: any force is discretisation or round-off; compare with the force of
     // a 1e-10 strain (round-off alone, 18,000 steps of 1e-19 m, gives ~1e-12).
-    let scale = kn * 1e-10 * w.bonds.geom[0].d0;
+    let scale = kn * 1e-10 * w.bonds().geom[0].d0;
     eprintln!(
         "largest spurious force {:.3e} N (1e-10 strain: {:.3e} N)",
         worst, scale
@@ -236,7 +239,7 @@ fn a_rigidly_rotating_cluster_creates_no_force_and_carries_its_shear() {
     assert!(worst < scale, "spurious force {worst}");
     let rot = DMat3::from_axis_angle(axis, rate * dt * steps as f64);
     let expected = rot * s0;
-    let got = w.bonds.state[0].shear_disp;
+    let got = w.bonds().state[0].shear_disp;
     let err = (got - expected).length() / s0.length();
     eprintln!("stored shear after a quarter turn: relative error {err:.3e}");
     assert!(err < 1e-4, "{got} vs {expected}");
@@ -273,17 +276,17 @@ fn compress_cluster(threads: usize) -> (Vec<DVec3>, (usize, usize)) {
         let mut w = World::new(cluster(12), law, SolverSettings::default());
         // Shear the top layers against the bottom to break bonds and make contacts.
         for step in 0..3000 {
-            for i in 0..w.particles.len() {
-                let z = w.particles.pos[i].z;
+            for i in 0..w.particles().len() {
+                let z = w.particles().pos[i].z;
                 if z > 10.5e-3 {
-                    w.particles.vel[i] = DVec3::new(2.0, 0.0, -0.5);
+                    w.particles_mut().vel[i] = DVec3::new(2.0, 0.0, -0.5);
                 } else if z < 0.5e-3 {
-                    w.particles.vel[i] = DVec3::ZERO;
+                    w.particles_mut().vel[i] = DVec3::ZERO;
                 }
             }
             w.step().unwrap_or_else(|e| panic!("step {step}: {e}"));
         }
-        (w.particles.pos.clone(), w.bonds.broken_counts())
+        (w.particles().pos.clone(), w.bonds().broken_counts())
     })
 }
 
@@ -301,8 +304,8 @@ fn one_and_two_threads_give_bit_identical_results() {
 #[test]
 fn a_time_step_far_too_large_stops_the_run_with_a_message() {
     let mut w = World::new(cluster(3), strong_material(), undamped());
-    w.dt *= 50.0;
-    w.particles.vel[0] = DVec3::new(0.5, 0.0, 0.0);
+    w.set_dt(w.dt() * 50.0);
+    w.particles_mut().vel[0] = DVec3::new(0.5, 0.0, 0.0);
     let err = (0..10_000)
         .find_map(|_| w.step().err())
         .expect("must go unstable");
@@ -313,7 +316,7 @@ fn a_time_step_far_too_large_stops_the_run_with_a_message() {
         "{msg}"
     );
     assert!(
-        w.particles.pos.iter().all(|p| p.is_finite()),
+        w.particles().pos.iter().all(|p| p.is_finite()),
         "state kept finite"
     );
 }
@@ -329,21 +332,21 @@ fn unbonded_spheres_that_meet_collide_as_frictional_contacts() {
         DENSITY,
     );
     let mut w = World::new(p, strong_material(), undamped());
-    assert_eq!(w.bonds.len(), 0);
+    assert_eq!(w.bonds().len(), 0);
     // A tenth of the default step, so the collision spans ~35 steps and its restitution
     // error is about 1 %.
-    w.dt *= 0.1;
-    w.particles.vel[0] = DVec3::new(1.0, 0.0, 0.0);
-    w.particles.vel[1] = DVec3::new(-1.0, 0.0, 0.0);
+    w.set_dt(w.dt() * 0.1);
+    w.particles_mut().vel[0] = DVec3::new(1.0, 0.0, 0.0);
+    w.particles_mut().vel[1] = DVec3::new(-1.0, 0.0, 0.0);
     let mut touched = false;
     for _ in 0..40_000 {
         w.step().unwrap();
-        touched |= w.active_contacts() > 0;
+        touched |= w.contacts().in_touch() > 0;
     }
     assert!(touched, "the contact was found during the run");
-    assert!(w.contact_refreshes() > 1);
+    assert!(w.contacts().refreshes() > 1);
     // Elastic, undamped: they separate with the speed they came with.
-    let v = w.particles.vel[1].x - w.particles.vel[0].x;
+    let v = w.particles().vel[1].x - w.particles().vel[0].x;
     assert!(
         (v - 2.0).abs() < 0.02,
         "relative speed after the bounce {v}"

@@ -1,8 +1,8 @@
 //! Specimen files and packings: every file of the paper's tests loads; packings have the
 //! geometry and density figures the model needs; bad input gets a clear message.
 
-use demlab::pack::{Envelope, PackRequest, pack, stats};
-use demlab::specimen::{Specimen, SpecimenError, TestKind};
+use demlab::input::{Specimen, SpecimenError, TestKind};
+use demlab::packing::{Envelope, PackRequest, pack, stats};
 use std::path::Path;
 
 const FILES: &[(&str, TestKind, usize)] = &[
@@ -42,15 +42,19 @@ fn every_paper_test_has_a_valid_specimen_file() {
     // Spot checks against the paper's tables.
     let c = load("cement-triaxial-4000psi");
     assert_eq!(c.law.limit_compressive_stress, [21e6, 23e6, 26e6]);
-    assert!((c.confinement - 4000.0 * demlab::specimen::PSI).abs() < 1e-6);
+    assert!((c.confinement - 4000.0 * demlab::input::PSI).abs() < 1e-6);
     let s = load("shale-ucs");
     assert_eq!(s.law.young_modulus, 30e9);
     assert_eq!(
-        s.reference("peak_stress_mpa").unwrap().experiment,
+        s.reference(demlab::input::Quantity::PeakStressMpa)
+            .unwrap()
+            .experiment,
         Some(50.0)
     );
     assert_eq!(
-        s.reference("peak_stress_mpa").unwrap().paper_dem,
+        s.reference(demlab::input::Quantity::PeakStressMpa)
+            .unwrap()
+            .paper_dem,
         Some(48.0)
     );
     let b = load("cement-bts");
@@ -68,7 +72,7 @@ fn request(spheres: usize, seed: u64) -> PackRequest {
         radius_ratio: 2.0,
         solid_fraction: 0.78,
         seed,
-        max_overlap: demlab::pack::MAX_OVERLAP,
+        max_overlap: demlab::packing::MAX_OVERLAP,
     }
 }
 
@@ -105,7 +109,7 @@ fn packing_fills_the_envelope_densely_with_flat_ends() {
         s.coordination
     );
     assert!((0.9..1.3).contains(&s.alpha), "alpha {}", s.alpha);
-    assert!(s.max_overlap <= demlab::pack::MAX_OVERLAP + 1e-12);
+    assert!(s.max_overlap <= demlab::packing::MAX_OVERLAP + 1e-12);
     assert!(s.max_protrusion < 1e-9);
     assert_eq!(s.coordination_histogram.iter().sum::<usize>(), 3000);
     // Flat ends: spheres rest on both end planes.
@@ -271,14 +275,14 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
     .unwrap();
     assert_eq!(
         tangent.law.plastic_shear,
-        demlab::law::PlasticShear::Tangent
+        demlab::model::PlasticShear::Tangent
     );
     assert_eq!(
         Specimen::parse(&base, "good.toml")
             .unwrap()
             .law
             .plastic_shear,
-        demlab::law::PlasticShear::StrengthOnly
+        demlab::model::PlasticShear::StrengthOnly
     );
 
     let m = parse_err(&with_field(&base, "shape", "\"disc\""));
@@ -388,8 +392,8 @@ fn a_larger_overlap_allowance_packs_denser_with_more_bonds() {
 #[test]
 fn an_overlap_allowance_at_or_beyond_beta_is_refused() {
     let text =
-        demlab::specimen::DEFAULT_SPECIMEN_TOML.replace("max_overlap = 0.09", "max_overlap = 0.1");
-    let err = demlab::specimen::Specimen::parse(&text, "dense.toml")
+        demlab::input::DEFAULT_SPECIMEN_TOML.replace("max_overlap = 0.09", "max_overlap = 0.1");
+    let err = demlab::input::Specimen::parse(&text, "dense.toml")
         .unwrap_err()
         .to_string();
     assert!(
@@ -400,8 +404,8 @@ fn an_overlap_allowance_at_or_beyond_beta_is_refused() {
 
 #[test]
 fn the_lcs_table_follows_the_confinement_of_a_run() {
-    use demlab::specimen::PSI;
-    use demlab::specimen::lcs_at_confinement;
+    use demlab::input::PSI;
+    use demlab::input::lcs_at_confinement;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
     let s500 = Specimen::load(&dir.join("cement-triaxial-500psi.toml")).unwrap();
     let rows = &s500.file.material.limit_compressive_stress_by_confinement;

@@ -3,12 +3,16 @@
 //! session API the command line uses, and never waits for the solver.
 
 use crate::view3d::{View3d, ViewSettings};
+use demlab::input::{PressureUnit, Quantity};
+use demlab::input::{Specimen, TestKind};
 use demlab::lab::Sample;
-use demlab::live::{Command, LiveRun, RunState, Snapshot};
-use demlab::record::RecordOptions;
-use demlab::render::{ColorField, curve_plot, render};
+use demlab::lab::axial_ratio;
+use demlab::output::curves::{CurveGroup, plotted};
+use demlab::output::plot::curve_plot;
+use demlab::output::record::RecordOptions;
+use demlab::output::render::{ColorField, render};
 use demlab::session::RunOptions;
-use demlab::specimen::{Specimen, TestKind};
+use demlab::session::live::{Command, LiveRun, RunState, Snapshot};
 use eframe::egui;
 use egui_plot::{Bar, BarChart, HLine, Legend, Line, Plot, PlotPoints, Points, log_grid_spacer};
 use std::path::{Path, PathBuf};
@@ -71,7 +75,7 @@ pub struct LabApp {
     pub spheres: usize,
     /// Confining pressure in the file's unit.
     pub confinement: f64,
-    pub confinement_unit: &'static str,
+    pub confinement_unit: PressureUnit,
     pub strain_rate_per_s: f64,
     /// The specimen and sphere count the current run was started with.
     run_spec: Specimen,
@@ -116,7 +120,7 @@ fn list_specimens(dir: &Path) -> Vec<PathBuf> {
 }
 
 fn default_sweep(base: &Specimen) -> String {
-    if base.confinement_in_file_unit().1 == "psi" {
+    if base.pressure_unit() == PressureUnit::Psi {
         "0, 500, 1000, 2000, 4000".into()
     } else {
         "0, 4.5, 9, 30, 60".into()
@@ -138,9 +142,9 @@ impl LabApp {
         let (base, message) = match &path {
             Some(p) => match Specimen::load(p) {
                 Ok(s) => (s, String::new()),
-                Err(e) => (demlab::specimen::default_specimen(), e.to_string()),
+                Err(e) => (demlab::input::default_specimen(), e.to_string()),
             },
-            None => (demlab::specimen::default_specimen(), String::new()),
+            None => (demlab::input::default_specimen(), String::new()),
         };
         let spheres = launch
             .spheres
@@ -187,10 +191,9 @@ impl LabApp {
 
     /// A confining pressure in the file's unit (the controls' unit), in MPa.
     fn to_mpa(&self, value: f64) -> f64 {
-        if self.confinement_unit == "psi" {
-            value * demlab::specimen::PSI * 1e-6
-        } else {
-            value
+        match self.confinement_unit {
+            PressureUnit::Psi => value * demlab::input::PSI * 1e-6,
+            PressureUnit::Mpa => value,
         }
     }
 
@@ -305,7 +308,8 @@ impl LabApp {
             _ => {
                 self.message = format!(
                     "sweep confinements: \"{}\" must be non-negative numbers in {} separated by commas",
-                    self.sweep_text, self.confinement_unit
+                    self.sweep_text,
+                    self.confinement_unit.label()
                 );
                 return;
             }
@@ -317,7 +321,7 @@ impl LabApp {
             let mpa = self.to_mpa(v);
             match self.base.with_loading(Some(mpa), None) {
                 Ok(spec) => self.sweep.push(SweepRun {
-                    label: format!("{v} {}", self.confinement_unit),
+                    label: format!("{v} {}", self.confinement_unit.label()),
                     confinement_mpa: mpa,
                     run: LiveRun::spawn(
                         spec,
@@ -512,7 +516,7 @@ impl LabApp {
                     .speed(50),
             );
             ui.end_row();
-            ui.label(format!("confinement [{}]", self.confinement_unit));
+            ui.label(format!("confinement [{}]", self.confinement_unit.label()));
             let confinable = !matches!(self.base.test(), TestKind::Bts | TestKind::Usc);
             ui.add_enabled(
                 confinable,
@@ -628,7 +632,7 @@ impl LabApp {
         ui.separator();
         ui.heading("Brittle–ductile sweep");
         ui.horizontal(|ui| {
-            ui.label(format!("confinements [{}]", self.confinement_unit));
+            ui.label(format!("confinements [{}]", self.confinement_unit.label()));
         });
         ui.add(egui::TextEdit::singleline(&mut self.sweep_text).desired_width(200.0));
         ui.horizontal(|ui| {
@@ -730,21 +734,10 @@ impl LabApp {
                 let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
                     samples.iter().map(|s| [pct(s), f(s)]).collect()
                 };
-                let main = if kind == TestKind::Bts {
-                    "σ_t = 2P/(πDt)"
-                } else {
-                    "axial stress"
-                };
-                p.line(Line::new(main, pts(&stress)).width(2.0));
-                if kind == TestKind::Triaxial {
-                    p.line(Line::new("deviatoric", pts(&|s| s.deviatoric_stress_mpa)));
-                }
-                if kind == TestKind::Usc {
-                    p.line(Line::new("lateral (wall)", pts(&|s| s.lateral_stress_mpa)));
-                    p.line(Line::new(
-                        "differential",
-                        pts(&|s| s.differential_stress_mpa()),
-                    ));
+                for (k, c) in plotted(kind, CurveGroup::Stress).into_iter().enumerate() {
+                    let line = Line::new(c.title, pts(&c.value));
+                    // The test's own stress first, drawn heavier.
+                    p.line(if k == 0 { line.width(2.0) } else { line });
                 }
                 if let Some(peak) = samples
                     .iter()
@@ -759,7 +752,7 @@ impl LabApp {
                         .radius(5.0),
                     );
                 }
-                if let Some(r) = self.run_spec.reference("peak_stress_mpa") {
+                if let Some(r) = self.run_spec.reference(Quantity::PeakStressMpa) {
                     if let Some(e) = r.experiment {
                         p.hline(HLine::new(format!("experiment {e} MPa"), e));
                     }
@@ -780,8 +773,9 @@ impl LabApp {
                     let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
                         samples.iter().map(|s| [pct(s), 100.0 * f(s)]).collect()
                     };
-                    p.line(Line::new("radial", pts(&|s| s.radial_strain)));
-                    p.line(Line::new("volumetric", pts(&|s| s.volumetric_strain)));
+                    for c in plotted(kind, CurveGroup::Strain) {
+                        p.line(Line::new(c.title, pts(&c.value)));
+                    }
                 });
         }
         self.orientation_plot(ui, kind);
@@ -798,14 +792,10 @@ impl LabApp {
         let axial = s.samples.last().map_or(0.0, |x| x.test_stress_mpa(kind));
         let mut title =
             "bond stresses by inclination (Fig. 11): normal red, shear blue".to_string();
-        if let Some(top) = bins.last()
-            && axial > 0.0
+        if let Some(r) = axial_ratio(bins, axial)
             && kind != TestKind::Bts
         {
-            title += &format!(
-                " · r = {:.2} at 80–90° (paper 0.55–0.65)",
-                top.normal_stress_mpa / axial
-            );
+            title += &format!(" · r = {r:.2} at 80–90° (paper 0.55–0.65)");
         }
         ui.label(egui::RichText::new(title).strong());
         let bar = |f: fn(&demlab::lab::OrientationBin) -> f64, offset: f64| -> Vec<Bar> {

@@ -49,7 +49,7 @@ fn main() -> anyhow::Result<()> {
         })?;
     if let Some(p) = &args.specimen {
         // Fail on the command line, not in the window, when the file is bad.
-        demlab::specimen::Specimen::load(p)?;
+        demlab::input::Specimen::load(p)?;
     }
     let launch = LaunchOptions {
         specimen: args.specimen,

@@ -1,9 +1,9 @@
 //! The 3D view: demlab's software renderer drawn into an egui texture, with orbit, zoom, pan
 //! and a section plane. Rendering happens only when the frame or the camera changed.
 
-use demlab::frame::Frame;
-use demlab::live::Snapshot;
-use demlab::render::{ColorField, RenderOptions, Section, View, render};
+use demlab::output::frame::Frame;
+use demlab::output::render::{ColorField, RenderOptions, Section, View, render};
+use demlab::session::live::Snapshot;
 use eframe::egui;
 use glam::DVec3;
 use std::sync::Arc;

@@ -1,6 +1,6 @@
 //! The desktop lab driven through its controls (egui_kittest, headless: no display needed).
 
-use demlab::live::RunState;
+use demlab::session::live::RunState;
 use demlab_ui::{LabApp, LaunchOptions, Tab};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;

@@ -30,11 +30,12 @@
 //! A recording stays readable when a run ends early: every frame goes to the file sink as
 //! it is logged and [`Recorder::finish`] (also run on drop) flushes it.
 
-use crate::frame::{FailureMode, Frame};
-use crate::lab::{Sample, orientation_study};
-use crate::render::{ColorField, field_colors, mode_color};
+use super::curves::curves;
+use super::frame::{FailureMode, Frame};
+use super::render::{ColorField, field_colors, mode_color};
+use crate::input::Quantity;
+use crate::lab::{ORIENTATION_BINS, Rig, Sample, orientation_study};
 use crate::session::Session;
-use crate::specimen::TestKind;
 use re_sdk::RecordingStream;
 use re_sdk::blueprint::{
     BarChartView, Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical,
@@ -106,37 +107,7 @@ fn log_err(path: &Path, e: impl std::fmt::Display) -> RecordError {
 
 /// The series of the curves (entity path under `curves/`) and the sample value each plots.
 /// Stresses, strains and counts live apart so that each plot gets an axis of its own.
-type Series<Path = &'static str> = (Path, fn(&Sample) -> f64);
-
-fn series_of(kind: TestKind) -> Vec<Series> {
-    let mut s: Vec<Series> = vec![
-        ("stress/axial_stress_mpa", |s| s.axial_stress_mpa),
-        ("strain/radial_strain", |s| s.radial_strain),
-        ("strain/volumetric_strain", |s| s.volumetric_strain),
-        ("strain/axial_strain", |s| s.axial_strain),
-        ("counts/broken_bonds_tension", |s| s.broken_tension as f64),
-        ("counts/broken_bonds_shear", |s| s.broken_shear as f64),
-        ("counts/contacts", |s| s.contacts as f64),
-    ];
-    match kind {
-        TestKind::Triaxial => {
-            s.push(("stress/deviatoric_stress_mpa", |s| s.deviatoric_stress_mpa));
-            s.push(("stress/confinement_mpa", |s| s.confinement_mpa));
-        }
-        TestKind::Usc => {
-            s.push(("stress/lateral_stress_mpa", |s| s.lateral_stress_mpa));
-            s.push(("stress/differential_stress_mpa", |s| {
-                s.differential_stress_mpa()
-            }));
-        }
-        TestKind::Bts => {
-            s.push(("stress/bts_stress_mpa", |s| s.bts_stress_mpa));
-            s.push(("counts/bts_load_n", |s| s.bts_load_n));
-        }
-        TestKind::Ucs => {}
-    }
-    s
-}
+type Series<Path> = (Path, fn(&Sample) -> f64);
 
 fn series_name(path: &str) -> &str {
     path.rsplit('/').next().unwrap_or(path)
@@ -192,7 +163,7 @@ impl Recorder {
                 message: e.to_string(),
             })?;
         let mut references = Vec::new();
-        if let Some(r) = session.specimen.reference("peak_stress_mpa") {
+        if let Some(r) = session.specimen.reference(Quantity::PeakStressMpa) {
             if let Some(e) = r.experiment {
                 references.push(("experiment_peak_mpa", e));
             }
@@ -204,9 +175,9 @@ impl Recorder {
             rec,
             path: path.to_path_buf(),
             options,
-            series: series_of(kind)
+            series: curves(kind)
                 .into_iter()
-                .map(|(name, f)| (format!("curves/{name}"), f))
+                .map(|c| (format!("curves/{}", c.path()), c.value))
                 .collect(),
             next_frame_step: 0,
             last_frame_step: None,
@@ -243,14 +214,14 @@ impl Recorder {
              | alpha from Eq. 22 | {:.4} |\n| dt [s] | {:.4e} |\n| confinement [MPa] | {:.3} |\n\
              | axial strain rate [1/s] | {} |\n| demlab | {} |\n",
             spec.test().label(),
-            w.particles.len(),
-            w.bonds.len(),
+            w.particles().len(),
+            w.bonds().len(),
             p.porosity,
             p.coordination,
             session.alpha,
             session.alpha_mode.label(),
             p.alpha,
-            w.dt,
+            w.dt(),
             spec.confinement * 1e-6,
             spec.file.loading.axial_strain_rate_per_s,
             env!("CARGO_PKG_VERSION"),
@@ -301,7 +272,7 @@ impl Recorder {
     /// is due (every `options.every` steps, and always at the first call).
     pub fn update(&mut self, session: &Session) -> Result<(), RecordError> {
         self.log_samples(session)?;
-        if session.world().step_count >= self.next_frame_step {
+        if session.world().step_count() >= self.next_frame_step {
             self.log_frame(session)?;
         }
         Ok(())
@@ -408,7 +379,7 @@ impl Recorder {
             .map_err(e)?;
         // The bond orientation study (Fig. 11): one bar per 10° of inclination to the load,
         // from 0–10° (across it) to 80–90° (along it).
-        let bins = orientation_study(session.world(), session.rig().axis(), 9);
+        let bins = orientation_study(session.world(), session.rig().axis(), ORIENTATION_BINS);
         let normal: Vec<f64> = bins.iter().map(|b| b.normal_stress_mpa).collect();
         let shear: Vec<f64> = bins.iter().map(|b| b.shear_stress_mpa).collect();
         self.rec
@@ -451,7 +422,7 @@ impl Recorder {
     /// flush the file: after this the recording is complete.
     pub fn finish(&mut self, session: &Session) -> Result<(), RecordError> {
         self.log_samples(session)?;
-        let step = session.world().step_count;
+        let step = session.world().step_count();
         if self.last_frame_step != Some(step) {
             self.log_frame(session)?;
         }
@@ -480,8 +451,8 @@ impl Drop for Recorder {
 fn outline(session: &Session) -> Vec<Vec<[f32; 3]>> {
     let env = &session.specimen.envelope;
     let (r, h) = (env.radius as f32, env.height as f32);
-    let p = &session.world().particles;
-    let (lo, hi) = crate::frame::bounds(&p.initial_pos, &p.radius);
+    let p = session.world().particles();
+    let (lo, hi) = super::frame::bounds(&p.initial_pos, &p.radius);
     let center = (0.5 * (lo + hi)).as_vec3();
     let circle = |z: f32| -> Vec<[f32; 3]> {
         (0..=72)

@@ -1,4 +1,4 @@
-//! A small software renderer for crack patterns and stress–strain curves (PNG, no GPU).
+//! A small software renderer for crack patterns (PNG, no GPU).
 //!
 //! Spheres are drawn as shaded discs with a depth buffer (orthographic or perspective
 //! camera, preset or orbiting), optionally cut open by a section plane (as Fig. 18), coloured
@@ -7,8 +7,8 @@
 //! [`Frame`], so the command line, the recorder and the desktop lab share it. Deterministic
 //! and single-threaded: a 42,000-sphere frame at 1024² takes a few tens of milliseconds.
 
-use crate::frame::{FailureMode, Frame, v3};
-use font8x8::{BASIC_FONTS, UnicodeFonts};
+use super::frame::{FailureMode, Frame, v3};
+use super::raster::{INK, draw_text, fill_rect, to_rgb};
 use glam::DVec3;
 use image::{Rgb, RgbImage};
 
@@ -184,7 +184,6 @@ impl Default for RenderOptions {
 }
 
 const BACKGROUND: Rgb<u8> = Rgb([250, 250, 247]);
-const INK: Rgb<u8> = Rgb([30, 30, 30]);
 const PLATEN: Rgb<u8> = Rgb([90, 90, 90]);
 const TENSION: [f64; 3] = [0.85, 0.15, 0.1];
 const SHEAR: [f64; 3] = [0.1, 0.35, 0.9];
@@ -238,10 +237,6 @@ fn lerp_stops(stops: &[[f64; 3]], t: f64) -> [f64; 3] {
         a[1] + w * (b[1] - a[1]),
         a[2] + w * (b[2] - a[2]),
     ]
-}
-
-fn to_rgb(c: [f64; 3]) -> Rgb<u8> {
-    Rgb(c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
 }
 
 struct Camera {
@@ -548,215 +543,9 @@ fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
     );
 }
 
-fn fill_rect(img: &mut RgbImage, x: u32, y: u32, w: u32, h: u32, c: Rgb<u8>) {
-    let (iw, ih) = img.dimensions();
-    for py in y..(y + h).min(ih) {
-        for px in x..(x + w).min(iw) {
-            img.put_pixel(px, py, c);
-        }
-    }
-}
-
-/// 8×8 bitmap text; `scale` 1 draws 8-pixel glyphs, 2 draws them 12 pixels high (1.5×).
-pub fn draw_text(img: &mut RgbImage, x: u32, y: u32, text: &str, c: Rgb<u8>, scale: u32) {
-    let (iw, ih) = img.dimensions();
-    let size = if scale >= 2 { 12 } else { 8 };
-    let mut cx = x;
-    for ch in text.chars() {
-        let glyph = BASIC_FONTS.get(ch).or_else(|| BASIC_FONTS.get('?'));
-        if let Some(g) = glyph {
-            for py in 0..size {
-                for px in 0..size {
-                    let (gx, gy) = (px * 8 / size, py * 8 / size);
-                    if g[gy as usize] >> gx & 1 == 1 {
-                        let (tx, ty) = (cx + px, y + py);
-                        if tx < iw && ty < ih {
-                            img.put_pixel(tx, ty, c);
-                        }
-                    }
-                }
-            }
-        }
-        cx += size;
-    }
-}
-
-/// A series for [`plot`].
-pub struct Series<'a> {
-    pub label: &'a str,
-    pub points: Vec<(f64, f64)>,
-    pub color: [f64; 3],
-}
-
-/// A line plot with axes, ticks, labels, a legend and reference points (drawn as rings).
-pub fn plot(
-    width: u32,
-    height: u32,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    references: &[(&str, f64, f64)],
-) -> RgbImage {
-    let mut img = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
-    let (l, r, t, b) = (70.0, 20.0, 40.0, 50.0);
-    let (pw, ph) = (width as f64 - l - r, height as f64 - t - b);
-    let mut xmax: f64 = 0.0;
-    let mut ymax: f64 = 0.0;
-    let mut ymin: f64 = 0.0;
-    for s in series {
-        for &(x, y) in &s.points {
-            if x.is_finite() && y.is_finite() {
-                xmax = xmax.max(x);
-                ymax = ymax.max(y);
-                ymin = ymin.min(y);
-            }
-        }
-    }
-    for &(_, x, y) in references {
-        xmax = xmax.max(x);
-        ymax = ymax.max(y);
-    }
-    let xmax = nice_ceiling(xmax.max(1e-12));
-    // Headroom above the data for the legend (top right), so no curve runs under it.
-    let legend_px = 14.0 * series.len() as f64 + 14.0;
-    let headroom = (ph / (ph - legend_px).max(0.5 * ph)).max(1.0);
-    let ymax = nice_ceiling((ymin + (ymax - ymin) * headroom).max(1e-12));
-    let ymin = if ymin < 0.0 {
-        -nice_ceiling(-ymin)
-    } else {
-        0.0
-    };
-    let to_px = |x: f64, y: f64| (l + x / xmax * pw, t + (ymax - y) / (ymax - ymin) * ph);
-    let grey = Rgb([225, 225, 225]);
-    for k in 0..=5 {
-        let gx = l + pw * k as f64 / 5.0;
-        let gy = t + ph * k as f64 / 5.0;
-        line(&mut img, gx, t, gx, t + ph, grey);
-        line(&mut img, l, gy, l + pw, gy, grey);
-        let xv = xmax * k as f64 / 5.0;
-        let yv = ymax - (ymax - ymin) * k as f64 / 5.0;
-        let xs = format_tick(xv, xmax / 5.0);
-        draw_text(
-            &mut img,
-            (gx - 4.0 * xs.len() as f64) as u32,
-            (t + ph + 6.0) as u32,
-            &xs,
-            INK,
-            1,
-        );
-        let ys = format_tick(yv, (ymax - ymin) / 5.0);
-        draw_text(
-            &mut img,
-            (l - 6.0 - 8.0 * ys.len() as f64).max(0.0) as u32,
-            (gy - 4.0) as u32,
-            &ys,
-            INK,
-            1,
-        );
-    }
-    line(&mut img, l, t, l, t + ph, INK);
-    line(&mut img, l, t + ph, l + pw, t + ph, INK);
-    if ymin < 0.0 {
-        let (_, y0) = to_px(0.0, 0.0);
-        line(&mut img, l, y0, l + pw, y0, INK);
-    }
-    for s in series {
-        let c = to_rgb(s.color);
-        for pair in s.points.windows(2) {
-            let (a, b2) = (to_px(pair[0].0, pair[0].1), to_px(pair[1].0, pair[1].1));
-            line(&mut img, a.0, a.1, b2.0, b2.1, c);
-            line(&mut img, a.0, a.1 + 1.0, b2.0, b2.1 + 1.0, c);
-        }
-    }
-    for &(label, x, y) in references {
-        let (px, py) = to_px(x, y);
-        for k in 0..64 {
-            let a = k as f64 / 64.0 * std::f64::consts::TAU;
-            for rr in [5.0, 6.0] {
-                let (qx, qy) = (px + rr * a.cos(), py + rr * a.sin());
-                if qx >= 0.0 && qy >= 0.0 && (qx as u32) < width && (qy as u32) < height {
-                    img.put_pixel(qx as u32, qy as u32, INK);
-                }
-            }
-        }
-        draw_text(
-            &mut img,
-            (px + 10.0) as u32,
-            (py - 4.0).max(0.0) as u32,
-            label,
-            INK,
-            1,
-        );
-    }
-    draw_text(&mut img, l as u32, 12, title, INK, 2);
-    draw_text(
-        &mut img,
-        (l + pw / 2.0 - 4.0 * x_label.len() as f64) as u32,
-        height - 18,
-        x_label,
-        INK,
-        1,
-    );
-    draw_text(&mut img, 4, (t - 14.0) as u32, y_label, INK, 1);
-    let mut ly = t + 8.0;
-    for s in series {
-        let x = l + pw - 8.0 * s.label.len() as f64 - 30.0;
-        fill_rect(&mut img, x as u32, ly as u32 + 3, 18, 3, to_rgb(s.color));
-        draw_text(&mut img, x as u32 + 24, ly as u32, s.label, INK, 1);
-        ly += 14.0;
-    }
-    img
-}
-
-fn nice_ceiling(v: f64) -> f64 {
-    let e = 10f64.powf(v.log10().floor());
-    for m in [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0] {
-        if m * e >= v * 0.999 {
-            return m * e;
-        }
-    }
-    10.0 * e
-}
-
-/// A tick label with as many decimals as the tick step needs (0.02 steps: "0.04", not
-/// "0.0400"), trailing zeros dropped.
-fn format_tick(v: f64, step: f64) -> String {
-    if v.abs() < 1e-9 * step.abs().max(f64::MIN_POSITIVE) {
-        return "0".into();
-    }
-    if step.abs() < 1e-4 {
-        return format!("{v:.1e}");
-    }
-    let decimals = if step >= 1.0 {
-        // 2.5 or 1.5 steps need one decimal; whole steps none.
-        usize::from((step - step.round()).abs() > 1e-9)
-    } else {
-        (-step.log10()).ceil() as usize + 1
-    };
-    let text = format!("{v:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
-}
-
-fn line(img: &mut RgbImage, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgb<u8>) {
-    let (w, h) = img.dimensions();
-    let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
-    for k in 0..=n {
-        let t = k as f64 / n as f64;
-        let (x, y) = (x0 + t * (x1 - x0), y0 + t * (y1 - y0));
-        if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
-            img.put_pixel(x as u32, y as u32, c);
-        }
-    }
-}
-
 /// The default view of a specimen: discs face-on, cylinders from the side.
-pub fn default_view(kind: crate::specimen::TestKind) -> View {
-    if kind == crate::specimen::TestKind::Bts {
+pub fn default_view(kind: crate::input::TestKind) -> View {
+    if kind == crate::input::TestKind::Bts {
         View::Top
     } else {
         View::Front
@@ -779,144 +568,5 @@ pub fn axial_section(view: View) -> Section {
                 normal: -n.try_normalize().unwrap_or(DVec3::Y),
             }
         }
-    }
-}
-
-/// A caption for a frame of a session.
-pub fn session_caption(session: &crate::session::Session) -> Vec<String> {
-    let kind = session.specimen.test();
-    let w = session.world();
-    let (bt, bs) = w.bonds.broken_counts();
-    let mut lines = vec![format!(
-        "{} - {} - {} spheres",
-        session.specimen.name(),
-        kind.label(),
-        w.particles.len()
-    )];
-    if let Some(s) = session.latest() {
-        let stress = if kind == crate::specimen::TestKind::Bts {
-            format!("sigma_t {:.2} MPa", s.bts_stress_mpa)
-        } else {
-            format!("axial stress {:.2} MPa", s.axial_stress_mpa)
-        };
-        lines.push(format!(
-            "strain {:.3} %   {}   broken bonds {} tension / {} shear",
-            100.0 * s.axial_strain,
-            stress,
-            bt,
-            bs
-        ));
-    }
-    lines
-}
-
-/// The stress–strain curve of a session as a plot, with the paper's reference values.
-pub fn session_curve(session: &crate::session::Session, width: u32, height: u32) -> RgbImage {
-    curve_plot(&session.specimen, session.samples(), width, height)
-}
-
-/// The stress–strain curve of `samples` of a test on `specimen` as a plot, with the paper's
-/// reference values at the strain of the peak.
-pub fn curve_plot(
-    specimen: &crate::specimen::Specimen,
-    samples: &[crate::lab::Sample],
-    width: u32,
-    height: u32,
-) -> RgbImage {
-    use crate::specimen::TestKind;
-    let kind = specimen.test();
-    let loading: Vec<&crate::lab::Sample> =
-        samples.iter().filter(|s| s.axial_strain > 0.0).collect();
-    let pct = |s: &crate::lab::Sample| 100.0 * s.axial_strain;
-    let mut series = Vec::new();
-    if kind == TestKind::Bts {
-        series.push(Series {
-            label: "sigma_t = 2P/(pi D t)",
-            points: loading.iter().map(|s| (pct(s), s.bts_stress_mpa)).collect(),
-            color: [0.8, 0.1, 0.1],
-        });
-    } else {
-        series.push(Series {
-            label: "axial stress",
-            points: loading
-                .iter()
-                .map(|s| (pct(s), s.axial_stress_mpa))
-                .collect(),
-            color: [0.1, 0.2, 0.7],
-        });
-        if kind == TestKind::Triaxial {
-            series.push(Series {
-                label: "deviatoric stress",
-                points: loading
-                    .iter()
-                    .map(|s| (pct(s), s.deviatoric_stress_mpa))
-                    .collect(),
-                color: [0.1, 0.6, 0.3],
-            });
-        }
-        if kind == TestKind::Usc {
-            series.push(Series {
-                label: "lateral stress (wall)",
-                points: loading
-                    .iter()
-                    .map(|s| (pct(s), s.lateral_stress_mpa))
-                    .collect(),
-                color: [0.85, 0.45, 0.05],
-            });
-            // Fig. 13: the differential stress, whose plateau and recovery show the compaction.
-            series.push(Series {
-                label: "differential (axial - lateral)",
-                points: loading
-                    .iter()
-                    .map(|s| (pct(s), s.differential_stress_mpa()))
-                    .collect(),
-                color: [0.1, 0.6, 0.3],
-            });
-        }
-    }
-    let mut refs = Vec::new();
-    let peak_strain = 100.0
-        * samples
-            .iter()
-            .max_by(|a, b| a.test_stress_mpa(kind).total_cmp(&b.test_stress_mpa(kind)))
-            .map_or(0.0, |s| s.axial_strain);
-    if let Some(r) = specimen.reference("peak_stress_mpa") {
-        if let Some(e) = r.experiment {
-            refs.push(("experiment", peak_strain, e));
-        }
-        if let Some(d) = r.paper_dem {
-            refs.push(("paper DEM", peak_strain, d));
-        }
-    }
-    let title = format!("{} ({})", specimen.name(), kind.label());
-    let y_label = if kind == TestKind::Bts {
-        "sigma_t [MPa]"
-    } else {
-        "stress [MPa]"
-    };
-    let x_label = if kind == TestKind::Bts {
-        "platen displacement / diameter [%]"
-    } else {
-        "axial strain [%]"
-    };
-    plot(width, height, &title, x_label, y_label, &series, &refs)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::format_tick;
-
-    #[test]
-    fn tick_labels_carry_the_decimals_their_step_needs() {
-        assert_eq!(format_tick(-0.08, 0.02), "-0.08");
-        assert_eq!(format_tick(0.032, 0.016), "0.032");
-        assert_eq!(format_tick(0.0, 0.02), "0");
-        assert_eq!(format_tick(12.0, 3.0), "12");
-        assert_eq!(format_tick(7.5, 2.5), "7.5");
-        assert_eq!(format_tick(150.0, 30.0), "150");
-        assert_eq!(format_tick(0.3, 0.1), "0.3");
-        assert_eq!(format_tick(3e-5, 1e-5), "3.0e-5");
-        // A value off zero by rounding in the tick arithmetic is drawn as zero.
-        assert_eq!(format_tick(1e-17, 0.02), "0");
     }
 }

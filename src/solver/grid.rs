@@ -1,4 +1,5 @@
-//! Grid contact search (paper §4.3): a uniform cell list built by counting sort, linear in N.
+//! Neighbour search on a grid (paper §4.3): a uniform cell list built by counting sort,
+//! linear in N.
 //!
 //! Used to create the bonds at start (Eq. 16) and to find new frictional contacts during the
 //! run within a Verlet skin. Every result is sorted by `(i, j)` with `i < j`, so it does not

@@ -6,7 +6,7 @@ use glam::DVec3;
 
 /// Spheres of a specimen. Velocities and angular velocities are the half-step values of the
 /// central-difference scheme (Eqs. 6, 9).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Centre positions x_i [m].
     pub pos: Vec<DVec3>,

@@ -4,9 +4,10 @@
 //! that `demlab run --frame F.json` can save the end state and `demlab render F.json` can
 //! draw it again from any camera without re-running the test.
 
-use crate::law::BondStatus;
+use crate::input::TestKind;
+use crate::model::BondStatus;
 use crate::session::Session;
-use crate::world::World;
+use crate::solver::World;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -63,12 +64,42 @@ pub(crate) fn v3(a: [f32; 3]) -> DVec3 {
     DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
 }
 
+/// A caption for a frame of a session: the test, its sphere count, the strain, the stress and
+/// the broken bonds now.
+pub fn caption(session: &Session) -> Vec<String> {
+    let kind = session.specimen.test();
+    let w = session.world();
+    let (bt, bs) = w.bonds().broken_counts();
+    let mut lines = vec![format!(
+        "{} - {} - {} spheres",
+        session.specimen.name(),
+        kind.label(),
+        w.particles().len()
+    )];
+    if let Some(s) = session.latest() {
+        let stress = if kind == TestKind::Bts {
+            format!("sigma_t {:.2} MPa", s.bts_stress_mpa)
+        } else {
+            format!("axial stress {:.2} MPa", s.axial_stress_mpa)
+        };
+        lines.push(format!(
+            "strain {:.3} %   {}   broken bonds {} tension / {} shear",
+            100.0 * s.axial_strain,
+            stress,
+            bt,
+            bs
+        ));
+    }
+    lines
+}
+
 /// One step of a run, for display.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Frame {
     pub specimen: String,
-    /// "ucs", "triaxial", "usc" or "bts".
-    pub test: String,
+    /// The test the frame is of ("ucs", "triaxial", "usc" or "bts"; none for a bare world).
+    #[serde(default)]
+    pub test: Option<TestKind>,
     pub step: u64,
     pub time_s: f64,
     pub axial_strain: f64,
@@ -97,9 +128,9 @@ fn f32x3(v: DVec3) -> [f32; 3] {
 
 /// The broken bonds of a world.
 pub fn broken_bonds(world: &World) -> Vec<BrokenBond> {
-    let p = &world.particles;
+    let p = world.particles();
     world
-        .bonds
+        .bonds()
         .state
         .iter()
         .enumerate()
@@ -109,7 +140,7 @@ pub fn broken_bonds(world: &World) -> Vec<BrokenBond> {
                 BondStatus::BrokenTension => FailureMode::Tension,
                 BondStatus::BrokenShear => FailureMode::Shear,
             };
-            let [i, j] = world.bonds.pairs[b];
+            let [i, j] = world.bonds().pairs[b];
             let (iu, ju) = (i as usize, j as usize);
             let (ri, rj) = (p.radius[iu], p.radius[ju]);
             Some(BrokenBond {
@@ -124,11 +155,11 @@ pub fn broken_bonds(world: &World) -> Vec<BrokenBond> {
 impl Frame {
     /// A frame of a bare world (no test around it).
     pub fn of_world(world: &World, solid_fraction: f64) -> Frame {
-        let p = &world.particles;
+        let p = world.particles();
         let (lo, hi) = bounds(&p.initial_pos, &p.radius);
         Frame {
-            step: world.step_count,
-            time_s: world.time,
+            step: world.step_count(),
+            time_s: world.time(),
             positions: p.pos.iter().map(|x| f32x3(*x)).collect(),
             radii: p.radius.iter().map(|r| *r as f32).collect(),
             displacement: (0..p.len()).map(|i| f32x3(p.displacement(i))).collect(),
@@ -144,7 +175,8 @@ impl Frame {
                 .collect(),
             broken: broken_bonds(world),
             platens: world
-                .planes
+                .boundary()
+                .platens()
                 .iter()
                 .map(|pl| PlatenFrame {
                     point: f32x3(pl.point),
@@ -162,12 +194,12 @@ impl Frame {
         let mut f = Frame::of_world(w, 1.0 - session.packing.porosity);
         let kind = session.specimen.test();
         f.specimen = session.specimen.name().to_string();
-        f.test = kind.label().to_string();
+        f.test = Some(kind);
         if let Some(s) = session.latest() {
             f.axial_strain = s.axial_strain;
             f.stress_mpa = s.test_stress_mpa(kind);
         }
-        f.caption = crate::render::session_caption(session);
+        f.caption = caption(session);
         f
     }
 

@@ -1,8 +1,8 @@
 //! `demlab validate`: run the paper's tests and compare with its reported values.
 
-use crate::lab::Summary;
+use super::Summary;
+use crate::input::{AlphaMode, Quantity, Specimen, SpecimenError};
 use crate::session::{Progress, RunOptions, Session, SessionError};
-use crate::specimen::{Specimen, SpecimenError};
 use std::path::Path;
 
 /// The paper's tests, in the order of its §10.
@@ -68,7 +68,7 @@ pub fn run_to_end(
     spec: Specimen,
     spheres: Option<usize>,
     seed: Option<u64>,
-    alpha: Option<crate::specimen::AlphaMode>,
+    alpha: Option<AlphaMode>,
 ) -> Result<Summary, ValidateError> {
     let mut session = Session::new(
         spec,
@@ -99,17 +99,16 @@ fn error_pct(demlab: Option<f64>, experiment: Option<f64>) -> Option<f64> {
 /// The rows of one run: one per reference value the file gives, and the peak stress if it
 /// gives none.
 pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
-    let measured = |q: &str| match q {
-        "peak_stress_mpa" => Some(summary.peak_stress_mpa),
-        "young_modulus_gpa" => summary.young_modulus_gpa,
-        "poisson_ratio" => summary.poisson_ratio,
-        _ => None,
+    let measured = |q: Quantity| match q {
+        Quantity::PeakStressMpa => Some(summary.peak_stress_mpa),
+        Quantity::YoungModulusGpa => summary.young_modulus_gpa,
+        Quantity::PoissonRatio => summary.poisson_ratio,
     };
-    let row = |quantity: &str, experiment: Option<f64>, paper_dem: Option<f64>| {
+    let row = |quantity: Quantity, experiment: Option<f64>, paper_dem: Option<f64>| {
         let demlab = measured(quantity);
         Row {
             specimen: summary.specimen.clone(),
-            quantity: quantity.to_string(),
+            quantity: quantity.key().to_string(),
             experiment,
             paper_dem,
             demlab,
@@ -130,10 +129,10 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
         .file
         .reference
         .iter()
-        .map(|r| row(&r.quantity, r.experiment, r.paper_dem))
+        .map(|r| row(r.quantity, r.experiment, r.paper_dem))
         .collect();
     if rows.is_empty() {
-        rows.push(row("peak_stress_mpa", None, None));
+        rows.push(row(Quantity::PeakStressMpa, None, None));
     }
     rows
 }
@@ -174,7 +173,7 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
 pub fn validate(
     dir: &Path,
     quick: bool,
-    alpha: Option<crate::specimen::AlphaMode>,
+    alpha: Option<AlphaMode>,
     only: Option<&str>,
     seeds: usize,
     mut on_row: impl FnMut(&Row),

@@ -5,11 +5,14 @@
 //! waits for a step (it reads whatever snapshot is there). Commands go the other way through a
 //! channel. A panic in the solver thread becomes [`RunState::Failed`] with its message.
 
-use crate::frame::Frame;
-use crate::lab::Sample;
-use crate::record::{RecordOptions, Recorder};
-use crate::session::{Preparation, Progress, RunOptions, Session};
-use crate::specimen::Specimen;
+use super::{Preparation, Progress, RunOptions, Session};
+use crate::input::Specimen;
+use crate::lab::{ORIENTATION_BINS, OrientationBin, Rig, Sample, orientation_study};
+#[cfg(feature = "record")]
+use crate::output::OutputOptions;
+#[cfg(feature = "record")]
+use crate::output::record::RecordOptions;
+use crate::output::{Frame, Outputs};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
@@ -24,6 +27,7 @@ pub enum Command {
     /// Run this many steps, then pause.
     Step(u64),
     /// Record the run from now on to an .rrd file (the same content as `demlab run --record`).
+    #[cfg(feature = "record")]
     Record(PathBuf, RecordOptions),
     /// Finish the recording (flush and close the file).
     StopRecording,
@@ -56,29 +60,19 @@ pub struct Snapshot {
     /// Sphere count, bonds, N_c, α and Δt of the prepared specimen.
     pub setup: String,
     /// Interface stresses of the bonds by inclination to the loading axis now (Fig. 11).
-    pub orientation: Vec<crate::lab::OrientationBin>,
+    pub orientation: Vec<OrientationBin>,
 }
 
 impl Snapshot {
     /// Take a snapshot of a session.
     pub fn of(session: &Session) -> Snapshot {
-        let w = session.world();
         Snapshot {
             frame: Frame::of(session),
             samples: session.samples().to_vec(),
-            orientation: crate::lab::orientation_study(w, session.rig().axis(), 9),
+            orientation: orientation_study(session.world(), session.rig().axis(), ORIENTATION_BINS),
             recording: None,
             notice: None,
-            setup: format!(
-                "{} spheres, {} bonds, N_c {:.2}, porosity {:.3}, alpha {:.3} ({}), dt {:.2e} s",
-                w.particles.len(),
-                w.bonds.len(),
-                session.packing.coordination,
-                session.packing.porosity,
-                session.alpha,
-                session.alpha_mode.label(),
-                w.dt
-            ),
+            setup: session.setup_line(),
         }
     }
 
@@ -188,11 +182,9 @@ fn solver_loop(
 ) {
     let set_state = |s: RunState| *shared.state.lock().unwrap_or_else(|e| e.into_inner()) = s;
     let mut notice: Option<String> = None;
-    let publish = |session: &Session, recorder: &Option<Recorder>, notice: &Option<String>| {
+    let publish = |session: &Session, recorder: &Option<Outputs>, notice: &Option<String>| {
         let mut snap = Snapshot::of(session);
-        snap.recording = recorder
-            .as_ref()
-            .map(|r| (r.path().to_path_buf(), r.frames()));
+        snap.recording = recorder.as_ref().and_then(|r| r.recording());
         snap.notice = notice.clone();
         *shared.snapshot.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(snap));
     };
@@ -200,11 +192,12 @@ fn solver_loop(
         Ok(s) => s,
         Err(e) => return set_state(RunState::Failed(e.to_string())),
     };
-    let mut recorder: Option<Recorder> = None;
+    // The recording in progress: the run's outputs with only a recording in them.
+    let mut recorder: Option<Outputs> = None;
     // Finish a recording, saying how it went.
-    let finish = |recorder: &mut Option<Recorder>, session: &Session| -> Option<String> {
+    let finish = |recorder: &mut Option<Outputs>, session: &Session| -> Option<String> {
         recorder.take().map(|mut r| match r.finish(session) {
-            Ok(()) => format!("recorded {} frames to {}", r.frames(), r.path().display()),
+            Ok(lines) => lines.join("; "),
             Err(e) => e.to_string(),
         })
     };
@@ -256,11 +249,16 @@ fn solver_loop(
                 running = true;
                 budget = Some(n);
             }
+            #[cfg(feature = "record")]
             Some(Command::Record(path, opts)) => {
                 let previous = finish(&mut recorder, &session)
                     .map(|n| format!("{n}; "))
                     .unwrap_or_default();
-                notice = Some(match Recorder::create(&path, &session, opts) {
+                let options = OutputOptions {
+                    record: Some((path.clone(), opts)),
+                    ..OutputOptions::default()
+                };
+                notice = Some(match Outputs::create(options, &session) {
                     Ok(mut r) => match r.update(&session) {
                         Ok(()) => {
                             recorder = Some(r);

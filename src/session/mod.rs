@@ -1,16 +1,22 @@
-//! One run of one lab test: the API the command line and the desktop lab share.
+//! One run of one lab test: the API the command line, the recorder and the desktop lab share.
 //!
-//! `Session::new` packs (or loads the cached packing), creates the bonds and the rig;
-//! `advance` runs steps and samples; `summary` gives the end figures. Neither face reaches
-//! into the solver: they read `samples()`, `world()` (read-only), `summary()` and
-//! `orientation_report()`.
+//! [`Session::new`] packs (or loads the cached packing), creates the bonds and the rig;
+//! [`Session::advance`] runs steps and samples, and applies the run's stop rules;
+//! [`Session::summary`] gives the end figures. No face reaches into the solver: they read
+//! [`Session::samples`], [`Session::world`] (read-only), [`Session::summary`] and
+//! [`Session::orientation_report`].
 
-use crate::lab::{OrientationBin, Rig, Sample, Summary, orientation_study, secant_elastic};
-use crate::pack::Packing;
-use crate::pack::{PackingStats, pack_cached_with_progress, stats};
-use crate::particles::Particles;
-use crate::specimen::{AlphaMode, Specimen, TestKind};
-use crate::world::{Instability, World};
+mod alpha;
+pub mod live;
+
+pub use alpha::Calibration;
+
+use crate::input::{AlphaMode, Specimen};
+use crate::lab::{
+    AnyRig, OrientationBin, Rig, Sample, Summary, orientation_study, rigs, secant_elastic,
+};
+use crate::packing::{PackingStats, pack_cached_with_progress, stats};
+use crate::solver::{Instability, Particles, World};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -42,7 +48,7 @@ impl Preparation {
     }
 }
 
-/// Overrides of a specimen file for one run.
+/// Overrides of a specimen file for one run, and when to stop it.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Where to report how the preparation goes.
@@ -56,6 +62,10 @@ pub struct RunOptions {
     /// Keep a bond orientation study (Fig. 11) in this many inclination bins at every new
     /// peak of the loading curve; see [`Session::orientation_report`].
     pub orientation_bins: Option<usize>,
+    /// Stop after exactly this many steps.
+    pub max_steps: Option<u64>,
+    /// Stop at the first sample at or beyond this axial strain.
+    pub max_strain: Option<f64>,
 }
 
 /// The bond orientation study (Fig. 11) at two points of the loading curve.
@@ -75,7 +85,7 @@ pub fn parse_alpha(text: &str) -> Result<AlphaMode, String> {
 #[derive(Debug, thiserror::Error)]
 pub enum SessionError {
     #[error(transparent)]
-    Pack(#[from] crate::pack::PackError),
+    Pack(#[from] crate::packing::PackError),
     #[error(
         "{file}: the packing's largest overlap {overlap:.3} of r_i + r_j exceeds the interaction \
          range β = {beta}: such pairs would start with locked-in forces; lower \
@@ -100,7 +110,7 @@ pub enum Progress {
 pub struct Session {
     pub specimen: Specimen,
     world: World,
-    rig: Rig,
+    rig: AnyRig,
     samples: Vec<Sample>,
     pub packing: PackingStats,
     pub packing_from_cache: bool,
@@ -110,6 +120,8 @@ pub struct Session {
     /// The elastic probes of `alpha = "calibrate-elastic"`.
     pub calibration: Option<Calibration>,
     sample_every: u64,
+    max_steps: Option<u64>,
+    max_strain: Option<f64>,
     run_seconds: f64,
     stopped: Option<String>,
     orientation_bins: Option<usize>,
@@ -146,7 +158,7 @@ impl Session {
             AlphaMode::FromPacking => pstats.alpha,
             AlphaMode::CalibrateElastic => {
                 report("calibrating alpha on E0", 0.85);
-                let c = calibrate_alpha(&specimen, &packing, pstats.alpha)?;
+                let c = alpha::calibrate(&specimen, &packing, pstats.alpha)?;
                 let a = c.alpha;
                 calibration = Some(c);
                 a
@@ -157,7 +169,7 @@ impl Session {
         settings.alpha = alpha;
         let particles = Particles::new(packing.pos, packing.radius, packing.skin, specimen.density);
         let mut world = World::new(particles, specimen.law, settings);
-        let rig = Rig::new(&specimen, &mut world);
+        let rig = rigs::build(&specimen, &mut world);
         report("ready", 1.0);
         Ok(Session {
             specimen,
@@ -171,6 +183,8 @@ impl Session {
             alpha_mode,
             calibration,
             sample_every: options.sample_every.unwrap_or(50).max(1),
+            max_steps: options.max_steps,
+            max_strain: options.max_strain,
             run_seconds: 0.0,
             stopped: None,
             orientation_bins: options.orientation_bins,
@@ -182,7 +196,7 @@ impl Session {
         &self.world
     }
 
-    pub fn rig(&self) -> &Rig {
+    pub fn rig(&self) -> &AnyRig {
         &self.rig
     }
 
@@ -190,12 +204,18 @@ impl Session {
         &self.samples
     }
 
+    /// The test ended (its programme, a stop rule, an instability or [`Session::stop`]).
     pub fn finished(&self) -> bool {
         self.rig.finished() || self.stopped.is_some()
     }
 
-    /// Run up to `steps` steps (fewer if the test ends). On instability the session stops,
-    /// keeps its samples and returns the error.
+    /// Why the run stopped before its programme ended, if it did.
+    pub fn stopped_reason(&self) -> Option<&str> {
+        self.stopped.as_deref()
+    }
+
+    /// Run up to `steps` steps (fewer if the test ends or a stop rule of the run options
+    /// applies). On instability the session stops, keeps its samples and returns the error.
     pub fn advance(&mut self, steps: u64) -> Result<Progress, Instability> {
         let t0 = Instant::now();
         let mut result = Ok(Progress::Running);
@@ -210,16 +230,14 @@ impl Session {
                 result = Err(e);
                 break;
             }
-            if self.world.step_count.is_multiple_of(self.sample_every) || self.rig.finished() {
-                let s = self.rig.measure(&self.world);
-                self.samples.push(s);
-                if let Some(bins) = self.orientation_bins {
-                    let stress = s.test_stress_mpa(self.specimen.test());
-                    if self.orientation.last().is_none_or(|o| stress > o.0) {
-                        let study = orientation_study(&self.world, self.rig.axis(), bins);
-                        self.orientation.push((stress, s, study));
-                    }
-                }
+            let step = self.world.step_count();
+            if step.is_multiple_of(self.sample_every) || self.rig.finished() {
+                self.take_sample();
+            }
+            if let Some(m) = self.max_steps
+                && step >= m
+            {
+                self.stop(&format!("the step limit was reached ({m} steps)"));
             }
         }
         if matches!(result, Ok(Progress::Running)) && self.finished() {
@@ -229,7 +247,24 @@ impl Session {
         result
     }
 
-    /// Stop the run here (a step or strain limit of the caller).
+    fn take_sample(&mut self) {
+        let s = self.rig.measure(&self.world);
+        self.samples.push(s);
+        if let Some(bins) = self.orientation_bins {
+            let stress = s.test_stress_mpa(self.specimen.test());
+            if self.orientation.last().is_none_or(|o| stress > o.0) {
+                let study = orientation_study(&self.world, self.rig.axis(), bins);
+                self.orientation.push((stress, s, study));
+            }
+        }
+        if let Some(e) = self.max_strain
+            && s.axial_strain >= e
+        {
+            self.stop(&format!("the strain limit was reached (axial strain {e})"));
+        }
+    }
+
+    /// Stop the run here (a limit of the caller, an interruption).
     pub fn stop(&mut self, reason: &str) {
         if self.stopped.is_none() && !self.rig.finished() {
             self.stopped = Some(reason.to_string());
@@ -256,106 +291,47 @@ impl Session {
 
     pub fn summary(&self) -> Summary {
         let kind = self.specimen.test();
-        let peak = self.rig.peak_stress_mpa;
-        let (e, nu) = secant_elastic(&self.samples, kind, peak);
-        let (bt, bs) = self.world.bonds.broken_counts();
+        let peak = self.rig.peak();
+        let (e, nu) = secant_elastic(&self.samples, kind, peak.stress_mpa);
+        let w = &self.world;
+        let (bt, bs) = w.bonds().broken_counts();
         Summary {
             specimen: self.specimen.name().to_string(),
             test: kind.label().to_string(),
-            peak_stress_mpa: peak,
-            strain_at_peak: self.rig.strain_at_peak,
+            peak_stress_mpa: peak.stress_mpa,
+            strain_at_peak: peak.axial_strain,
             young_modulus_gpa: e.map(|v| v / 1e9),
             poisson_ratio: nu,
             broken_bonds_tension: bt,
             broken_bonds_shear: bs,
-            bonds: self.world.bonds.len(),
-            spheres: self.world.particles.len(),
-            steps: self.world.step_count,
-            dt_s: self.world.dt,
+            bonds: w.bonds().len(),
+            spheres: w.particles().len(),
+            steps: w.step_count(),
+            dt_s: w.dt(),
             wall_s: self.run_seconds,
             alpha: self.alpha,
             alpha_mode: self.alpha_mode.label(),
             porosity: self.packing.porosity,
             coordination: self.packing.coordination,
             confinement_mpa: self.specimen.confinement / 1e6,
-            confinement_area_factor: self.rig.confinement_area_factor,
+            confinement_area_factor: self.rig.confinement_area_factor(),
             finished: self.rig.finished(),
             stopped_reason: self.stopped.clone(),
         }
     }
-}
 
-/// The result of `alpha = "calibrate-elastic"`.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct Calibration {
-    pub alpha: f64,
-    /// (α tried, Young modulus measured [Pa]) per probe.
-    pub probes: Vec<(f64, f64)>,
-}
-
-/// Young modulus of the packing with effective-area factor `alpha`, from a uniaxial elastic
-/// probe: strengths and compressive limits removed, frictionless platens, no confinement,
-/// compressed to 3e-4 axial strain at the file's rate; secant between 1e-4 and 2.9e-4.
-fn elastic_probe(spec: &Specimen, packing: &Packing, alpha: f64) -> f64 {
-    let mut probe = spec.clone();
-    probe.file.test = TestKind::Ucs;
-    probe.confinement = 0.0;
-    probe.file.loading.platen_friction = 0.0;
-    probe.file.loading.cycles.clear();
-    probe.file.loading.max_axial_strain = 3e-4;
-    let unbreakable = 1e30;
-    probe.law.tensile_strength = unbreakable;
-    probe.law.shear_strength = unbreakable;
-    probe.law.limit_compressive_stress = [unbreakable; 3];
-    let mut settings = probe.settings;
-    settings.alpha = alpha;
-    let particles = Particles::new(
-        packing.pos.clone(),
-        packing.radius.clone(),
-        packing.skin.clone(),
-        spec.density,
-    );
-    let mut world = World::new(particles, probe.law, settings);
-    let mut rig = Rig::new(&probe, &mut world);
-    let mut samples = Vec::new();
-    while !rig.finished() && world.step_count < 1_000_000 {
-        rig.drive(&mut world);
-        if world.step().is_err() {
-            break;
-        }
-        samples.push(rig.measure(&world));
+    /// Sphere count, bonds, N_c, porosity, α and Δt of the prepared specimen, in one line.
+    pub fn setup_line(&self) -> String {
+        let w = &self.world;
+        format!(
+            "{} spheres, {} bonds, N_c {:.2}, porosity {:.3}, alpha {:.3} ({}), dt {:.2e} s",
+            w.particles().len(),
+            w.bonds().len(),
+            self.packing.coordination,
+            self.packing.porosity,
+            self.alpha,
+            self.alpha_mode.label(),
+            w.dt()
+        )
     }
-    let at = |e: f64| {
-        samples
-            .iter()
-            .find(|s| s.axial_strain >= e)
-            .map(|s| (s.axial_strain, s.axial_stress_mpa * 1e6))
-    };
-    match (at(1e-4), at(2.9e-4)) {
-        (Some((e1, s1)), Some((e2, s2))) if e2 > e1 => (s2 - s1) / (e2 - e1),
-        _ => f64::NAN,
-    }
-}
-
-/// α that makes the probe's modulus E0. The modulus is proportional to α but for the platen
-/// contacts (whose stiffness does not scale with α), so two fixed-point updates suffice.
-fn calibrate_alpha(
-    spec: &Specimen,
-    packing: &Packing,
-    start: f64,
-) -> Result<Calibration, SessionError> {
-    let mut alpha = start;
-    let mut probes = Vec::new();
-    for _ in 0..2 {
-        let e = elastic_probe(spec, packing, alpha);
-        probes.push((alpha, e));
-        if !(e.is_finite() && e > 0.0) {
-            return Err(SessionError::Calibration {
-                file: spec.origin.clone(),
-                modulus: e,
-            });
-        }
-        alpha *= spec.law.young_modulus / e;
-    }
-    Ok(Calibration { alpha, probes })
 }

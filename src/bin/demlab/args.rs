@@ -1,0 +1,248 @@
+//! The command line's arguments (clap derive), turned into the library's typed options.
+
+use clap::{Parser, Subcommand};
+use demlab::output::{OutputOptions, PngOptions};
+use demlab::session::RunOptions;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(
+    name = "demlab",
+    version,
+    about = "A virtual rock- and concrete-mechanics laboratory (bonded DEM, Oñate et al.)"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run one lab test from a specimen file.
+    Run(RunArgs),
+    /// Pack a specimen and write its spheres as CSV.
+    Pack(PackArgs),
+    /// Run the paper's tests and print the comparison table.
+    Validate(ValidateArgs),
+    /// Time the step loop of a cement UCS run.
+    Bench(BenchArgs),
+    /// Draw a saved frame (`demlab run --frame F.json`) as PNG, from any camera.
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// A frame saved by `demlab run --frame`.
+    pub frame: PathBuf,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Colour field: damage, displacement-x/-y/-z, displacement, broken-mode, axial-stress.
+    #[arg(long, default_value = "damage", value_parser = demlab::output::render::ColorField::parse)]
+    pub field: demlab::output::render::ColorField,
+    /// Camera: front, top or oblique (default: top for discs, front otherwise).
+    #[arg(long, value_parser = demlab::output::render::View::parse)]
+    pub view: Option<demlab::output::render::View>,
+    /// Orbit camera instead: degrees about the axis from the front (with --pitch).
+    #[arg(long)]
+    pub yaw: Option<f64>,
+    /// Orbit camera: degrees above the horizontal plane.
+    #[arg(long, default_value_t = 20.0)]
+    pub pitch: f64,
+    /// Perspective with the eye this many specimen sizes away (default: orthographic).
+    #[arg(long)]
+    pub perspective: Option<f64>,
+    /// Cut the specimen open through its axis (Fig. 18).
+    #[arg(long)]
+    pub section: bool,
+    /// Hide the broken-bond markers.
+    #[arg(long)]
+    pub no_broken: bool,
+    #[arg(long, default_value_t = 1024)]
+    pub width: u32,
+    #[arg(long, default_value_t = 1024)]
+    pub height: u32,
+    #[arg(long, default_value_t = 1.0)]
+    pub zoom: f64,
+}
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    #[arg(long, default_value_t = 70_000)]
+    pub spheres: usize,
+    #[arg(long, default_value_t = 1000)]
+    pub steps: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(clap::Args)]
+pub struct ValidateArgs {
+    /// Every test at a reduced sphere count (minutes instead of an hour).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the rows as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Folder of the specimen files.
+    #[arg(long, default_value = "specimens")]
+    pub specimens: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// α of Eq. 21 for every test instead of the files': a number, or "from-packing".
+    #[arg(long, value_parser = demlab::session::parse_alpha)]
+    pub alpha: Option<demlab::input::AlphaMode>,
+    /// Run only the tests whose name contains this.
+    #[arg(long)]
+    pub only: Option<String>,
+    /// Run each test on this many packings (the file's seed and the next ones) and report the
+    /// mean and the range: the scatter of one packing against another.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    pub seeds: u64,
+}
+
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Specimen file (TOML).
+    pub specimen: PathBuf,
+    #[command(flatten)]
+    pub opts: CommonRun,
+}
+
+#[derive(clap::Args, Clone, Default)]
+pub struct CommonRun {
+    /// Sphere count (default: the file's).
+    #[arg(long)]
+    pub spheres: Option<usize>,
+    /// Packing seed (default: the file's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Stop after this many steps.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Stop at this axial strain.
+    #[arg(long)]
+    pub max_strain: Option<f64>,
+    /// Run at this confining pressure [MPa] instead of the file's (UCS and triaxial files; the
+    /// LCS row follows it where the file has a `limit_compressive_stress_by_confinement` table).
+    #[arg(long, conflicts_with = "confinement_psi")]
+    pub confinement_mpa: Option<f64>,
+    /// The same in psi (the cement files' unit).
+    #[arg(long)]
+    pub confinement_psi: Option<f64>,
+    /// Time series CSV (default: demlab-out/<name>.csv).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// End figures as JSON (default: demlab-out/<name>.json).
+    #[arg(long)]
+    pub summary: Option<PathBuf>,
+    /// Sample every K steps.
+    #[arg(long, default_value_t = 50)]
+    pub sample_every: u64,
+    /// α of Eq. 21 instead of the file's: a number, "from-packing" (Eq. 22) or "calibrate-elastic".
+    #[arg(long, value_parser = demlab::session::parse_alpha)]
+    pub alpha: Option<demlab::input::AlphaMode>,
+    /// Write renders and the stress–strain plot as PNG into this folder.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Also render a frame every K steps (with --png).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub png_every: Option<u64>,
+    /// Colour field of the renders and the recording: damage, displacement-x, -y, -z,
+    /// displacement, broken-mode, axial-stress.
+    #[arg(long, default_value = "damage", value_parser = demlab::output::render::ColorField::parse)]
+    pub png_field: demlab::output::render::ColorField,
+    /// Record the run to a Rerun .rrd file.
+    #[cfg(feature = "record")]
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Log the particles to the recording every K steps (the curves at every sample).
+    #[cfg(feature = "record")]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub record_every: u64,
+    /// Save the end state as a frame (JSON) that `demlab render` draws again.
+    #[arg(long)]
+    pub frame: Option<PathBuf>,
+    /// Write the bond orientation study (the paper's Fig. 11) as CSV: the mean normal and
+    /// shear interface stress of the bonds by inclination to the loading axis, in 10° bins,
+    /// at half the peak and at the peak.
+    #[arg(long)]
+    pub orientation: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct PackArgs {
+    pub specimen: PathBuf,
+    #[arg(long)]
+    pub spheres: Option<usize>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output CSV (x,y,z,r,skin in metres).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+impl CommonRun {
+    /// The session's options: overrides of the file and the stop rules.
+    pub fn run_options(&self) -> RunOptions {
+        RunOptions {
+            spheres: self.spheres,
+            seed: self.seed,
+            sample_every: Some(self.sample_every),
+            alpha: self.alpha,
+            orientation_bins: self
+                .orientation
+                .as_ref()
+                .map(|_| demlab::lab::ORIENTATION_BINS),
+            max_steps: self.max_steps,
+            max_strain: self.max_strain,
+            ..RunOptions::default()
+        }
+    }
+
+    /// The confining pressure asked for [MPa], in either unit.
+    pub fn confinement_mpa(&self) -> Option<f64> {
+        self.confinement_mpa.or(self
+            .confinement_psi
+            .map(|psi| psi * demlab::input::PSI / 1e6))
+    }
+
+    /// What the run writes: the CSV and summary always (default `demlab-out/<name>.*`).
+    pub fn output_options(&self, name: &str) -> OutputOptions {
+        let out_dir = Path::new("demlab-out");
+        OutputOptions {
+            csv: Some(
+                self.csv
+                    .clone()
+                    .unwrap_or_else(|| out_dir.join(format!("{name}.csv"))),
+            ),
+            summary: Some(
+                self.summary
+                    .clone()
+                    .unwrap_or_else(|| out_dir.join(format!("{name}.json"))),
+            ),
+            #[cfg(feature = "record")]
+            record: self.record.clone().map(|p| {
+                (
+                    p,
+                    demlab::output::record::RecordOptions {
+                        every: self.record_every,
+                        field: self.png_field,
+                    },
+                )
+            }),
+            png: self.png.clone().map(|dir| PngOptions {
+                dir,
+                every: self.png_every,
+                field: self.png_field,
+            }),
+            frame: self.frame.clone(),
+            orientation: self.orientation.clone(),
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! The `demlab` command line: a thin face over the library's session and output pipeline.
+
+mod args;
+mod bench;
+mod commands;
+mod run;
+
+use anyhow::Result;
+use args::{Cli, Command, CommonRun};
+use clap::Parser;
+use demlab::input::Specimen;
+
+/// The specimen `cargo run` uses with no arguments: the cement UCS at a small sphere count.
+const DEFAULT_SPHERES: usize = 4000;
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = dispatch(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => {
+            println!(
+                "demlab: no command given; running the default test (cement UCS, {DEFAULT_SPHERES} spheres)."
+            );
+            println!(
+                "        `demlab --help` lists the commands; `demlab run specimens/<file>.toml` runs any test."
+            );
+            let spec = demlab::input::default_specimen();
+            let opts = CommonRun {
+                spheres: Some(DEFAULT_SPHERES),
+                sample_every: 50,
+                ..CommonRun::default()
+            };
+            run::run(spec, &opts)
+        }
+        Some(Command::Run(args)) => {
+            let spec = Specimen::load(&args.specimen)?;
+            run::run(spec, &args.opts)
+        }
+        Some(Command::Pack(args)) => commands::pack(args),
+        Some(Command::Validate(args)) => commands::validate(args),
+        Some(Command::Bench(args)) => bench::bench(args),
+        Some(Command::Render(args)) => commands::render_frame(args),
+    }
+}
+
+/// A rayon pool of `threads` workers (default: all cores).
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        anyhow::ensure!(t >= 1, "--threads must be at least 1");
+        b = b.num_threads(t);
+    }
+    Ok(b.build()?)
+}

@@ -1,0 +1,132 @@
+//! `demlab run`: one test from a specimen file, progress on the terminal, outputs through the
+//! library's pipeline.
+
+use crate::args::CommonRun;
+use anyhow::Result;
+use demlab::input::Specimen;
+use demlab::lab::Rig;
+use demlab::output::Outputs;
+use demlab::session::{Progress, Session};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::time::Instant;
+
+pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
+    let pool = crate::thread_pool(opts.threads)?;
+    pool.install(|| run_in_pool(spec, opts))
+}
+
+fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
+    let spec = match opts.confinement_mpa() {
+        Some(mpa) => spec.with_loading(Some(mpa), None)?,
+        None => spec,
+    };
+    let name = spec.name().to_string();
+    let spheres = opts.spheres.unwrap_or(spec.file.packing.spheres);
+    eprintln!("packing {spheres} spheres for {name} ...");
+    let t0 = Instant::now();
+    let mut session = Session::new(spec, &opts.run_options())?;
+    let p = &session.packing;
+    eprintln!(
+        "packed in {:.1} s{}: porosity {:.3}, N_c {:.2}, alpha {:.3} ({}), {} bonds, dt {:.3e} s",
+        t0.elapsed().as_secs_f64(),
+        if session.packing_from_cache {
+            " (cache)"
+        } else {
+            ""
+        },
+        p.porosity,
+        p.coordination,
+        session.alpha,
+        session.alpha_mode.label(),
+        session.world().bonds().len(),
+        session.world().dt()
+    );
+    let options = opts.output_options(&name);
+    let csv_path = options.csv.clone().unwrap_or_default();
+    let mut outputs = Outputs::create(options, &session)?;
+    outputs.update(&session)?;
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise} | left {eta}] {bar:30} {msg}")
+            .unwrap(),
+    );
+    let kind = session.specimen.test();
+    let strain_goal = session
+        .specimen
+        .file
+        .loading
+        .max_axial_strain
+        .min(opts.max_strain.unwrap_or(f64::INFINITY));
+    let interrupted = interrupt_flag();
+    let outcome = loop {
+        let r = session.advance(outputs.chunk(200));
+        outputs.update(&session)?;
+        if let Some(s) = session.latest() {
+            bar.set_position((1000.0 * (s.axial_strain / strain_goal).clamp(0.0, 1.0)) as u64);
+            bar.set_message(format!(
+                "{} spheres | step {} | strain {:.4} | stress {:.2} MPa | broken {} | {:?}",
+                session.world().particles().len(),
+                s.step,
+                s.axial_strain,
+                s.test_stress_mpa(kind),
+                s.broken_tension + s.broken_shear,
+                session.rig().stage()
+            ));
+        }
+        match r {
+            Err(e) => break Err(e.to_string()),
+            Ok(Progress::Finished) => break Ok(()),
+            Ok(Progress::Running) => {}
+        }
+        if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
+            session.stop("interrupted (Ctrl-C)");
+            break Err("interrupted (Ctrl-C)".to_string());
+        }
+    };
+    bar.finish_and_clear();
+    let report = outputs.finish(&session)?;
+    let summary = session.summary();
+    println!(
+        "{}: peak {:.2} MPa at strain {:.4}, E {} GPa, nu {}, broken bonds {} tension / {} shear of {}, {} steps in {:.1} s",
+        summary.specimen,
+        summary.peak_stress_mpa,
+        summary.strain_at_peak,
+        summary
+            .young_modulus_gpa
+            .map_or("-".into(), |v| format!("{v:.2}")),
+        summary
+            .poisson_ratio
+            .map_or("-".into(), |v| format!("{v:.3}")),
+        summary.broken_bonds_tension,
+        summary.broken_bonds_shear,
+        summary.bonds,
+        summary.steps,
+        summary.wall_s
+    );
+    for line in report {
+        println!("{line}");
+    }
+    if let Err(e) = outcome {
+        anyhow::bail!("{e}; the samples up to here are in {}", csv_path.display());
+    }
+    Ok(())
+}
+
+/// A flag that Ctrl-C raises: the run loop sees it, stops the session and finishes the CSV,
+/// summary and recording before exiting.
+fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static FLAG: std::sync::OnceLock<std::sync::Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = std::sync::Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        // A second Ctrl-C while finishing exits at once.
+        let _ = ctrlc::set_handler(move || {
+            if f.swap(true, Ordering::Relaxed) {
+                std::process::exit(130);
+            }
+        });
+        flag
+    })
+    .clone()
+}

@@ -1,0 +1,365 @@
+//! The specimen file as written: TOML, units in the field names, unknown fields rejected,
+//! keywords as enums (a misspelt keyword is refused by the parser, naming the allowed ones).
+
+use super::units::PSI;
+use crate::model::{DampingReading, FailureCriterion, PlasticShear};
+use serde::{Deserialize, Serialize};
+
+/// The laboratory test a specimen file describes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TestKind {
+    /// Uniaxial compressive strength: platens, optional jacket pressure (§10.1.1).
+    #[serde(alias = "UCS")]
+    Ucs,
+    /// Hydrostatic confinement, then axial loading at constant confinement (§10.1.1).
+    Triaxial,
+    /// Uniaxial strain compaction: a rigid smooth wall prevents radial strain (§10.1.2).
+    #[serde(alias = "USC")]
+    Usc,
+    /// Brazilian tensile strength: a disc loaded across a diameter (§10.1.3).
+    #[serde(alias = "BTS")]
+    Bts,
+}
+
+impl TestKind {
+    pub fn label(self) -> &'static str {
+        match self {
+            TestKind::Ucs => "UCS",
+            TestKind::Triaxial => "triaxial",
+            TestKind::Usc => "USC",
+            TestKind::Bts => "BTS",
+        }
+    }
+
+    /// Whether the test can take a confining pressure (UCS and triaxial: a jacket or a cell).
+    pub fn takes_confinement(self) -> bool {
+        matches!(self, TestKind::Ucs | TestKind::Triaxial)
+    }
+}
+
+/// Material parameters (the paper's Tables 2, 5, 6 and the DEM parameters of Tables 3–6).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// ρ [g/cm³].
+    pub density_g_cc: f64,
+    /// μ1, static friction of the intact interface (Eq. 42).
+    pub static_friction: f64,
+    /// μ2, dynamic friction after failure (Eq. 45).
+    pub dynamic_friction: f64,
+    /// E0 [GPa].
+    pub young_modulus_gpa: f64,
+    /// ν.
+    pub poisson_ratio: f64,
+    /// σ_t^f [MPa].
+    pub tensile_strength_mpa: f64,
+    /// τ_f [MPa].
+    pub shear_strength_mpa: f64,
+    /// LCS1, LCS2, LCS3 [MPa] (Fig. 10).
+    pub limit_compressive_stress_mpa: [f64; 3],
+    /// YRC1, YRC2, YRC3 (Fig. 10): the tangent above LCS_k is E0/YRC_k.
+    pub young_modulus_reduction: [f64; 3],
+    /// δ_n (Eq. 47).
+    pub softening_normal: f64,
+    /// δ_s (Eq. 47).
+    pub softening_shear: f64,
+    /// LCS1–3 at each confining pressure the paper gives a row for (cement: Table 3 for the
+    /// 70 psi UCS, Table 4 for the triaxials), for runs at another confinement than the file's
+    /// (the desktop lab's sweep, `Specimen::with_loading`); see
+    /// [`super::lcs_at_confinement`].
+    #[serde(default)]
+    pub limit_compressive_stress_by_confinement: Vec<LcsRow>,
+}
+
+/// One row of `limit_compressive_stress_by_confinement`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LcsRow {
+    /// Confining pressure [psi]; give this or `confinement_mpa`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confinement_psi: Option<f64>,
+    /// Confining pressure [MPa].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confinement_mpa: Option<f64>,
+    /// LCS1–3 at that pressure [MPa].
+    pub limit_compressive_stress_mpa: [f64; 3],
+}
+
+impl LcsRow {
+    /// The row's confining pressure [Pa].
+    pub fn confinement_pa(&self) -> f64 {
+        match (self.confinement_psi, self.confinement_mpa) {
+            (Some(psi), _) => psi * PSI,
+            (None, Some(mpa)) => mpa * 1e6,
+            (None, None) => 0.0,
+        }
+    }
+}
+
+/// How α of Eq. 21 is written: a number, or "from-packing" (Eq. 22) or "calibrate-elastic".
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum AlphaSpec {
+    Value(f64),
+    Keyword(String),
+}
+
+impl Default for AlphaSpec {
+    fn default() -> Self {
+        AlphaSpec::Keyword("from-packing".into())
+    }
+}
+
+fn d_beta() -> f64 {
+    0.10
+}
+fn d_xi() -> f64 {
+    0.9
+}
+fn d_global() -> f64 {
+    0.1
+}
+fn d_safety() -> f64 {
+    0.8
+}
+
+/// Model parameters of the paper that are not material constants.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// α (Eq. 21): a number or "from-packing" (Eq. 22).
+    #[serde(default)]
+    pub alpha: AlphaSpec,
+    /// α as the paper's table lists it, for the record.
+    #[serde(default)]
+    pub paper_alpha: Option<f64>,
+    /// β, interaction range (Eq. 16), 0 to 0.5.
+    #[serde(default = "d_beta")]
+    pub interaction_range: f64,
+    /// ξ (Eq. 27), 0 to 1.
+    #[serde(default = "d_xi")]
+    pub local_damping: f64,
+    /// "fraction-of-critical" (Eq. 27) or "literal-eq30".
+    #[serde(default)]
+    pub local_damping_reading: DampingReading,
+    /// α^t (Eq. 39), 0 to 1.
+    #[serde(default = "d_global")]
+    pub global_damping_translation: f64,
+    /// α^r (Eq. 40), 0 to 1.
+    #[serde(default = "d_global")]
+    pub global_damping_rotation: f64,
+    /// "uncoupled" (Fig. 7a) or "coupled" (Fig. 7b).
+    #[serde(default)]
+    pub failure_criterion: FailureCriterion,
+    /// Δt = safety · Δt_cr, 0 to 1.
+    #[serde(default = "d_safety")]
+    pub time_step_safety: f64,
+    /// How compressive plasticity acts on shear (§8): "strength-only" (Eq. 42) or
+    /// "tangent" (also the shear stiffness follows E_T/E0, Eqs. 36 and 53).
+    #[serde(default)]
+    pub plastic_shear: PlasticShear,
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        ModelSpec {
+            alpha: AlphaSpec::default(),
+            paper_alpha: None,
+            interaction_range: d_beta(),
+            local_damping: d_xi(),
+            local_damping_reading: DampingReading::default(),
+            global_damping_translation: d_global(),
+            global_damping_rotation: d_global(),
+            failure_criterion: FailureCriterion::default(),
+            time_step_safety: d_safety(),
+            plastic_shear: PlasticShear::default(),
+        }
+    }
+}
+
+/// The specimen's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// A right circular cylinder, axis z (UCS, triaxial, USC).
+    Cylinder,
+    /// A disc, axis z, loaded across a diameter (BTS).
+    Disc,
+}
+
+/// Specimen shape: axis z for both; a disc's height is its thickness.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// "cylinder" or "disc".
+    pub shape: Shape,
+    pub diameter_mm: f64,
+    /// Cylinder height [mm].
+    #[serde(default)]
+    pub height_mm: Option<f64>,
+    /// Disc thickness [mm].
+    #[serde(default)]
+    pub thickness_mm: Option<f64>,
+}
+
+fn d_ratio() -> f64 {
+    2.0
+}
+fn d_phi() -> f64 {
+    0.78
+}
+fn d_seed() -> u64 {
+    1
+}
+
+/// How to pack the specimen.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingSpec {
+    /// Sphere count (the paper's, by default).
+    pub spheres: usize,
+    /// r_max/r_min of the uniform radius distribution, 1 to 5.
+    #[serde(default = "d_ratio")]
+    pub radius_ratio: f64,
+    /// Σ V_sphere / V_envelope to pack to, 0.3 to 0.8 (above about 0.66 the spheres overlap;
+    /// 0.78 by default, with `max_overlap` 0.09: P ≈ 0.26, N_c ≈ 9.5, the paper's mesh).
+    #[serde(default = "d_phi")]
+    pub solid_fraction: f64,
+    #[serde(default = "d_seed")]
+    pub seed: u64,
+    /// Largest initial overlap the packer leaves, as a fraction of r_i + r_j (0.09 by
+    /// default; below β). Overlaps are stress-free: bonds start at their initial distance.
+    /// A random close packing without overlaps (solid fraction 0.64) has P = 0.36 and
+    /// N_c ≈ 8.3 within β = 0.1; the overlaps bring both to the paper's mesh.
+    #[serde(default = "d_max_overlap")]
+    pub max_overlap: f64,
+}
+
+fn d_max_overlap() -> f64 {
+    crate::packing::MAX_OVERLAP
+}
+
+/// One unload–reload loop.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleSpec {
+    /// Axial strain at which unloading starts.
+    pub unload_at_axial_strain: f64,
+    /// Unload until the deviatoric stress falls to this [MPa].
+    #[serde(default)]
+    pub unload_to_deviatoric_mpa: f64,
+}
+
+fn d_rate() -> f64 {
+    5.0
+}
+fn d_max_strain() -> f64 {
+    0.02
+}
+fn d_stop_fraction() -> f64 {
+    0.6
+}
+fn d_platen_friction() -> f64 {
+    0.3
+}
+
+/// How the confining pressure becomes forces on the skin spheres (§10.1.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConfinementTransfer {
+    /// π r_i² p_c on each lateral skin sphere, the areas scaled so that they add up to the
+    /// lateral area (the paper's approximation).
+    #[default]
+    ProjectedArea,
+    /// Each skin sphere's tributary area on the lateral surface (a discrete Voronoi
+    /// tessellation of the unrolled surface; the paper's reference [7]).
+    Voronoi,
+}
+
+/// Loading programme.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadingSpec {
+    /// Confining (or jacket) pressure [psi]; give this or `confinement_mpa`, not both.
+    #[serde(default)]
+    pub confinement_psi: Option<f64>,
+    /// Confining pressure [MPa].
+    #[serde(default)]
+    pub confinement_mpa: Option<f64>,
+    /// Platen strain rate: platen speed over the initial height (or diameter for BTS) [1/s].
+    #[serde(default = "d_rate")]
+    pub axial_strain_rate_per_s: f64,
+    /// End of the test at this axial strain.
+    #[serde(default = "d_max_strain")]
+    pub max_axial_strain: f64,
+    /// End of the test once the stress fell below this fraction of the peak after it.
+    #[serde(default = "d_stop_fraction")]
+    pub stop_below_peak_fraction: f64,
+    /// Sphere–platen Coulomb friction.
+    #[serde(default = "d_platen_friction")]
+    pub platen_friction: f64,
+    /// "projected-area" (π r_i² p_c scaled to the lateral area, §10.1.1) or "voronoi".
+    #[serde(default)]
+    pub confinement_transfer: ConfinementTransfer,
+    #[serde(default)]
+    pub cycles: Vec<CycleSpec>,
+}
+
+/// A quantity the validation compares with the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// UCS, triaxial, USC: the peak axial stress; BTS: σ_t [MPa].
+    PeakStressMpa,
+    /// The secant Young modulus between 20 % and 50 % of the peak [GPa].
+    YoungModulusGpa,
+    /// The secant Poisson ratio over the same range [-].
+    PoissonRatio,
+}
+
+impl Quantity {
+    /// The name as the files and the JSON rows write it.
+    pub fn key(self) -> &'static str {
+        match self {
+            Quantity::PeakStressMpa => "peak_stress_mpa",
+            Quantity::YoungModulusGpa => "young_modulus_gpa",
+            Quantity::PoissonRatio => "poisson_ratio",
+        }
+    }
+}
+
+/// A value the paper reports.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    pub quantity: Quantity,
+    #[serde(default)]
+    pub experiment: Option<f64>,
+    #[serde(default)]
+    pub paper_dem: Option<f64>,
+    /// Where in the paper the value comes from.
+    pub source: String,
+}
+
+/// A specimen file as written.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// "ucs", "triaxial", "usc" or "bts".
+    pub test: TestKind,
+    /// Where the parameters come from in the paper.
+    #[serde(default)]
+    pub source: String,
+    pub material: MaterialSpec,
+    #[serde(default)]
+    pub model: ModelSpec,
+    pub geometry: GeometrySpec,
+    pub packing: PackingSpec,
+    pub loading: LoadingSpec,
+    #[serde(default)]
+    pub reference: Vec<ReferenceSpec>,
+}

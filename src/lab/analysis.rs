@@ -1,0 +1,195 @@
+//! What a test's results mean: the secant modulus and Poisson ratio of the loading curve, and
+//! the bond orientation study of §9 (Fig. 11).
+
+use super::sample::Sample;
+use crate::input::TestKind;
+use crate::solver::World;
+use glam::DVec3;
+
+/// One inclination bin of the bond orientation study: the interface stresses that the paper's
+/// Fig. 11 plots against the angle of the contact normal (§9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct OrientationBin {
+    /// Bin centre: angle between the bond normal and the plane normal to the loading axis [°]
+    /// (0 across the load, 90 along it).
+    pub inclination_deg: f64,
+    /// Bonds in the bin (intact and broken: a broken bond still carries compression).
+    pub bonds: usize,
+    /// Mean normal stress F_n/Ā (Eq. 20) over the bin, compression positive [MPa].
+    pub normal_stress_mpa: f64,
+    /// Mean shear stress |F_s|/Ā (Eq. 31) over the bin [MPa].
+    pub shear_stress_mpa: f64,
+}
+
+/// Mean interface stresses of the bonds binned by inclination to the loading axis in
+/// `bins` equal bins over 0–90° (the micro–macro study of §9, Fig. 11). Divided by the
+/// specimen's axial stress, the normal stress of the bins near 90° is the paper's ratio
+/// r = σ_nc/σ_a, which it found to be 0.55–0.65 in its UCS and triaxial tests on cement.
+/// Summed in bond order on one thread: the same for any thread count.
+pub fn orientation_study(world: &World, axis: DVec3, bins: usize) -> Vec<OrientationBin> {
+    let bins = bins.max(1);
+    let width = 90.0 / bins as f64;
+    let mut out: Vec<OrientationBin> = (0..bins)
+        .map(|k| OrientationBin {
+            inclination_deg: (k as f64 + 0.5) * width,
+            ..OrientationBin::default()
+        })
+        .collect();
+    let pos = &world.particles().pos;
+    let b = world.bonds();
+    for (k, &[i, j]) in b.pairs.iter().enumerate() {
+        let d = pos[j as usize] - pos[i as usize];
+        let len = d.length();
+        if len == 0.0 {
+            continue;
+        }
+        let n = d / len;
+        let inclination = n.dot(axis).abs().min(1.0).asin().to_degrees();
+        let bin = ((inclination / width) as usize).min(bins - 1);
+        let f = b.force[k];
+        // The force on i is f_n·n + f_s with f_n > 0 in tension (law.rs conventions).
+        let normal = f.dot(n);
+        let area = b.geom[k].area;
+        let o = &mut out[bin];
+        o.bonds += 1;
+        o.normal_stress_mpa += -normal / area / 1e6;
+        o.shear_stress_mpa += (f - normal * n).length() / area / 1e6;
+    }
+    for o in &mut out {
+        if o.bonds > 0 {
+            o.normal_stress_mpa /= o.bonds as f64;
+            o.shear_stress_mpa /= o.bonds as f64;
+        }
+    }
+    out
+}
+
+/// Secant modulus and Poisson ratio between 20 % and 50 % of the peak on the loading branch
+/// before the peak. Returns (E [Pa], ν).
+pub fn secant_elastic(samples: &[Sample], kind: TestKind, peak: f64) -> (Option<f64>, Option<f64>) {
+    if kind == TestKind::Bts || peak <= 0.0 {
+        return (None, None);
+    }
+    let loading: Vec<&Sample> = samples.iter().filter(|s| s.axial_strain > 0.0).collect();
+    let at = |level: f64| -> Option<(f64, f64)> {
+        let mut prev: Option<&Sample> = None;
+        for s in &loading {
+            if s.deviatoric_stress_mpa >= level {
+                let (e0, r0, q0) = match prev {
+                    Some(p) => (p.axial_strain, p.radial_strain, p.deviatoric_stress_mpa),
+                    None => (0.0, 0.0, 0.0),
+                };
+                let w = if s.deviatoric_stress_mpa > q0 {
+                    (level - q0) / (s.deviatoric_stress_mpa - q0)
+                } else {
+                    1.0
+                };
+                return Some((
+                    e0 + w * (s.axial_strain - e0),
+                    r0 + w * (s.radial_strain - r0),
+                ));
+            }
+            prev = Some(s);
+        }
+        None
+    };
+    let q_peak = loading
+        .iter()
+        .map(|s| s.deviatoric_stress_mpa)
+        .fold(0.0, f64::max);
+    let (lo, hi) = (0.2 * q_peak, 0.5 * q_peak);
+    match (at(lo), at(hi)) {
+        (Some((ea, ra)), Some((eb, rb))) if eb > ea => {
+            let e = (hi - lo) * 1e6 / (eb - ea);
+            let nu = -(rb - ra) / (eb - ea);
+            (Some(e), Some(nu))
+        }
+        _ => (None, None),
+    }
+}
+
+/// The paper's micro–macro ratio r = σ_nc/σ_a (§9, Fig. 11): the mean normal interface stress
+/// of the bonds nearest the loading axis (the last bin) over the specimen's axial stress.
+/// `None` without bins or without axial stress.
+pub fn axial_ratio(bins: &[OrientationBin], axial_stress_mpa: f64) -> Option<f64> {
+    let top = bins.last()?;
+    (axial_stress_mpa > 0.0).then(|| top.normal_stress_mpa / axial_stress_mpa)
+}
+
+/// The bins the recordings, the desktop lab and `--orientation` use: nine of 10°.
+pub const ORIENTATION_BINS: usize = 9;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A linear loading branch σ = E·ε, ε_r = −ν·ε up to the peak, then a drop.
+    fn linear(e_mpa: f64, nu: f64, peak: f64) -> Vec<Sample> {
+        let mut v: Vec<Sample> = (1..=100)
+            .map(|k| {
+                let strain = peak / e_mpa * k as f64 / 100.0;
+                Sample {
+                    axial_strain: strain,
+                    radial_strain: -nu * strain,
+                    axial_stress_mpa: e_mpa * strain,
+                    deviatoric_stress_mpa: e_mpa * strain,
+                    ..Sample::default()
+                }
+            })
+            .collect();
+        let last = *v.last().unwrap();
+        v.push(Sample {
+            axial_strain: 1.1 * last.axial_strain,
+            axial_stress_mpa: 0.5 * peak,
+            deviatoric_stress_mpa: 0.5 * peak,
+            ..last
+        });
+        v
+    }
+
+    #[test]
+    fn the_secant_of_a_linear_branch_is_its_modulus_and_poisson_ratio() {
+        let samples = linear(3800.0, 0.2, 17.0);
+        let (e, nu) = secant_elastic(&samples, TestKind::Ucs, 17.0);
+        assert!((e.unwrap() - 3.8e9).abs() < 1e-6 * 3.8e9, "{e:?}");
+        assert!((nu.unwrap() - 0.2).abs() < 1e-9, "{nu:?}");
+        // No modulus for a Brazilian test, nor before any loading.
+        assert_eq!(secant_elastic(&samples, TestKind::Bts, 17.0), (None, None));
+        assert_eq!(secant_elastic(&[], TestKind::Ucs, 0.0), (None, None));
+    }
+
+    #[test]
+    fn the_secant_ignores_the_hydrostatic_samples_and_the_confinement() {
+        // A triaxial: the deviatoric stress starts at 0 after the hydrostatic stage.
+        let mut samples = vec![Sample::default(); 5];
+        samples.extend(linear(2000.0, 0.25, 10.0).into_iter().map(|s| Sample {
+            axial_stress_mpa: s.axial_stress_mpa + 5.0,
+            confinement_mpa: 5.0,
+            ..s
+        }));
+        let (e, nu) = secant_elastic(&samples, TestKind::Triaxial, 15.0);
+        assert!((e.unwrap() - 2.0e9).abs() < 1e-6 * 2.0e9);
+        assert!((nu.unwrap() - 0.25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_axial_ratio_is_the_top_bin_over_the_axial_stress() {
+        let bins = [
+            OrientationBin {
+                inclination_deg: 5.0,
+                bonds: 3,
+                normal_stress_mpa: 1.0,
+                shear_stress_mpa: 0.5,
+            },
+            OrientationBin {
+                inclination_deg: 85.0,
+                bonds: 4,
+                normal_stress_mpa: 6.0,
+                shear_stress_mpa: 0.5,
+            },
+        ];
+        assert_eq!(axial_ratio(&bins, 10.0), Some(0.6));
+        assert_eq!(axial_ratio(&bins, 0.0), None);
+        assert_eq!(axial_ratio(&[], 10.0), None);
+    }
+}

@@ -1,0 +1,114 @@
+//! How the confining pressure of the cell (or the jacket) reaches the specimen: as forces on
+//! the lateral skin spheres, each carrying an area of the lateral surface (§10.1.1).
+
+use crate::input::ConfinementTransfer;
+use crate::packing::Envelope;
+use crate::solver::Particles;
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// The area each sphere carries the pressure on (0 off the lateral skin), and the factor by
+/// which the raw areas were scaled so that they add up to the lateral area.
+pub fn skin_areas(
+    p: &Particles,
+    envelope: &Envelope,
+    transfer: ConfinementTransfer,
+) -> (Vec<f64>, f64) {
+    // π r_i² p_c on each skin sphere (§10.1.1), scaled so that the areas add up to the lateral
+    // area the pressure acts on; or each sphere's tributary area.
+    let areas: Vec<f64> = match transfer {
+        ConfinementTransfer::Voronoi => {
+            tributary_areas(&p.pos, &p.skin, envelope.radius, envelope.height)
+        }
+        ConfinementTransfer::ProjectedArea => (0..p.len())
+            .map(|i| {
+                if p.skin[i] {
+                    PI * p.radius[i] * p.radius[i]
+                } else {
+                    0.0
+                }
+            })
+            .collect(),
+    };
+    let raw: f64 = areas.iter().sum();
+    let factor = envelope.lateral_area() / raw;
+    (areas.iter().map(|a| factor * a).collect(), factor)
+}
+
+/// Tributary area of each skin sphere on the lateral surface of a cylinder (radius `radius`,
+/// height `height`, axis z through the origin): the surface, unrolled to (R·θ, z), is sampled
+/// on a fine grid and every sample is given to the nearest skin sphere centre (a discrete
+/// Voronoi tessellation, periodic in θ). Non-skin spheres get 0. The areas add up to the
+/// lateral area to the grid's resolution.
+pub fn tributary_areas(pos: &[DVec3], skin: &[bool], radius: f64, height: f64) -> Vec<f64> {
+    let circumference = 2.0 * PI * radius;
+    let skin_ids: Vec<usize> = (0..pos.len()).filter(|&i| skin[i]).collect();
+    let mut areas = vec![0.0; pos.len()];
+    if skin_ids.is_empty() {
+        return areas;
+    }
+    // Unrolled coordinates of the skin centres.
+    let uv: Vec<(f64, f64)> = skin_ids
+        .iter()
+        .map(|&i| {
+            let theta = pos[i].y.atan2(pos[i].x).rem_euclid(2.0 * PI);
+            (theta * radius, pos[i].z)
+        })
+        .collect();
+    // A bucket grid over the unrolled surface with about one centre per bucket.
+    let nb = (skin_ids.len() as f64).sqrt().max(1.0);
+    let bu = ((nb * (circumference / height).sqrt()).ceil() as usize).max(1);
+    let bv = ((nb * (height / circumference).sqrt()).ceil() as usize).max(1);
+    let (du, dv) = (circumference / bu as f64, height / bv as f64);
+    let mut buckets = vec![Vec::new(); bu * bv];
+    for (k, &(u, v)) in uv.iter().enumerate() {
+        let a = ((u / du) as usize).min(bu - 1);
+        let b = ((v / dv).max(0.0) as usize).min(bv - 1);
+        buckets[b * bu + a].push(k);
+    }
+    // Samples: about 64 per skin sphere.
+    let (nu, nv) = ((8 * bu).max(64), (8 * bv).max(32));
+    let cell_area = circumference / nu as f64 * (height / nv as f64);
+    for iv in 0..nv {
+        let v = (iv as f64 + 0.5) * height / nv as f64;
+        for iu in 0..nu {
+            let u = (iu as f64 + 0.5) * circumference / nu as f64;
+            let (a0, b0) = (
+                ((u / du) as usize).min(bu - 1),
+                ((v / dv) as usize).min(bv - 1),
+            );
+            let mut best = (f64::INFINITY, usize::MAX);
+            // Search rings of buckets until the nearest found is closer than the ring.
+            for ring in 0..=bu.max(bv) {
+                for db in -(ring as i64)..=(ring as i64) {
+                    for da in -(ring as i64)..=(ring as i64) {
+                        if db.unsigned_abs().max(da.unsigned_abs()) as usize != ring {
+                            continue;
+                        }
+                        let b = b0 as i64 + db;
+                        if b < 0 || b >= bv as i64 {
+                            continue;
+                        }
+                        let a = (a0 as i64 + da).rem_euclid(bu as i64) as usize;
+                        for &k in &buckets[b as usize * bu + a] {
+                            let mut dx = (uv[k].0 - u).abs();
+                            dx = dx.min(circumference - dx);
+                            let d2 = dx * dx + (uv[k].1 - v) * (uv[k].1 - v);
+                            if d2 < best.0 || (d2 == best.0 && k < best.1) {
+                                best = (d2, k);
+                            }
+                        }
+                    }
+                }
+                let reach = ring as f64 * du.min(dv);
+                if best.1 != usize::MAX && best.0.sqrt() <= reach {
+                    break;
+                }
+            }
+            if best.1 != usize::MAX {
+                areas[skin_ids[best.1]] += cell_area;
+            }
+        }
+    }
+    areas
+}

@@ -1,0 +1,31 @@
+//! The virtual laboratory of the paper's §10: rigs around a [`World`](crate::solver::World),
+//! the samples they measure, what the results mean, and the validation against the paper.
+//!
+//! Conventions: the cylinder axis is z; the BTS disc lies in the x–y plane (thickness along z)
+//! and is loaded along y, so the splitting opens in x (Fig. 21). Stresses and strains are
+//! positive in compression (rock mechanics): axial strain is the platen approach over the
+//! initial height, radial strain is −Δρ/ρ0 of the skin spheres near mid-height (negative when
+//! the specimen bulges), volumetric strain is ε_a + 2ε_r.
+//!
+//! - [`rigs`]: one file per test behind the [`Rig`] trait;
+//! - [`platens`], [`confinement`], [`programme`]: what the rigs share;
+//! - [`sample`], [`summary`], [`analysis`]: what they report;
+//! - [`validate`]: the paper's tests against its reported values.
+
+pub mod analysis;
+pub mod confinement;
+pub mod platens;
+pub mod programme;
+pub mod rigs;
+pub mod sample;
+pub mod summary;
+pub mod validate;
+
+pub use analysis::{
+    ORIENTATION_BINS, OrientationBin, axial_ratio, orientation_study, secant_elastic,
+};
+pub use confinement::{skin_areas, tributary_areas};
+pub use programme::{Peak, Programme, Stage};
+pub use rigs::{AnyRig, Rig};
+pub use sample::Sample;
+pub use summary::Summary;

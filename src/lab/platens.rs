@@ -1,0 +1,131 @@
+//! The two platens of a rig and the gauges on the specimen: where the platens are placed,
+//! how far apart they are, the load they carry, and the radial strain at mid-height.
+
+use crate::solver::{PlaneWall, World};
+use glam::DVec3;
+
+/// Two rigid platens facing each other along `axis`: index 0 the bottom one (fixed), index 1
+/// the top one (driven).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Platens {
+    /// Loading axis: z for cylinders, y for the Brazilian disc.
+    axis: DVec3,
+    /// Initial gap (the specimen's height, or the disc's diameter) [m].
+    initial_length: f64,
+    /// Gap at the start of the current stage [m]: the axial strain is measured from here.
+    reference_length: f64,
+    /// Driven platen speed [m/s].
+    speed: f64,
+}
+
+impl Platens {
+    /// Place the platens touching the outermost spheres along `axis`, with sphere–platen
+    /// friction `friction`, to be driven at `strain_rate` × the initial gap.
+    pub fn place(world: &mut World, axis: DVec3, friction: f64, strain_rate: f64) -> Platens {
+        let p = world.particles();
+        let lo = (0..p.len())
+            .map(|i| p.pos[i].dot(axis) - p.radius[i])
+            .fold(f64::INFINITY, f64::min);
+        let hi = (0..p.len())
+            .map(|i| p.pos[i].dot(axis) + p.radius[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        world.boundary_mut().set_platens(vec![
+            PlaneWall {
+                point: axis * lo,
+                normal: axis,
+                velocity: DVec3::ZERO,
+                friction,
+            },
+            PlaneWall {
+                point: axis * hi,
+                normal: -axis,
+                velocity: DVec3::ZERO,
+                friction,
+            },
+        ]);
+        let initial_length = hi - lo;
+        Platens {
+            axis,
+            initial_length,
+            reference_length: initial_length,
+            speed: strain_rate * initial_length,
+        }
+    }
+
+    pub fn axis(&self) -> DVec3 {
+        self.axis
+    }
+
+    pub fn initial_length(&self) -> f64 {
+        self.initial_length
+    }
+
+    /// The driven platen's loading speed [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The platens' distance now [m].
+    pub fn gap(&self, world: &World) -> f64 {
+        let planes = world.boundary().platens();
+        (planes[1].point - planes[0].point).dot(self.axis)
+    }
+
+    /// Measure the axial strain from the gap now on.
+    pub fn set_reference(&mut self, world: &World) {
+        self.reference_length = self.gap(world);
+    }
+
+    /// The platen approach since the reference over the initial gap.
+    pub fn axial_strain(&self, world: &World) -> f64 {
+        (self.reference_length - self.gap(world)) / self.initial_length
+    }
+
+    /// Compressive force on the platens, the mean of both [N].
+    pub fn load(&self, world: &World) -> f64 {
+        let r = world.reactions();
+        0.5 * (-r.plane_force[0].dot(self.axis) + r.plane_force[1].dot(self.axis))
+    }
+
+    /// Drive the top platen at `velocity` along the axis (negative: toward the bottom one).
+    pub fn set_velocity(&self, world: &mut World, velocity: DVec3) {
+        world.boundary_mut().set_platen_velocity(1, velocity);
+    }
+}
+
+/// The radial strain of the lateral skin spheres in the middle half of the height, measured
+/// from their radii at the start of the loading stage: −Δρ/ρ0 (negative when the specimen
+/// bulges).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RadialGauge {
+    /// (sphere, radius from the axis at the reference).
+    spheres: Vec<(usize, f64)>,
+}
+
+impl RadialGauge {
+    /// Skin spheres within a quarter of `height` from mid-height, at their radii now.
+    pub fn at_mid_height(world: &World, height: f64) -> RadialGauge {
+        let p = world.particles();
+        let mid = 0.5 * height;
+        RadialGauge {
+            spheres: (0..p.len())
+                .filter(|&i| p.skin[i] && (p.pos[i].z - mid).abs() < 0.25 * height)
+                .map(|i| (i, p.pos[i].truncate().length()))
+                .collect(),
+        }
+    }
+
+    /// −mean(Δρ/ρ0); 0 without gauge spheres.
+    pub fn strain(&self, world: &World) -> f64 {
+        if self.spheres.is_empty() {
+            return 0.0;
+        }
+        let p = world.particles();
+        let sum: f64 = self
+            .spheres
+            .iter()
+            .map(|&(i, r0)| (p.pos[i].truncate().length() - r0) / r0)
+            .sum();
+        -sum / self.spheres.len() as f64
+    }
+}

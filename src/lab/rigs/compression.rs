@@ -1,0 +1,139 @@
+//! UCS and triaxial tests (§10.1.1, §10.2): a cylinder between two platens, a confining
+//! pressure on its lateral skin (the 70 psi heat-shrink jacket of the UCS, the cell pressure
+//! of a triaxial), unload–reload cycles where the file gives them (Fig. 25).
+//!
+//! Stage (a): the confinement rises hydrostatically over 30 elastic transits while the top
+//! platen is servo-controlled so that the axial stress follows it. Stage (b): the top platen
+//! is driven at the file's strain rate (reached over 5 transits), the confinement held; the
+//! axial strain is measured from the start of stage (b).
+
+use super::{Rig, RigCore, base_sample, drive_platen, elastic_transit};
+use crate::input::{Specimen, TestKind};
+use crate::lab::confinement::skin_areas;
+use crate::lab::platens::RadialGauge;
+use crate::lab::programme::Stage;
+use crate::lab::sample::Sample;
+use crate::solver::World;
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// A UCS or triaxial rig.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct CompressionRig {
+    kind: TestKind,
+    core: RigCore,
+    gauge: RadialGauge,
+    /// The cylinder's height [m].
+    height: f64,
+    /// Loaded section π·R² [m²].
+    section: f64,
+    /// Target confining pressure [Pa].
+    confinement: f64,
+    confinement_area_factor: f64,
+    young_modulus: f64,
+    /// Duration of the hydrostatic ramp [s].
+    ramp_time: f64,
+}
+
+impl CompressionRig {
+    pub fn new(spec: &Specimen, world: &mut World) -> CompressionRig {
+        let stage = if spec.confinement > 0.0 {
+            Stage::Hydrostatic
+        } else {
+            Stage::Loading
+        };
+        let core = RigCore::new(spec, world, DVec3::Z, stage);
+        let env = spec.envelope;
+        let mut factor = 0.0;
+        if spec.confinement > 0.0 {
+            let transfer = spec.file.loading.confinement_transfer;
+            let (areas, f) = skin_areas(world.particles(), &env, transfer);
+            world
+                .boundary_mut()
+                .set_confinement_areas(&areas, DVec3::ZERO);
+            factor = f;
+        }
+        let transit = elastic_transit(spec, core.platens.initial_length());
+        let mut rig = CompressionRig {
+            kind: spec.test(),
+            core,
+            gauge: RadialGauge::default(),
+            height: env.height,
+            section: PI * env.radius * env.radius,
+            confinement: spec.confinement,
+            confinement_area_factor: factor,
+            young_modulus: spec.law.young_modulus,
+            ramp_time: 30.0 * transit,
+        };
+        rig.set_reference(world);
+        rig
+    }
+
+    /// Measure strains from here on (the start of a stage).
+    fn set_reference(&mut self, world: &World) {
+        self.core.platens.set_reference(world);
+        self.core.stage_start_time = world.time();
+        self.gauge = RadialGauge::at_mid_height(world, self.height);
+    }
+
+    fn axial_stress(&self, world: &World) -> f64 {
+        self.core.platens.load(world) / self.section
+    }
+}
+
+impl Rig for CompressionRig {
+    fn kind(&self) -> TestKind {
+        self.kind
+    }
+
+    fn core(&self) -> &RigCore {
+        &self.core
+    }
+
+    fn confinement_area_factor(&self) -> f64 {
+        self.confinement_area_factor
+    }
+
+    fn drive(&mut self, world: &mut World) {
+        let t = self.core.stage_time(world);
+        let stage = self.core.programme.stage();
+        let platens = &self.core.platens;
+        if stage == Stage::Hydrostatic {
+            let target = self.confinement * (t / self.ramp_time).min(1.0);
+            world.boundary_mut().set_confining_pressure(target);
+            // Servo: close the gap between axial stress and confinement with a time constant
+            // of a tenth of the ramp.
+            let error = target - self.axial_stress(world);
+            let gain = platens.initial_length() / (self.young_modulus * 0.1 * self.ramp_time);
+            let speed = platens.speed();
+            let v = (gain * error).clamp(-speed, speed);
+            platens.set_velocity(world, -v * platens.axis());
+            if t > self.ramp_time && error.abs() < 0.02 * self.confinement {
+                self.core.programme.enter(Stage::Loading);
+                self.set_reference(world);
+            }
+            return;
+        }
+        if stage != Stage::Done {
+            world
+                .boundary_mut()
+                .set_confining_pressure(self.confinement);
+        }
+        drive_platen(platens, world, stage, t, self.core.accel_time);
+    }
+
+    fn measure(&mut self, world: &World) -> Sample {
+        let hydrostatic = self.core.programme.stage() == Stage::Hydrostatic;
+        let (axial_strain, radial_strain) = if hydrostatic {
+            (0.0, 0.0)
+        } else {
+            (
+                self.core.platens.axial_strain(world),
+                self.gauge.strain(world),
+            )
+        };
+        let s = base_sample(world, axial_strain, radial_strain, self.axial_stress(world));
+        self.core.programme.observe(&s);
+        s
+    }
+}

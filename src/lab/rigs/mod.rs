@@ -1,0 +1,187 @@
+//! The test rigs of the paper's §10, one file each behind [`Rig`]: they place their walls
+//! around a [`World`], drive them step by step through a [`Programme`] and measure a
+//! [`Sample`] after each step. A new rig is a new file here and one line in [`AnyRig`].
+
+mod brazilian;
+mod compression;
+mod uniaxial_strain;
+
+pub use brazilian::BrazilianRig;
+pub use compression::CompressionRig;
+pub use uniaxial_strain::UniaxialStrainRig;
+
+use super::platens::Platens;
+use super::programme::{Peak, Programme, Stage};
+use super::sample::Sample;
+use crate::input::{Specimen, TestKind};
+use crate::solver::World;
+use glam::DVec3;
+
+/// What every rig does.
+pub trait Rig {
+    /// The test the rig runs.
+    fn kind(&self) -> TestKind;
+    /// The platens and the loading programme.
+    fn core(&self) -> &RigCore;
+    /// Set the walls and the confinement for the next step.
+    fn drive(&mut self, world: &mut World);
+    /// Measure the state after a step and move the programme on.
+    fn measure(&mut self, world: &World) -> Sample;
+    /// Factor by which the skin's raw areas were scaled to carry the confinement (0: none).
+    fn confinement_area_factor(&self) -> f64 {
+        0.0
+    }
+    /// Where the loading programme is.
+    fn stage(&self) -> Stage {
+        self.core().programme.stage()
+    }
+    /// The loading axis: z for cylinders, y for the Brazilian disc.
+    fn axis(&self) -> DVec3 {
+        self.core().platens.axis()
+    }
+    /// The highest test stress on the loading branch so far.
+    fn peak(&self) -> Peak {
+        self.core().programme.peak()
+    }
+    fn finished(&self) -> bool {
+        self.stage() == Stage::Done
+    }
+}
+
+/// What every rig has: two platens driven along an axis and a loading programme.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct RigCore {
+    pub platens: Platens,
+    pub programme: Programme,
+    /// Duration over which the platen accelerates to its speed [s].
+    pub accel_time: f64,
+    /// Simulated time at the start of the current stage [s].
+    pub stage_start_time: f64,
+}
+
+impl RigCore {
+    /// Platens along `axis` touching the specimen, the file's loading programme from `stage`.
+    pub fn new(spec: &Specimen, world: &mut World, axis: DVec3, stage: Stage) -> RigCore {
+        let loading = &spec.file.loading;
+        let mut platens = Platens::place(
+            world,
+            axis,
+            loading.platen_friction,
+            loading.axial_strain_rate_per_s,
+        );
+        platens.set_reference(world);
+        let transit = elastic_transit(spec, platens.initial_length());
+        RigCore {
+            platens,
+            programme: Programme::new(spec.test(), loading, stage),
+            accel_time: 5.0 * transit,
+            stage_start_time: world.time(),
+        }
+    }
+
+    /// Time since the stage started [s].
+    pub fn stage_time(&self, world: &World) -> f64 {
+        world.time() - self.stage_start_time
+    }
+
+    /// Drive the platens for the stage, with no confining pressure (the stage must not be
+    /// the hydrostatic one, which is the compression rig's own).
+    pub fn drive_unconfined(&self, world: &mut World) {
+        let stage = self.programme.stage();
+        if stage != Stage::Done {
+            world.boundary_mut().set_confining_pressure(0.0);
+        }
+        drive_platen(
+            &self.platens,
+            world,
+            stage,
+            self.stage_time(world),
+            self.accel_time,
+        );
+    }
+}
+
+macro_rules! any_rig {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        /// Every rig, as one value (what a session holds and a checkpoint saves).
+        #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+        pub enum AnyRig {
+            $($variant($ty)),*
+        }
+
+        impl Rig for AnyRig {
+            fn kind(&self) -> TestKind {
+                match self { $(AnyRig::$variant(r) => r.kind()),* }
+            }
+            fn core(&self) -> &RigCore {
+                match self { $(AnyRig::$variant(r) => r.core()),* }
+            }
+            fn drive(&mut self, world: &mut World) {
+                match self { $(AnyRig::$variant(r) => r.drive(world)),* }
+            }
+            fn measure(&mut self, world: &World) -> Sample {
+                match self { $(AnyRig::$variant(r) => r.measure(world)),* }
+            }
+            fn confinement_area_factor(&self) -> f64 {
+                match self { $(AnyRig::$variant(r) => r.confinement_area_factor()),* }
+            }
+        }
+    };
+}
+
+any_rig!(
+    Compression(CompressionRig),
+    UniaxialStrain(UniaxialStrainRig),
+    Brazilian(BrazilianRig),
+);
+
+/// The rig of `spec`'s test, placed around `world`.
+pub fn build(spec: &Specimen, world: &mut World) -> AnyRig {
+    match spec.test() {
+        TestKind::Ucs | TestKind::Triaxial => AnyRig::Compression(CompressionRig::new(spec, world)),
+        TestKind::Usc => AnyRig::UniaxialStrain(UniaxialStrainRig::new(spec, world)),
+        TestKind::Bts => AnyRig::Brazilian(BrazilianRig::new(spec, world)),
+    }
+}
+
+/// The time an elastic wave takes to cross `length` of the specimen [s]: the rigs ramp their
+/// loads over multiples of it, so that the loading stays quasi-static.
+fn elastic_transit(spec: &Specimen, length: f64) -> f64 {
+    let wave_speed = (spec.law.young_modulus / spec.density).sqrt();
+    length / wave_speed
+}
+
+/// The platens' motion in a stage: accelerate to the loading speed over `accel_time`, back
+/// off at that speed to unload, stand still when done. The hydrostatic stage is the rig's own.
+fn drive_platen(platens: &Platens, world: &mut World, stage: Stage, t: f64, accel_time: f64) {
+    match stage {
+        Stage::Loading => {
+            let ramp = (t / accel_time).min(1.0);
+            platens.set_velocity(world, -platens.speed() * ramp * platens.axis());
+        }
+        Stage::Unloading => platens.set_velocity(world, platens.speed() * platens.axis()),
+        Stage::Done => platens.set_velocity(world, DVec3::ZERO),
+        Stage::Hydrostatic => {}
+    }
+}
+
+/// The sample every rig shares: step, time, strains, axial and deviatoric stress against the
+/// confining pressure, broken bonds, contacts.
+fn base_sample(world: &World, axial_strain: f64, radial_strain: f64, axial_stress: f64) -> Sample {
+    let (bt, bs) = world.bonds().broken_counts();
+    let pressure = world.boundary().confining_pressure();
+    Sample {
+        step: world.step_count(),
+        time_s: world.time(),
+        axial_strain,
+        radial_strain,
+        volumetric_strain: axial_strain + 2.0 * radial_strain,
+        axial_stress_mpa: axial_stress / 1e6,
+        deviatoric_stress_mpa: (axial_stress - pressure) / 1e6,
+        confinement_mpa: pressure / 1e6,
+        broken_tension: bt,
+        broken_shear: bs,
+        contacts: world.contacts().in_touch(),
+        ..Sample::default()
+    }
+}

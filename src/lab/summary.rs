@@ -1,0 +1,28 @@
+//! The end figures of a test, as the JSON summary and the validation table report them.
+
+/// End figures of a test (issue fields; BTS: the peak is σ_t).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Summary {
+    pub specimen: String,
+    pub test: String,
+    pub peak_stress_mpa: f64,
+    pub strain_at_peak: f64,
+    pub young_modulus_gpa: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+    pub broken_bonds_tension: usize,
+    pub broken_bonds_shear: usize,
+    pub bonds: usize,
+    pub spheres: usize,
+    pub steps: u64,
+    pub dt_s: f64,
+    pub wall_s: f64,
+    pub alpha: f64,
+    /// How α was set: "Eq. 22", "fixed …" or "calibrated on E0".
+    pub alpha_mode: String,
+    pub porosity: f64,
+    pub coordination: f64,
+    pub confinement_mpa: f64,
+    pub confinement_area_factor: f64,
+    pub finished: bool,
+    pub stopped_reason: Option<String>,
+}

@@ -1,0 +1,184 @@
+//! One bond: its constants, its history and the full law of §5–§8 (normal, then shear, then
+//! the local viscous force).
+
+use super::normal::{linear_softening_damage, normal_law, secant_factor};
+use super::params::{LawParams, PlasticShear};
+use super::shear::{coulomb_cap, shear_strength};
+use glam::DVec3;
+
+/// Constants of one bond, fixed when the bond is created (Eqs. 17, 21, 30).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BondGeom {
+    /// d0: the equilibrium centre distance, the initial distance (Eq. 17) [m].
+    pub d0: f64,
+    /// Ā = α·π·r_c², the effective interface area (Eq. 21) [m²].
+    pub area: f64,
+    /// K_n0 = Ā·E0/d0, the initial normal stiffness (Eq. 30) [N/m].
+    pub kn: f64,
+    /// C_n, the local normal damping coefficient (Eqs. 27, 30) [N·s/m].
+    pub cn: f64,
+}
+
+/// Why a bond stopped being cohesive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[repr(u8)]
+pub enum BondStatus {
+    /// Cohesive, possibly damaged (0 ≤ d_n, d_s < 1).
+    #[default]
+    Intact = 0,
+    /// d_n reached 1 (Eq. 46): no tension, Coulomb friction in shear.
+    BrokenTension = 1,
+    /// d_s reached 1 (Eq. 46): no tension, Coulomb friction in shear.
+    BrokenShear = 2,
+}
+
+impl BondStatus {
+    #[inline]
+    pub fn is_broken(self) -> bool {
+        self != BondStatus::Intact
+    }
+}
+
+/// History of one bond: everything the law needs from previous steps.
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BondState {
+    /// Undamaged elastic shear displacement u_s, kept in the current contact plane [m] (Eq. 34).
+    pub shear_disp: DVec3,
+    /// Plastic normal compaction δ_p ≥ 0 left by the trilinear law of Fig. 10 [m].
+    pub plastic_compaction: f64,
+    /// Normal (tension) damage d_n ∈ [0, 1] (Eq. 49a); never decreases.
+    pub damage_normal: f64,
+    /// Shear damage d_s ∈ [0, 1] (Eq. 49b); never decreases.
+    pub damage_shear: f64,
+    pub status: BondStatus,
+}
+
+/// The relative motion of a pair in this step.
+#[derive(Clone, Copy, Debug)]
+pub struct BondKinematics {
+    /// u_n = d − d0, positive when opening [m] (Eq. 26).
+    pub normal_disp: f64,
+    /// Relative normal velocity (v_j − v_i)·n, positive when opening [m/s] (Eq. 26).
+    pub normal_vel: f64,
+    /// Increment of the shear displacement at the contact point this step, in the contact
+    /// plane [m] (Eq. 34b projected as in Eq. 34a).
+    pub shear_increment: DVec3,
+}
+
+/// Forces of one interaction on particle i.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BondForce {
+    /// Elastic (damage/plastic) normal force, + tension [N] (Eqs. 46, 52).
+    pub normal_elastic: f64,
+    /// Viscous normal force C_n·u̇_n, + tension [N] (Eq. 29).
+    pub normal_viscous: f64,
+    /// Shear force on particle i [N] (Eqs. 35, 45, 46).
+    pub shear: DVec3,
+}
+
+impl BondForce {
+    #[inline]
+    pub fn normal_total(&self) -> f64 {
+        self.normal_elastic + self.normal_viscous
+    }
+}
+
+/// The full law of a bond (intact or broken): normal law, then shear with the strength of the
+/// current normal force, then the local viscous force.
+///
+/// Shear of an intact bond (Eqs. 46, 49b): the undamaged spring displacement u_s accumulates
+/// the increments; damage starts at u_s^l = 𝓕_s/K_s with 𝓕_s from the current normal force
+/// (Eq. 42), grows linearly to 1 at u_s^l(1 + δ_s) and never decreases; the force is the
+/// damaged secant K_s^d·u_s. When d_s or d_n reaches 1 the bond is broken and its shear follows
+/// Coulomb's law with μ2 (Eq. 45).
+///
+/// Viscous force (Eq. 29): C_n·u̇_n acts while the pair is cohesive or in compression; a broken
+/// pair that has opened carries nothing.
+pub fn bond_law(
+    p: &LawParams,
+    g: &BondGeom,
+    state: &BondState,
+    kin: &BondKinematics,
+) -> (BondForce, BondState) {
+    bond_law_with_shear_ratio(p, p.shear_ratio(), g, state, kin)
+}
+
+/// [`bond_law`] with K_s/K_n = 1/(2(1 + ν)) (Eq. 36) computed once by the caller: the step
+/// loop hoists that division out of its bond pass.
+#[inline(always)]
+pub fn bond_law_with_shear_ratio(
+    p: &LawParams,
+    shear_ratio: f64,
+    g: &BondGeom,
+    state: &BondState,
+    kin: &BondKinematics,
+) -> (BondForce, BondState) {
+    let ks = g.kn * shear_ratio;
+    let mut next = *state;
+    let cohesive = !state.status.is_broken();
+    let normal = normal_law(
+        p,
+        g,
+        state.plastic_compaction,
+        state.damage_normal,
+        kin.normal_disp,
+        cohesive,
+    );
+    next.plastic_compaction = normal.plastic_compaction;
+    next.damage_normal = normal.damage_normal;
+    if cohesive && next.damage_normal >= 1.0 {
+        next.status = BondStatus::BrokenTension;
+    }
+    // The spring displacement is F_s/K_s of the undamaged spring: on the plastic branch with
+    // `PlasticShear::Tangent` the increment is taken at the tangent stiffness.
+    let shear_disp = match p.plastic_shear {
+        PlasticShear::Tangent if normal.tangent_ratio < 1.0 => {
+            state.shear_disp + normal.tangent_ratio * kin.shear_increment
+        }
+        _ => state.shear_disp + kin.shear_increment,
+    };
+    let compressive = (-normal.force).max(0.0);
+    let shear;
+    if next.status.is_broken() {
+        next.shear_disp = coulomb_cap(shear_disp, ks, p.dynamic_friction, compressive);
+        shear = ks * next.shear_disp;
+    } else {
+        let strength = shear_strength(p, g, normal.force);
+        let trial2 = ks * ks * shear_disp.length_squared();
+        // Below the strength (compared squared, no square root) no damage grows: the
+        // common case of an intact bond.
+        let onset_damage = if strength > 0.0 {
+            if trial2 <= strength * strength {
+                0.0
+            } else {
+                linear_softening_damage(trial2.sqrt() / strength, p.softening_shear)
+            }
+        } else if trial2 > 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        next.damage_shear = state.damage_shear.max(onset_damage);
+        if next.damage_shear >= 1.0 {
+            next.status = BondStatus::BrokenShear;
+            next.shear_disp = coulomb_cap(shear_disp, ks, p.dynamic_friction, compressive);
+            shear = ks * next.shear_disp;
+        } else {
+            next.shear_disp = shear_disp;
+            shear = ks * secant_factor(next.damage_shear, p.softening_shear) * shear_disp;
+        }
+    }
+    let viscous = if !next.status.is_broken() || normal.force < 0.0 {
+        g.cn * kin.normal_vel
+    } else {
+        0.0
+    };
+    (
+        BondForce {
+            normal_elastic: normal.force,
+            normal_viscous: viscous,
+            shear,
+        },
+        next,
+    )
+}

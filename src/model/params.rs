@@ -1,0 +1,83 @@
+//! Material constants of the local constitutive model and the readings the paper leaves open.
+
+/// Failure criterion in the tension–shear plane (Fig. 7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FailureCriterion {
+    /// Fig. 7a, Eqs. 41–42: tension and shear fail independently; the shear strength is
+    /// `τ_f·Ā + μ1·|F_nc|` in compression and `τ_f·Ā` in tension. The paper's choice.
+    #[default]
+    Uncoupled,
+    /// Fig. 7b: in tension the shear strength falls linearly from `τ_f·Ā` at zero normal force
+    /// to zero at the tensile strength, `F_s = τ_f·Ā·(1 − F_nt/𝓕_nt)`; in compression as Fig. 7a.
+    Coupled,
+}
+
+/// Material constants of the model, SI units (Tables 2–6 of the paper).
+#[derive(Clone, Copy, Debug)]
+pub struct LawParams {
+    /// E0, Young modulus at the onset of the uniaxial compression test [Pa] (Eqs. 23, 30).
+    pub young_modulus: f64,
+    /// ν, Poisson ratio [-] (Eq. 36).
+    pub poisson_ratio: f64,
+    /// σ_t^f, tensile failure stress [Pa] (Eq. 42).
+    pub tensile_strength: f64,
+    /// τ_f, shear failure stress [Pa] (Eq. 42).
+    pub shear_strength: f64,
+    /// μ1, static friction of an intact bond's shear strength [-] (Eq. 42).
+    pub static_friction: f64,
+    /// μ2, dynamic Coulomb friction after failure [-] (Eq. 45).
+    pub dynamic_friction: f64,
+    /// LCS1–3, limit compressive stresses where the tangent stiffness changes [Pa] (Fig. 10).
+    pub limit_compressive_stress: [f64; 3],
+    /// YRC1–3, reduction of E0 above LCS1–3: the tangent is E0/YRC_k [-] (Fig. 10, Eq. 53).
+    pub young_reduction: [f64; 3],
+    /// δ_n, normal softening parameter (u_n^f − u_n^l)/u_n^l [-] (Eq. 47).
+    pub softening_normal: f64,
+    /// δ_s, shear softening parameter (u_s^f − u_s^l)/u_s^l [-] (Eq. 47).
+    pub softening_shear: f64,
+    /// Fig. 7a or 7b.
+    pub failure_criterion: FailureCriterion,
+    /// How compressive plasticity acts on the shear spring (§8: "plasticity effects in the
+    /// normal compressive direction also affect the evolution of the tangential forces").
+    pub plastic_shear: PlasticShear,
+}
+
+/// The two readings of §8's coupling of compressive plasticity to shear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlasticShear {
+    /// Through the strength only: 𝓕_s = τ_f·Ā + μ1·|F_nc| (Eq. 42) with the plastic F_nc;
+    /// the shear spring keeps K_s = K_n0/(2(1+ν)).
+    #[default]
+    StrengthOnly,
+    /// Also through the stiffness: while the bond loads on the plastic branch of Fig. 10 the
+    /// shear increments see the tangent K_s·E_T/E0, i.e. Eq. 36 with K_n the tangent K_Tn of
+    /// Eq. 53 (a crushed interface stiffens in shear no more than in compression). This is how
+    /// the authors' later code (KRATOS DEM_Dempack) degrades its tangential stiffness.
+    Tangent,
+}
+
+impl LawParams {
+    /// K_s/K_n = 1/(2(1+ν)) (Eq. 36).
+    #[inline]
+    pub fn shear_ratio(&self) -> f64 {
+        1.0 / (2.0 * (1.0 + self.poisson_ratio))
+    }
+}
+
+/// How C_n of Eq. 30 is read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DampingReading {
+    /// Eq. 27's words: c is "a fraction ξ of the critical damping" of the two-body system, so
+    /// C_n = 2ξ·√(m_ij·K_n) and the pair's damping ratio is exactly ξ. demlab's default: with
+    /// ξ = 0.9 the pair is just under-damped, as ξ ≤ 1 in Eq. 27 intends, and Eq. 13 uses the
+    /// same ξ.
+    #[default]
+    FractionOfCritical,
+    /// Eq. 30 taken literally: C_n = (2π·r_c·α·ξ/d_ij)·√(m_ij·K_n), a damping ratio of
+    /// π·r_c·α·ξ/d_ij ≈ 1.4 for ξ = 0.9 and d ≈ 2r_c (over-damped; Δt shrinks about threefold).
+    #[serde(rename = "literal-eq30")]
+    LiteralEq30,
+}

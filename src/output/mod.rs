@@ -1,0 +1,22 @@
+//! What a run shows and keeps: the time series (CSV), the end figures (JSON), frames and
+//! renders (PNG), plots, Rerun recordings, all through one pipeline ([`Outputs`]).
+//!
+//! - [`pipeline`]: [`Outputs::create`] / [`Outputs::update`] / [`Outputs::finish`], shared by
+//!   the command line and the desktop lab;
+//! - [`curves`]: what each test plots, for the plots, the recordings and the window;
+//! - [`frame`]: the display state of one step, serialisable;
+//! - [`render`], [`plot`], [`raster`]: the CPU renderer, line plots and their primitives;
+//! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`).
+
+pub mod csv;
+pub mod curves;
+pub mod frame;
+pub mod pipeline;
+pub mod plot;
+pub mod raster;
+#[cfg(feature = "record")]
+pub mod record;
+pub mod render;
+
+pub use frame::Frame;
+pub use pipeline::{OutputError, OutputOptions, Outputs, PngOptions};

@@ -1,0 +1,307 @@
+//! One output pipeline for every face: the command line and the desktop lab's solver thread
+//! create [`Outputs`] from [`OutputOptions`], call [`Outputs::update`] after each chunk of
+//! steps and [`Outputs::finish`] at the end (also after an instability or an interruption, so
+//! a run keeps what it wrote).
+
+use super::csv::CsvWriter;
+use super::frame::Frame;
+use super::plot::session_curve;
+use super::render::{ColorField, RenderOptions, axial_section, default_view, render};
+use crate::lab::axial_ratio;
+use crate::session::Session;
+use std::path::{Path, PathBuf};
+
+#[cfg(feature = "record")]
+use super::record::{RecordError, RecordOptions, Recorder};
+
+/// Renders of the specimen and its curve.
+#[derive(Clone, Debug)]
+pub struct PngOptions {
+    /// Folder of the PNG files.
+    pub dir: PathBuf,
+    /// Also render a frame every this many steps (besides the end).
+    pub every: Option<u64>,
+    /// The colour field of the renders.
+    pub field: ColorField,
+}
+
+/// What a run writes.
+#[derive(Clone, Debug, Default)]
+pub struct OutputOptions {
+    /// The time series (CSV).
+    pub csv: Option<PathBuf>,
+    /// The end figures (JSON).
+    pub summary: Option<PathBuf>,
+    /// A Rerun recording.
+    #[cfg(feature = "record")]
+    pub record: Option<(PathBuf, RecordOptions)>,
+    pub png: Option<PngOptions>,
+    /// The end state as a frame (JSON) that `demlab render` draws again.
+    pub frame: Option<PathBuf>,
+    /// The bond orientation study of Fig. 11 (CSV; needs `RunOptions::orientation_bins`).
+    pub orientation: Option<PathBuf>,
+}
+
+/// An output that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {message}")]
+    Encode { path: String, message: String },
+    #[cfg(feature = "record")]
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// The outputs of one run, open.
+pub struct Outputs {
+    options: OutputOptions,
+    csv: Option<CsvWriter>,
+    #[cfg(feature = "record")]
+    recorder: Option<Recorder>,
+    next_png: u64,
+}
+
+impl Outputs {
+    /// Make every output's folder (so none fails at the end of a long run), open the CSV and
+    /// the recording and log the recording's static parts.
+    pub fn create(options: OutputOptions, session: &Session) -> Result<Outputs, OutputError> {
+        #[cfg(feature = "record")]
+        let record = options.record.as_ref().map(|(p, _)| p);
+        #[cfg(not(feature = "record"))]
+        let record: Option<&PathBuf> = None;
+        let files = [
+            options.csv.as_ref(),
+            options.summary.as_ref(),
+            record,
+            options.frame.as_ref(),
+            options.orientation.as_ref(),
+        ];
+        for path in files.into_iter().flatten() {
+            if let Some(dir) = path.parent()
+                && !dir.as_os_str().is_empty()
+            {
+                std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+            }
+        }
+        if let Some(png) = &options.png {
+            std::fs::create_dir_all(&png.dir).map_err(io_error(&png.dir))?;
+        }
+        let csv = match &options.csv {
+            Some(path) => Some(CsvWriter::create(path).map_err(io_error(path))?),
+            None => None,
+        };
+        #[cfg(feature = "record")]
+        let recorder = match &options.record {
+            Some((path, ro)) => Some(Recorder::create(path, session, ro.clone())?),
+            None => None,
+        };
+        #[cfg(not(feature = "record"))]
+        let _ = session;
+        let next_png = options
+            .png
+            .as_ref()
+            .and_then(|p| p.every)
+            .unwrap_or(u64::MAX);
+        Ok(Outputs {
+            options,
+            csv,
+            #[cfg(feature = "record")]
+            recorder,
+            next_png,
+        })
+    }
+
+    /// The most steps a caller should run between two updates so that periodic outputs land
+    /// on their steps (at most `default`).
+    pub fn chunk(&self, default: u64) -> u64 {
+        self.options
+            .png
+            .as_ref()
+            .and_then(|p| p.every)
+            .map_or(default, |k| k.clamp(1, default))
+    }
+
+    /// Write what is new since the last call: the new CSV rows, the recording's new samples
+    /// and frames, a PNG frame when one is due.
+    pub fn update(&mut self, session: &Session) -> Result<(), OutputError> {
+        #[cfg(feature = "record")]
+        if let Some(r) = self.recorder.as_mut() {
+            r.update(session)?;
+        }
+        if let Some(csv) = self.csv.as_mut() {
+            let path = csv.path().to_path_buf();
+            csv.append(session.samples()).map_err(io_error(&path))?;
+        }
+        let step = session.world().step_count();
+        if let Some(png) = &self.options.png
+            && step >= self.next_png
+        {
+            let path = png
+                .dir
+                .join(format!("{}_{:08}.png", session.specimen.name(), step));
+            write_render(session, &path, png.field, false)?;
+            self.next_png += png.every.unwrap_or(u64::MAX);
+        }
+        Ok(())
+    }
+
+    /// The recording in progress: its file and the frames logged so far.
+    pub fn recording(&self) -> Option<(PathBuf, u64)> {
+        #[cfg(feature = "record")]
+        if let Some(r) = &self.recorder {
+            return Some((r.path().to_path_buf(), r.frames()));
+        }
+        None
+    }
+
+    /// Finish every output: the last CSV rows, the recording's last frame, the end frame,
+    /// the summary, the orientation study and the end renders. Returns a line for each file
+    /// written, for the terminal.
+    pub fn finish(&mut self, session: &Session) -> Result<Vec<String>, OutputError> {
+        let mut report = Vec::new();
+        if let Some(csv) = self.csv.as_mut() {
+            let path = csv.path().to_path_buf();
+            csv.append(session.samples()).map_err(io_error(&path))?;
+            csv.flush().map_err(io_error(&path))?;
+        }
+        #[cfg(feature = "record")]
+        if let Some(mut r) = self.recorder.take() {
+            r.finish(session)?;
+            report.push(format!(
+                "recorded {} frames to {} ({:.1} MB)",
+                r.frames(),
+                r.path().display(),
+                std::fs::metadata(r.path()).map_or(0.0, |m| m.len() as f64 / 1e6)
+            ));
+        }
+        if let Some(path) = &self.options.frame {
+            let frame = Frame::of(session);
+            let json = serde_json::to_string(&frame).map_err(|e| OutputError::Encode {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+            std::fs::write(path, json).map_err(io_error(path))?;
+            report.push(format!("wrote the end frame to {}", path.display()));
+        }
+        if let Some(path) = &self.options.summary {
+            let json = serde_json::to_string_pretty(&session.summary()).map_err(|e| {
+                OutputError::Encode {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                }
+            })?;
+            std::fs::write(path, json).map_err(io_error(path))?;
+        }
+        match (&self.options.csv, &self.options.summary) {
+            (Some(c), Some(s)) => report.push(format!("wrote {} and {}", c.display(), s.display())),
+            (Some(p), None) | (None, Some(p)) => report.push(format!("wrote {}", p.display())),
+            (None, None) => {}
+        }
+        if let Some(path) = &self.options.orientation {
+            report.extend(write_orientation(session, path)?);
+        }
+        if let Some(png) = &self.options.png {
+            let name = session.specimen.name();
+            let field = png.field;
+            let tag = format!("{field:?}").to_lowercase();
+            let outside = png.dir.join(format!("{name}_{tag}.png"));
+            let section = png.dir.join(format!("{name}_{tag}_section.png"));
+            let curve = png.dir.join(format!("{name}_curve.png"));
+            write_render(session, &outside, field, false)?;
+            write_render(session, &section, field, true)?;
+            session_curve(session, 900, 600)
+                .save(&curve)
+                .map_err(|e| OutputError::Encode {
+                    path: curve.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            report.push(format!(
+                "wrote {}, {} and {}",
+                outside.display(),
+                section.display(),
+                curve.display()
+            ));
+        }
+        Ok(report)
+    }
+}
+
+/// A render of the session's specimen now (`section`: cut through the axis) to `path`.
+pub fn write_render(
+    session: &Session,
+    path: &Path,
+    field: ColorField,
+    section: bool,
+) -> Result<(), OutputError> {
+    let view = default_view(session.specimen.test());
+    let frame = Frame::of(session);
+    let mut caption = frame.caption.clone();
+    if section {
+        caption.push("section through the axis".into());
+    }
+    let opts = RenderOptions {
+        view,
+        section: section.then(|| axial_section(view)),
+        field,
+        show_broken: true,
+        caption,
+        ..RenderOptions::default()
+    };
+    render(&frame, &opts)
+        .save(path)
+        .map_err(|e| OutputError::Encode {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+}
+
+/// The orientation study as CSV; returns lines with the ratio r of the bonds nearest the
+/// axis at each stage.
+fn write_orientation(session: &Session, path: &Path) -> Result<Vec<String>, OutputError> {
+    let Some(report) = session.orientation_report() else {
+        return Ok(vec![
+            "no orientation study: the run did not load the specimen".into(),
+        ]);
+    };
+    let mut lines = Vec::new();
+    let mut text = String::from(
+        "stage,axial_stress_mpa,axial_strain,inclination_deg,bonds,normal_stress_mpa,shear_stress_mpa,normal_to_axial_ratio\n",
+    );
+    for (stage, sample, bins) in &report.stages {
+        for b in bins {
+            text += &format!(
+                "{stage},{:.6},{:.6e},{:.1},{},{:.6},{:.6},{:.6}\n",
+                sample.axial_stress_mpa,
+                sample.axial_strain,
+                b.inclination_deg,
+                b.bonds,
+                b.normal_stress_mpa,
+                b.shear_stress_mpa,
+                b.normal_stress_mpa / sample.axial_stress_mpa
+            );
+        }
+        if let (Some(top), Some(r)) = (bins.last(), axial_ratio(bins, sample.axial_stress_mpa)) {
+            lines.push(format!(
+                "orientation at {stage} ({:.2} MPa): bonds within {:.0}° of the axis carry {:.2} MPa, r = {r:.3} (Fig. 11: 0.55-0.65)",
+                sample.axial_stress_mpa,
+                2.0 * (90.0 - top.inclination_deg),
+                top.normal_stress_mpa,
+            ));
+        }
+    }
+    std::fs::write(path, text).map_err(io_error(path))?;
+    lines.push(format!("wrote {}", path.display()));
+    Ok(lines)
+}

@@ -1,0 +1,82 @@
+//! `alpha = "calibrate-elastic"`: α of Eq. 21 such that the packing's elastic modulus is E0.
+
+use super::SessionError;
+use crate::input::{Specimen, TestKind};
+use crate::lab::{Rig, rigs};
+use crate::packing::Packing;
+use crate::solver::{Particles, World};
+
+/// The result of `alpha = "calibrate-elastic"`.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Calibration {
+    pub alpha: f64,
+    /// (α tried, Young modulus measured [Pa]) per probe.
+    pub probes: Vec<(f64, f64)>,
+}
+
+/// Young modulus of the packing with effective-area factor `alpha`, from a uniaxial elastic
+/// probe: strengths and compressive limits removed, frictionless platens, no confinement,
+/// compressed to 3e-4 axial strain at the file's rate; secant between 1e-4 and 2.9e-4.
+fn elastic_probe(spec: &Specimen, packing: &Packing, alpha: f64) -> f64 {
+    let mut probe = spec.clone();
+    probe.file.test = TestKind::Ucs;
+    probe.confinement = 0.0;
+    probe.file.loading.platen_friction = 0.0;
+    probe.file.loading.cycles.clear();
+    probe.file.loading.max_axial_strain = 3e-4;
+    let unbreakable = 1e30;
+    probe.law.tensile_strength = unbreakable;
+    probe.law.shear_strength = unbreakable;
+    probe.law.limit_compressive_stress = [unbreakable; 3];
+    let mut settings = probe.settings;
+    settings.alpha = alpha;
+    let particles = Particles::new(
+        packing.pos.clone(),
+        packing.radius.clone(),
+        packing.skin.clone(),
+        spec.density,
+    );
+    let mut world = World::new(particles, probe.law, settings);
+    let mut rig = rigs::build(&probe, &mut world);
+    let mut samples = Vec::new();
+    while !rig.finished() && world.step_count() < 1_000_000 {
+        rig.drive(&mut world);
+        if world.step().is_err() {
+            break;
+        }
+        samples.push(rig.measure(&world));
+    }
+    let at = |e: f64| {
+        samples
+            .iter()
+            .find(|s| s.axial_strain >= e)
+            .map(|s| (s.axial_strain, s.axial_stress_mpa * 1e6))
+    };
+    match (at(1e-4), at(2.9e-4)) {
+        (Some((e1, s1)), Some((e2, s2))) if e2 > e1 => (s2 - s1) / (e2 - e1),
+        _ => f64::NAN,
+    }
+}
+
+/// α that makes the probe's modulus E0. The modulus is proportional to α but for the platen
+/// contacts (whose stiffness does not scale with α), so two fixed-point updates suffice.
+pub(super) fn calibrate(
+    spec: &Specimen,
+    packing: &Packing,
+    start: f64,
+) -> Result<Calibration, SessionError> {
+    let mut alpha = start;
+    let mut probes = Vec::new();
+    for _ in 0..2 {
+        let e = elastic_probe(spec, packing, alpha);
+        probes.push((alpha, e));
+        if !(e.is_finite() && e > 0.0) {
+            return Err(SessionError::Calibration {
+                file: spec.origin.clone(),
+                modulus: e,
+            });
+        }
+        alpha *= spec.law.young_modulus / e;
+    }
+    Ok(Calibration { alpha, probes })
+}

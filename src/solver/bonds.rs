@@ -1,0 +1,178 @@
+//! The bonds created at the start (Eq. 16): pairs, constants, history and the per-step force
+//! buffers, each bond evaluated once per step by the law of [`crate::model::bond`].
+
+use super::kinematics::{pair_motion, torque_unit};
+use super::particles::Particles;
+use crate::model::{
+    BondGeom, BondKinematics, BondState, BondStatus, LawParams, bond_law_with_shear_ratio,
+    rotate_onto_plane,
+};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Bonds created at start: pairs, constants, history and the per-step force buffer.
+#[derive(Clone, Debug, Default)]
+pub struct Bonds {
+    /// The two spheres of each bond, `i < j`, sorted.
+    pub pairs: Vec<[u32; 2]>,
+    pub geom: Vec<BondGeom>,
+    pub state: Vec<BondState>,
+    /// Force on particle i of the pair in the last evaluation [N].
+    pub force: Vec<DVec3>,
+    /// `d/(r_i + r_j)·n × F`: the torque on i is r_i times this, on j r_j times this.
+    pub(crate) torque_unit: Vec<DVec3>,
+}
+
+impl Bonds {
+    /// Fresh bonds (no history, no force) with these pairs and constants.
+    pub fn new(pairs: Vec<[u32; 2]>, geom: Vec<BondGeom>) -> Bonds {
+        let nb = pairs.len();
+        Bonds {
+            pairs,
+            geom,
+            state: vec![BondState::default(); nb],
+            force: vec![DVec3::ZERO; nb],
+            torque_unit: vec![DVec3::ZERO; nb],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+    /// (broken in tension, broken in shear).
+    pub fn broken_counts(&self) -> (usize, usize) {
+        let mut t = 0;
+        let mut s = 0;
+        for st in &self.state {
+            match st.status {
+                BondStatus::BrokenTension => t += 1,
+                BondStatus::BrokenShear => s += 1,
+                BondStatus::Intact => {}
+            }
+        }
+        (t, s)
+    }
+
+    /// Evaluate every bond once (§5–§8) into the per-bond buffers.
+    pub(crate) fn evaluate(&mut self, p: &Particles, law: &LawParams, dt: f64) {
+        let shear_ratio = law.shear_ratio();
+        let Bonds {
+            pairs,
+            geom,
+            state,
+            force,
+            torque_unit: tq,
+        } = self;
+        state
+            .par_iter_mut()
+            .zip(force.par_iter_mut())
+            .zip(tq.par_iter_mut())
+            .enumerate()
+            .for_each(|(b, ((s, f), t))| {
+                let [i, j] = pairs[b];
+                let (i, j) = (i as usize, j as usize);
+                let g = &geom[b];
+                let m = pair_motion(p, i, j, dt);
+                let mut st = *s;
+                st.shear_disp = rotate_onto_plane(st.shear_disp, m.n, m.twist);
+                let kin = BondKinematics {
+                    normal_disp: m.d - g.d0,
+                    normal_vel: m.normal_vel,
+                    shear_increment: m.shear_increment,
+                };
+                let (out, next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
+                *s = next;
+                let total = out.normal_total() * m.n + out.shear;
+                *f = total;
+                *t = torque_unit(&m, total);
+            });
+    }
+}
+
+/// CSR adjacency of a sorted pair list: for each particle its pair indices in pair order (which
+/// is also partner order), each as `index << 1 | side` (side 1: the particle is the pair's
+/// second), so a gather knows the force's sign without reading the pair.
+#[derive(Clone, Debug, Default)]
+pub struct Adjacency {
+    start: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl Adjacency {
+    /// The adjacency of `pairs` (sorted by (i, j)) over `n` particles.
+    pub fn of_pairs(n: usize, pairs: &[[u32; 2]]) -> Adjacency {
+        let mut start = vec![0u32; n + 1];
+        for &[i, j] in pairs {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![0u32; 2 * pairs.len()];
+        for (b, &[i, j]) in pairs.iter().enumerate() {
+            entries[fill[i as usize] as usize] = (b as u32) << 1;
+            fill[i as usize] += 1;
+            entries[fill[j as usize] as usize] = ((b as u32) << 1) | 1;
+            fill[j as usize] += 1;
+        }
+        Adjacency { start, entries }
+    }
+
+    /// `p`'s entries, `pair << 1 | side`.
+    #[inline]
+    pub fn entries(&self, p: usize) -> &[u32] {
+        &self.entries[self.start[p] as usize..self.start[p + 1] as usize]
+    }
+
+    /// The pairs of `p` (indices into the pair list), in partner order.
+    pub fn pairs_of(&self, p: usize) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.entries(p).iter().map(|&e| (e >> 1) as usize)
+    }
+
+    /// Whether `i` and `j` form one of the pairs.
+    pub fn connects(&self, pairs: &[[u32; 2]], i: usize, j: usize) -> bool {
+        self.entries(i)
+            .binary_search_by(|&e| {
+                let [a, c] = pairs[(e >> 1) as usize];
+                let partner = if a as usize == i { c } else { a };
+                partner.cmp(&(j as u32))
+            })
+            .is_ok()
+    }
+
+    /// Add the forces and torques of `p`'s pairs on `p` (radius `r`) to `f` and `t`, in
+    /// partner order: the sum is the same on any thread.
+    #[inline(always)]
+    pub(crate) fn gather(
+        &self,
+        p: usize,
+        r: f64,
+        force: &[DVec3],
+        tq: &[DVec3],
+        f: &mut DVec3,
+        t: &mut DVec3,
+    ) {
+        if self.start.is_empty() {
+            return;
+        }
+        for &e in self.entries(p) {
+            let b = (e >> 1) as usize;
+            if e & 1 == 0 {
+                *f += force[b];
+            } else {
+                *f -= force[b];
+            }
+            *t += r * tq[b];
+        }
+    }
+
+    /// Bytes held (capacity).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        (self.start.capacity() + self.entries.capacity()) * std::mem::size_of::<u32>()
+    }
+}

@@ -1,0 +1,128 @@
+//! What the rig imposes on the specimen: platens (rigid planes with a prescribed velocity), an
+//! optional smooth cell wall (the USC's cylinder) and a confining pressure on the lateral skin.
+//! The rig sets these between steps through [`Boundary`]'s methods; the time loop reads them.
+
+use glam::DVec3;
+
+/// A rigid plane (a platen) with prescribed velocity. `normal` points into the specimen.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlaneWall {
+    pub point: DVec3,
+    pub normal: DVec3,
+    pub velocity: DVec3,
+    /// Coulomb friction between sphere and platen [-].
+    pub friction: f64,
+}
+
+/// A fixed, smooth cylindrical wall around the z axis through `center` (the USC cell).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CylinderWall {
+    pub center: DVec3,
+    pub radius: f64,
+}
+
+/// Reactions the particles exert on the walls in the last step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WallReactions {
+    /// Force the particles push each plane with [N].
+    pub plane_force: [DVec3; 2],
+    /// Sum of the radial forces the particles push the cylinder with [N].
+    pub cylinder_radial: f64,
+}
+
+/// The most platens a rig can place.
+pub const MAX_PLATENS: usize = 2;
+
+/// Walls and confinement around the specimen.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Boundary {
+    pub(crate) planes: Vec<PlaneWall>,
+    /// Tangential spring of each particle against each platen [m].
+    pub(crate) plane_shear: Vec<[DVec3; MAX_PLATENS]>,
+    pub(crate) cylinder: Option<CylinderWall>,
+    /// Area each particle carries the confining pressure on (0 off the skin) [m²].
+    pub(crate) confinement_area: Vec<f64>,
+    /// Axis of the confinement (parallel to z) through this point.
+    pub(crate) confinement_center: DVec3,
+    /// Current confining pressure p_c [Pa].
+    pub(crate) confining_pressure: f64,
+}
+
+impl Boundary {
+    /// No walls and no pressure around `n` particles.
+    pub(crate) fn free(n: usize) -> Boundary {
+        Boundary {
+            planes: Vec::new(),
+            plane_shear: vec![[DVec3::ZERO; MAX_PLATENS]; n],
+            cylinder: None,
+            confinement_area: vec![0.0; n],
+            confinement_center: DVec3::ZERO,
+            confining_pressure: 0.0,
+        }
+    }
+
+    /// Place the platens (at most [`MAX_PLATENS`]).
+    pub fn set_platens(&mut self, planes: Vec<PlaneWall>) {
+        assert!(planes.len() <= MAX_PLATENS, "at most {MAX_PLATENS} platens");
+        self.planes = planes;
+    }
+
+    pub fn platens(&self) -> &[PlaneWall] {
+        &self.planes
+    }
+
+    /// Prescribe platen `k`'s velocity for the next steps.
+    pub fn set_platen_velocity(&mut self, k: usize, velocity: DVec3) {
+        self.planes[k].velocity = velocity;
+    }
+
+    pub fn set_cylinder(&mut self, wall: Option<CylinderWall>) {
+        self.cylinder = wall;
+    }
+
+    pub fn cylinder(&self) -> Option<CylinderWall> {
+        self.cylinder
+    }
+
+    /// The areas [m²] over which each particle carries the confining pressure, radially
+    /// toward the vertical axis through `center`.
+    pub fn set_confinement_areas(&mut self, areas: &[f64], center: DVec3) {
+        self.confinement_area.copy_from_slice(areas);
+        self.confinement_center = center;
+    }
+
+    /// The confining pressure p_c [Pa] for the next steps.
+    pub fn set_confining_pressure(&mut self, pressure: f64) {
+        self.confining_pressure = pressure;
+    }
+
+    pub fn confining_pressure(&self) -> f64 {
+        self.confining_pressure
+    }
+
+    /// Move the platens by their velocity over `dt`.
+    pub(crate) fn advance(&mut self, dt: f64) {
+        for w in &mut self.planes {
+            w.point += w.velocity * dt;
+        }
+    }
+
+    /// Bytes held (capacity).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.plane_shear.capacity() * std::mem::size_of::<[DVec3; MAX_PLATENS]>()
+            + self.confinement_area.capacity() * std::mem::size_of::<f64>()
+    }
+}
+
+/// The confining pressure's force on a skin sphere at `x`: p·A radially inward toward the
+/// axis through `center` (§10.1.1). Zero on the axis itself.
+#[inline(always)]
+pub(crate) fn confining_force(x: DVec3, center: DVec3, pressure: f64, area: f64) -> DVec3 {
+    let radial = DVec3::new(x.x - center.x, x.y - center.y, 0.0);
+    let rho = radial.length();
+    if rho > 0.0 {
+        (pressure * area / rho) * radial
+    } else {
+        DVec3::ZERO
+    }
+}

@@ -1,0 +1,454 @@
+//! The time loop: bonds, contacts, walls and central-difference integration (paper §3–§6).
+//!
+//! [`World::step`] reads as the paper: (1) the frictional-contact list, refreshed whenever a
+//! particle has moved more than half the Verlet skin (§4.3); (2) evaluate every bond once with
+//! the local constitutive law (§5–§8) into a per-bond force buffer; (3) the same for frictional
+//! contacts; (4) per particle, gather its interactions in a fixed order, add walls,
+//! confinement and the global damping (§6), and integrate (Eqs. 5–10); (5) move the platens.
+//!
+//! No step allocates (buffers are kept; only the rare contact refresh does) and no step
+//! depends on the thread count: each interaction is computed once and gathered per particle
+//! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
+
+use super::bonds::{Adjacency, Bonds};
+use super::boundary::{Boundary, MAX_PLATENS, WallReactions, confining_force};
+use super::contacts::Contacts;
+use super::particles::Particles;
+use super::settings::SolverSettings;
+use crate::model::wall::{
+    PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping, platen_contact,
+};
+use crate::model::{LawParams, reduced_mass};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Particles per chunk in the particle loop: fixes the order of every reduction.
+const CHUNK: usize = 1024;
+
+/// The run stopped because it went numerically unstable.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error("numerical instability at step {step} (t = {time:.3e} s): {reason}")]
+pub struct Instability {
+    pub step: u64,
+    pub time: f64,
+    pub reason: String,
+}
+
+/// Per-chunk partial results of the particle loop, reduced in chunk order.
+#[derive(Clone, Copy, Debug, Default)]
+struct Partial {
+    plane_force: [DVec3; MAX_PLATENS],
+    cylinder_radial: f64,
+    max_move2: f64,
+    max_speed: f64,
+    non_finite: bool,
+}
+
+/// The state of a simulation and the loop that advances it.
+#[derive(Clone, Debug)]
+pub struct World {
+    particles: Particles,
+    bonds: Bonds,
+    /// Bond adjacency: the bonds of each particle, sorted by partner.
+    bond_adjacency: Adjacency,
+    contacts: Contacts,
+    law: LawParams,
+    settings: SolverSettings,
+    boundary: Boundary,
+    reactions: WallReactions,
+    dt: f64,
+    time: f64,
+    step_count: u64,
+    partials: Vec<Partial>,
+    r_min: f64,
+}
+
+impl World {
+    /// Create the bonds (Eq. 16) and their constants (Eqs. 17, 21, 30) for a packing at rest.
+    pub fn new(particles: Particles, law: LawParams, settings: SolverSettings) -> World {
+        let n = particles.len();
+        let pairs = super::grid::bonded_pairs(
+            &particles.pos,
+            &particles.radius,
+            settings.interaction_range,
+        );
+        let model = settings.interface_model(&law);
+        let geom = pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (i, j) = (i as usize, j as usize);
+                // A bond's length is its initial centre distance d0 (Eq. 17).
+                let d0 = particles.pos[i].distance(particles.pos[j]);
+                model.interface(
+                    particles.radius[i],
+                    particles.radius[j],
+                    particles.mass[i],
+                    particles.mass[j],
+                    d0,
+                )
+            })
+            .collect();
+        let pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
+        let bond_adjacency = Adjacency::of_pairs(n, &pairs);
+        let r_min = particles
+            .radius
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let mut world = World {
+            bonds: Bonds::new(pairs, geom),
+            bond_adjacency,
+            contacts: Contacts::default(),
+            law,
+            settings,
+            boundary: Boundary::free(n),
+            reactions: WallReactions::default(),
+            dt: 0.0,
+            time: 0.0,
+            step_count: 0,
+            partials: Vec::new(),
+            r_min: if r_min.is_finite() { r_min } else { 0.0 },
+            particles,
+        };
+        world.refresh_contacts();
+        world.dt = world.critical_time_step() * settings.time_step_safety;
+        world
+    }
+
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// The particle state, to set initial conditions or a prescribed motion between steps.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    pub fn bonds(&self) -> &Bonds {
+        &self.bonds
+    }
+
+    /// The bonds' history, to set a state between steps (tests, restarts).
+    pub fn bonds_mut(&mut self) -> &mut Bonds {
+        &mut self.bonds
+    }
+
+    /// The frictional contacts between spheres that were never bonded.
+    pub fn contacts(&self) -> &Contacts {
+        &self.contacts
+    }
+
+    pub fn law(&self) -> &LawParams {
+        &self.law
+    }
+
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    pub fn boundary(&self) -> &Boundary {
+        &self.boundary
+    }
+
+    /// What the rig sets between steps: platens, cell wall, confinement.
+    pub fn boundary_mut(&mut self) -> &mut Boundary {
+        &mut self.boundary
+    }
+
+    /// Reactions of the walls in the last step.
+    pub fn reactions(&self) -> &WallReactions {
+        &self.reactions
+    }
+
+    /// Δt [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Set Δt [s] (positive and finite), e.g. a fraction of the critical step.
+    pub fn set_dt(&mut self, dt: f64) {
+        assert!(dt > 0.0 && dt.is_finite(), "the time step must be positive");
+        self.dt = dt;
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step_count
+    }
+
+    /// The bonds of particle `p` (indices into [`World::bonds`]), sorted by partner.
+    pub fn bonds_of(&self, p: usize) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.bond_adjacency.pairs_of(p)
+    }
+
+    /// Normal stiffness of a sphere against a rigid wall: the bond of Eq. 30 with the wall as
+    /// the other, rigid half, i.e. length r and area π r² [N/m].
+    fn wall_stiffness(&self, r: f64) -> f64 {
+        self.law.young_modulus * PI * r
+    }
+
+    /// Critical time step from each particle's own eigenproblem (Eqs. 12–14).
+    ///
+    /// For particle i the translational stiffness is Σ K_n over its bonds plus one wall, and
+    /// the rotational one Σ K_s·a² (a: the arm to the contact point). Neighbours can move in
+    /// opposition, which doubles the stiffness seen by i (the Gershgorin bound of the assembled
+    /// system), so ω_i² = 2·max(k_t/m_i, k_r/I_i). With damping, Eq. 13 applies with the largest
+    /// damping ratio ξ_ij = C_n/(2√(m_ij K_n)) among i's bonds.
+    pub fn critical_time_step(&self) -> f64 {
+        let p = &self.particles;
+        let ks_ratio = self.law.shear_ratio();
+        (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut kt = self.wall_stiffness(p.radius[i]);
+                let mut kr = 0.0;
+                let mut zeta: f64 = 0.0;
+                for b in self.bonds_of(i) {
+                    let g = &self.bonds.geom[b];
+                    let [a, c] = self.bonds.pairs[b];
+                    let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
+                    let arm = g.d0 * p.radius[i] / (ra + rc);
+                    kt += g.kn;
+                    kr += g.kn * ks_ratio * arm * arm;
+                    let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
+                    zeta = zeta.max(g.cn / (2.0 * (m_ij * g.kn).sqrt()));
+                }
+                zeta = zeta.max(self.settings.local_damping);
+                let omega2 = 2.0 * (kt / p.mass[i]).max(kr / p.inertia[i]);
+                2.0 / omega2.sqrt() * ((1.0 + zeta * zeta).sqrt() - zeta)
+            })
+            .reduce(|| f64::INFINITY, f64::min)
+    }
+
+    /// Rebuild the frictional-contact candidates (§4.3).
+    fn refresh_contacts(&mut self) {
+        let skin = self.settings.contact_skin * self.r_min;
+        let model = self.settings.interface_model(&self.law);
+        self.contacts.refresh(
+            &self.particles,
+            &self.bonds,
+            &self.bond_adjacency,
+            &model,
+            skin,
+        );
+    }
+
+    /// Evaluate every bond once (§5–§8) into the per-bond buffers.
+    pub fn evaluate_bonds(&mut self) {
+        self.bonds.evaluate(&self.particles, &self.law, self.dt);
+    }
+
+    /// Net force and torque of bonds and contacts on particle `p` from the last evaluation.
+    pub fn interaction_force(&self, p: usize) -> (DVec3, DVec3) {
+        let r = self.particles.radius[p];
+        let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+        self.bond_adjacency.gather(
+            p,
+            r,
+            &self.bonds.force,
+            &self.bonds.torque_unit,
+            &mut f,
+            &mut t,
+        );
+        let c = &self.contacts;
+        c.adjacency
+            .gather(p, r, &c.force, &c.torque_unit, &mut f, &mut t);
+        (f, t)
+    }
+
+    /// Advance one time step. On a non-finite state or a particle moving more than half the
+    /// smallest radius in one step, returns [`Instability`] and leaves the state as it was
+    /// computed (the caller keeps what it has written).
+    pub fn step(&mut self) -> Result<(), Instability> {
+        // (1) §4.3: the contact list is refreshed at the end of the previous step when
+        // someone used half the skin (below), so it is current here.
+        // (2)–(3) §5–§8: each interaction once.
+        self.bonds.evaluate(&self.particles, &self.law, self.dt);
+        self.contacts.evaluate(&self.particles, &self.law, self.dt);
+        // (4) §3.2, §6: gather, walls, confinement, damping, integration.
+        self.integrate_particles();
+        // (5) platens move after the forces at time n were taken.
+        self.boundary.advance(self.dt);
+        self.time += self.dt;
+        self.step_count += 1;
+
+        let mut acc = Partial::default();
+        for part in &self.partials {
+            acc.plane_force[0] += part.plane_force[0];
+            acc.plane_force[1] += part.plane_force[1];
+            acc.cylinder_radial += part.cylinder_radial;
+            acc.max_move2 = acc.max_move2.max(part.max_move2);
+            acc.max_speed = acc.max_speed.max(part.max_speed);
+            acc.non_finite |= part.non_finite;
+        }
+        self.reactions = WallReactions {
+            plane_force: acc.plane_force,
+            cylinder_radial: acc.cylinder_radial,
+        };
+        if acc.non_finite {
+            return Err(self.instability("a position or velocity became NaN or infinite"));
+        }
+        if acc.max_speed * self.dt > 0.5 * self.r_min {
+            return Err(self.instability(&format!(
+                "a particle moved {:.2e} m in one step, more than half the smallest radius \
+                 ({:.2e} m): the time step is too large for these stiffnesses",
+                acc.max_speed * self.dt,
+                self.r_min
+            )));
+        }
+        let skin = self.settings.contact_skin * self.r_min;
+        if 4.0 * acc.max_move2 > skin * skin {
+            self.refresh_contacts();
+        }
+        Ok(())
+    }
+
+    fn instability(&self, reason: &str) -> Instability {
+        Instability {
+            step: self.step_count,
+            time: self.time,
+            reason: reason.to_string(),
+        }
+    }
+
+    /// Per particle, in chunks of [`CHUNK`]: gather the interactions, add the walls (model
+    /// [`crate::model::wall`]), the confinement and the global damping, and integrate by
+    /// central differences.
+    fn integrate_particles(&mut self) {
+        let dt = self.dt;
+        let alpha_t = self.settings.global_damping_translation;
+        let alpha_r = self.settings.global_damping_rotation;
+        let xi = self.settings.local_damping;
+        let shear_ratio = self.law.shear_ratio();
+        let young = self.law.young_modulus;
+        let World {
+            particles,
+            bonds,
+            bond_adjacency,
+            contacts,
+            boundary,
+            partials,
+            ..
+        } = self;
+        let Particles {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            inertia,
+            ..
+        } = particles;
+        let (radius, mass, inertia) = (&*radius, &*mass, &*inertia);
+        let Boundary {
+            planes,
+            plane_shear,
+            cylinder,
+            confinement_area,
+            confinement_center,
+            confining_pressure,
+        } = boundary;
+        let planes = &*planes;
+        let cylinder = *cylinder;
+        let pressure = *confining_pressure;
+        let center = *confinement_center;
+        let (confinement_area, bonds, contacts) = (&*confinement_area, &*bonds, &*contacts);
+        let bond_adjacency = &*bond_adjacency;
+        pos.par_chunks_mut(CHUNK)
+            .zip(vel.par_chunks_mut(CHUNK))
+            .zip(omega.par_chunks_mut(CHUNK))
+            .zip(plane_shear.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, (((pos, vel), omega), pshear))| {
+                let mut part = Partial::default();
+                for k in 0..pos.len() {
+                    let i = c * CHUNK + k;
+                    let r = radius[i];
+                    let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+                    bond_adjacency.gather(i, r, &bonds.force, &bonds.torque_unit, &mut f, &mut t);
+                    contacts.adjacency.gather(
+                        i,
+                        r,
+                        &contacts.force,
+                        &contacts.torque_unit,
+                        &mut f,
+                        &mut t,
+                    );
+                    let x = pos[k];
+                    let v = vel[k];
+                    let w = omega[k];
+                    let sphere = SphereMotion {
+                        position: x,
+                        velocity: v,
+                        spin: w,
+                        radius: r,
+                        mass: mass[i],
+                    };
+                    let spring = WallSpring::of_sphere(young, r, xi, shear_ratio);
+                    for (wi, wall) in planes.iter().enumerate() {
+                        let plane = PlatenPlane {
+                            point: wall.point,
+                            normal: wall.normal,
+                            velocity: wall.velocity,
+                            friction: wall.friction,
+                        };
+                        match platen_contact(&sphere, &plane, &spring, pshear[k][wi], dt) {
+                            Some(contact) => {
+                                pshear[k][wi] = contact.shear_disp;
+                                f += contact.force;
+                                t += contact.torque;
+                                part.plane_force[wi] -= contact.force;
+                            }
+                            None => pshear[k][wi] = DVec3::ZERO,
+                        }
+                    }
+                    if let Some(cyl) = cylinder
+                        && let Some((fn_, e)) =
+                            cylinder_wall_contact(&sphere, cyl.center, cyl.radius, &spring)
+                    {
+                        f -= fn_ * e;
+                        part.cylinder_radial += fn_;
+                    }
+                    // Confining pressure on the skin: radially inward, p·A_i.
+                    let area = confinement_area[i];
+                    if area > 0.0 && pressure != 0.0 {
+                        f -= confining_force(x, center, pressure, area);
+                    }
+                    // §6, Eqs. 39–40: non-viscous global damping against the velocity.
+                    f -= global_damping(f, v, alpha_t);
+                    t -= global_damping(t, w, alpha_r);
+                    // §3.2, Eqs. 5–10: central differences.
+                    let v_new = v + f * (dt / mass[i]);
+                    let w_new = w + t * (dt / inertia[i]);
+                    let x_new = x + v_new * dt;
+                    vel[k] = v_new;
+                    omega[k] = w_new;
+                    pos[k] = x_new;
+                    // Squared speed here, one root per chunk below.
+                    let speed2 = v_new.length_squared();
+                    if !(speed2.is_finite() && x_new.is_finite() && w_new.is_finite()) {
+                        part.non_finite = true;
+                    }
+                    part.max_speed = part.max_speed.max(speed2);
+                    part.max_move2 = part
+                        .max_move2
+                        .max(x_new.distance_squared(contacts.ref_pos[i]));
+                }
+                part.max_speed = part.max_speed.sqrt();
+                part
+            })
+            .collect_into_vec(partials);
+    }
+}
+
+impl World {
+    pub(crate) fn bond_adjacency_bytes(&self) -> usize {
+        self.bond_adjacency.memory_bytes()
+    }
+}
