@@ -361,3 +361,144 @@ fn plastic_shear_reading_sets_the_shear_tangent_on_the_plastic_branch() {
     );
     assert!((unloading / (ks * du) - 1.0).abs() < 1e-9, "{unloading}");
 }
+
+/// The shear spring's increment over Δu (the factor g of the plastic-shear reading) of a bond
+/// along a normal path: compressed to each of `deltas` in turn (a leg of 200 steps), then one
+/// step a hair further (1e-6·`du`·1e3) that shears by `du`.
+fn shear_stiffness_along(p: &LawParams, g: &BondGeom, deltas: &[f64], du: f64) -> Vec<f64> {
+    let mut s = BondState::default();
+    let mut at = 0.0;
+    let mut out = Vec::new();
+    for &d in deltas {
+        for k in 1..=200 {
+            let (_, next) = bond_law(p, g, &s, &compressed(at + (d - at) * k as f64 / 200.0));
+            s = next;
+        }
+        at = d;
+        let before = s.shear_disp.x;
+        let (_, next) = bond_law(
+            p,
+            g,
+            &s,
+            &BondKinematics {
+                normal_disp: -(d + 1e-3 * du),
+                normal_vel: 0.0,
+                shear_increment: DVec3::new(du, 0.0, 0.0),
+            },
+        );
+        out.push((next.shear_disp.x - before) / du);
+        s = next;
+    }
+    out
+}
+
+#[test]
+fn the_persistent_reading_keeps_the_crushed_shear_stiffness_through_unload_and_reload() {
+    let mut p = cement();
+    let g = geom(&p);
+    let n1 = p.limit_compressive_stress[0] * g.area;
+    let n2 = p.limit_compressive_stress[1] * g.area;
+    let d1 = n1 / g.kn;
+    let d2 = d1 + (n2 - n1) * p.young_reduction[0] / g.kn;
+    let du = 1e-5 * d1;
+    // Elastic, loaded onto the second plastic branch, unloaded to half of it, reloaded
+    // below the largest compaction, then loaded past it.
+    let path = [0.5 * d1, 1.2 * d2, 0.6 * d2, 1.1 * d2, 1.3 * d2];
+    let yrc2 = 1.0 / p.young_reduction[1];
+
+    p.plastic_shear = PlasticShear::Persistent;
+    let g_ = shear_stiffness_along(&p, &g, &path, du);
+    for (got, want) in g_.iter().zip([1.0, yrc2, yrc2, yrc2, yrc2]) {
+        assert!((got - want).abs() < 1e-9, "persistent: {g_:?}");
+    }
+    // The plastic compaction tells the branch it was left on.
+    let s = pull(&p, &g, &linspace(0.0, -1.2 * d2, 400)).1;
+    assert_eq!(
+        tangent_at_plastic_compaction(&p, &g, s.plastic_compaction),
+        yrc2
+    );
+    assert_eq!(tangent_at_plastic_compaction(&p, &g, 0.0), 1.0);
+
+    // The authors' code: the branch's slope while loading on it (the steps that take the bond
+    // past its largest compaction), K_p/K_n0 = 1 below it.
+    p.plastic_shear = PlasticShear::Authors;
+    let a = shear_stiffness_along(&p, &g, &path, du);
+    for (got, want) in a.iter().zip([1.0, yrc2, 1.0, 1.0, yrc2]) {
+        assert!((got - want).abs() < 1e-9, "authors: {a:?}");
+    }
+}
+
+#[test]
+fn in_tension_the_authors_reading_scales_shear_by_the_intact_fraction() {
+    let mut p = cement();
+    p.plastic_shear = PlasticShear::Authors;
+    let g = geom(&p);
+    let u_l = p.tensile_strength * g.area / g.kn;
+    // Open the bond halfway along its softening branch: d_n = 0.5.
+    let u = u_l * (1.0 + 0.5 * p.softening_normal);
+    let (_, s) = pull(&p, &g, &linspace(0.0, u, 400));
+    assert!((s.damage_normal - 0.5).abs() < 1e-6, "{}", s.damage_normal);
+    let du = 1e-5 * u_l;
+    let (_, next) = bond_law(
+        &p,
+        &g,
+        &s,
+        &BondKinematics {
+            normal_disp: u,
+            normal_vel: 0.0,
+            shear_increment: DVec3::new(du, 0.0, 0.0),
+        },
+    );
+    assert!(((next.shear_disp.x - s.shear_disp.x) / du - 0.5).abs() < 1e-6);
+}
+
+#[test]
+fn a_shifted_envelope_starts_yielding_a_shift_later_and_is_fig_10_from_there() {
+    let p = cement();
+    let g = geom(&p);
+    let d1 = p.limit_compressive_stress[0] * g.area / g.kn;
+    let shift = 0.5 * d1;
+    // Unshifted it is Fig. 10 exactly.
+    for delta in [0.3 * d1, 1.5 * d1, 40.0 * d1] {
+        assert_eq!(
+            shifted_envelope_and_tangent(&p, &g, delta, 0.0),
+            compression_envelope_and_tangent(&p, &g, delta)
+        );
+    }
+    // Shifted: elastic until LCS1·Ā + K_n0·shift, then the branches from (shift, K_n0·shift).
+    let mut s = BondState {
+        envelope_shift: shift,
+        ..BondState::default()
+    };
+    for k in 1..=400 {
+        let (_, next) = bond_law(&p, &g, &s, &compressed(2.0 * d1 * k as f64 / 400.0));
+        s = next;
+    }
+    let (f, _) = bond_law(&p, &g, &s, &compressed(2.0 * d1));
+    let expected = g.kn * shift + compression_envelope(&p, &g, 2.0 * d1 - shift);
+    assert!((-f.normal_elastic - expected).abs() < 1e-9 * expected);
+    assert!(s.plastic_compaction > 0.0);
+    let (f, _) = bond_law(
+        &p,
+        &g,
+        &BondState {
+            envelope_shift: shift,
+            ..BondState::default()
+        },
+        &compressed(2.0 * d1),
+    );
+    // In one step from rest the same point: the return is exact.
+    assert!((-f.normal_elastic - expected).abs() < 1e-9 * expected);
+    // Below the shifted limit a bond stays elastic where Fig. 10 would have yielded it.
+    let (f, s1) = bond_law(
+        &p,
+        &g,
+        &BondState {
+            envelope_shift: shift,
+            ..BondState::default()
+        },
+        &compressed(1.4 * d1),
+    );
+    assert!((-f.normal_elastic - g.kn * 1.4 * d1).abs() < 1e-9 * g.kn * d1);
+    assert_eq!(s1.plastic_compaction, 0.0);
+}

@@ -9,8 +9,9 @@ pub mod specimen;
 pub mod units;
 
 pub use schema::{
-    AlphaSpec, ConfinementTransfer, CycleSpec, GeometrySpec, LcsRow, LoadingSpec, MaterialSpec,
-    ModelSpec, PackingSpec, Quantity, ReferenceSpec, Shape, SpecimenFile, TestKind,
+    AlphaSpec, BrazilianLoading, ConfinementTransfer, CycleSpec, GeometrySpec, LcsRow, LoadingSpec,
+    MaterialSpec, ModelSpec, PackingSpec, PlatenDrive, PlatenEnds, Quantity, ReferenceSpec, Shape,
+    SpecimenFile, TestKind,
 };
 pub use specimen::{AlphaMode, Specimen, SpecimenError, lcs_at_confinement};
 pub use units::{PSI, PressureUnit};

@@ -2,7 +2,7 @@
 //! keywords as enums (a misspelt keyword is refused by the parser, naming the allowed ones).
 
 use super::units::PSI;
-use crate::model::{DampingReading, FailureCriterion, PlasticShear};
+use crate::model::{DampingReading, FailureCriterion, HydrostaticStage, PlasticShear};
 use serde::{Deserialize, Serialize};
 
 /// The laboratory test a specimen file describes.
@@ -159,6 +159,11 @@ pub struct ModelSpec {
     /// "tangent" (also the shear stiffness follows E_T/E0, Eqs. 36 and 53).
     #[serde(default)]
     pub plastic_shear: PlasticShear,
+    /// How a triaxial's hydrostatic stage is modelled (§10.1.1): "plastic" (Fig. 10 from d0
+    /// throughout), "elastic" (stage (a) elastic) or "shifted-envelope" (stage (a) elastic,
+    /// Fig. 10 measured from the state at the start of stage (b)).
+    #[serde(default)]
+    pub hydrostatic_stage: HydrostaticStage,
 }
 
 impl Default for ModelSpec {
@@ -174,6 +179,7 @@ impl Default for ModelSpec {
             failure_criterion: FailureCriterion::default(),
             time_step_safety: d_safety(),
             plastic_shear: PlasticShear::default(),
+            hydrostatic_stage: HydrostaticStage::default(),
         }
     }
 }
@@ -277,6 +283,60 @@ pub enum ConfinementTransfer {
     Voronoi,
 }
 
+/// Which platens move (the paper does not say).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatenDrive {
+    /// The top platen moves, the bottom one is fixed (a loading piston, §10.1.1 step 6).
+    #[default]
+    Top,
+    /// Both move toward each other at half the speed each (the authors' test driver).
+    Symmetric,
+}
+
+/// How the platens hold the specimen's ends laterally.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatenEnds {
+    /// Coulomb friction `platen_friction` between spheres and platens.
+    #[default]
+    Friction,
+    /// The spheres within three radii of either end cannot move laterally (fully rough
+    /// platens: the authors' test driver fixes their lateral velocity).
+    Fixed,
+}
+
+/// How a Brazilian disc is loaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BrazilianLoading {
+    /// Two flat steel platens (the paper's DEM).
+    #[default]
+    Flat,
+    /// Curved steel jaws of radius 1.5 × the disc's radius (ISRM suggested method), their arc
+    /// spanning ±`jaw_half_angle_deg` about the loading axis.
+    CurvedJaws,
+    /// Flat platens on bearing strips (ASTM C496): strips `strip_width_ratio` × D wide,
+    /// `strip_thickness_mm` thick, of modulus `strip_modulus_gpa`, in series with the spheres.
+    BearingStrips,
+}
+
+fn d_jaw_ratio() -> f64 {
+    1.5
+}
+fn d_jaw_angle() -> f64 {
+    30.0
+}
+fn d_strip_width() -> f64 {
+    1.0 / 6.0
+}
+fn d_strip_thickness() -> f64 {
+    3.2
+}
+fn d_strip_modulus() -> f64 {
+    0.5
+}
+
 /// Loading programme.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -302,6 +362,30 @@ pub struct LoadingSpec {
     /// "projected-area" (π r_i² p_c scaled to the lateral area, §10.1.1) or "voronoi".
     #[serde(default)]
     pub confinement_transfer: ConfinementTransfer,
+    /// "top" (the top platen moves) or "symmetric" (both, at half the speed).
+    #[serde(default)]
+    pub platen_drive: PlatenDrive,
+    /// "friction" (`platen_friction`) or "fixed" (the end spheres held laterally).
+    #[serde(default)]
+    pub platen_ends: PlatenEnds,
+    /// BTS only: "flat", "curved-jaws" (ISRM) or "bearing-strips" (ASTM C496).
+    #[serde(default)]
+    pub brazilian_loading: BrazilianLoading,
+    /// Curved jaws: their radius over the disc's (ISRM: 1.5).
+    #[serde(default = "d_jaw_ratio")]
+    pub jaw_radius_ratio: f64,
+    /// Curved jaws: half the angle their arc spans, seen from its centre [°].
+    #[serde(default = "d_jaw_angle")]
+    pub jaw_half_angle_deg: f64,
+    /// Bearing strips: width over the disc's diameter (ASTM C496: 25 mm on 150 mm).
+    #[serde(default = "d_strip_width")]
+    pub strip_width_ratio: f64,
+    /// Bearing strips: thickness [mm] (ASTM C496: 3.2 mm plywood).
+    #[serde(default = "d_strip_thickness")]
+    pub strip_thickness_mm: f64,
+    /// Bearing strips: Young modulus across the strip [GPa] (plywood: about 0.5).
+    #[serde(default = "d_strip_modulus")]
+    pub strip_modulus_gpa: f64,
     #[serde(default)]
     pub cycles: Vec<CycleSpec>,
 }

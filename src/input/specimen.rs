@@ -526,6 +526,15 @@ fn check_loading(c: &Checker, file: &SpecimenFile) -> Result<f64, SpecimenError>
                 within(0.0, 1.0),
             ),
             ("platen_friction", l.platen_friction, within(0.0, 10.0)),
+            ("jaw_radius_ratio", l.jaw_radius_ratio, above(1.0, 10.0)),
+            ("jaw_half_angle_deg", l.jaw_half_angle_deg, above(0.0, 90.0)),
+            ("strip_width_ratio", l.strip_width_ratio, above(0.0, 1.0)),
+            (
+                "strip_thickness_mm",
+                l.strip_thickness_mm,
+                above(0.0, 100.0),
+            ),
+            ("strip_modulus_gpa", l.strip_modulus_gpa, above(0.0, 1000.0)),
         ],
     )?;
     let mut last = 0.0;

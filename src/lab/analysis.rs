@@ -193,3 +193,69 @@ mod tests {
         assert_eq!(axial_ratio(&[], 10.0), None);
     }
 }
+
+/// Where the bonds sit on Fig. 10 now: counts by the normal stress F/Ā of each bond against
+/// LCS1–3 (intact and broken bonds in compression alike), bonds in tension, broken bonds, and
+/// those that yielded at some point (δ_p > 0). The uniaxial strain test's study of what carries
+/// the load after first yield (issue of the USC plateau).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct BranchCensus {
+    pub bonds: usize,
+    /// Intact bonds carrying tension.
+    pub tension: usize,
+    /// Compressed below LCS1 (the elastic line, or unloaded below it).
+    pub below_lcs1: usize,
+    /// Compressed between LCS1 and LCS2, LCS2 and LCS3, above LCS3.
+    pub lcs1_to_lcs2: usize,
+    pub lcs2_to_lcs3: usize,
+    pub above_lcs3: usize,
+    pub broken: usize,
+    /// Bonds with plastic compaction: they reached the envelope beyond LCS1 at some point.
+    pub yielded: usize,
+}
+
+/// The census of a world's bonds (one pass; summed in bond order).
+pub fn branch_census(world: &World) -> BranchCensus {
+    let law = world.law();
+    let (p, b) = (world.particles(), world.bonds());
+    let mut c = BranchCensus {
+        bonds: b.len(),
+        ..BranchCensus::default()
+    };
+    for k in 0..b.len() {
+        let [i, j] = b.pairs[k];
+        let g = &b.geom[k];
+        let s = &b.state[k];
+        let d = p.pos[i as usize].distance(p.pos[j as usize]);
+        let cohesive = !s.status.is_broken();
+        let normal = crate::model::normal_law(
+            law,
+            g,
+            s.plastic_compaction,
+            s.damage_normal,
+            s.envelope_shift,
+            d - g.d0,
+            cohesive,
+        );
+        if !cohesive {
+            c.broken += 1;
+        }
+        if s.plastic_compaction > 0.0 {
+            c.yielded += 1;
+        }
+        let stress = -normal.force / g.area;
+        let lcs = law.limit_compressive_stress;
+        if normal.force > 0.0 {
+            c.tension += 1;
+        } else if stress < lcs[0] {
+            c.below_lcs1 += usize::from(cohesive || normal.force < 0.0);
+        } else if stress < lcs[1] {
+            c.lcs1_to_lcs2 += 1;
+        } else if stress < lcs[2] {
+            c.lcs2_to_lcs3 += 1;
+        } else {
+            c.above_lcs3 += 1;
+        }
+    }
+    c
+}

@@ -22,7 +22,8 @@ pub mod summary;
 pub mod validate;
 
 pub use analysis::{
-    ORIENTATION_BINS, OrientationBin, axial_ratio, orientation_study, secant_elastic,
+    BranchCensus, ORIENTATION_BINS, OrientationBin, axial_ratio, branch_census, orientation_study,
+    secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
 pub use programme::{Peak, Programme, Stage};

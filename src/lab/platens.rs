@@ -1,11 +1,13 @@
 //! The two platens of a rig and the gauges on the specimen: where the platens are placed,
 //! how far apart they are, the load they carry, and the radial strain at mid-height.
 
+use crate::input::PlatenDrive;
+use crate::model::wall::PlatenShape;
 use crate::solver::{PlaneWall, World};
 use glam::DVec3;
 
-/// Two rigid platens facing each other along `axis`: index 0 the bottom one (fixed), index 1
-/// the top one (driven).
+/// Two rigid platens facing each other along `axis`: index 0 the bottom one, index 1 the top
+/// one; the top one driven, or both at half the speed.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Platens {
     /// Loading axis: z for cylinders, y for the Brazilian disc.
@@ -14,14 +16,23 @@ pub struct Platens {
     initial_length: f64,
     /// Gap at the start of the current stage [m]: the axial strain is measured from here.
     reference_length: f64,
-    /// Driven platen speed [m/s].
+    /// Loading speed: the rate at which the gap closes [m/s].
     speed: f64,
+    drive: PlatenDrive,
 }
 
 impl Platens {
-    /// Place the platens touching the outermost spheres along `axis`, with sphere–platen
-    /// friction `friction`, to be driven at `strain_rate` × the initial gap.
-    pub fn place(world: &mut World, axis: DVec3, friction: f64, strain_rate: f64) -> Platens {
+    /// Place the platens (faces `shapes`: bottom, top) touching the outermost spheres along
+    /// `axis`, with sphere–platen friction `friction`, to close the gap at `strain_rate` × the
+    /// initial gap.
+    pub fn place(
+        world: &mut World,
+        axis: DVec3,
+        friction: f64,
+        strain_rate: f64,
+        drive: PlatenDrive,
+        shapes: [PlatenShape; 2],
+    ) -> Platens {
         let p = world.particles();
         let lo = (0..p.len())
             .map(|i| p.pos[i].dot(axis) - p.radius[i])
@@ -35,12 +46,14 @@ impl Platens {
                 normal: axis,
                 velocity: DVec3::ZERO,
                 friction,
+                shape: shapes[0],
             },
             PlaneWall {
                 point: axis * hi,
                 normal: -axis,
                 velocity: DVec3::ZERO,
                 friction,
+                shape: shapes[1],
             },
         ]);
         let initial_length = hi - lo;
@@ -49,6 +62,7 @@ impl Platens {
             initial_length,
             reference_length: initial_length,
             speed: strain_rate * initial_length,
+            drive,
         }
     }
 
@@ -60,9 +74,18 @@ impl Platens {
         self.initial_length
     }
 
-    /// The driven platen's loading speed [m/s].
+    /// The loading speed: the rate at which the gap closes [m/s].
     pub fn speed(&self) -> f64 {
         self.speed
+    }
+
+    /// Where the platens are along the axis now: (bottom, top) [m].
+    pub fn positions(&self, world: &World) -> (f64, f64) {
+        let planes = world.boundary().platens();
+        (
+            planes[0].point.dot(self.axis),
+            planes[1].point.dot(self.axis),
+        )
     }
 
     /// The platens' distance now [m].
@@ -87,9 +110,25 @@ impl Platens {
         0.5 * (-r.plane_force[0].dot(self.axis) + r.plane_force[1].dot(self.axis))
     }
 
-    /// Drive the top platen at `velocity` along the axis (negative: toward the bottom one).
-    pub fn set_velocity(&self, world: &mut World, velocity: DVec3) {
-        world.boundary_mut().set_platen_velocity(1, velocity);
+    /// Close the gap at `approach` [m/s] (negative: open it): the top platen alone, or both at
+    /// half the speed.
+    pub fn drive(&self, world: &mut World, approach: f64) {
+        let b = world.boundary_mut();
+        match self.drive {
+            PlatenDrive::Top => b.set_platen_velocity(1, -approach * self.axis),
+            PlatenDrive::Symmetric => {
+                let half = 0.5 * approach;
+                b.set_platen_velocity(0, half * self.axis);
+                b.set_platen_velocity(1, -half * self.axis);
+            }
+        }
+    }
+
+    /// Hold both platens still.
+    pub fn stop(&self, world: &mut World) {
+        let b = world.boundary_mut();
+        b.set_platen_velocity(0, DVec3::ZERO);
+        b.set_platen_velocity(1, DVec3::ZERO);
     }
 }
 

@@ -1,7 +1,9 @@
 //! One bond: its constants, its history and the full law of §5–§8 (normal, then shear, then
 //! the local viscous force).
 
-use super::normal::{linear_softening_damage, normal_law, secant_factor};
+use super::normal::{
+    linear_softening_damage, normal_law, secant_factor, tangent_at_plastic_compaction,
+};
 use super::params::{LawParams, PlasticShear};
 use super::shear::{coulomb_cap, shear_strength};
 use glam::DVec3;
@@ -50,6 +52,11 @@ pub struct BondState {
     pub damage_normal: f64,
     /// Shear damage d_s ∈ [0, 1] (Eq. 49b); never decreases.
     pub damage_shear: f64,
+    /// Compaction by which the envelope of Fig. 10 is shifted [m]: 0 unless a triaxial's
+    /// hydrostatic stage is read as `HydrostaticStage::ShiftedEnvelope`.
+    pub envelope_shift: f64,
+    /// The step at which the bond broke (0 while intact): for crack patterns over time.
+    pub broken_step: u32,
     pub status: BondStatus,
 }
 
@@ -103,6 +110,36 @@ pub fn bond_law(
     bond_law_with_shear_ratio(p, p.shear_ratio(), g, state, kin)
 }
 
+/// The factor g of [`PlasticShear`] for an intact bond this step: `next` its history after the
+/// normal law (plastic compaction, normal damage), `normal_disp` its opening from d0
+/// (compression ≤ 0), `tangent_ratio` E_T/E0 of this step's normal law (1 unless loading on a
+/// plastic branch).
+#[inline(always)]
+pub fn shear_degradation(
+    p: &LawParams,
+    g: &BondGeom,
+    next: &BondState,
+    normal_disp: f64,
+    tangent_ratio: f64,
+) -> f64 {
+    let (plastic_compaction, damage_normal) = (next.plastic_compaction, next.damage_normal);
+    let compressed = normal_disp <= 0.0;
+    match p.plastic_shear {
+        PlasticShear::StrengthOnly => 1.0,
+        PlasticShear::Tangent => tangent_ratio,
+        PlasticShear::Authors if compressed => tangent_ratio,
+        PlasticShear::Authors => 1.0 - damage_normal,
+        PlasticShear::Persistent => {
+            let crushed = tangent_at_plastic_compaction(p, g, plastic_compaction);
+            if compressed {
+                crushed
+            } else {
+                crushed * (1.0 - damage_normal)
+            }
+        }
+    }
+}
+
 /// [`bond_law`] with K_s/K_n = 1/(2(1 + ν)) (Eq. 36) computed once by the caller: the step
 /// loop hoists that division out of its bond pass.
 #[inline(always)]
@@ -121,6 +158,7 @@ pub fn bond_law_with_shear_ratio(
         g,
         state.plastic_compaction,
         state.damage_normal,
+        state.envelope_shift,
         kin.normal_disp,
         cohesive,
     );
@@ -129,13 +167,17 @@ pub fn bond_law_with_shear_ratio(
     if cohesive && next.damage_normal >= 1.0 {
         next.status = BondStatus::BrokenTension;
     }
-    // The spring displacement is F_s/K_s of the undamaged spring: on the plastic branch with
-    // `PlasticShear::Tangent` the increment is taken at the tangent stiffness.
-    let shear_disp = match p.plastic_shear {
-        PlasticShear::Tangent if normal.tangent_ratio < 1.0 => {
-            state.shear_disp + normal.tangent_ratio * kin.shear_increment
-        }
-        _ => state.shear_disp + kin.shear_increment,
+    // The spring displacement is F_s/K_s of the undamaged spring: a reading of §8 that
+    // degrades the shear stiffness takes the increment at g·K_s.
+    let factor = if cohesive {
+        shear_degradation(p, g, &next, kin.normal_disp, normal.tangent_ratio)
+    } else {
+        1.0
+    };
+    let shear_disp = if factor < 1.0 {
+        state.shear_disp + factor * kin.shear_increment
+    } else {
+        state.shear_disp + kin.shear_increment
     };
     let compressive = (-normal.force).max(0.0);
     let shear;

@@ -31,13 +31,14 @@ pub mod shear;
 pub mod wall;
 
 pub use bond::{
-    BondForce, BondGeom, BondKinematics, BondState, BondStatus, bond_law, bond_law_with_shear_ratio,
+    BondForce, BondGeom, BondKinematics, BondState, BondStatus, bond_law,
+    bond_law_with_shear_ratio, shear_degradation,
 };
 pub use contact::contact_law;
 pub use normal::{
     NormalOutcome, compression_envelope, compression_envelope_and_tangent, linear_softening_damage,
-    normal_law, secant_factor,
+    normal_law, secant_factor, shifted_envelope_and_tangent, tangent_at_plastic_compaction,
 };
 pub use pair::{InterfaceModel, reduced_mass};
-pub use params::{DampingReading, FailureCriterion, LawParams, PlasticShear};
+pub use params::{DampingReading, FailureCriterion, HydrostaticStage, LawParams, PlasticShear};
 pub use shear::{coulomb_cap, rotate_onto_plane, shear_strength};

@@ -68,6 +68,49 @@ pub fn compression_envelope_and_tangent(p: &LawParams, g: &BondGeom, delta: f64)
     )
 }
 
+/// The envelope of Fig. 10 shifted by `shift` ≥ 0 along the compaction: the elastic line up to
+/// δ = shift + LCS1·Ā/K_n0, then Fig. 10's branches measured from (shift, K_n0·shift). With
+/// `shift` the compaction a bond had at the start of a triaxial's axial stage, this is "the
+/// envelope measured from the state at the start of stage (b)" (§10.1.1; see
+/// [`HydrostaticStage::ShiftedEnvelope`](super::HydrostaticStage)). `shift = 0` is Fig. 10
+/// itself, to the bit.
+#[inline(always)]
+pub fn shifted_envelope_and_tangent(
+    p: &LawParams,
+    g: &BondGeom,
+    delta: f64,
+    shift: f64,
+) -> (f64, f64) {
+    let (envelope, tangent) = compression_envelope_and_tangent(p, g, delta - shift);
+    (g.kn * shift + envelope, tangent)
+}
+
+/// E_T/E0 of the branch of Fig. 10 on which a bond with plastic compaction δ_p last loaded
+/// (Eq. 53): δ_p = δ − F(δ)/K_n0 grows along the envelope, so it tells the largest compaction's
+/// branch without storing that compaction. 1 for a bond that never yielded.
+pub fn tangent_at_plastic_compaction(p: &LawParams, g: &BondGeom, plastic_compaction: f64) -> f64 {
+    if plastic_compaction <= 0.0 {
+        return 1.0;
+    }
+    let kn = g.kn;
+    let n = [
+        p.limit_compressive_stress[0] * g.area,
+        p.limit_compressive_stress[1] * g.area,
+        p.limit_compressive_stress[2] * g.area,
+    ];
+    let d1 = n[0] / kn;
+    let d2 = d1 + (n[1] - n[0]) / (kn / p.young_reduction[0]);
+    let d3 = d2 + (n[2] - n[1]) / (kn / p.young_reduction[1]);
+    // δ_p at the start of the second and third plastic branches.
+    if plastic_compaction <= d2 - n[1] / kn {
+        1.0 / p.young_reduction[0]
+    } else if plastic_compaction <= d3 - n[2] / kn {
+        1.0 / p.young_reduction[1]
+    } else {
+        1.0 / p.young_reduction[2]
+    }
+}
+
 /// Result of the normal law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NormalOutcome {
@@ -95,12 +138,16 @@ pub struct NormalOutcome {
 /// Damage in tension does not soften compression: a closed crack transmits compression with the
 /// undamaged stiffness (unilateral damage), which is the physically sound reading of Fig. 8
 /// where damage is drawn on the tensile branch only.
+///
+/// `envelope_shift` moves the envelope along the compaction ([`shifted_envelope_and_tangent`]);
+/// 0 for Fig. 10 as drawn.
 #[inline(always)]
 pub fn normal_law(
     p: &LawParams,
     g: &BondGeom,
     plastic_compaction: f64,
     damage_normal: f64,
+    envelope_shift: f64,
     normal_disp: f64,
     cohesive: bool,
 ) -> NormalOutcome {
@@ -108,9 +155,10 @@ pub fn normal_law(
     let delta_e = delta - plastic_compaction;
     if delta_e >= 0.0 {
         let trial = g.kn * delta_e;
-        // Below LCS1·Ā the trial cannot exceed the envelope (which is ≥ min(K_n0·δ, LCS1·Ā)
-        // and δ ≥ δ_e): skip evaluating it. Same result, fewer flops on the common path.
-        if trial <= p.limit_compressive_stress[0] * g.area {
+        // Below LCS1·Ā (plus the shift's force) the trial cannot exceed the envelope (which
+        // is ≥ min(K_n0·δ, LCS1·Ā + K_n0·shift) and δ ≥ δ_e): skip evaluating it. Same result,
+        // fewer flops on the common path.
+        if trial <= p.limit_compressive_stress[0] * g.area + g.kn * envelope_shift {
             return NormalOutcome {
                 force: -trial,
                 plastic_compaction,
@@ -118,7 +166,7 @@ pub fn normal_law(
                 tangent_ratio: 1.0,
             };
         }
-        let (envelope, tangent_ratio) = compression_envelope_and_tangent(p, g, delta);
+        let (envelope, tangent_ratio) = shifted_envelope_and_tangent(p, g, delta, envelope_shift);
         if trial > envelope {
             NormalOutcome {
                 force: -envelope,

@@ -14,7 +14,7 @@ pub enum FailureCriterion {
 }
 
 /// Material constants of the model, SI units (Tables 2–6 of the paper).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LawParams {
     /// E0, Young modulus at the onset of the uniaxial compression test [Pa] (Eqs. 23, 30).
     pub young_modulus: f64,
@@ -43,19 +43,46 @@ pub struct LawParams {
     pub plastic_shear: PlasticShear,
 }
 
-/// The two readings of §8's coupling of compressive plasticity to shear.
+/// The readings of §8's coupling of compressive plasticity to shear ("plasticity effects in
+/// the normal compressive direction also affect the evolution of the tangential forces"). Each
+/// scales the shear increments of an intact bond by a factor g ≤ 1 (the spring stays the
+/// undamaged one: F_s = K_s^d·u_s with u_s += g·Δu_s, Eqs. 35–36 with K_s·g).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlasticShear {
     /// Through the strength only: 𝓕_s = τ_f·Ā + μ1·|F_nc| (Eq. 42) with the plastic F_nc;
-    /// the shear spring keeps K_s = K_n0/(2(1+ν)).
+    /// the shear spring keeps K_s = K_n0/(2(1+ν)): g = 1.
     #[default]
     StrengthOnly,
-    /// Also through the stiffness: while the bond loads on the plastic branch of Fig. 10 the
-    /// shear increments see the tangent K_s·E_T/E0, i.e. Eq. 36 with K_n the tangent K_Tn of
-    /// Eq. 53 (a crushed interface stiffens in shear no more than in compression). This is how
-    /// the authors' later code (KRATOS DEM_Dempack) degrades its tangential stiffness.
+    /// Also through the stiffness, on the steps that load on a plastic branch of Fig. 10:
+    /// g = E_T/E0 (Eq. 36 with K_n the tangent K_Tn of Eq. 53), 1 otherwise.
     Tangent,
+    /// The authors' code (KRATOS `DEM_Dempack`): a degradation factor kept per bond, the
+    /// branch's slope over K_n0 while the bond loads on the envelope, the plastic unloading
+    /// slope over K_n0 below its largest compaction (1: the paper unloads with K_n0, Eq. 52b),
+    /// and 1 − d_n while the bond is open (in tension from d0).
+    Authors,
+    /// The tangent at the largest compaction reached, kept through unloading and reloading
+    /// (a crushed interface stays crushed), times 1 − d_n while the bond is open.
+    Persistent,
+}
+
+/// How a triaxial's hydrostatic stage (a) is modelled (§10.1.1: "an average Young modulus
+/// (deduced from the uniaxial strain compaction test) was chosen for modelling the hydrostatic
+/// compaction of the sample during the application of the confining pressure", the goal being
+/// "the structural behaviour of the sample during the axial compression phase").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HydrostaticStage {
+    /// The full law of Fig. 10, from d0, in both stages.
+    #[default]
+    Plastic,
+    /// Stage (a) elastic (no plasticity, no damage, E0: the files give no other modulus),
+    /// then Fig. 10 from d0 in stage (b).
+    Elastic,
+    /// Stage (a) elastic, then Fig. 10 measured from each bond's state at the start of
+    /// stage (b): its envelope shifted by the compaction the hydrostatic stage gave it.
+    ShiftedEnvelope,
 }
 
 impl LawParams {
@@ -63,6 +90,17 @@ impl LawParams {
     #[inline]
     pub fn shear_ratio(&self) -> f64 {
         1.0 / (2.0 * (1.0 + self.poisson_ratio))
+    }
+
+    /// The same material, linear elastic: no limit in compression, tension or shear (the
+    /// stiffnesses stay E0's).
+    pub fn elastic(&self) -> LawParams {
+        LawParams {
+            tensile_strength: f64::INFINITY,
+            shear_strength: f64::INFINITY,
+            limit_compressive_stress: [f64::INFINITY; 3],
+            ..*self
+        }
     }
 }
 

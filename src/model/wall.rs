@@ -112,6 +112,87 @@ pub fn platen_contact(
     })
 }
 
+/// The shape of a platen's face.
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub enum PlatenShape {
+    /// A flat steel platen.
+    #[default]
+    Flat,
+    /// A curved steel jaw (the ISRM Brazilian test): a concave cylinder of `radius` whose axis
+    /// is `axis`, its apex at the platen's point, its arc spanning ±`half_angle` [rad] about
+    /// the normal as seen from the jaw's centre of curvature.
+    CurvedJaw {
+        radius: f64,
+        axis: DVec3,
+        half_angle: f64,
+    },
+    /// A flat platen on a compliant bearing strip (ASTM C496) `half_width` to either side of
+    /// the platen's point along `lateral`, of stiffness `stiffness_per_area` = E_strip/t_strip
+    /// [Pa/m] in series with each sphere's half-bond.
+    Strip {
+        half_width: f64,
+        lateral: DVec3,
+        stiffness_per_area: f64,
+    },
+}
+
+/// A sphere against a platen of any [`PlatenShape`]: the flat platen's law on the face's
+/// local tangent plane. `None` out of touch (or beyond a jaw's arc or a strip's width).
+#[inline(always)]
+pub fn shaped_platen_contact(
+    sphere: &SphereMotion,
+    plane: &PlatenPlane,
+    shape: &PlatenShape,
+    spring: &WallSpring,
+    shear_disp: DVec3,
+    dt: f64,
+) -> Option<WallContact> {
+    match *shape {
+        PlatenShape::Flat => platen_contact(sphere, plane, spring, shear_disp, dt),
+        PlatenShape::CurvedJaw {
+            radius,
+            axis,
+            half_angle,
+        } => {
+            // The centre of curvature lies on the specimen's side, a radius from the apex.
+            let centre = plane.point + plane.normal * radius;
+            let d = sphere.position - centre;
+            let radial = d - d.dot(axis) * axis;
+            let rho = radial.length();
+            if rho <= 0.0 {
+                return None;
+            }
+            let e = radial / rho;
+            // Beyond the jaw's arc the face ends.
+            if e.dot(-plane.normal) < half_angle.cos() {
+                return None;
+            }
+            let local = PlatenPlane {
+                point: centre + e * radius,
+                normal: -e,
+                ..*plane
+            };
+            platen_contact(sphere, &local, spring, shear_disp, dt)
+        }
+        PlatenShape::Strip {
+            half_width,
+            lateral,
+            stiffness_per_area,
+        } => {
+            if (sphere.position - plane.point).dot(lateral).abs() > half_width {
+                return None;
+            }
+            let r = sphere.radius;
+            let strip = stiffness_per_area * std::f64::consts::PI * r * r;
+            let series = WallSpring {
+                stiffness: spring.stiffness * strip / (spring.stiffness + strip),
+                ..*spring
+            };
+            platen_contact(sphere, plane, &series, shear_disp, dt)
+        }
+    }
+}
+
 /// A smooth, fixed cylindrical wall around the z axis through `center` (the USC cell, radius
 /// `radius`): compression-only normal force K·overlap plus damping against the outward
 /// velocity, no friction. Returns the force's magnitude and its outward radial direction
@@ -245,6 +326,66 @@ mod tests {
             ..s
         };
         assert!(cylinder_wall_contact(&inside, DVec3::ZERO, 10e-3, &k).is_none());
+    }
+
+    #[test]
+    fn a_curved_jaw_pushes_toward_its_centre_of_curvature_within_its_arc() {
+        let k = spring(0.0);
+        // A jaw of radius 15 mm whose apex is at the origin, facing +y (a bottom jaw).
+        let jaw = PlatenShape::CurvedJaw {
+            radius: 15e-3,
+            axis: DVec3::Z,
+            half_angle: 30f64.to_radians(),
+        };
+        let plane = PlatenPlane {
+            normal: DVec3::Y,
+            ..floor(0.0)
+        };
+        // A sphere 20° off the apex, seen from the centre (0, 15 mm), overlapping by 0.1 mm.
+        let a = 20f64.to_radians();
+        let centre = DVec3::new(0.0, 15e-3, 0.0);
+        let dir = DVec3::new(a.sin(), -a.cos(), 0.0);
+        let s = SphereMotion {
+            position: centre + dir * (15e-3 - 1e-3 + 0.1e-3),
+            ..sphere_at(0.0, DVec3::ZERO, DVec3::ZERO)
+        };
+        let c = shaped_platen_contact(&s, &plane, &jaw, &k, DVec3::ZERO, 1e-8).unwrap();
+        let expected = 3.8e9 * std::f64::consts::PI * 1e-3 * 0.1e-3;
+        assert!((c.force.length() - expected).abs() < 1e-6 * expected);
+        assert!(
+            (c.force.normalize() + dir).length() < 1e-9,
+            "toward the centre"
+        );
+        // 40° off the apex the 30° jaw has ended.
+        let b = 40f64.to_radians();
+        let beyond = SphereMotion {
+            position: centre + DVec3::new(b.sin(), -b.cos(), 0.0) * (15e-3 - 0.9e-3),
+            ..s
+        };
+        assert!(shaped_platen_contact(&beyond, &plane, &jaw, &k, DVec3::ZERO, 1e-8).is_none());
+    }
+
+    #[test]
+    fn a_bearing_strip_is_a_softer_spring_in_series_and_only_as_wide_as_the_strip() {
+        let k = spring(0.0);
+        let strip = PlatenShape::Strip {
+            half_width: 2e-3,
+            lateral: DVec3::X,
+            stiffness_per_area: 0.5e9 / 3.2e-3,
+        };
+        let s = sphere_at(0.9e-3, DVec3::ZERO, DVec3::ZERO);
+        let c = shaped_platen_contact(&s, &floor(0.0), &strip, &k, DVec3::ZERO, 1e-8).unwrap();
+        let k_sphere = 3.8e9 * std::f64::consts::PI * 1e-3;
+        let k_strip = 0.5e9 / 3.2e-3 * std::f64::consts::PI * 1e-6;
+        let series = k_sphere * k_strip / (k_sphere + k_strip);
+        assert!((c.force.z - series * 0.1e-3).abs() < 1e-9 * c.force.z);
+        let outside = SphereMotion {
+            position: DVec3::new(3e-3, 0.0, 0.9e-3),
+            ..s
+        };
+        assert!(
+            shaped_platen_contact(&outside, &floor(0.0), &strip, &k, DVec3::ZERO, 1e-8).is_none()
+        );
     }
 
     #[test]

@@ -7,7 +7,11 @@ use super::csv::CsvWriter;
 use super::frame::Frame;
 use super::plot::session_curve;
 use super::render::{ColorField, RenderOptions, axial_section, default_view, render};
-use crate::lab::axial_ratio;
+use crate::lab::{axial_ratio, branch_census};
+
+/// The header of the `census` CSV.
+pub const CENSUS_HEADER: &str = "step,axial_strain,axial_stress_mpa,lateral_stress_mpa,\
+lateral_to_axial,bonds,tension,below_lcs1,lcs1_to_lcs2,lcs2_to_lcs3,above_lcs3,broken,yielded";
 use crate::session::Session;
 use std::path::{Path, PathBuf};
 
@@ -40,6 +44,8 @@ pub struct OutputOptions {
     pub frame: Option<PathBuf>,
     /// The bond orientation study of Fig. 11 (CSV; needs `RunOptions::orientation_bins`).
     pub orientation: Option<PathBuf>,
+    /// Where the bonds sit on Fig. 10, at each update (CSV; see [`crate::lab::BranchCensus`]).
+    pub census: Option<PathBuf>,
 }
 
 /// An output that could not be written.
@@ -68,6 +74,7 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
 pub struct Outputs {
     options: OutputOptions,
     csv: Option<CsvWriter>,
+    census: Option<(std::io::BufWriter<std::fs::File>, u64)>,
     #[cfg(feature = "record")]
     recorder: Option<Recorder>,
     next_png: u64,
@@ -87,6 +94,7 @@ impl Outputs {
             record,
             options.frame.as_ref(),
             options.orientation.as_ref(),
+            options.census.as_ref(),
         ];
         for path in files.into_iter().flatten() {
             if let Some(dir) = path.parent()
@@ -100,6 +108,16 @@ impl Outputs {
         }
         let csv = match &options.csv {
             Some(path) => Some(CsvWriter::create(path).map_err(io_error(path))?),
+            None => None,
+        };
+        let census = match &options.census {
+            Some(path) => {
+                let mut f =
+                    std::io::BufWriter::new(std::fs::File::create(path).map_err(io_error(path))?);
+                use std::io::Write;
+                writeln!(f, "{CENSUS_HEADER}").map_err(io_error(path))?;
+                Some((f, u64::MAX))
+            }
             None => None,
         };
         #[cfg(feature = "record")]
@@ -117,6 +135,7 @@ impl Outputs {
         Ok(Outputs {
             options,
             csv,
+            census,
             #[cfg(feature = "record")]
             recorder,
             next_png,
@@ -143,6 +162,37 @@ impl Outputs {
         if let Some(csv) = self.csv.as_mut() {
             let path = csv.path().to_path_buf();
             csv.append(session.samples()).map_err(io_error(&path))?;
+        }
+        if let (Some((file, last)), Some(path)) = (self.census.as_mut(), &self.options.census)
+            && let Some(s) = session.latest()
+            && s.step != *last
+        {
+            use std::io::Write;
+            let c = branch_census(session.world());
+            let k0 = if s.axial_stress_mpa > 0.0 {
+                s.lateral_stress_mpa / s.axial_stress_mpa
+            } else {
+                0.0
+            };
+            writeln!(
+                file,
+                "{},{:.6e},{:.6},{:.6},{:.6},{},{},{},{},{},{},{},{}",
+                s.step,
+                s.axial_strain,
+                s.axial_stress_mpa,
+                s.lateral_stress_mpa,
+                k0,
+                c.bonds,
+                c.tension,
+                c.below_lcs1,
+                c.lcs1_to_lcs2,
+                c.lcs2_to_lcs3,
+                c.above_lcs3,
+                c.broken,
+                c.yielded
+            )
+            .map_err(io_error(path))?;
+            *last = s.step;
         }
         let step = session.world().step_count();
         if let Some(png) = &self.options.png
@@ -175,6 +225,11 @@ impl Outputs {
             let path = csv.path().to_path_buf();
             csv.append(session.samples()).map_err(io_error(&path))?;
             csv.flush().map_err(io_error(&path))?;
+        }
+        if let (Some((file, _)), Some(path)) = (self.census.as_mut(), &self.options.census) {
+            use std::io::Write;
+            file.flush().map_err(io_error(path))?;
+            report.push(format!("wrote {}", path.display()));
         }
         #[cfg(feature = "record")]
         if let Some(mut r) = self.recorder.take() {

@@ -56,8 +56,20 @@ impl Bonds {
         (t, s)
     }
 
-    /// Evaluate every bond once (§5–§8) into the per-bond buffers.
-    pub(crate) fn evaluate(&mut self, p: &Particles, law: &LawParams, dt: f64) {
+    /// Shift each bond's compressive envelope by the compaction it has now (d0 − d, if
+    /// positive): Fig. 10 measured from the present state (`HydrostaticStage::ShiftedEnvelope`).
+    pub(crate) fn shift_envelopes(&mut self, p: &Particles) {
+        for (b, s) in self.state.iter_mut().enumerate() {
+            let [i, j] = self.pairs[b];
+            let d = p.pos[i as usize].distance(p.pos[j as usize]);
+            s.envelope_shift = (self.geom[b].d0 - d).max(0.0);
+        }
+    }
+
+    /// Evaluate every bond once (§5–§8) into the per-bond buffers; `step` is the number of
+    /// the step being taken (the breaking step of the bonds that break in it).
+    pub(crate) fn evaluate(&mut self, p: &Particles, law: &LawParams, dt: f64, step: u64) {
+        let step = u32::try_from(step).unwrap_or(u32::MAX);
         let shear_ratio = law.shear_ratio();
         let Bonds {
             pairs,
@@ -83,7 +95,10 @@ impl Bonds {
                     normal_vel: m.normal_vel,
                     shear_increment: m.shear_increment,
                 };
-                let (out, next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
+                let (out, mut next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
+                if next.status != st.status {
+                    next.broken_step = step;
+                }
                 *s = next;
                 let total = out.normal_total() * m.n + out.shear;
                 *f = total;

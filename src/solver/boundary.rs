@@ -2,6 +2,7 @@
 //! optional smooth cell wall (the USC's cylinder) and a confining pressure on the lateral skin.
 //! The rig sets these between steps through [`Boundary`]'s methods; the time loop reads them.
 
+use crate::model::wall::PlatenShape;
 use glam::DVec3;
 
 /// A rigid plane (a platen) with prescribed velocity. `normal` points into the specimen.
@@ -12,6 +13,8 @@ pub struct PlaneWall {
     pub velocity: DVec3,
     /// Coulomb friction between sphere and platen [-].
     pub friction: f64,
+    /// Flat, a curved jaw or a bearing strip.
+    pub shape: PlatenShape,
 }
 
 /// A fixed, smooth cylindrical wall around the z axis through `center` (the USC cell).
@@ -46,6 +49,10 @@ pub struct Boundary {
     pub(crate) confinement_center: DVec3,
     /// Current confining pressure p_c [Pa].
     pub(crate) confining_pressure: f64,
+    /// Particles whose motion across `fixed_axis` is held at zero (fully rough platens);
+    /// empty when none is.
+    pub(crate) fixed_lateral: Vec<bool>,
+    pub(crate) fixed_axis: DVec3,
 }
 
 impl Boundary {
@@ -58,7 +65,16 @@ impl Boundary {
             confinement_area: vec![0.0; n],
             confinement_center: DVec3::ZERO,
             confining_pressure: 0.0,
+            fixed_lateral: Vec::new(),
+            fixed_axis: DVec3::Z,
         }
+    }
+
+    /// Hold the motion of the particles marked in `fixed` to `axis` (their lateral velocity
+    /// zero): the ends of a specimen between fully rough platens.
+    pub fn set_fixed_lateral(&mut self, fixed: Vec<bool>, axis: DVec3) {
+        self.fixed_lateral = fixed;
+        self.fixed_axis = axis;
     }
 
     /// Place the platens (at most [`MAX_PLATENS`]).

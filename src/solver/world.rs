@@ -16,7 +16,8 @@ use super::contacts::Contacts;
 use super::particles::Particles;
 use super::settings::SolverSettings;
 use crate::model::wall::{
-    PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping, platen_contact,
+    PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping,
+    shaped_platen_contact,
 };
 use crate::model::{LawParams, reduced_mass};
 use glam::DVec3;
@@ -241,7 +242,20 @@ impl World {
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
-        self.bonds.evaluate(&self.particles, &self.law, self.dt);
+        self.bonds
+            .evaluate(&self.particles, &self.law, self.dt, self.step_count + 1);
+    }
+
+    /// Replace the law's constants between steps (a rig's stage that models the material
+    /// otherwise, e.g. an elastic hydrostatic stage). The bonds' constants (K_n, Ā, C_n) stay.
+    pub fn set_law(&mut self, law: LawParams) {
+        self.law = law;
+    }
+
+    /// Measure every bond's compressive envelope from its present compaction from now on
+    /// (§10.1.1, [`crate::model::HydrostaticStage::ShiftedEnvelope`]).
+    pub fn shift_envelopes_to_present_state(&mut self) {
+        self.bonds.shift_envelopes(&self.particles);
     }
 
     /// Net force and torque of bonds and contacts on particle `p` from the last evaluation.
@@ -269,7 +283,7 @@ impl World {
         // (1) §4.3: the contact list is refreshed at the end of the previous step when
         // someone used half the skin (below), so it is current here.
         // (2)–(3) §5–§8: each interaction once.
-        self.bonds.evaluate(&self.particles, &self.law, self.dt);
+        self.evaluate_bonds();
         self.contacts.evaluate(&self.particles, &self.law, self.dt);
         // (4) §3.2, §6: gather, walls, confinement, damping, integration.
         self.integrate_particles();
@@ -353,7 +367,10 @@ impl World {
             confinement_area,
             confinement_center,
             confining_pressure,
+            fixed_lateral,
+            fixed_axis,
         } = boundary;
+        let (fixed_lateral, fixed_axis) = (&*fixed_lateral, *fixed_axis);
         let planes = &*planes;
         let cylinder = *cylinder;
         let pressure = *confining_pressure;
@@ -398,7 +415,14 @@ impl World {
                             velocity: wall.velocity,
                             friction: wall.friction,
                         };
-                        match platen_contact(&sphere, &plane, &spring, pshear[k][wi], dt) {
+                        match shaped_platen_contact(
+                            &sphere,
+                            &plane,
+                            &wall.shape,
+                            &spring,
+                            pshear[k][wi],
+                            dt,
+                        ) {
                             Some(contact) => {
                                 pshear[k][wi] = contact.shear_disp;
                                 f += contact.force;
@@ -424,7 +448,10 @@ impl World {
                     f -= global_damping(f, v, alpha_t);
                     t -= global_damping(t, w, alpha_r);
                     // §3.2, Eqs. 5–10: central differences.
-                    let v_new = v + f * (dt / mass[i]);
+                    let mut v_new = v + f * (dt / mass[i]);
+                    if !fixed_lateral.is_empty() && fixed_lateral[i] {
+                        v_new = fixed_axis * v_new.dot(fixed_axis);
+                    }
                     let w_new = w + t * (dt / inertia[i]);
                     let x_new = x + v_new * dt;
                     vel[k] = v_new;

@@ -173,6 +173,10 @@ pub struct CommonRun {
     /// at half the peak and at the peak.
     #[arg(long)]
     pub orientation: Option<PathBuf>,
+    /// Write where the bonds sit on Fig. 10 (counts by normal stress against LCS1–3, in
+    /// tension, broken, yielded) and the lateral-to-axial stress ratio, as CSV over the run.
+    #[arg(long)]
+    pub census: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -243,6 +247,7 @@ impl CommonRun {
             }),
             frame: self.frame.clone(),
             orientation: self.orientation.clone(),
+            census: self.census.clone(),
         }
     }
 }

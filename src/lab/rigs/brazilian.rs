@@ -1,11 +1,14 @@
 //! The Brazilian tensile strength test (§10.1.3, Figs. 20–21, 24, 27): a disc (axis z, its
-//! height the thickness t) loaded across a diameter D along y by two flat platens; the
-//! splitting opens in x. σ_t = 2P/(π·D·t) with P the platen load.
+//! height the thickness t) loaded across a diameter D along y; the splitting opens in x.
+//! σ_t = 2P/(π·D·t) with P the platen load. The disc sits between flat platens (the paper's
+//! DEM), curved jaws of radius 1.5 R (ISRM suggested method) or flat platens on bearing strips
+//! (ASTM C496), as `loading.brazilian_loading` says.
 
 use super::{Rig, RigCore, base_sample};
-use crate::input::{Specimen, TestKind};
+use crate::input::{BrazilianLoading, Specimen, TestKind};
 use crate::lab::programme::Stage;
 use crate::lab::sample::Sample;
+use crate::model::wall::PlatenShape;
 use crate::solver::World;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -22,11 +25,31 @@ pub struct BrazilianRig {
 
 impl BrazilianRig {
     pub fn new(spec: &Specimen, world: &mut World) -> BrazilianRig {
+        let shape = face(spec);
         BrazilianRig {
-            core: RigCore::new(spec, world, DVec3::Y, Stage::Loading),
+            core: RigCore::new(spec, world, DVec3::Y, [shape; 2], Stage::Loading),
             diameter: 2.0 * spec.envelope.radius,
             thickness: spec.envelope.height,
         }
+    }
+}
+
+/// The face the file's loading puts on both platens.
+fn face(spec: &Specimen) -> PlatenShape {
+    let l = &spec.file.loading;
+    let radius = spec.envelope.radius;
+    match l.brazilian_loading {
+        BrazilianLoading::Flat => PlatenShape::Flat,
+        BrazilianLoading::CurvedJaws => PlatenShape::CurvedJaw {
+            radius: l.jaw_radius_ratio * radius,
+            axis: DVec3::Z,
+            half_angle: l.jaw_half_angle_deg.to_radians(),
+        },
+        BrazilianLoading::BearingStrips => PlatenShape::Strip {
+            half_width: l.strip_width_ratio * radius,
+            lateral: DVec3::X,
+            stiffness_per_area: l.strip_modulus_gpa * 1e9 / (l.strip_thickness_mm * 1e-3),
+        },
     }
 }
 

@@ -3,9 +3,11 @@
 //! of a triaxial), unload–reload cycles where the file gives them (Fig. 25).
 //!
 //! Stage (a): the confinement rises hydrostatically over 30 elastic transits while the top
-//! platen is servo-controlled so that the axial stress follows it. Stage (b): the top platen
-//! is driven at the file's strain rate (reached over 5 transits), the confinement held; the
-//! axial strain is measured from the start of stage (b).
+//! platen is servo-controlled so that the axial stress follows it; the material is modelled in
+//! it as `model.hydrostatic_stage` reads §10.1.1 (the full law, or elastic). Stage (b): the top
+//! platen is driven at the file's strain rate (reached over 5 transits), the confinement held;
+//! the axial strain is measured from the start of stage (b), and with the "shifted-envelope"
+//! reading so is each bond's envelope of Fig. 10.
 
 use super::{Rig, RigCore, base_sample, drive_platen, elastic_transit};
 use crate::input::{Specimen, TestKind};
@@ -13,6 +15,8 @@ use crate::lab::confinement::skin_areas;
 use crate::lab::platens::RadialGauge;
 use crate::lab::programme::Stage;
 use crate::lab::sample::Sample;
+use crate::model::wall::PlatenShape;
+use crate::model::{HydrostaticStage, LawParams};
 use crate::solver::World;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -33,6 +37,9 @@ pub struct CompressionRig {
     young_modulus: f64,
     /// Duration of the hydrostatic ramp [s].
     ramp_time: f64,
+    /// The file's law, put back at the end of an elastic stage (a).
+    law: LawParams,
+    hydrostatic: HydrostaticStage,
 }
 
 impl CompressionRig {
@@ -42,7 +49,7 @@ impl CompressionRig {
         } else {
             Stage::Loading
         };
-        let core = RigCore::new(spec, world, DVec3::Z, stage);
+        let core = RigCore::new(spec, world, DVec3::Z, [PlatenShape::Flat; 2], stage);
         let env = spec.envelope;
         let mut factor = 0.0;
         if spec.confinement > 0.0 {
@@ -64,9 +71,29 @@ impl CompressionRig {
             confinement_area_factor: factor,
             young_modulus: spec.law.young_modulus,
             ramp_time: 30.0 * transit,
+            law: spec.law,
+            hydrostatic: spec.file.model.hydrostatic_stage,
         };
+        if stage == Stage::Hydrostatic && rig.hydrostatic != HydrostaticStage::Plastic {
+            world.set_law(spec.law.elastic());
+        }
         rig.set_reference(world);
         rig
+    }
+
+    /// Stage (b) starts: the file's law back after an elastic stage (a), each bond's envelope
+    /// shifted by its compaction if so read, strains measured from here.
+    fn start_loading(&mut self, world: &mut World) {
+        match self.hydrostatic {
+            HydrostaticStage::Plastic => {}
+            HydrostaticStage::Elastic => world.set_law(self.law),
+            HydrostaticStage::ShiftedEnvelope => {
+                world.set_law(self.law);
+                world.shift_envelopes_to_present_state();
+            }
+        }
+        self.core.programme.enter(Stage::Loading);
+        self.set_reference(world);
     }
 
     /// Measure strains from here on (the start of a stage).
@@ -107,10 +134,9 @@ impl Rig for CompressionRig {
             let gain = platens.initial_length() / (self.young_modulus * 0.1 * self.ramp_time);
             let speed = platens.speed();
             let v = (gain * error).clamp(-speed, speed);
-            platens.set_velocity(world, -v * platens.axis());
+            platens.drive(world, v);
             if t > self.ramp_time && error.abs() < 0.02 * self.confinement {
-                self.core.programme.enter(Stage::Loading);
-                self.set_reference(world);
+                self.start_loading(world);
             }
             return;
         }

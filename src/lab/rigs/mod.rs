@@ -13,7 +13,8 @@ pub use uniaxial_strain::UniaxialStrainRig;
 use super::platens::Platens;
 use super::programme::{Peak, Programme, Stage};
 use super::sample::Sample;
-use crate::input::{Specimen, TestKind};
+use crate::input::{PlatenEnds, Specimen, TestKind};
+use crate::model::wall::PlatenShape;
 use crate::solver::World;
 use glam::DVec3;
 
@@ -60,16 +61,37 @@ pub struct RigCore {
 }
 
 impl RigCore {
-    /// Platens along `axis` touching the specimen, the file's loading programme from `stage`.
-    pub fn new(spec: &Specimen, world: &mut World, axis: DVec3, stage: Stage) -> RigCore {
+    /// Platens along `axis` touching the specimen (faces `shapes`), the file's loading
+    /// programme from `stage`; with `platen_ends = "fixed"` the spheres within three radii of
+    /// either platen held laterally.
+    pub fn new(
+        spec: &Specimen,
+        world: &mut World,
+        axis: DVec3,
+        shapes: [PlatenShape; 2],
+        stage: Stage,
+    ) -> RigCore {
         let loading = &spec.file.loading;
         let mut platens = Platens::place(
             world,
             axis,
             loading.platen_friction,
             loading.axial_strain_rate_per_s,
+            loading.platen_drive,
+            shapes,
         );
         platens.set_reference(world);
+        if loading.platen_ends == PlatenEnds::Fixed {
+            let (lo, hi) = platens.positions(world);
+            let p = world.particles();
+            let fixed = (0..p.len())
+                .map(|i| {
+                    let (x, r) = (p.pos[i].dot(axis), p.radius[i]);
+                    x - lo <= 3.0 * r || hi - x <= 3.0 * r
+                })
+                .collect();
+            world.boundary_mut().set_fixed_lateral(fixed, axis);
+        }
         let transit = elastic_transit(spec, platens.initial_length());
         RigCore {
             platens,
@@ -157,10 +179,10 @@ fn drive_platen(platens: &Platens, world: &mut World, stage: Stage, t: f64, acce
     match stage {
         Stage::Loading => {
             let ramp = (t / accel_time).min(1.0);
-            platens.set_velocity(world, -platens.speed() * ramp * platens.axis());
+            platens.drive(world, platens.speed() * ramp);
         }
-        Stage::Unloading => platens.set_velocity(world, platens.speed() * platens.axis()),
-        Stage::Done => platens.set_velocity(world, DVec3::ZERO),
+        Stage::Unloading => platens.drive(world, -platens.speed()),
+        Stage::Done => platens.stop(world),
         Stage::Hydrostatic => {}
     }
 }

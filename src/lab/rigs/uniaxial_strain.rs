@@ -8,6 +8,7 @@ use crate::input::{Specimen, TestKind};
 use crate::lab::platens::RadialGauge;
 use crate::lab::programme::Stage;
 use crate::lab::sample::Sample;
+use crate::model::wall::PlatenShape;
 use crate::solver::{CylinderWall, World};
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -25,7 +26,13 @@ pub struct UniaxialStrainRig {
 
 impl UniaxialStrainRig {
     pub fn new(spec: &Specimen, world: &mut World) -> UniaxialStrainRig {
-        let core = RigCore::new(spec, world, DVec3::Z, Stage::Loading);
+        let core = RigCore::new(
+            spec,
+            world,
+            DVec3::Z,
+            [PlatenShape::Flat; 2],
+            Stage::Loading,
+        );
         let env = spec.envelope;
         world.boundary_mut().set_cylinder(Some(CylinderWall {
             center: DVec3::ZERO,
