@@ -19,7 +19,7 @@ pub struct Cli {
 #[derive(Subcommand)]
 pub enum Command {
     /// Run one lab test from a specimen file.
-    Run(RunArgs),
+    Run(Box<RunArgs>),
     /// Pack a specimen and write its spheres as CSV.
     Pack(PackArgs),
     /// Run the paper's tests and print the comparison table.
