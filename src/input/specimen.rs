@@ -27,7 +27,7 @@ pub enum SpecimenError {
 }
 
 /// How α of Eq. 21 is set for a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum AlphaMode {
     /// Eq. 22, α = 40·P/N_c, evaluated on the packing: the paper's formula.
     FromPacking,

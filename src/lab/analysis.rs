@@ -8,7 +8,7 @@ use glam::DVec3;
 
 /// One inclination bin of the bond orientation study: the interface stresses that the paper's
 /// Fig. 11 plots against the angle of the contact normal (§9).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OrientationBin {
     /// Bin centre: angle between the bond normal and the plane normal to the loading axis [°]
     /// (0 across the load, 90 along it).

@@ -79,6 +79,11 @@ impl Platens {
         self.speed
     }
 
+    /// Close the gap at `strain_rate` × the initial gap from now on.
+    pub fn set_strain_rate(&mut self, strain_rate: f64) {
+        self.speed = strain_rate * self.initial_length;
+    }
+
     /// Where the platens are along the axis now: (bottom, top) [m].
     pub fn positions(&self, world: &World) -> (f64, f64) {
         let planes = world.boundary().platens();

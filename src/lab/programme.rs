@@ -78,6 +78,11 @@ impl Programme {
         self.peak
     }
 
+    /// Carry a peak over (a branch continues its run's curve).
+    pub fn set_peak(&mut self, peak: Peak) {
+        self.peak = peak;
+    }
+
     pub fn finished(&self) -> bool {
         self.stage == Stage::Done
     }

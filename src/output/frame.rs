@@ -282,3 +282,28 @@ impl Frame {
         Ok(f)
     }
 }
+
+/// The envelope: a cylinder (two circles and four generators) or a disc (two circles).
+pub fn outline(session: &Session) -> Vec<Vec<[f32; 3]>> {
+    let env = &session.specimen.envelope;
+    let (r, h) = (env.radius as f32, env.height as f32);
+    let p = session.world().particles();
+    let (lo, hi) = bounds(&p.initial_pos, &p.radius);
+    let center = (0.5 * (lo + hi)).as_vec3();
+    let circle = |z: f32| -> Vec<[f32; 3]> {
+        (0..=72)
+            .map(|k| {
+                let t = k as f32 / 72.0 * std::f32::consts::TAU;
+                [center.x + r * t.cos(), center.y + r * t.sin(), z]
+            })
+            .collect()
+    };
+    let (z0, z1) = (center.z - 0.5 * h, center.z + 0.5 * h);
+    let mut strips = vec![circle(z0), circle(z1)];
+    for k in 0..4 {
+        let t = k as f32 * std::f32::consts::FRAC_PI_2;
+        let (x, y) = (center.x + r * t.cos(), center.y + r * t.sin());
+        strips.push(vec![[x, y, z0], [x, y, z1]]);
+    }
+    strips
+}

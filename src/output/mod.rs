@@ -6,8 +6,10 @@
 //! - [`curves`]: what each test plots, for the plots, the recordings and the window;
 //! - [`frame`]: the display state of one step, serialisable;
 //! - [`render`], [`plot`], [`raster`]: the CPU renderer, line plots and their primitives;
-//! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`).
+//! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`); [`vtk`]:
+//!   ParaView files (spheres, bonds, cracks, walls) and their collections.
 
+pub mod checkpoint;
 pub mod csv;
 pub mod curves;
 pub mod frame;
@@ -17,6 +19,7 @@ pub mod raster;
 #[cfg(feature = "record")]
 pub mod record;
 pub mod render;
+pub mod vtk;
 
 pub use frame::Frame;
-pub use pipeline::{OutputError, OutputOptions, Outputs, PngOptions};
+pub use pipeline::{CheckpointOptions, OutputError, OutputOptions, Outputs, PngOptions};

@@ -7,6 +7,7 @@ use super::csv::CsvWriter;
 use super::frame::Frame;
 use super::plot::session_curve;
 use super::render::{ColorField, RenderOptions, axial_section, default_view, render};
+use super::vtk::{VtkOptions, VtkSeries};
 use crate::lab::{axial_ratio, branch_census};
 
 /// The header of the `census` CSV.
@@ -46,6 +47,17 @@ pub struct OutputOptions {
     pub orientation: Option<PathBuf>,
     /// Where the bonds sit on Fig. 10, at each update (CSV; see [`crate::lab::BranchCensus`]).
     pub census: Option<PathBuf>,
+    /// ParaView files of the run.
+    pub vtk: Option<VtkOptions>,
+    /// A checkpoint of the whole state: every `every` steps (if given) and at the end.
+    pub checkpoint: Option<CheckpointOptions>,
+}
+
+/// Where and how often a run saves its state.
+#[derive(Clone, Debug)]
+pub struct CheckpointOptions {
+    pub path: PathBuf,
+    pub every: Option<u64>,
 }
 
 /// An output that could not be written.
@@ -61,6 +73,8 @@ pub enum OutputError {
     #[cfg(feature = "record")]
     #[error(transparent)]
     Record(#[from] RecordError),
+    #[error(transparent)]
+    Checkpoint(#[from] super::checkpoint::CheckpointError),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
@@ -75,6 +89,8 @@ pub struct Outputs {
     options: OutputOptions,
     csv: Option<CsvWriter>,
     census: Option<(std::io::BufWriter<std::fs::File>, u64)>,
+    vtk: Option<VtkSeries>,
+    next_checkpoint: u64,
     #[cfg(feature = "record")]
     recorder: Option<Recorder>,
     next_png: u64,
@@ -120,6 +136,10 @@ impl Outputs {
             }
             None => None,
         };
+        let vtk = match &options.vtk {
+            Some(v) => Some(VtkSeries::create(v.clone(), session).map_err(io_error(&v.dir))?),
+            None => None,
+        };
         #[cfg(feature = "record")]
         let recorder = match &options.record {
             Some((path, ro)) => Some(Recorder::create(path, session, ro.clone())?),
@@ -132,24 +152,34 @@ impl Outputs {
             .as_ref()
             .and_then(|p| p.every)
             .unwrap_or(u64::MAX);
+        let next_checkpoint = next_due(
+            options.checkpoint.as_ref().and_then(|c| c.every),
+            session.world().step_count(),
+        );
         Ok(Outputs {
             options,
             csv,
             census,
+            vtk,
+            next_checkpoint,
             #[cfg(feature = "record")]
             recorder,
             next_png,
         })
     }
 
-    /// The most steps a caller should run between two updates so that periodic outputs land
-    /// on their steps (at most `default`).
-    pub fn chunk(&self, default: u64) -> u64 {
-        self.options
-            .png
-            .as_ref()
-            .and_then(|p| p.every)
-            .map_or(default, |k| k.clamp(1, default))
+    /// The most steps a caller should run before the next update so that periodic outputs
+    /// (PNG frames, ParaView frames, checkpoints) land on their steps (at most `default`).
+    pub fn chunk(&self, session: &Session, default: u64) -> u64 {
+        let step = session.world().step_count();
+        let png = self.options.png.as_ref().and_then(|p| p.every);
+        let vtk = self.options.vtk.as_ref().map(|v| v.every);
+        let ckpt = self.options.checkpoint.as_ref().and_then(|c| c.every);
+        let mut chunk = png.map_or(default, |k| k.clamp(1, default));
+        for every in [vtk, ckpt].into_iter().flatten() {
+            chunk = chunk.min(next_due(Some(every), step) - step);
+        }
+        chunk.max(1)
     }
 
     /// Write what is new since the last call: the new CSV rows, the recording's new samples
@@ -194,7 +224,17 @@ impl Outputs {
             .map_err(io_error(path))?;
             *last = s.step;
         }
+        if let Some(v) = self.vtk.as_mut() {
+            let dir = v.dir().to_path_buf();
+            v.update(session).map_err(io_error(&dir))?;
+        }
         let step = session.world().step_count();
+        if let Some(c) = &self.options.checkpoint
+            && step >= self.next_checkpoint
+        {
+            super::checkpoint::write(&c.path, session)?;
+            self.next_checkpoint = next_due(c.every, step);
+        }
         if let Some(png) = &self.options.png
             && step >= self.next_png
         {
@@ -225,6 +265,26 @@ impl Outputs {
             let path = csv.path().to_path_buf();
             csv.append(session.samples()).map_err(io_error(&path))?;
             csv.flush().map_err(io_error(&path))?;
+        }
+        if let Some(c) = &self.options.checkpoint {
+            let bytes = super::checkpoint::write(&c.path, session)?;
+            report.push(format!(
+                "wrote the checkpoint {} at step {} ({:.1} MB)",
+                c.path.display(),
+                session.world().step_count(),
+                bytes as f64 / 1e6
+            ));
+        }
+        if let Some(mut v) = self.vtk.take() {
+            let dir = v.dir().to_path_buf();
+            v.finish(session).map_err(io_error(&dir))?;
+            report.push(format!(
+                "wrote {} ParaView frames to {} ({}.pvd by time, {}_by_strain.pvd by strain)",
+                v.frames(),
+                dir.display(),
+                session.specimen.name(),
+                session.specimen.name()
+            ));
         }
         if let (Some((file, _)), Some(path)) = (self.census.as_mut(), &self.options.census) {
             use std::io::Write;
@@ -290,6 +350,14 @@ impl Outputs {
             ));
         }
         Ok(report)
+    }
+}
+
+/// The first multiple of `every` after `step` (never, without a period).
+fn next_due(every: Option<u64>, step: u64) -> u64 {
+    match every {
+        Some(k) if k > 0 => (step / k + 1) * k,
+        _ => u64::MAX,
     }
 }
 

@@ -3,7 +3,7 @@
 use super::{Envelope, Packing};
 use std::f64::consts::PI;
 
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct PackingStats {
     pub spheres: usize,
     /// 1 − Σ V_sphere / V_envelope (overlaps not subtracted, as Eq. 22 reads it).

@@ -7,7 +7,7 @@ use crate::packing::Packing;
 use crate::solver::{Particles, World};
 
 /// The result of `alpha = "calibrate-elastic"`.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
     pub alpha: f64,
     /// (α tried, Young modulus measured [Pa]) per probe.

@@ -31,6 +31,8 @@ pub enum Command {
     Record(PathBuf, RecordOptions),
     /// Finish the recording (flush and close the file).
     StopRecording,
+    /// Save a checkpoint of the run now (`demlab resume` or [`LiveRun::resume`] continue it).
+    SaveCheckpoint(PathBuf),
     /// End the run (the thread exits; a recording is finished first).
     Stop,
 }
@@ -97,9 +99,24 @@ pub struct LiveRun {
 /// How often the solver thread publishes a snapshot while running.
 const PUBLISH_EVERY: Duration = Duration::from_millis(50);
 
+/// What the solver thread starts from.
+enum Start {
+    Fresh(Box<Specimen>),
+    Checkpoint(PathBuf),
+}
+
 impl LiveRun {
     /// Start preparing `spec` on a new thread; it starts paused if `paused`.
-    pub fn spawn(spec: Specimen, mut options: RunOptions, paused: bool) -> LiveRun {
+    pub fn spawn(spec: Specimen, options: RunOptions, paused: bool) -> LiveRun {
+        LiveRun::start(Start::Fresh(Box::new(spec)), options, paused)
+    }
+
+    /// Continue the run a checkpoint saved, on a new thread (paused if `paused`).
+    pub fn resume(checkpoint: PathBuf, options: RunOptions, paused: bool) -> LiveRun {
+        LiveRun::start(Start::Checkpoint(checkpoint), options, paused)
+    }
+
+    fn start(start: Start, mut options: RunOptions, paused: bool) -> LiveRun {
         let preparation = options.preparation.get_or_insert_default().clone();
         let (tx, rx) = channel();
         let shared = Arc::new(Shared {
@@ -112,7 +129,7 @@ impl LiveRun {
             .spawn(move || {
                 let s = thread_shared.clone();
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
-                    solver_loop(spec, options, paused, rx, &s)
+                    solver_loop(start, options, paused, rx, &s)
                 }));
                 if let Err(panic) = result {
                     let msg = panic
@@ -174,7 +191,7 @@ impl Drop for LiveRun {
 }
 
 fn solver_loop(
-    spec: Specimen,
+    start: Start,
     options: RunOptions,
     paused: bool,
     rx: Receiver<Command>,
@@ -188,9 +205,15 @@ fn solver_loop(
         snap.notice = notice.clone();
         *shared.snapshot.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(snap));
     };
-    let mut session = match Session::new(spec, &options) {
+    let prepared = match start {
+        Start::Fresh(spec) => Session::new(*spec, &options).map_err(|e| e.to_string()),
+        Start::Checkpoint(path) => crate::output::checkpoint::read(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|ck| Session::resume(ck, &options).map_err(|e| e.to_string())),
+    };
+    let mut session = match prepared {
         Ok(s) => s,
-        Err(e) => return set_state(RunState::Failed(e.to_string())),
+        Err(e) => return set_state(RunState::Failed(e)),
     };
     // The recording in progress: the run's outputs with only a recording in them.
     let mut recorder: Option<Outputs> = None;
@@ -267,6 +290,19 @@ fn solver_loop(
                         Err(e) => format!("{previous}{e}"),
                     },
                     Err(e) => format!("{previous}{e}"),
+                });
+                publish(&session, &recorder, &notice);
+                continue;
+            }
+            Some(Command::SaveCheckpoint(path)) => {
+                notice = Some(match crate::output::checkpoint::write(&path, &session) {
+                    Ok(bytes) => format!(
+                        "saved the checkpoint {} at step {} ({:.1} MB)",
+                        path.display(),
+                        session.world().step_count(),
+                        bytes as f64 / 1e6
+                    ),
+                    Err(e) => e.to_string(),
                 });
                 publish(&session, &recorder, &notice);
                 continue;

@@ -11,10 +11,11 @@ pub mod live;
 
 pub use alpha::Calibration;
 
-use crate::input::{AlphaMode, Specimen};
+use crate::input::{AlphaMode, Specimen, SpecimenError};
 use crate::lab::{
     AnyRig, OrientationBin, Rig, Sample, Summary, orientation_study, rigs, secant_elastic,
 };
+use crate::output::checkpoint::Checkpoint;
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
 use crate::solver::{Instability, Particles, World};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -98,6 +99,68 @@ pub enum SessionError {
     },
     #[error("{file}: the elastic calibration of alpha measured a modulus of {modulus} Pa")]
     Calibration { file: String, modulus: f64 },
+    #[error(transparent)]
+    Specimen(#[from] SpecimenError),
+    #[error(
+        "{file} cannot continue the checkpoint of {checkpoint}: {what} differs (a branch keeps \
+         the packing, its bonds and their constants; only the law's strengths and limits and \
+         the loading may change)"
+    )]
+    Branch {
+        file: String,
+        checkpoint: String,
+        what: String,
+    },
+}
+
+/// A session's state, as a checkpoint saves it (by reference).
+#[derive(serde::Serialize)]
+pub struct SessionStateRef<'a> {
+    world: &'a World,
+    rig: &'a AnyRig,
+    samples: &'a [Sample],
+    packing: &'a PackingStats,
+    packing_from_cache: bool,
+    packing_seconds: f64,
+    alpha: f64,
+    alpha_mode: AlphaMode,
+    calibration: &'a Option<Calibration>,
+    sample_every: u64,
+    run_seconds: f64,
+    stopped: &'a Option<String>,
+    orientation_bins: Option<usize>,
+    orientation: &'a [(f64, Sample, Vec<OrientationBin>)],
+}
+
+/// A session's state, read back from a checkpoint ([`SessionStateRef`]'s fields in order).
+#[derive(serde::Deserialize)]
+pub struct SessionState {
+    world: World,
+    rig: AnyRig,
+    samples: Vec<Sample>,
+    packing: PackingStats,
+    packing_from_cache: bool,
+    packing_seconds: f64,
+    alpha: f64,
+    alpha_mode: AlphaMode,
+    calibration: Option<Calibration>,
+    sample_every: u64,
+    run_seconds: f64,
+    stopped: Option<String>,
+    orientation_bins: Option<usize>,
+    orientation: Vec<(f64, Sample, Vec<OrientationBin>)>,
+}
+
+impl SessionState {
+    /// The step the state was saved at.
+    pub fn step(&self) -> u64 {
+        self.world.step_count()
+    }
+
+    /// Why the saved run had stopped, if it had (a resumed run goes on).
+    pub fn stopped_reason(&self) -> Option<&str> {
+        self.stopped.as_deref()
+    }
 }
 
 /// What `advance` ended with.
@@ -190,6 +253,103 @@ impl Session {
             orientation_bins: options.orientation_bins,
             orientation: Vec::new(),
         })
+    }
+
+    /// The state a checkpoint saves.
+    pub fn state(&self) -> SessionStateRef<'_> {
+        SessionStateRef {
+            world: &self.world,
+            rig: &self.rig,
+            samples: &self.samples,
+            packing: &self.packing,
+            packing_from_cache: self.packing_from_cache,
+            packing_seconds: self.packing_seconds,
+            alpha: self.alpha,
+            alpha_mode: self.alpha_mode,
+            calibration: &self.calibration,
+            sample_every: self.sample_every,
+            run_seconds: self.run_seconds,
+            stopped: &self.stopped,
+            orientation_bins: self.orientation_bins,
+            orientation: &self.orientation,
+        }
+    }
+
+    /// Continue the run a checkpoint saved, as it would have gone on: the same specimen (its
+    /// text from the checkpoint), the same state, with `options`' stop rules (the other
+    /// options of a resumed run are the checkpoint's). A run stopped by its caller (a limit,
+    /// Ctrl-C) goes on; the samples so far are kept.
+    pub fn resume(checkpoint: Checkpoint, options: &RunOptions) -> Result<Session, SessionError> {
+        let specimen = Specimen::parse(&checkpoint.specimen_text, &checkpoint.specimen_origin)?;
+        Ok(Session::from_state(specimen, checkpoint.state, options))
+    }
+
+    /// Start a new loading from a checkpoint's state: `specimen` (another file, or the same
+    /// with other loading) takes over the law's strengths and limits and the loading
+    /// programme (stop rules, cycles, rate, a new confinement reached over a ramp), while the
+    /// particles, bonds with their history, contacts and platens carry on. The packing, the
+    /// stiffness constants and the test must be the checkpoint's.
+    pub fn branch(
+        checkpoint: Checkpoint,
+        specimen: Specimen,
+        options: &RunOptions,
+    ) -> Result<Session, SessionError> {
+        let saved = Specimen::parse(&checkpoint.specimen_text, &checkpoint.specimen_origin)?;
+        let differs = |what: &str| SessionError::Branch {
+            file: specimen.origin.clone(),
+            checkpoint: saved.origin.clone(),
+            what: what.to_string(),
+        };
+        let (a, b) = (&saved.file, &specimen.file);
+        if a.test != b.test {
+            return Err(differs("the test"));
+        }
+        if !same(&a.geometry, &b.geometry) {
+            return Err(differs("[geometry]"));
+        }
+        if !same(&a.packing, &b.packing) {
+            return Err(differs("[packing]"));
+        }
+        let (ma, mb) = (&a.material, &b.material);
+        if (ma.density_g_cc, ma.young_modulus_gpa, ma.poisson_ratio)
+            != (mb.density_g_cc, mb.young_modulus_gpa, mb.poisson_ratio)
+        {
+            return Err(differs("the density, E0 or ν of [material]"));
+        }
+        let (da, db) = (&a.model, &b.model);
+        if !same(&da.alpha, &db.alpha)
+            || (da.interaction_range, da.local_damping) != (db.interaction_range, db.local_damping)
+            || da.local_damping_reading != db.local_damping_reading
+        {
+            return Err(differs("α, β, ξ or the damping reading of [model]"));
+        }
+        let mut session = Session::from_state(saved, checkpoint.state, options);
+        session.world.set_law(specimen.law);
+        session.rig.reprogramme(&specimen, &mut session.world);
+        session.specimen = specimen;
+        Ok(session)
+    }
+
+    fn from_state(specimen: Specimen, s: SessionState, options: &RunOptions) -> Session {
+        Session {
+            specimen,
+            world: s.world,
+            rig: s.rig,
+            samples: s.samples,
+            packing: s.packing,
+            packing_from_cache: s.packing_from_cache,
+            packing_seconds: s.packing_seconds,
+            alpha: s.alpha,
+            alpha_mode: s.alpha_mode,
+            calibration: s.calibration,
+            sample_every: s.sample_every,
+            max_steps: options.max_steps,
+            max_strain: options.max_strain,
+            run_seconds: s.run_seconds,
+            stopped: None,
+            orientation_bins: s.orientation_bins,
+            orientation: s.orientation,
+        }
     }
 
     pub fn world(&self) -> &World {
@@ -334,4 +494,9 @@ impl Session {
             w.dt()
         )
     }
+}
+
+/// Two sections of specimen files hold the same values.
+fn same<T: serde::Serialize>(a: &T, b: &T) -> bool {
+    serde_json::to_value(a).ok() == serde_json::to_value(b).ok()
 }

@@ -11,7 +11,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Bonds created at start: pairs, constants, history and the per-step force buffer.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Bonds {
     /// The two spheres of each bond, `i < j`, sorted.
     pub pairs: Vec<[u32; 2]>,
@@ -110,7 +110,7 @@ impl Bonds {
 /// CSR adjacency of a sorted pair list: for each particle its pair indices in pair order (which
 /// is also partner order), each as `index << 1 | side` (side 1: the particle is the pair's
 /// second), so a gather knows the force's sign without reading the pair.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Adjacency {
     start: Vec<u32>,
     entries: Vec<u32>,

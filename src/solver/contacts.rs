@@ -10,7 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Frictional contacts between pairs that were never bonded, refreshed within a Verlet skin.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Contacts {
     pub(crate) pairs: Vec<[u32; 2]>,
     kn: Vec<f64>,

@@ -3,7 +3,7 @@
 use crate::model::{DampingReading, InterfaceModel, LawParams};
 
 /// Numerical settings of the solver. Every field is SI or dimensionless.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverSettings {
     /// β, the interaction range of Eq. 16 (0 ≤ β ≤ 0.5; the paper uses 0.10).
     pub interaction_range: f64,

@@ -46,8 +46,9 @@ struct Partial {
     non_finite: bool,
 }
 
-/// The state of a simulation and the loop that advances it.
-#[derive(Clone, Debug)]
+/// The state of a simulation and the loop that advances it. Serialisable whole (a checkpoint):
+/// everything a step reads is state, so a world read back steps on bit for bit.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct World {
     particles: Particles,
     bonds: Bonds,
@@ -61,6 +62,8 @@ pub struct World {
     dt: f64,
     time: f64,
     step_count: u64,
+    /// Scratch of the particle pass (no state).
+    #[serde(skip)]
     partials: Vec<Partial>,
     r_min: f64,
 }

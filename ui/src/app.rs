@@ -234,8 +234,11 @@ impl LabApp {
         }
     }
 
-    /// Open another specimen file.
+    /// Open another specimen file, or a checkpoint (`.ck`) to continue its run.
     pub fn open(&mut self, path: &Path) {
+        if path.extension().is_some_and(|x| x == "ck") {
+            return self.open_checkpoint(path);
+        }
         match Specimen::load(path) {
             Ok(s) => {
                 let (c, unit) = s.confinement_in_file_unit();
@@ -255,6 +258,51 @@ impl LabApp {
                 self.reset();
             }
             Err(e) => self.message = e.to_string(),
+        }
+    }
+
+    /// Continue the run a checkpoint saved (paused): its specimen becomes the window's.
+    pub fn open_checkpoint(&mut self, path: &Path) {
+        let ck = match demlab::output::checkpoint::read(path) {
+            Ok(ck) => ck,
+            Err(e) => return self.message = e.to_string(),
+        };
+        let spec = match Specimen::parse(&ck.specimen_text, &ck.specimen_origin) {
+            Ok(s) => s,
+            Err(e) => return self.message = e.to_string(),
+        };
+        let (c, unit) = spec.confinement_in_file_unit();
+        self.confinement = c;
+        self.confinement_unit = unit;
+        self.strain_rate_per_s = spec.file.loading.axial_strain_rate_per_s;
+        self.view = ViewSettings::facing(spec.test() == TestKind::Bts);
+        self.record_path = format!("demlab-out/{}.rrd", spec.name());
+        self.path_text = path.display().to_string();
+        self.message = format!("continuing {} from step {}", spec.name(), ck.state.step());
+        drop(ck);
+        if let Some(old) = self.run.take() {
+            retire(old);
+        }
+        self.snapshot = None;
+        self.step_sent = false;
+        self.base = spec.clone();
+        self.run_spec = spec;
+        self.run = Some(LiveRun::resume(
+            path.to_path_buf(),
+            RunOptions::default(),
+            true,
+        ));
+    }
+
+    /// Save a checkpoint of the running test into `demlab-out/`.
+    pub fn save_checkpoint(&mut self) {
+        if let (Some(r), Some(s)) = (&self.run, &self.snapshot) {
+            let path = PathBuf::from(format!(
+                "demlab-out/{}-{:08}.ck",
+                self.run_spec.name(),
+                s.step()
+            ));
+            r.send(Command::SaveCheckpoint(path));
         }
     }
 
@@ -629,6 +677,13 @@ impl LabApp {
                 self.export_plot();
             }
         });
+        if ui
+            .button("Save checkpoint")
+            .on_hover_text("the whole state, into demlab-out/; Open a .ck file to continue it")
+            .clicked()
+        {
+            self.save_checkpoint();
+        }
         ui.separator();
         ui.heading("Brittle–ductile sweep");
         ui.horizontal(|ui| {

@@ -161,3 +161,33 @@ fn changed_loading_is_flagged_until_reset_applies_it() {
             .is_none()
     );
 }
+
+#[test]
+fn a_checkpoint_saved_from_the_window_opens_and_runs_on() {
+    let mut h = harness(300);
+    wait(&mut h, "prepared", |a| a.state() == Some(RunState::Paused));
+    h.get_by_label("Step").click();
+    wait(&mut h, "100 steps", |a| {
+        a.state() == Some(RunState::Paused) && step_of(a) == 100
+    });
+    h.get_by_label("Save checkpoint").click();
+    let path = Path::new("demlab-out/cement-ucs-00000100.ck");
+    wait(&mut h, "the checkpoint written", |a| {
+        a.snapshot()
+            .and_then(|s| s.notice.clone())
+            .is_some_and(|n| n.contains("saved the checkpoint"))
+    });
+    assert!(path.exists());
+    let samples = h.state().snapshot().unwrap().samples.clone();
+
+    h.state_mut().open(path);
+    wait(&mut h, "the checkpoint open, paused at its step", |a| {
+        a.state() == Some(RunState::Paused) && step_of(a) == 100
+    });
+    assert_eq!(h.state().snapshot().unwrap().samples, samples);
+    h.get_by_label("Step").click();
+    wait(&mut h, "100 more steps", |a| {
+        a.state() == Some(RunState::Paused) && step_of(a) == 200
+    });
+    std::fs::remove_file(path).ok();
+}

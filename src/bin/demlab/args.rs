@@ -28,6 +28,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw a saved frame (`demlab run --frame F.json`) as PNG, from any camera.
     Render(RenderArgs),
+    /// Continue a run from its checkpoint (`demlab run --checkpoint`), as it would have gone
+    /// on: the same rows, bit for bit.
+    Resume(Box<ResumeArgs>),
 }
 
 #[derive(clap::Args)]
@@ -104,6 +107,17 @@ pub struct ValidateArgs {
 }
 
 #[derive(clap::Args)]
+pub struct ResumeArgs {
+    /// A checkpoint written by `demlab run --checkpoint`.
+    pub checkpoint: PathBuf,
+    /// Refuse the checkpoint unless it was made from this specimen file.
+    #[arg(long)]
+    pub specimen: Option<PathBuf>,
+    #[command(flatten)]
+    pub opts: CommonRun,
+}
+
+#[derive(clap::Args)]
 pub struct RunArgs {
     /// Specimen file (TOML).
     pub specimen: PathBuf,
@@ -177,6 +191,27 @@ pub struct CommonRun {
     /// tension, broken, yielded) and the lateral-to-axial stress ratio, as CSV over the run.
     #[arg(long)]
     pub census: Option<PathBuf>,
+    /// Write ParaView files (spheres, bonds, cracks, walls as .vtp, indexed by .pvd
+    /// collections) into this folder: at step 0, every --vtk-every steps and at the end.
+    #[arg(long)]
+    pub vtk: Option<PathBuf>,
+    /// Steps between two ParaView frames.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub vtk_every: u64,
+    /// Write the ParaView files' arrays as text instead of appended binary.
+    #[arg(long)]
+    pub vtk_ascii: bool,
+    /// Save the whole state (particles, bonds with their history, contacts, rig, samples) to
+    /// this file at the end of the run, and every --checkpoint-every steps.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Steps between two checkpoints.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
+    /// Start from a checkpoint's state instead of a fresh packing: a new loading (this file's
+    /// programme, limits and confinement) on the specimen as the checkpoint left it.
+    #[arg(long)]
+    pub from: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -248,6 +283,22 @@ impl CommonRun {
             frame: self.frame.clone(),
             orientation: self.orientation.clone(),
             census: self.census.clone(),
+            checkpoint: self
+                .checkpoint
+                .clone()
+                .map(|path| demlab::output::CheckpointOptions {
+                    path,
+                    every: self.checkpoint_every,
+                }),
+            vtk: self.vtk.clone().map(|dir| demlab::output::vtk::VtkOptions {
+                dir,
+                every: self.vtk_every,
+                encoding: if self.vtk_ascii {
+                    demlab::output::vtk::VtkEncoding::Ascii
+                } else {
+                    demlab::output::vtk::VtkEncoding::Binary
+                },
+            }),
         }
     }
 }

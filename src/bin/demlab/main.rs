@@ -46,6 +46,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Validate(args)) => commands::validate(args),
         Some(Command::Bench(args)) => bench::bench(args),
         Some(Command::Render(args)) => commands::render_frame(args),
+        Some(Command::Resume(args)) => run::resume(&args),
     }
 }
 

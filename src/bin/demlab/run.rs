@@ -1,30 +1,96 @@
-//! `demlab run`: one test from a specimen file, progress on the terminal, outputs through the
+//! `demlab run` and `demlab resume`: one test, progress on the terminal, outputs through the
 //! library's pipeline.
 
-use crate::args::CommonRun;
-use anyhow::Result;
+use crate::args::{CommonRun, ResumeArgs};
+use anyhow::{Context, Result};
 use demlab::input::Specimen;
 use demlab::lab::Rig;
-use demlab::output::Outputs;
+use demlab::output::{Outputs, checkpoint};
 use demlab::session::{Progress, Session};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
 
 pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
     let pool = crate::thread_pool(opts.threads)?;
-    pool.install(|| run_in_pool(spec, opts))
+    pool.install(|| {
+        let spec = match opts.confinement_mpa() {
+            Some(mpa) => spec.with_loading(Some(mpa), None)?,
+            None => spec,
+        };
+        let session = match &opts.from {
+            Some(path) => {
+                anyhow::ensure!(
+                    opts.spheres.is_none() && opts.seed.is_none() && opts.alpha.is_none(),
+                    "--spheres, --seed and --alpha do not apply with --from: the specimen is the \
+                     checkpoint's"
+                );
+                let ck = checkpoint::read(path)?;
+                eprintln!(
+                    "starting {} from {} (step {})",
+                    spec.name(),
+                    path.display(),
+                    ck.state.step()
+                );
+                Session::branch(ck, spec, &opts.run_options())?
+            }
+            None => prepare(spec, opts)?,
+        };
+        drive(session, opts)
+    })
 }
 
-fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
-    let spec = match opts.confinement_mpa() {
-        Some(mpa) => spec.with_loading(Some(mpa), None)?,
-        None => spec,
-    };
-    let name = spec.name().to_string();
+pub fn resume(args: &ResumeArgs) -> Result<()> {
+    let opts = &args.opts;
+    let refused = [
+        ("--spheres", opts.spheres.is_some()),
+        ("--seed", opts.seed.is_some()),
+        ("--alpha", opts.alpha.is_some()),
+        (
+            "--confinement-mpa/--confinement-psi",
+            opts.confinement_mpa().is_some(),
+        ),
+        ("--from", opts.from.is_some()),
+    ];
+    if let Some((flag, _)) = refused.iter().find(|(_, given)| *given) {
+        anyhow::bail!(
+            "{flag} does not apply to `demlab resume`: the run goes on as the checkpoint saved it \
+             (use `demlab run --from` for a new loading)"
+        );
+    }
+    let pool = crate::thread_pool(opts.threads)?;
+    pool.install(|| {
+        let ck = checkpoint::read(&args.checkpoint)?;
+        if let Some(path) = &args.specimen {
+            let given = Specimen::load(path)?;
+            let saved = Specimen::parse(&ck.specimen_text, &ck.specimen_origin)?;
+            let json = |s: &Specimen| serde_json::to_value(&s.file).ok();
+            anyhow::ensure!(
+                json(&given) == json(&saved),
+                "{}: the checkpoint was made from another specimen ({}, as the checkpoint holds it)",
+                path.display(),
+                ck.specimen_origin
+            );
+        }
+        eprintln!(
+            "resuming {} at step {}{}",
+            args.checkpoint.display(),
+            ck.state.step(),
+            ck.state
+                .stopped_reason()
+                .map_or(String::new(), |r| format!(" (it had stopped: {r})"))
+        );
+        let session = Session::resume(ck, &opts.run_options())
+            .with_context(|| format!("cannot resume {}", args.checkpoint.display()))?;
+        drive(session, opts)
+    })
+}
+
+/// Pack, bond and place the rig, and say what came out.
+fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
     let spheres = opts.spheres.unwrap_or(spec.file.packing.spheres);
-    eprintln!("packing {spheres} spheres for {name} ...");
+    eprintln!("packing {spheres} spheres for {} ...", spec.name());
     let t0 = Instant::now();
-    let mut session = Session::new(spec, &opts.run_options())?;
+    let session = Session::new(spec, &opts.run_options())?;
     let p = &session.packing;
     eprintln!(
         "packed in {:.1} s{}: porosity {:.3}, N_c {:.2}, alpha {:.3} ({}), {} bonds, dt {:.3e} s",
@@ -41,7 +107,12 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         session.world().bonds().len(),
         session.world().dt()
     );
-    let options = opts.output_options(&name);
+    Ok(session)
+}
+
+/// Run the session to its end (or a stop rule, an instability, Ctrl-C) with its outputs.
+fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
+    let options = opts.output_options(session.specimen.name());
     let csv_path = options.csv.clone().unwrap_or_default();
     let mut outputs = Outputs::create(options, &session)?;
     outputs.update(&session)?;
@@ -59,7 +130,7 @@ fn run_in_pool(spec: Specimen, opts: &CommonRun) -> Result<()> {
         .min(opts.max_strain.unwrap_or(f64::INFINITY));
     let interrupted = interrupt_flag();
     let outcome = loop {
-        let r = session.advance(outputs.chunk(200));
+        let r = session.advance(outputs.chunk(&session, 200));
         outputs.update(&session)?;
         if let Some(s) = session.latest() {
             bar.set_position((1000.0 * (s.axial_strain / strain_goal).clamp(0.0, 1.0)) as u64);

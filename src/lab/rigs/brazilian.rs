@@ -66,6 +66,10 @@ impl Rig for BrazilianRig {
         self.core.drive_unconfined(world);
     }
 
+    fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
+        self.core.reprogramme(spec, world);
+    }
+
     fn measure(&mut self, world: &World) -> Sample {
         let platens = &self.core.platens;
         let load = platens.load(world);

@@ -40,6 +40,9 @@ pub struct CompressionRig {
     /// The file's law, put back at the end of an elastic stage (a).
     law: LawParams,
     hydrostatic: HydrostaticStage,
+    /// A change of confinement in progress (a branch): (the pressure it started from [Pa], the
+    /// time it started [s]); it reaches `confinement` over the hydrostatic ramp's duration.
+    retarget: Option<(f64, f64)>,
 }
 
 impl CompressionRig {
@@ -73,6 +76,7 @@ impl CompressionRig {
             ramp_time: 30.0 * transit,
             law: spec.law,
             hydrostatic: spec.file.model.hydrostatic_stage,
+            retarget: None,
         };
         if stage == Stage::Hydrostatic && rig.hydrostatic != HydrostaticStage::Plastic {
             world.set_law(spec.law.elastic());
@@ -141,11 +145,25 @@ impl Rig for CompressionRig {
             return;
         }
         if stage != Stage::Done {
-            world
-                .boundary_mut()
-                .set_confining_pressure(self.confinement);
+            let pressure = match self.retarget {
+                None => self.confinement,
+                Some((from, t0)) => {
+                    let f = ((world.time() - t0) / self.ramp_time).min(1.0);
+                    from + (self.confinement - from) * f
+                }
+            };
+            world.boundary_mut().set_confining_pressure(pressure);
         }
         drive_platen(platens, world, stage, t, self.core.accel_time);
+    }
+
+    fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
+        self.core.reprogramme(spec, world);
+        self.law = spec.law;
+        if spec.confinement != self.confinement {
+            self.retarget = Some((world.boundary().confining_pressure(), world.time()));
+            self.confinement = spec.confinement;
+        }
     }
 
     fn measure(&mut self, world: &World) -> Sample {

@@ -32,6 +32,10 @@ pub trait Rig {
     fn confinement_area_factor(&self) -> f64 {
         0.0
     }
+    /// Take over `spec`'s loading from here (a branch of a checkpointed run): its programme
+    /// (stop rules, cycles; the peak so far kept) and rate; rigs with a confinement ramp to
+    /// the new one.
+    fn reprogramme(&mut self, spec: &Specimen, world: &mut World);
     /// Where the loading programme is.
     fn stage(&self) -> Stage {
         self.core().programme.stage()
@@ -101,6 +105,24 @@ impl RigCore {
         }
     }
 
+    /// `spec`'s loading programme and rate from now on, in the stage the rig is in (a finished
+    /// test loads on), with the peak so far.
+    pub fn reprogramme(&mut self, spec: &Specimen, world: &World) {
+        let stage = match self.programme.stage() {
+            Stage::Done => Stage::Loading,
+            s => s,
+        };
+        let peak = self.programme.peak();
+        self.programme = Programme::new(spec.test(), &spec.file.loading, stage);
+        self.programme.set_peak(peak);
+        self.platens
+            .set_strain_rate(spec.file.loading.axial_strain_rate_per_s);
+        if stage == Stage::Loading {
+            // Accelerate from rest again: the platens may have stopped.
+            self.stage_start_time = world.time();
+        }
+    }
+
     /// Time since the stage started [s].
     pub fn stage_time(&self, world: &World) -> f64 {
         world.time() - self.stage_start_time
@@ -146,6 +168,9 @@ macro_rules! any_rig {
             }
             fn confinement_area_factor(&self) -> f64 {
                 match self { $(AnyRig::$variant(r) => r.confinement_area_factor()),* }
+            }
+            fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
+                match self { $(AnyRig::$variant(r) => r.reprogramme(spec, world)),* }
             }
         }
     };

@@ -60,6 +60,10 @@ impl Rig for UniaxialStrainRig {
         self.core.drive_unconfined(world);
     }
 
+    fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
+        self.core.reprogramme(spec, world);
+    }
+
     fn measure(&mut self, world: &World) -> Sample {
         let platens = &self.core.platens;
         let gap = platens.gap(world);

@@ -1,0 +1,162 @@
+//! Checkpoints: the whole state of a session in one file, to resume a run (`demlab resume`),
+//! branch it into another loading (`demlab run --from`) or survive a crash.
+//!
+//! Layout: the magic `DEMLABCK`, the format version (u32), the payload's length (u64) and its
+//! CRC-32 (u32), all little-endian, then the payload: postcard's encoding of the demlab version,
+//! the specimen file (its text and where it came from) and the session's state — particles,
+//! every bond with its constants and history, the frictional contacts with their springs, the
+//! walls and their springs, the rig (stage, platens, servo, loading programme), the samples
+//! and the orientation study so far. f64s are stored as their 8 bytes, so a resumed run is bit
+//! for bit the one that was interrupted. A checkpoint is written aside and renamed into place,
+//! so a crash mid-write never leaves a broken one.
+
+use crate::session::{Session, SessionState, SessionStateRef};
+use std::io::{Read, Write};
+use std::path::Path;
+
+/// The version of the layout and of the state it holds; another is refused.
+pub const FORMAT_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"DEMLABCK";
+const HEADER: usize = 8 + 4 + 8 + 4;
+
+/// A checkpoint that cannot be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: not a demlab checkpoint (it does not start with DEMLABCK)")]
+    NotACheckpoint { path: String },
+    #[error(
+        "{path}: checkpoint format version {found}; this demlab reads version {FORMAT_VERSION} \
+         (written by demlab {written})"
+    )]
+    Version {
+        path: String,
+        found: u32,
+        written: String,
+    },
+    #[error("{path}: truncated: the payload should be {expected} bytes, the file holds {found}")]
+    Truncated {
+        path: String,
+        expected: u64,
+        found: u64,
+    },
+    #[error("{path}: corrupted: the payload's checksum does not match")]
+    Corrupted { path: String },
+    #[error("{path}: cannot decode the checkpoint: {message}")]
+    Decode { path: String, message: String },
+}
+
+/// What a checkpoint holds, read back.
+#[derive(serde::Deserialize)]
+pub struct Checkpoint {
+    pub demlab_version: String,
+    /// Where the specimen file came from, and its text as the run used it.
+    pub specimen_origin: String,
+    pub specimen_text: String,
+    pub state: SessionState,
+}
+
+#[derive(serde::Serialize)]
+struct CheckpointRef<'a> {
+    demlab_version: &'a str,
+    specimen_origin: &'a str,
+    specimen_text: &'a str,
+    state: SessionStateRef<'a>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
+    move |source| CheckpointError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Write `session`'s state to `path` (through a temporary file renamed into place); returns
+/// the file's size in bytes.
+pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
+    let file = CheckpointRef {
+        demlab_version: env!("CARGO_PKG_VERSION"),
+        specimen_origin: &session.specimen.origin,
+        specimen_text: &session.specimen.text,
+        state: session.state(),
+    };
+    let payload = postcard::to_stdvec(&file).map_err(|e| CheckpointError::Decode {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut header = Vec::with_capacity(HEADER);
+    header.extend_from_slice(MAGIC);
+    header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    header.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    header.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    if let Some(dir) = path.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
+        f.write_all(&header).map_err(io(&tmp))?;
+        f.write_all(&payload).map_err(io(&tmp))?;
+        let f = f.into_inner().map_err(|e| CheckpointError::Io {
+            path: tmp.display().to_string(),
+            source: e.into_error(),
+        })?;
+        f.sync_all().map_err(io(&tmp))?;
+    }
+    std::fs::rename(&tmp, path).map_err(io(path))?;
+    Ok((HEADER + payload.len()) as u64)
+}
+
+/// Read and check a checkpoint: magic, version, length and checksum before decoding.
+pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+    let name = || path.display().to_string();
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .map_err(io(path))?;
+    if bytes.len() < 8 || &bytes[..8] != MAGIC {
+        return Err(CheckpointError::NotACheckpoint { path: name() });
+    }
+    if bytes.len() < HEADER {
+        return Err(CheckpointError::Truncated {
+            path: name(),
+            expected: HEADER as u64,
+            found: bytes.len() as u64,
+        });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+    let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
+    let payload = &bytes[HEADER..];
+    if version != FORMAT_VERSION {
+        // Name the version that wrote it if the payload still says (a string comes first).
+        let written = postcard::take_from_bytes::<String>(payload)
+            .map(|(s, _)| s)
+            .unwrap_or_else(|_| "unknown".into());
+        return Err(CheckpointError::Version {
+            path: name(),
+            found: version,
+            written,
+        });
+    }
+    if payload.len() as u64 != len {
+        return Err(CheckpointError::Truncated {
+            path: name(),
+            expected: len,
+            found: payload.len() as u64,
+        });
+    }
+    if crc32fast::hash(payload) != crc {
+        return Err(CheckpointError::Corrupted { path: name() });
+    }
+    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        path: name(),
+        message: e.to_string(),
+    })
+}

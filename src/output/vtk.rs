@@ -1,0 +1,495 @@
+//! ParaView output: XML VTK PolyData (`.vtp`) files of a run and `.pvd` collections indexing
+//! them, written by demlab's own small writer (no C library: the format is documented XML with
+//! raw little-endian arrays appended; it is tested against VTK's own reader).
+//!
+//! Each frame writes four files, the four parts of one time step of the collections:
+//! - `<name>_spheres_<step>.vtp`: a vertex per sphere with `radius`, `damage` (mean over its
+//!   bonds, broken ones 1), `displacement` and `velocity` (vectors), `axial_stress_mpa`
+//!   (Love–Weber average of its bond forces), `broken_bonds` (count) and `id`;
+//! - `<name>_bonds_<step>.vtp`: a line between the centres of each bond with `state`
+//!   (0 intact, 1 damaged, 2 broken in tension, 3 broken in shear), `damage_normal`,
+//!   `damage_shear`, `normal_force_n` (+ tension), `shear_force_n` and `plastic_compaction`;
+//! - `<name>_cracks_<step>.vtp`: a vertex per broken bond at its contact point with `mode`
+//!   (1 tension, 2 shear), `normal` (unit vector between the centres), `size` ((r_i + r_j)/2)
+//!   and `step` (of breaking): the crack pattern of Figs. 17 and 21 as a layer;
+//! - `<name>_walls_<step>.vtp`: the platens as squares and the specimen's outline as lines.
+//!
+//! Every file carries `TimeValue`, `step`, `axial_strain` and `stress_mpa` as field data.
+//! `<name>.pvd` indexes the frames by simulated time, `<name>_by_strain.pvd` by axial strain
+//! (for tests whose strain only grows), both rewritten after every frame so an interrupted run
+//! leaves a readable collection.
+
+use super::frame::{broken_bonds, outline};
+use crate::model::BondStatus;
+use crate::session::Session;
+use glam::DVec3;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// How the arrays are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum VtkEncoding {
+    /// Raw little-endian binary, appended after the XML (compact and exact).
+    #[default]
+    Binary,
+    /// Numbers as text in the XML (readable, larger).
+    Ascii,
+}
+
+/// What `--vtk` writes.
+#[derive(Clone, Debug)]
+pub struct VtkOptions {
+    pub dir: PathBuf,
+    /// A frame every this many steps (and at step 0 and at the last step).
+    pub every: u64,
+    pub encoding: VtkEncoding,
+}
+
+/// One data array: its VTK type name, components and values as little-endian bytes.
+struct Array {
+    name: String,
+    kind: &'static str,
+    components: usize,
+    bytes: Vec<u8>,
+    /// The values as text, for ASCII files.
+    text: String,
+}
+
+impl Array {
+    fn f64s(name: &str, components: usize, values: impl IntoIterator<Item = f64>) -> Array {
+        let mut a = Array::new(name, "Float64", components);
+        for v in values {
+            a.bytes.extend_from_slice(&v.to_le_bytes());
+            a.push_text(v);
+        }
+        a
+    }
+
+    fn vectors(name: &str, values: impl IntoIterator<Item = DVec3>) -> Array {
+        Array::f64s(name, 3, values.into_iter().flat_map(|v| v.to_array()))
+    }
+
+    fn f32s(name: &str, values: impl IntoIterator<Item = f32>) -> Array {
+        let mut a = Array::new(name, "Float32", 1);
+        for v in values {
+            a.bytes.extend_from_slice(&v.to_le_bytes());
+            a.push_text(v);
+        }
+        a
+    }
+
+    fn i64s(name: &str, values: impl IntoIterator<Item = i64>) -> Array {
+        let mut a = Array::new(name, "Int64", 1);
+        for v in values {
+            a.bytes.extend_from_slice(&v.to_le_bytes());
+            a.push_text(v);
+        }
+        a
+    }
+
+    fn u8s(name: &str, values: impl IntoIterator<Item = u8>) -> Array {
+        let mut a = Array::new(name, "UInt8", 1);
+        for v in values {
+            a.bytes.push(v);
+            a.push_text(v);
+        }
+        a
+    }
+
+    fn new(name: &str, kind: &'static str, components: usize) -> Array {
+        Array {
+            name: name.to_string(),
+            kind,
+            components,
+            bytes: Vec::new(),
+            text: String::new(),
+        }
+    }
+
+    fn push_text(&mut self, v: impl std::fmt::Display) {
+        if !self.text.is_empty() {
+            self.text.push(' ');
+        }
+        self.text += &v.to_string();
+    }
+}
+
+/// Cells of one kind (verts, lines or polys): connectivity and offsets.
+#[derive(Default)]
+struct Cells {
+    connectivity: Vec<i64>,
+    offsets: Vec<i64>,
+}
+
+impl Cells {
+    fn push(&mut self, points: impl IntoIterator<Item = usize>) {
+        self.connectivity
+            .extend(points.into_iter().map(|p| p as i64));
+        self.offsets.push(self.connectivity.len() as i64);
+    }
+
+    fn len(&self) -> usize {
+        self.offsets.len()
+    }
+}
+
+/// One PolyData file's content.
+#[derive(Default)]
+struct PolyData {
+    points: Vec<DVec3>,
+    verts: Cells,
+    lines: Cells,
+    polys: Cells,
+    point_data: Vec<Array>,
+    /// Over all cells, in VTK's order: verts, lines, polys.
+    cell_data: Vec<Array>,
+    field_data: Vec<Array>,
+}
+
+/// Serialises arrays into the XML (ASCII) or the appended block (binary).
+struct Appender {
+    encoding: VtkEncoding,
+    xml: String,
+    appended: Vec<u8>,
+}
+
+impl Appender {
+    fn array(&mut self, a: &Array, extra: &str) {
+        let comps = if a.components > 1 {
+            format!(" NumberOfComponents=\"{}\"", a.components)
+        } else {
+            String::new()
+        };
+        match self.encoding {
+            VtkEncoding::Binary => {
+                self.xml += &format!(
+                    "<DataArray type=\"{}\" Name=\"{}\"{comps}{extra} format=\"appended\" offset=\"{}\"/>\n",
+                    a.kind,
+                    a.name,
+                    self.appended.len()
+                );
+                self.appended
+                    .extend_from_slice(&(a.bytes.len() as u64).to_le_bytes());
+                self.appended.extend_from_slice(&a.bytes);
+            }
+            VtkEncoding::Ascii => {
+                self.xml += &format!(
+                    "<DataArray type=\"{}\" Name=\"{}\"{comps}{extra} format=\"ascii\">\n{}\n</DataArray>\n",
+                    a.kind, a.name, a.text
+                );
+            }
+        }
+    }
+
+    fn cells(&mut self, tag: &str, c: &Cells) {
+        self.xml += &format!("<{tag}>\n");
+        self.array(
+            &Array::i64s("connectivity", c.connectivity.iter().copied()),
+            "",
+        );
+        self.array(&Array::i64s("offsets", c.offsets.iter().copied()), "");
+        self.xml += &format!("</{tag}>\n");
+    }
+}
+
+impl PolyData {
+    fn write(&self, path: &Path, encoding: VtkEncoding) -> std::io::Result<()> {
+        let mut ap = Appender {
+            encoding,
+            xml: String::new(),
+            appended: Vec::new(),
+        };
+        ap.xml += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" \
+                   byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n";
+        ap.xml += "<FieldData>\n";
+        for a in &self.field_data {
+            ap.array(a, " NumberOfTuples=\"1\"");
+        }
+        ap.xml += "</FieldData>\n";
+        ap.xml += &format!(
+            "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" \
+             NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+            self.points.len(),
+            self.verts.len(),
+            self.lines.len(),
+            self.polys.len()
+        );
+        ap.xml += "<PointData>\n";
+        for a in &self.point_data {
+            ap.array(a, "");
+        }
+        ap.xml += "</PointData>\n<CellData>\n";
+        for a in &self.cell_data {
+            ap.array(a, "");
+        }
+        ap.xml += "</CellData>\n<Points>\n";
+        ap.array(&Array::vectors("Points", self.points.iter().copied()), "");
+        ap.xml += "</Points>\n";
+        ap.cells("Verts", &self.verts);
+        ap.cells("Lines", &self.lines);
+        ap.cells("Polys", &self.polys);
+        ap.xml += "</Piece>\n</PolyData>\n";
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        out.write_all(ap.xml.as_bytes())?;
+        if encoding == VtkEncoding::Binary {
+            out.write_all(b"<AppendedData encoding=\"raw\">\n_")?;
+            out.write_all(&ap.appended)?;
+            out.write_all(b"\n</AppendedData>\n")?;
+        }
+        out.write_all(b"</VTKFile>\n")?;
+        out.flush()
+    }
+}
+
+/// The four layers of a frame.
+const LAYERS: [&str; 4] = ["spheres", "bonds", "cracks", "walls"];
+
+/// The frames of a run written so far, for the collections.
+struct Entry {
+    time: f64,
+    strain: f64,
+    step: u64,
+}
+
+/// A run's ParaView output in progress.
+pub struct VtkSeries {
+    options: VtkOptions,
+    name: String,
+    entries: Vec<Entry>,
+    next_step: u64,
+}
+
+impl VtkSeries {
+    /// Make the folder (the first frame is written by the first update).
+    pub fn create(options: VtkOptions, session: &Session) -> std::io::Result<VtkSeries> {
+        std::fs::create_dir_all(&options.dir)?;
+        Ok(VtkSeries {
+            name: session.specimen.name().to_string(),
+            options,
+            entries: Vec::new(),
+            next_step: 0,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.options.dir
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Write a frame if one is due (step 0, then every `every` steps).
+    pub fn update(&mut self, session: &Session) -> std::io::Result<()> {
+        if session.world().step_count() >= self.next_step {
+            self.write_frame(session)?;
+        }
+        Ok(())
+    }
+
+    /// Write the last frame (unless one was written at this step) and the collections.
+    pub fn finish(&mut self, session: &Session) -> std::io::Result<()> {
+        let step = session.world().step_count();
+        if self.entries.last().is_none_or(|e| e.step != step) {
+            self.write_frame(session)?;
+        }
+        Ok(())
+    }
+
+    fn file(&self, layer: &str, step: u64) -> String {
+        format!("{}_{layer}_{step:08}.vtp", self.name)
+    }
+
+    fn write_frame(&mut self, session: &Session) -> std::io::Result<()> {
+        let step = session.world().step_count();
+        let (strain, stress) = session.latest().map_or((0.0, 0.0), |s| {
+            (s.axial_strain, s.test_stress_mpa(session.specimen.test()))
+        });
+        let time = session.world().time();
+        let field = || {
+            vec![
+                Array::f64s("TimeValue", 1, [time]),
+                Array::i64s("step", [step as i64]),
+                Array::f64s("axial_strain", 1, [strain]),
+                Array::f64s("stress_mpa", 1, [stress]),
+            ]
+        };
+        let layers = [
+            spheres(session),
+            bonds(session),
+            cracks(session),
+            walls(session),
+        ];
+        for (layer, mut data) in LAYERS.iter().zip(layers) {
+            data.field_data = field();
+            let path = self.options.dir.join(self.file(layer, step));
+            data.write(&path, self.options.encoding)?;
+        }
+        self.entries.push(Entry { time, strain, step });
+        let every = self.options.every.max(1);
+        self.next_step = (step / every + 1) * every;
+        self.write_collection(&format!("{}.pvd", self.name), |e| e.time)?;
+        self.write_collection(&format!("{}_by_strain.pvd", self.name), |e| e.strain)
+    }
+
+    fn write_collection(&self, name: &str, key: impl Fn(&Entry) -> f64) -> std::io::Result<()> {
+        let mut xml = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" \
+             byte_order=\"LittleEndian\">\n<Collection>\n",
+        );
+        for e in &self.entries {
+            for (part, layer) in LAYERS.iter().enumerate() {
+                xml += &format!(
+                    "<DataSet timestep=\"{:e}\" group=\"{layer}\" part=\"{part}\" file=\"{}\"/>\n",
+                    key(e),
+                    self.file(layer, e.step)
+                );
+            }
+        }
+        xml += "</Collection>\n</VTKFile>\n";
+        // Written aside and renamed, so a reader never sees half a collection.
+        let path = self.options.dir.join(name);
+        let tmp = path.with_extension("pvd.tmp");
+        std::fs::write(&tmp, xml)?;
+        std::fs::rename(tmp, path)
+    }
+}
+
+fn spheres(session: &Session) -> PolyData {
+    let w = session.world();
+    let p = w.particles();
+    let n = p.len();
+    let mut broken = vec![0i64; n];
+    for s in broken_bonds(w) {
+        for i in s.pair {
+            broken[i as usize] += 1;
+        }
+    }
+    let mut verts = Cells::default();
+    for i in 0..n {
+        verts.push([i]);
+    }
+    PolyData {
+        points: p.pos.clone(),
+        verts,
+        point_data: vec![
+            Array::f64s("radius", 1, p.radius.iter().copied()),
+            Array::f32s("damage", w.particle_damage().iter().map(|d| *d as f32)),
+            Array::vectors("displacement", (0..n).map(|i| p.displacement(i))),
+            Array::vectors("velocity", p.vel.iter().copied()),
+            Array::f32s(
+                "axial_stress_mpa",
+                w.particle_axial_stress(1.0 - session.packing.porosity)
+                    .iter()
+                    .map(|s| (s * 1e-6) as f32),
+            ),
+            Array::i64s("broken_bonds", broken),
+            Array::i64s("id", 0..n as i64),
+        ],
+        ..PolyData::default()
+    }
+}
+
+fn bonds(session: &Session) -> PolyData {
+    let w = session.world();
+    let (p, b) = (w.particles(), w.bonds());
+    let mut lines = Cells::default();
+    let mut state = Vec::with_capacity(b.len());
+    let mut normal_force = Vec::with_capacity(b.len());
+    let mut shear_force = Vec::with_capacity(b.len());
+    for (k, &[i, j]) in b.pairs.iter().enumerate() {
+        lines.push([i as usize, j as usize]);
+        let s = &b.state[k];
+        state.push(match s.status {
+            BondStatus::Intact if s.damage_normal > 0.0 || s.damage_shear > 0.0 => 1,
+            BondStatus::Intact => 0,
+            BondStatus::BrokenTension => 2,
+            BondStatus::BrokenShear => 3,
+        });
+        let n = (p.pos[j as usize] - p.pos[i as usize]).normalize_or_zero();
+        // The force on i is f_n·n + f_s with f_n > 0 in tension (the model's conventions).
+        let f = b.force[k];
+        let fn_ = f.dot(n);
+        normal_force.push(fn_);
+        shear_force.push((f - fn_ * n).length());
+    }
+    PolyData {
+        points: p.pos.clone(),
+        lines,
+        cell_data: vec![
+            Array::u8s("state", state),
+            Array::f64s("damage_normal", 1, b.state.iter().map(|s| s.damage_normal)),
+            Array::f64s("damage_shear", 1, b.state.iter().map(|s| s.damage_shear)),
+            Array::f64s("normal_force_n", 1, normal_force),
+            Array::f64s("shear_force_n", 1, shear_force),
+            Array::f64s(
+                "plastic_compaction",
+                1,
+                b.state.iter().map(|s| s.plastic_compaction),
+            ),
+        ],
+        ..PolyData::default()
+    }
+}
+
+fn cracks(session: &Session) -> PolyData {
+    let w = session.world();
+    let (p, b) = (w.particles(), w.bonds());
+    let mut d = PolyData::default();
+    let (mut mode, mut normal, mut size, mut step) = (vec![], vec![], vec![], vec![]);
+    for (k, s) in b.state.iter().enumerate() {
+        let m = match s.status {
+            BondStatus::Intact => continue,
+            BondStatus::BrokenTension => 1,
+            BondStatus::BrokenShear => 2,
+        };
+        let [i, j] = b.pairs[k];
+        let (i, j) = (i as usize, j as usize);
+        let (ri, rj) = (p.radius[i], p.radius[j]);
+        let branch = p.pos[j] - p.pos[i];
+        d.verts.push([d.points.len()]);
+        d.points.push(p.pos[i] + branch * (ri / (ri + rj)));
+        mode.push(m);
+        normal.push(branch.normalize_or_zero());
+        size.push(0.5 * (ri + rj));
+        step.push(s.broken_step as i64);
+    }
+    d.point_data = vec![
+        Array::u8s("mode", mode),
+        Array::vectors("normal", normal),
+        Array::f64s("size", 1, size),
+        Array::i64s("step", step),
+    ];
+    d
+}
+
+fn walls(session: &Session) -> PolyData {
+    let w = session.world();
+    let mut d = PolyData::default();
+    let env = session.specimen.envelope;
+    let half = 1.2 * env.radius;
+    let p = w.particles();
+    let (lo, hi) = super::frame::bounds(&p.initial_pos, &p.radius);
+    let centre = 0.5 * (lo + hi);
+    for plane in w.boundary().platens() {
+        let frame = super::frame::PlatenFrame {
+            point: plane.point.as_vec3().to_array(),
+            normal: plane.normal.as_vec3().to_array(),
+        };
+        let first = d.points.len();
+        // The platen's square in its plane, where it comes nearest the specimen's centre.
+        d.points.extend(frame.square(centre, half));
+        d.polys.push(first..first + 4);
+    }
+    for strip in outline(session) {
+        let first = d.points.len();
+        d.points.extend(
+            strip
+                .iter()
+                .map(|q| DVec3::new(q[0] as f64, q[1] as f64, q[2] as f64)),
+        );
+        d.lines.push(first..d.points.len());
+    }
+    d
+}
