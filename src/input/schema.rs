@@ -6,7 +6,7 @@ use crate::model::{DampingReading, FailureCriterion, HydrostaticStage, PlasticSh
 use serde::{Deserialize, Serialize};
 
 /// The laboratory test a specimen file describes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TestKind {
     /// Uniaxial compressive strength: platens, optional jacket pressure (§10.1.1).

@@ -10,9 +10,11 @@
 //! - [`rigs`]: one file per test behind the [`Rig`] trait;
 //! - [`platens`], [`confinement`], [`programme`]: what the rigs share;
 //! - [`sample`], [`summary`], [`analysis`]: what they report;
-//! - [`validate`]: the paper's tests against its reported values.
+//! - [`validate`]: the paper's tests against its reported values; [`calibrate`]: micro
+//!   parameters from a material's measured modulus, UCS and BTS.
 
 pub mod analysis;
+pub mod calibrate;
 pub mod confinement;
 pub mod platens;
 pub mod programme;

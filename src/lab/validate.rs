@@ -167,7 +167,8 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
         .collect()
 }
 
-/// Validate every paper test found in `dir` (those containing `only`, if given) on `seeds`
+/// Validate every paper test found in `dir` (those containing `only`, if given; the tests
+/// whose file the folder lacks are skipped) on `seeds`
 /// packings each (the file's seed and the next ones), calling `on_row` for each row as it
 /// completes.
 pub fn validate(
@@ -183,7 +184,12 @@ pub fn validate(
         .iter()
         .filter(|n| only.is_none_or(|o| n.contains(o)))
     {
-        let spec = Specimen::load(&dir.join(format!("{name}.toml")))?;
+        let path = dir.join(format!("{name}.toml"));
+        // A folder may hold some of the tests only (a calibrated material's files).
+        if !path.exists() {
+            continue;
+        }
+        let spec = Specimen::load(&path)?;
         let spheres = quick.then(|| QUICK_SPHERES.min(spec.file.packing.spheres));
         let first_seed = spec.file.packing.seed;
         let mut runs = Vec::with_capacity(seeds.max(1));

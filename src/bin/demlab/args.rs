@@ -28,6 +28,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw a saved frame (`demlab run --frame F.json`) as PNG, from any camera.
     Render(RenderArgs),
+    /// Fit a material's micro parameters (α, σ_t, τ_f, LCS) to its measured modulus, UCS and
+    /// BTS, and write calibrated specimen files.
+    Calibrate(CalibrateArgs),
     /// Continue a run from its checkpoint (`demlab run --checkpoint`), as it would have gone
     /// on: the same rows, bit for bit.
     Resume(Box<ResumeArgs>),
@@ -104,6 +107,42 @@ pub struct ValidateArgs {
     /// mean and the range: the scatter of one packing against another.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub seeds: u64,
+}
+
+#[derive(clap::Args)]
+pub struct CalibrateArgs {
+    /// The material's UCS specimen file (modulus and compressive strength).
+    #[arg(long)]
+    pub ucs: Option<PathBuf>,
+    /// The material's Brazilian specimen file (tensile strength).
+    #[arg(long)]
+    pub bts: Option<PathBuf>,
+    /// A target, RESPONSE=VALUE: young_modulus_gpa, ucs_mpa or bts_mpa (default: the
+    /// experiment values the files carry).
+    #[arg(long = "target")]
+    pub targets: Vec<String>,
+    /// Parameters to fit, comma-separated: alpha, young_modulus, tensile_strength,
+    /// shear_strength, lcs_scale, compressive_scale (default: one per target: alpha for the
+    /// modulus, compressive_scale for the UCS, tensile_strength for the BTS).
+    #[arg(long, value_delimiter = ',')]
+    pub fit: Vec<String>,
+    /// Spheres per run (default 4000).
+    #[arg(long, default_value_t = 4000)]
+    pub spheres: usize,
+    /// Packings per evaluation (the files' seed and the next ones).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=50))]
+    pub seeds: u64,
+    /// Stop when every target is within this relative error.
+    #[arg(long, default_value_t = 0.02)]
+    pub tolerance: f64,
+    #[arg(long, default_value_t = 12)]
+    pub max_iterations: usize,
+    /// Worker threads (default: all cores; each run takes one).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Folder of the calibrated specimen files, the report and the cache of runs.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(clap::Args)]

@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod calibrate;
 mod commands;
 mod run;
 
@@ -47,6 +48,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Bench(args)) => bench::bench(args),
         Some(Command::Render(args)) => commands::render_frame(args),
         Some(Command::Resume(args)) => run::resume(&args),
+        Some(Command::Calibrate(args)) => calibrate::calibrate(args),
     }
 }
 

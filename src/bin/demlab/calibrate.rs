@@ -1,0 +1,233 @@
+//! `demlab calibrate`: the library's calibration with progress on the terminal, tables at the
+//! end, and the calibrated specimen files of the material.
+
+use crate::args::CalibrateArgs;
+use anyhow::{Context, Result};
+use demlab::input::{Quantity, Specimen};
+use demlab::lab::calibrate::{
+    Outcome, Parameter, Response, Setup, calibrate as run, calibrated_text, material_files,
+};
+use std::time::Instant;
+
+pub fn calibrate(args: CalibrateArgs) -> Result<()> {
+    let ucs = args.ucs.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    let bts = args.bts.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    anyhow::ensure!(
+        ucs.is_some() || bts.is_some(),
+        "give the material's --ucs file, its --bts file, or both"
+    );
+    anyhow::ensure!(
+        args.spheres >= 50,
+        "--spheres {}: at least 50",
+        args.spheres
+    );
+    let mut targets: Vec<(Response, f64)> = Vec::new();
+    for t in &args.targets {
+        let (k, v) = t
+            .split_once('=')
+            .with_context(|| format!("--target {t}: write RESPONSE=VALUE, e.g. ucs_mpa=17"))?;
+        let r = Response::parse(k.trim()).map_err(anyhow::Error::msg)?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .with_context(|| format!("--target {t}: the value must be a number"))?;
+        targets.retain(|(q, _)| *q != r);
+        targets.push((r, v));
+    }
+    if args.targets.is_empty() {
+        let experiment = |s: &Option<Specimen>, q: Quantity| {
+            s.as_ref()
+                .and_then(|s| s.reference(q))
+                .and_then(|r| r.experiment)
+        };
+        for (r, v) in [
+            (
+                Response::YoungModulusGpa,
+                experiment(&ucs, Quantity::YoungModulusGpa),
+            ),
+            (Response::UcsMpa, experiment(&ucs, Quantity::PeakStressMpa)),
+            (Response::BtsMpa, experiment(&bts, Quantity::PeakStressMpa)),
+        ] {
+            if let Some(v) = v {
+                targets.push((r, v));
+            }
+        }
+    }
+    let parameters: Vec<Parameter> = if args.fit.is_empty() {
+        targets.iter().map(|(r, _)| r.default_parameter()).collect()
+    } else {
+        args.fit
+            .iter()
+            .map(|s| Parameter::parse(s.trim()))
+            .collect::<Result<_, _>>()
+            .map_err(anyhow::Error::msg)?
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let setup = Setup {
+        ucs: ucs.clone(),
+        bts: bts.clone(),
+        targets,
+        parameters,
+        spheres: Some(args.spheres),
+        seeds: args.seeds as usize,
+        tolerance: args.tolerance,
+        max_iterations: args.max_iterations,
+        cache: Some(args.out.join(".calibration-cache.jsonl")),
+    };
+    let pool = crate::thread_pool(args.threads)?;
+    let t0 = Instant::now();
+    let names: Vec<&str> = setup.parameters.iter().map(|p| p.key()).collect();
+    println!(
+        "calibrating {} on {} at {} spheres, {} seeds: targets {}",
+        names.join(", "),
+        [&args.ucs, &args.bts]
+            .iter()
+            .filter_map(|p| p.as_ref().map(|p| p.display().to_string()))
+            .collect::<Vec<_>>()
+            .join(" and "),
+        args.spheres,
+        args.seeds,
+        setup
+            .targets
+            .iter()
+            .map(|(r, v)| format!("{}={v}", r.key()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let outcome = pool.install(|| {
+        run(&setup, |it| {
+            println!(
+                "iteration {:>2} [{:>6.0} s, {} runs]: {} -> {}",
+                it.iteration,
+                t0.elapsed().as_secs_f64(),
+                it.runs,
+                setup
+                    .parameters
+                    .iter()
+                    .zip(&it.parameters)
+                    .map(|(p, v)| format!("{} {v:.4}", p.key()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                setup
+                    .targets
+                    .iter()
+                    .zip(it.responses.iter().zip(&it.errors))
+                    .map(|((r, _), (v, e))| format!("{} {v:.3} ({:+.1} %)", r.key(), 100.0 * e))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        })
+    })?;
+    let secs = t0.elapsed().as_secs_f64();
+    print_tables(&outcome);
+    println!(
+        "{} ({} runs in {secs:.0} s)",
+        if outcome.converged {
+            format!("converged: {}", outcome.reason)
+        } else {
+            format!("not converged: {}", outcome.reason)
+        },
+        outcome.runs
+    );
+    write_files(
+        &args,
+        ucs.as_ref().or(bts.as_ref()).expect("one file"),
+        &outcome,
+        secs,
+    )?;
+    Ok(())
+}
+
+fn print_tables(o: &Outcome) {
+    println!("\n| parameter | start | calibrated | change |\n|---|---|---|---|");
+    for ((p, a), b) in o.parameters.iter().zip(&o.start).zip(&o.end) {
+        println!(
+            "| {} | {a:.4} {u} | {b:.4} {u} | {:+.1} % |",
+            p.key(),
+            100.0 * (b / a - 1.0),
+            u = p.unit()
+        );
+    }
+    println!("\n| response | target | reached | error |\n|---|---|---|---|");
+    for (((r, t), v), e) in o.targets.iter().zip(&o.responses).zip(&o.errors) {
+        println!("| {} | {t:.3} | {v:.3} | {:+.1} % |", r.key(), 100.0 * e);
+    }
+    println!(
+        "\nsensitivity at the solution: % change of each response per % change of each parameter"
+    );
+    let head: Vec<&str> = o.parameters.iter().map(|p| p.key()).collect();
+    println!(
+        "| response | {} |\n|---|{}",
+        head.join(" | "),
+        "---|".repeat(head.len())
+    );
+    for ((r, _), row) in o.targets.iter().zip(&o.sensitivity) {
+        println!(
+            "| {} | {} |",
+            r.key(),
+            row.iter()
+                .map(|v| format!("{v:+.2}"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+    }
+}
+
+/// The calibrated files of every test of the material in the files' folder, and the report.
+fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64) -> Result<()> {
+    let dir = std::path::Path::new(&material.origin)
+        .parent()
+        .map(|d| d.to_path_buf())
+        .unwrap_or_default();
+    let header = format!(
+        "# Calibrated by `demlab calibrate` ({}, {} spheres, {} seeds, {} iterations, {} runs, \
+         {secs:.0} s; {}):\n# targets {}\n# reached {}\n# parameters {}\n",
+        if o.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
+        o.spheres,
+        o.seeds,
+        o.iterations,
+        o.runs,
+        o.reason,
+        o.targets
+            .iter()
+            .map(|(r, v)| format!("{}={v}", r.key()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        o.targets
+            .iter()
+            .zip(&o.responses)
+            .map(|((r, _), v)| format!("{}={v:.4}", r.key()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        o.parameters
+            .iter()
+            .zip(o.start.iter().zip(&o.end))
+            .map(|(p, (a, b))| format!("{} {a:.4} -> {b:.4}", p.key()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut written = Vec::new();
+    for path in material_files(&dir, material) {
+        let text = std::fs::read_to_string(&path)?;
+        let out = args.out.join(path.file_name().expect("a file name"));
+        let new = calibrated_text(&text, o, &header);
+        // What is written must read back as a valid specimen.
+        Specimen::parse(&new, &out.display().to_string())?;
+        std::fs::write(&out, new).with_context(|| format!("cannot write {}", out.display()))?;
+        written.push(out.display().to_string());
+    }
+    let report = args.out.join("calibration.json");
+    std::fs::write(&report, serde_json::to_string_pretty(o)?)?;
+    println!(
+        "wrote {} calibrated specimen files ({}) and {}",
+        written.len(),
+        written.join(", "),
+        report.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,1012 @@
+//! Calibration: from a material's measured modulus, UCS and BTS to the model's micro
+//! parameters, automatically (`demlab calibrate`).
+//!
+//! The paper calibrates by rules (§7.1: σ_t = 1.6 × BTS; §10.1: τ_f = ½ UCS; §9: LCS = 0.6 ×
+//! the UCS yield stress) and its tables come from them; on another packing than the authors'
+//! the same rules miss (the README's validation). This finds the parameters that make the
+//! virtual specimens hit the targets instead.
+//!
+//! Method: a damped Newton iteration with Broyden updates on the logarithms of the parameters,
+//! the residuals being the logarithms of response over target. The first Jacobian is a forward
+//! difference (each parameter ×1.1); after an accepted step Broyden's rank-one update refines
+//! it; a step that does not lower the residual is halved twice, then the Jacobian is taken
+//! again by differences, and if that does not help either the iteration stops and says so.
+//! Steps are Levenberg–Marquardt damped least squares (more responses than parameters are
+//! allowed) and at most a factor 2 per parameter. Each evaluation is the mean over `seeds`
+//! packings at `spheres` spheres; the runs of one iteration (seeds × tests × difference
+//! points) are independent and run in parallel, one thread each. Every run is cached in the
+//! output folder by its specimen text, count and seed, so an interrupted calibration resumes
+//! where it stopped. At the solution the Jacobian is taken again by differences and reported
+//! as sensitivities (% change of each response per % change of each parameter).
+
+use super::Summary;
+use super::validate::{ValidateError, run_to_end};
+use crate::input::{AlphaMode, AlphaSpec, Specimen, SpecimenError, TestKind};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// A micro parameter the calibration may move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Parameter {
+    /// α of Eq. 21 (a number in the calibrated files): scales every bond's stiffness.
+    Alpha,
+    /// E0 [GPa].
+    YoungModulus,
+    /// σ_t^f [MPa].
+    TensileStrength,
+    /// τ_f [MPa].
+    ShearStrength,
+    /// A factor on LCS1–3 (and every row of the LCS-by-confinement table).
+    LcsScale,
+    /// A factor on τ_f and LCS1–3 together: the compressive strength's one knob.
+    CompressiveScale,
+}
+
+impl Parameter {
+    pub const ALL: [Parameter; 6] = [
+        Parameter::Alpha,
+        Parameter::YoungModulus,
+        Parameter::TensileStrength,
+        Parameter::ShearStrength,
+        Parameter::LcsScale,
+        Parameter::CompressiveScale,
+    ];
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Parameter::Alpha => "alpha",
+            Parameter::YoungModulus => "young_modulus",
+            Parameter::TensileStrength => "tensile_strength",
+            Parameter::ShearStrength => "shear_strength",
+            Parameter::LcsScale => "lcs_scale",
+            Parameter::CompressiveScale => "compressive_scale",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Parameter, String> {
+        Parameter::ALL
+            .into_iter()
+            .find(|p| p.key() == s)
+            .ok_or_else(|| {
+                format!(
+                    "{s}: not a parameter; the parameters are {}",
+                    Parameter::ALL.map(|p| p.key()).join(", ")
+                )
+            })
+    }
+
+    /// The unit the value is shown in.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Parameter::Alpha | Parameter::LcsScale | Parameter::CompressiveScale => "",
+            Parameter::YoungModulus => "GPa",
+            Parameter::TensileStrength | Parameter::ShearStrength => "MPa",
+        }
+    }
+}
+
+/// A macroscopic response of the virtual specimens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Response {
+    /// The UCS's secant modulus between 20 % and 50 % of its peak [GPa].
+    YoungModulusGpa,
+    /// The UCS's peak axial stress [MPa].
+    UcsMpa,
+    /// The Brazilian test's σ_t = 2P/(πDt) at its peak [MPa].
+    BtsMpa,
+}
+
+impl Response {
+    pub const ALL: [Response; 3] = [
+        Response::YoungModulusGpa,
+        Response::UcsMpa,
+        Response::BtsMpa,
+    ];
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Response::YoungModulusGpa => "young_modulus_gpa",
+            Response::UcsMpa => "ucs_mpa",
+            Response::BtsMpa => "bts_mpa",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Response, String> {
+        Response::ALL
+            .into_iter()
+            .find(|r| r.key() == s)
+            .ok_or_else(|| {
+                format!(
+                    "{s}: not a response; the targets are {}",
+                    Response::ALL.map(|r| r.key()).join(", ")
+                )
+            })
+    }
+
+    /// The parameter that moves this response most directly (one per target by default).
+    pub fn default_parameter(self) -> Parameter {
+        match self {
+            Response::YoungModulusGpa => Parameter::Alpha,
+            Response::UcsMpa => Parameter::CompressiveScale,
+            Response::BtsMpa => Parameter::TensileStrength,
+        }
+    }
+}
+
+/// What to calibrate and how.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// The material's UCS file (modulus and compressive strength) and BTS file.
+    pub ucs: Option<Specimen>,
+    pub bts: Option<Specimen>,
+    /// (response, target value in its unit).
+    pub targets: Vec<(Response, f64)>,
+    pub parameters: Vec<Parameter>,
+    /// Sphere count of every run (the files' own if `None`).
+    pub spheres: Option<usize>,
+    /// Packings per evaluation: the files' seed and the next ones.
+    pub seeds: usize,
+    /// Every target within this relative error ends the calibration.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    /// The cache of runs (a calibration resumes from it).
+    pub cache: Option<PathBuf>,
+}
+
+/// Bad setups and runs that fail.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    #[error("{0}")]
+    Setup(String),
+    #[error(transparent)]
+    Specimen(#[from] SpecimenError),
+    #[error(transparent)]
+    Run(#[from] ValidateError),
+    #[error("cannot use the cache {path}: {message}")]
+    Cache { path: String, message: String },
+}
+
+/// One iteration as it is reported.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Iteration {
+    pub iteration: usize,
+    /// Parameter values (the unit of each parameter).
+    pub parameters: Vec<f64>,
+    /// Responses, in the order of the targets.
+    pub responses: Vec<f64>,
+    /// Relative errors against the targets.
+    pub errors: Vec<f64>,
+    /// Runs made so far (cached ones included).
+    pub runs: usize,
+}
+
+/// How a calibration ended.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Outcome {
+    pub parameters: Vec<Parameter>,
+    pub start: Vec<f64>,
+    pub end: Vec<f64>,
+    pub targets: Vec<(Response, f64)>,
+    pub responses: Vec<f64>,
+    pub errors: Vec<f64>,
+    pub converged: bool,
+    /// Why it stopped.
+    pub reason: String,
+    pub iterations: usize,
+    pub history: Vec<Iteration>,
+    /// d ln(response)/d ln(parameter) at the end: rows the targets, columns the parameters.
+    pub sensitivity: Vec<Vec<f64>>,
+    /// Runs made (not counting those read from the cache).
+    pub runs: usize,
+    pub spheres: usize,
+    pub seeds: usize,
+}
+
+/// The parameter values a specimen file holds (α: the value Eq. 22 gives on `packing_alpha`).
+fn file_value(spec: &Specimen, p: Parameter, packing_alpha: f64) -> f64 {
+    let m = &spec.file.material;
+    match p {
+        Parameter::Alpha => match spec.alpha {
+            AlphaMode::Value(a) => a,
+            _ => packing_alpha,
+        },
+        Parameter::YoungModulus => m.young_modulus_gpa,
+        Parameter::TensileStrength => m.tensile_strength_mpa,
+        Parameter::ShearStrength => m.shear_strength_mpa,
+        Parameter::LcsScale | Parameter::CompressiveScale => 1.0,
+    }
+}
+
+/// `spec` with the parameters set (scales relative to the file's own values).
+pub fn apply(spec: &Specimen, values: &[(Parameter, f64)]) -> Result<Specimen, SpecimenError> {
+    let mut file = spec.file.clone();
+    let scale_lcs = |file: &mut crate::input::SpecimenFile, s: f64| {
+        let m = &mut file.material;
+        m.limit_compressive_stress_mpa = m.limit_compressive_stress_mpa.map(|v| v * s);
+        for row in &mut m.limit_compressive_stress_by_confinement {
+            row.limit_compressive_stress_mpa = row.limit_compressive_stress_mpa.map(|v| v * s);
+        }
+    };
+    for &(p, v) in values {
+        match p {
+            Parameter::Alpha => file.model.alpha = AlphaSpec::Value(v),
+            Parameter::YoungModulus => file.material.young_modulus_gpa = v,
+            Parameter::TensileStrength => file.material.tensile_strength_mpa = v,
+            Parameter::ShearStrength => file.material.shear_strength_mpa = v,
+            Parameter::LcsScale => scale_lcs(&mut file, v),
+            Parameter::CompressiveScale => {
+                file.material.shear_strength_mpa *= v;
+                scale_lcs(&mut file, v);
+            }
+        }
+    }
+    let text = toml::to_string(&file).unwrap_or_else(|_| spec.text.clone());
+    Specimen::from_file(file, text, &spec.origin)
+}
+
+/// One run's figures, as the cache keeps them.
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
+struct RunResult {
+    peak_mpa: f64,
+    young_modulus_gpa: Option<f64>,
+    alpha: f64,
+}
+
+impl From<&Summary> for RunResult {
+    fn from(s: &Summary) -> Self {
+        RunResult {
+            peak_mpa: s.peak_stress_mpa,
+            young_modulus_gpa: s.young_modulus_gpa,
+            alpha: s.alpha,
+        }
+    }
+}
+
+/// The runs made so far, by key; appended to a JSON-lines file as they complete.
+struct Cache {
+    runs: Mutex<HashMap<String, RunResult>>,
+    file: Option<PathBuf>,
+    made: Mutex<usize>,
+}
+
+impl Cache {
+    fn open(path: Option<&Path>) -> Result<Cache, CalibrateError> {
+        let mut runs = HashMap::new();
+        if let Some(p) = path
+            && let Ok(text) = std::fs::read_to_string(p)
+        {
+            for line in text.lines().filter(|l| !l.trim().is_empty()) {
+                let (k, r): (String, RunResult) =
+                    serde_json::from_str(line).map_err(|e| CalibrateError::Cache {
+                        path: p.display().to_string(),
+                        message: e.to_string(),
+                    })?;
+                runs.insert(k, r);
+            }
+        }
+        Ok(Cache {
+            runs: Mutex::new(runs),
+            file: path.map(Path::to_path_buf),
+            made: Mutex::new(0),
+        })
+    }
+
+    fn key(spec: &Specimen, spheres: Option<usize>, seed: u64) -> String {
+        // The file as the run sees it: every value, no comments.
+        let body = serde_json::to_string(&spec.file).unwrap_or_default();
+        format!("{:016x}|{spheres:?}|{seed}", fnv1a(body.as_bytes()))
+    }
+
+    fn get(&self, key: &str) -> Option<RunResult> {
+        self.runs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(key)
+            .copied()
+    }
+
+    fn put(&self, key: String, r: RunResult) -> Result<(), CalibrateError> {
+        *self.made.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        if let Some(p) = &self.file {
+            use std::io::Write;
+            let line = serde_json::to_string(&(&key, &r)).unwrap_or_default();
+            let err = |e: std::io::Error| CalibrateError::Cache {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            };
+            let mut f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(p)
+                .map_err(err)?;
+            writeln!(f, "{line}").map_err(err)?;
+        }
+        self.runs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key, r);
+        Ok(())
+    }
+}
+
+/// 64-bit FNV-1a: a stable hash for cache keys (std's hasher is not stable across builds).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The calibration's machinery over one setup.
+struct Problem<'a> {
+    setup: &'a Setup,
+    cache: Cache,
+    packing_alpha: f64,
+}
+
+impl Problem<'_> {
+    fn spec_of(&self, test: TestKind) -> &Specimen {
+        let s = &self.setup;
+        match test {
+            TestKind::Bts => s.bts.as_ref().expect("a BTS file for a BTS target"),
+            _ => s.ucs.as_ref().expect("a UCS file for a UCS target"),
+        }
+    }
+
+    fn tests(&self) -> Vec<TestKind> {
+        let mut t = Vec::new();
+        if self
+            .setup
+            .targets
+            .iter()
+            .any(|(r, _)| *r != Response::BtsMpa)
+        {
+            t.push(TestKind::Ucs);
+        }
+        if self
+            .setup
+            .targets
+            .iter()
+            .any(|(r, _)| *r == Response::BtsMpa)
+        {
+            t.push(TestKind::Bts);
+        }
+        t
+    }
+
+    /// The responses at each of several parameter points, running what the cache lacks in
+    /// parallel (one thread per run).
+    fn evaluate(&self, points: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, CalibrateError> {
+        use rayon::prelude::*;
+        let s = self.setup;
+        let mut jobs = Vec::new();
+        for (k, p) in points.iter().enumerate() {
+            for test in self.tests() {
+                let values: Vec<(Parameter, f64)> = s
+                    .parameters
+                    .iter()
+                    .copied()
+                    .zip(p.iter().copied())
+                    .collect();
+                let spec = apply(self.spec_of(test), &values)?;
+                for seed in 0..s.seeds as u64 {
+                    let seed = spec.file.packing.seed + seed;
+                    jobs.push((k, test, spec.clone(), seed));
+                }
+            }
+        }
+        let results: Vec<Result<(usize, TestKind, RunResult), CalibrateError>> = jobs
+            .into_par_iter()
+            .map(|(k, test, spec, seed)| {
+                let key = Cache::key(&spec, s.spheres, seed);
+                if let Some(r) = self.cache.get(&key) {
+                    return Ok((k, test, r));
+                }
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .map_err(|e| CalibrateError::Setup(e.to_string()))?;
+                let summary = pool.install(|| run_to_end(spec, s.spheres, Some(seed), None))?;
+                let r = RunResult::from(&summary);
+                self.cache.put(key, r)?;
+                Ok((k, test, r))
+            })
+            .collect();
+        let mut sums = vec![HashMap::<TestKind, Vec<RunResult>>::new(); points.len()];
+        for r in results {
+            let (k, test, run) = r?;
+            sums[k].entry(test).or_default().push(run);
+        }
+        Ok(sums
+            .into_iter()
+            .map(|by_test| {
+                let mean = |test: TestKind, f: &dyn Fn(&RunResult) -> Option<f64>| {
+                    let v: Vec<f64> = by_test
+                        .get(&test)
+                        .map(|runs| runs.iter().filter_map(f).collect())
+                        .unwrap_or_default();
+                    if v.is_empty() {
+                        f64::NAN
+                    } else {
+                        v.iter().sum::<f64>() / v.len() as f64
+                    }
+                };
+                s.targets
+                    .iter()
+                    .map(|(r, _)| match r {
+                        Response::YoungModulusGpa => mean(TestKind::Ucs, &|x| x.young_modulus_gpa),
+                        Response::UcsMpa => mean(TestKind::Ucs, &|x| Some(x.peak_mpa)),
+                        Response::BtsMpa => mean(TestKind::Bts, &|x| Some(x.peak_mpa)),
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// ln(response/target) for each target.
+    fn residual(&self, responses: &[f64]) -> Vec<f64> {
+        responses
+            .iter()
+            .zip(&self.setup.targets)
+            .map(|(r, (_, t))| (r / t).ln())
+            .collect()
+    }
+
+    /// A Jacobian d ln R/d ln p by forward differences around `x` (log parameters) whose
+    /// residual is `r0`.
+    fn difference_jacobian(&self, x: &[f64], r0: &[f64]) -> Result<Vec<Vec<f64>>, CalibrateError> {
+        let h = 1.1f64.ln();
+        let points: Vec<Vec<f64>> = (0..x.len())
+            .map(|j| {
+                let mut p: Vec<f64> = x.iter().map(|v| v.exp()).collect();
+                p[j] = (x[j] + h).exp();
+                p
+            })
+            .collect();
+        let responses = self.evaluate(&points)?;
+        let m = r0.len();
+        let mut jac = vec![vec![0.0; x.len()]; m];
+        for (j, resp) in responses.iter().enumerate() {
+            let r = self.residual(resp);
+            for i in 0..m {
+                jac[i][j] = (r[i] - r0[i]) / h;
+            }
+        }
+        Ok(jac)
+    }
+}
+
+/// Solve (JᵀJ + λ·diag(JᵀJ)) Δ = −Jᵀr by Gaussian elimination with partial pivoting.
+fn damped_step(jac: &[Vec<f64>], r: &[f64], lambda: f64) -> Option<Vec<f64>> {
+    let n = jac.first()?.len();
+    let mut a = vec![vec![0.0; n + 1]; n];
+    for (i, row) in a.iter_mut().enumerate() {
+        for (j, cell) in row.iter_mut().enumerate().take(n) {
+            *cell = jac.iter().map(|jr| jr[i] * jr[j]).sum();
+        }
+        row[n] = -jac.iter().zip(r).map(|(jr, ri)| jr[i] * ri).sum::<f64>();
+    }
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] += lambda * row[i].abs().max(1e-12);
+    }
+    for c in 0..n {
+        let pivot = (c..n).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))?;
+        if a[pivot][c].abs() < 1e-14 {
+            return None;
+        }
+        a.swap(c, pivot);
+        let (top, below) = a.split_at_mut(c + 1);
+        let pivot_row = &top[c];
+        for row in below.iter_mut() {
+            let f = row[c] / pivot_row[c];
+            for (cell, p) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                *cell -= f * p;
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|k| a[i][k] * x[k]).sum();
+        x[i] = (a[i][n] - s) / a[i][i];
+    }
+    Some(x)
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The calibration's sphere count: the setup's, else the smaller file's.
+fn spheres_of(setup: &Setup) -> usize {
+    setup.spheres.unwrap_or_else(|| {
+        [&setup.ucs, &setup.bts]
+            .iter()
+            .filter_map(|s| s.as_ref().map(|s| s.file.packing.spheres))
+            .min()
+            .unwrap_or(0)
+    })
+}
+
+/// Check a setup: targets positive and one file for each, parameters known and no more
+/// than the targets, the files of one material.
+fn check(setup: &Setup) -> Result<(), CalibrateError> {
+    let bad = |m: String| Err(CalibrateError::Setup(m));
+    if setup.targets.is_empty() {
+        return bad("no target: give --target or files with experiment values".into());
+    }
+    for (r, v) in &setup.targets {
+        if !(v.is_finite() && *v > 0.0) {
+            return bad(format!(
+                "--target {}={v}: a target must be a positive number",
+                r.key()
+            ));
+        }
+        let (file, kind) = match r {
+            Response::BtsMpa => (&setup.bts, "--bts"),
+            _ => (&setup.ucs, "--ucs"),
+        };
+        if file.is_none() {
+            return bad(format!(
+                "the target {} needs a {kind} specimen file",
+                r.key()
+            ));
+        }
+    }
+    if setup.parameters.is_empty() || setup.parameters.len() > setup.targets.len() {
+        return bad(format!(
+            "{} parameters for {} targets: fit at least one and at most one per target",
+            setup.parameters.len(),
+            setup.targets.len()
+        ));
+    }
+    let mut seen = setup.parameters.clone();
+    seen.sort_by_key(|p| p.key());
+    seen.dedup();
+    if seen.len() != setup.parameters.len() {
+        return bad("a parameter is listed twice in --fit".into());
+    }
+    if let (Some(u), Some(b)) = (&setup.ucs, &setup.bts) {
+        if u.test() != TestKind::Ucs {
+            return bad(format!(
+                "{}: --ucs needs a UCS file, this is a {}",
+                u.origin,
+                u.test().label()
+            ));
+        }
+        if b.test() != TestKind::Bts {
+            return bad(format!(
+                "{}: --bts needs a BTS file, this is a {}",
+                b.origin,
+                b.test().label()
+            ));
+        }
+        if !same_material(u, b) {
+            return bad(format!(
+                "{} and {} are of different materials (density, E0, ν, σ_t, τ_f, μ1, μ2 differ)",
+                u.origin, b.origin
+            ));
+        }
+    }
+    if !(setup.tolerance > 0.0 && setup.tolerance < 1.0) {
+        return bad(format!(
+            "--tolerance {}: must be between 0 and 1",
+            setup.tolerance
+        ));
+    }
+    if setup.seeds == 0 {
+        return bad("--seeds must be at least 1".into());
+    }
+    Ok(())
+}
+
+/// Two files of one material: the same constants of Tables 2, 5, 6 (the LCS rows may differ:
+/// Table 4 gives the triaxials their own).
+pub fn same_material(a: &Specimen, b: &Specimen) -> bool {
+    let (x, y) = (&a.file.material, &b.file.material);
+    (
+        x.density_g_cc,
+        x.young_modulus_gpa,
+        x.poisson_ratio,
+        x.tensile_strength_mpa,
+        x.shear_strength_mpa,
+        x.static_friction,
+        x.dynamic_friction,
+    ) == (
+        y.density_g_cc,
+        y.young_modulus_gpa,
+        y.poisson_ratio,
+        y.tensile_strength_mpa,
+        y.shear_strength_mpa,
+        y.static_friction,
+        y.dynamic_friction,
+    )
+}
+
+/// Run the calibration; `progress` hears of every iteration.
+pub fn calibrate(
+    setup: &Setup,
+    mut progress: impl FnMut(&Iteration),
+) -> Result<Outcome, CalibrateError> {
+    check(setup)?;
+    let spheres = spheres_of(setup);
+    // α's start on a file that takes Eq. 22: its value on the first packing at this count.
+    let packing_alpha = match setup.ucs.as_ref().or(setup.bts.as_ref()) {
+        Some(spec) if setup.parameters.contains(&Parameter::Alpha) => {
+            let req = spec.pack_request(setup.spheres, None);
+            let (packing, _) = crate::packing::pack_cached(&req)
+                .map_err(|e| CalibrateError::Setup(e.to_string()))?;
+            crate::packing::stats(&packing, &spec.envelope, spec.settings.interaction_range).alpha
+        }
+        _ => 1.0,
+    };
+    let problem = Problem {
+        setup,
+        cache: Cache::open(setup.cache.as_deref())?,
+        packing_alpha,
+    };
+    let reference = setup.ucs.as_ref().or(setup.bts.as_ref()).expect("checked");
+    let start: Vec<f64> = setup
+        .parameters
+        .iter()
+        .map(|&p| file_value(reference, p, problem.packing_alpha))
+        .collect();
+    let within = |resp: &[f64]| {
+        resp.iter()
+            .zip(&setup.targets)
+            .all(|(r, (_, t))| ((r / t) - 1.0).abs() <= setup.tolerance)
+    };
+    let errors = |resp: &[f64]| -> Vec<f64> {
+        resp.iter()
+            .zip(&setup.targets)
+            .map(|(r, (_, t))| r / t - 1.0)
+            .collect()
+    };
+    let mut x: Vec<f64> = start.iter().map(|v| v.ln()).collect();
+    let mut resp = problem.evaluate(std::slice::from_ref(&start))?.remove(0);
+    let mut history = Vec::new();
+    let runs = || *problem.cache.made.lock().unwrap_or_else(|e| e.into_inner());
+    let report = |it: usize, x: &[f64], resp: &[f64], history: &mut Vec<Iteration>| {
+        let i = Iteration {
+            iteration: it,
+            parameters: x.iter().map(|v| v.exp()).collect(),
+            responses: resp.to_vec(),
+            errors: errors(resp),
+            runs: runs(),
+        };
+        history.push(i.clone());
+        i
+    };
+    progress(&report(0, &x, &resp, &mut history));
+    let nan = |v: &[f64]| v.iter().any(|r| !r.is_finite() || *r <= 0.0);
+    if nan(&resp) {
+        return Err(CalibrateError::Setup(
+            "the start point gives no response (a test measured no peak or modulus)".into(),
+        ));
+    }
+    let mut r = problem.residual(&resp);
+    let mut jac = problem.difference_jacobian(&x, &r)?;
+    let mut fresh_jacobian = true;
+    let mut reason = String::new();
+    let mut converged = within(&resp);
+    let mut it = 0;
+    while !converged && it < setup.max_iterations {
+        it += 1;
+        // A parameter that moves no response cannot be fitted.
+        for (j, p) in setup.parameters.iter().enumerate() {
+            if jac.iter().all(|row| row[j].abs() < 0.02) {
+                reason = format!(
+                    "{} moves no target (every sensitivity below 0.02 %/%): fit another parameter",
+                    p.key()
+                );
+            }
+        }
+        if !reason.is_empty() {
+            break;
+        }
+        let Some(mut step) = damped_step(&jac, &r, 1e-3) else {
+            reason =
+                "the sensitivities are singular: two parameters move the responses alike".into();
+            break;
+        };
+        let biggest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+        let cap = 2f64.ln();
+        if biggest > cap {
+            step.iter_mut().for_each(|s| *s *= cap / biggest);
+        }
+        let mut accepted = None;
+        for _ in 0..3 {
+            let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            let p: Vec<f64> = trial.iter().map(|v| v.exp()).collect();
+            match apply(
+                reference,
+                &setup
+                    .parameters
+                    .iter()
+                    .copied()
+                    .zip(p.iter().copied())
+                    .collect::<Vec<_>>(),
+            ) {
+                Ok(_) => {}
+                Err(e) => {
+                    reason = format!("the step leaves the allowed range: {e}");
+                    break;
+                }
+            }
+            let resp_t = problem.evaluate(&[p])?.remove(0);
+            if !nan(&resp_t) {
+                let r_t = problem.residual(&resp_t);
+                if norm(&r_t) < norm(&r) {
+                    accepted = Some((trial, resp_t, r_t));
+                    break;
+                }
+            }
+            step.iter_mut().for_each(|s| *s *= 0.5);
+        }
+        if !reason.is_empty() {
+            break;
+        }
+        match accepted {
+            Some((trial, resp_t, r_t)) => {
+                // Broyden's update: J += (Δr − JΔx) Δxᵀ / (Δxᵀ Δx).
+                let dx: Vec<f64> = trial.iter().zip(&x).map(|(a, b)| a - b).collect();
+                let dr: Vec<f64> = r_t.iter().zip(&r).map(|(a, b)| a - b).collect();
+                let dd: f64 = dx.iter().map(|v| v * v).sum();
+                if dd > 0.0 {
+                    for (i, row) in jac.iter_mut().enumerate() {
+                        let jdx: f64 = row.iter().zip(&dx).map(|(a, b)| a * b).sum();
+                        let u = (dr[i] - jdx) / dd;
+                        for (cell, d) in row.iter_mut().zip(&dx) {
+                            *cell += u * d;
+                        }
+                    }
+                }
+                fresh_jacobian = false;
+                x = trial;
+                resp = resp_t;
+                r = r_t;
+                converged = within(&resp);
+                progress(&report(it, &x, &resp, &mut history));
+            }
+            None if !fresh_jacobian => {
+                jac = problem.difference_jacobian(&x, &r)?;
+                fresh_jacobian = true;
+            }
+            None => {
+                reason = format!(
+                    "no step lowers the error any more (best errors {}): a target may lie outside \
+                     what the model reaches with these parameters, or the responses are too noisy \
+                     at {spheres} spheres (more --seeds or --spheres)",
+                    errors(&resp)
+                        .iter()
+                        .map(|e| format!("{:+.1} %", 100.0 * e))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                break;
+            }
+        }
+    }
+    if converged {
+        reason = format!(
+            "every target within {:.1} % after {it} iterations",
+            100.0 * setup.tolerance
+        );
+    } else if reason.is_empty() {
+        reason = format!(
+            "the iteration budget ({}) is spent with errors {}",
+            setup.max_iterations,
+            errors(&resp)
+                .iter()
+                .map(|e| format!("{:+.1} %", 100.0 * e))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let sensitivity = if fresh_jacobian {
+        jac
+    } else {
+        problem.difference_jacobian(&x, &r)?
+    };
+    Ok(Outcome {
+        parameters: setup.parameters.clone(),
+        start,
+        end: x.iter().map(|v| v.exp()).collect(),
+        targets: setup.targets.clone(),
+        errors: errors(&resp),
+        responses: resp,
+        converged,
+        reason,
+        iterations: it,
+        history,
+        sensitivity,
+        runs: runs(),
+        spheres,
+        seeds: setup.seeds,
+    })
+}
+
+/// The specimen files of `material`'s material in `dir` (its other tests: triaxials, USC, …).
+pub fn material_files(dir: &Path, material: &Specimen) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .filter(|p| Specimen::load(p).is_ok_and(|s| same_material(&s, material)))
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// `text` (a specimen file) with the calibrated values written in place and a header saying
+/// how they were found. Keys keep their comments; the old value is noted beside the new.
+pub fn calibrated_text(text: &str, outcome: &Outcome, header: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let value_of = |p: Parameter| {
+        outcome
+            .parameters
+            .iter()
+            .position(|q| *q == p)
+            .map(|k| outcome.end[k])
+    };
+    let lcs_scale = value_of(Parameter::LcsScale).unwrap_or(1.0)
+        * value_of(Parameter::CompressiveScale).unwrap_or(1.0);
+    let tau_scale = value_of(Parameter::CompressiveScale).unwrap_or(1.0);
+    let mut section = String::new();
+    for line in &mut lines {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            section = trimmed
+                .split('#')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .trim_matches(['[', ']'])
+                .to_string();
+            continue;
+        }
+        let key = trimmed.split('=').next().unwrap_or("").trim().to_string();
+        let key = key.as_str();
+        let set = |line: &mut String, new: String| {
+            let comment = line.split_once('#').map(|(_, c)| c.trim().to_string());
+            let old = line
+                .split('=')
+                .nth(1)
+                .unwrap_or("")
+                .split('#')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
+            *line = format!(
+                "{key} = {new}  # calibrated (was {old}){}",
+                comment.map(|c| format!("; {c}")).unwrap_or_default()
+            );
+        };
+        match (section.as_str(), key) {
+            ("model", "alpha") => {
+                if let Some(a) = value_of(Parameter::Alpha) {
+                    set(line, format!("{a:.4}"));
+                }
+            }
+            ("material", "young_modulus_gpa") => {
+                if let Some(e) = value_of(Parameter::YoungModulus) {
+                    set(line, format!("{e:.4}"));
+                }
+            }
+            ("material", "tensile_strength_mpa") => {
+                if let Some(v) = value_of(Parameter::TensileStrength) {
+                    set(line, format!("{v:.4}"));
+                }
+            }
+            ("material", "shear_strength_mpa") => {
+                let explicit = value_of(Parameter::ShearStrength);
+                if explicit.is_some() || tau_scale != 1.0 {
+                    let old: f64 = line
+                        .split('=')
+                        .nth(1)
+                        .and_then(|v| v.split('#').next())
+                        .and_then(|v| v.trim().parse().ok())
+                        .unwrap_or(0.0);
+                    set(line, format!("{:.4}", explicit.unwrap_or(old) * tau_scale));
+                }
+            }
+            _ => {}
+        }
+        // LCS arrays: the file's own row and the rows of the table, wherever they stand.
+        if lcs_scale != 1.0
+            && line.contains("limit_compressive_stress_mpa")
+            && section == "material"
+        {
+            *line = scale_arrays(line, lcs_scale);
+        }
+    }
+    format!("{header}{}\n", lines.join("\n"))
+}
+
+/// Every `limit_compressive_stress_mpa = [a, b, c]` in `line` with its values × `s`.
+fn scale_arrays(line: &str, s: f64) -> String {
+    let key = "limit_compressive_stress_mpa";
+    let mut out = String::new();
+    let mut rest = line;
+    while let Some(k) = rest.find(key) {
+        out += &rest[..k + key.len()];
+        rest = &rest[k + key.len()..];
+        if let (Some(a), Some(b)) = (rest.find('['), rest.find(']')) {
+            let values: Vec<String> = rest[a + 1..b]
+                .split(',')
+                .map(|v| {
+                    v.trim()
+                        .parse::<f64>()
+                        .map(|x| format!("{:.4}", x * s))
+                        .unwrap_or_else(|_| v.trim().to_string())
+                })
+                .collect();
+            out += &rest[..a];
+            out += &format!("[{}]", values.join(", "));
+            rest = &rest[b + 1..];
+        }
+    }
+    out + rest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_damped_step_solves_a_square_linear_system() {
+        let jac = vec![vec![2.0, 0.5], vec![0.1, 1.0]];
+        let r = vec![1.0, -0.5];
+        let x = damped_step(&jac, &r, 0.0).unwrap();
+        for (row, ri) in jac.iter().zip(&r) {
+            let jx: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+            assert!((jx + ri).abs() < 1e-12);
+        }
+        assert!(damped_step(&[vec![1.0, 1.0], vec![1.0, 1.0]], &r, 0.0).is_none());
+    }
+
+    #[test]
+    fn calibrated_files_keep_their_comments_and_scale_every_lcs_row() {
+        let text = "[material]\nshear_strength_mpa = 8.5       # tau_f\nlimit_compressive_stress_mpa = [8.5, 9.0, 11.0]   # LCS\n\
+                    rows = [\n    { confinement_psi = 70, limit_compressive_stress_mpa = [8.5, 9.0, 11.0] },\n]\n\
+                    [model]\nalpha = \"from-packing\"   # Eq. 22\n";
+        let outcome = Outcome {
+            parameters: vec![Parameter::CompressiveScale, Parameter::Alpha],
+            start: vec![1.0, 1.1],
+            end: vec![0.5, 1.2],
+            targets: vec![],
+            responses: vec![],
+            errors: vec![],
+            converged: true,
+            reason: String::new(),
+            iterations: 1,
+            history: vec![],
+            sensitivity: vec![],
+            runs: 0,
+            spheres: 0,
+            seeds: 1,
+        };
+        let t = calibrated_text(text, &outcome, "# header\n");
+        assert!(t.starts_with("# header\n"));
+        assert!(
+            t.contains("shear_strength_mpa = 4.2500  # calibrated (was 8.5); tau_f"),
+            "{t}"
+        );
+        assert!(
+            t.contains("limit_compressive_stress_mpa = [4.2500, 4.5000, 5.5000]   # LCS"),
+            "{t}"
+        );
+        assert!(
+            t.contains(
+                "confinement_psi = 70, limit_compressive_stress_mpa = [4.2500, 4.5000, 5.5000] },"
+            ),
+            "{t}"
+        );
+        assert!(
+            t.contains("alpha = 1.2000  # calibrated (was \"from-packing\"); Eq. 22"),
+            "{t}"
+        );
+    }
+}

@@ -1,0 +1,111 @@
+//! Calibration recovers a known parameter set: targets made by running the model with known
+//! values, a calibration started from the files' values finds those values again.
+
+use demlab::input::Specimen;
+use demlab::lab::calibrate::{Parameter, Response, Setup, apply, calibrate};
+use demlab::lab::validate::run_to_end;
+use std::path::Path;
+
+const SPHERES: usize = 400;
+
+fn load(name: &str) -> Specimen {
+    Specimen::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("specimens/{name}.toml")))
+        .unwrap()
+}
+
+#[test]
+fn a_calibration_recovers_the_parameters_that_made_its_targets() {
+    let (ucs, bts) = (load("cement-ucs"), load("cement-bts"));
+    // The "laboratory": the model itself with σ_t = 4.0 MPa and τ_f, LCS × 0.85.
+    let truth = [
+        (Parameter::TensileStrength, 4.0),
+        (Parameter::CompressiveScale, 0.85),
+    ];
+    let peak = |s: &Specimen| {
+        run_to_end(apply(s, &truth).unwrap(), Some(SPHERES), None, None)
+            .unwrap()
+            .peak_stress_mpa
+    };
+    let (ucs_target, bts_target) = (peak(&ucs), peak(&bts));
+    eprintln!("targets: UCS {ucs_target:.3} MPa, BTS {bts_target:.3} MPa");
+    let dir = std::env::temp_dir().join(format!("demlab-calibrate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let setup = Setup {
+        ucs: Some(ucs),
+        bts: Some(bts),
+        targets: vec![
+            (Response::UcsMpa, ucs_target),
+            (Response::BtsMpa, bts_target),
+        ],
+        parameters: vec![Parameter::CompressiveScale, Parameter::TensileStrength],
+        spheres: Some(SPHERES),
+        seeds: 1,
+        tolerance: 0.01,
+        max_iterations: 10,
+        cache: Some(dir.join("cache.jsonl")),
+    };
+    let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
+    eprintln!(
+        "{}: {:?} after {} iterations",
+        o.reason, o.end, o.iterations
+    );
+    assert!(o.converged, "{}", o.reason);
+    assert!(o.errors.iter().all(|e| e.abs() <= 0.01), "{:?}", o.errors);
+    // At 400 spheres a response moves in steps (a split or a shear band starts at one bond
+    // chain): it stays within 1 % over a few per cent of a parameter, so the set is recovered
+    // to 10 % (measured: 0.847 for 0.85, 3.74 MPa for 4.0).
+    assert!(
+        (o.end[0] / 0.85 - 1.0).abs() < 0.10,
+        "compressive scale {}",
+        o.end[0]
+    );
+    assert!((o.end[1] / 4.0 - 1.0).abs() < 0.10, "σ_t {}", o.end[1]);
+    // The sensitivities are the micro–macro relations: the UCS follows the compressive scale
+    // more than σ_t, the BTS σ_t more than the compressive scale.
+    let s = &o.sensitivity;
+    assert!(s[0][0] > s[0][1] && s[1][1] > s[1][0], "{s:?}");
+
+    // A second run reads every evaluation from the cache: no new run.
+    let again = calibrate(&setup, |_| {}).unwrap();
+    assert_eq!(again.runs, 0);
+    assert_eq!(again.end, o.end);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_calibrations_are_refused_with_the_reason() {
+    let (ucs, bts) = (load("cement-ucs"), load("concrete-bts"));
+    let base = Setup {
+        ucs: Some(ucs.clone()),
+        bts: Some(bts),
+        targets: vec![(Response::UcsMpa, 17.0), (Response::BtsMpa, 2.9)],
+        parameters: vec![Parameter::CompressiveScale, Parameter::TensileStrength],
+        spheres: Some(200),
+        seeds: 1,
+        tolerance: 0.02,
+        max_iterations: 3,
+        cache: None,
+    };
+    let refused = |s: &Setup, needle: &str| {
+        let e = calibrate(s, |_| {}).map(|_| ()).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    };
+    refused(&base, "different materials");
+    let mut s = base.clone();
+    s.bts = Some(load("cement-bts"));
+    s.targets[0].1 = -1.0;
+    refused(&s, "positive");
+    let mut s = base.clone();
+    s.bts = None;
+    refused(&s, "needs a --bts");
+    let mut s = base.clone();
+    s.bts = Some(load("cement-bts"));
+    s.parameters.push(Parameter::Alpha);
+    refused(&s, "at most one per target");
+    assert!(
+        Parameter::parse("friction")
+            .unwrap_err()
+            .contains("tensile_strength")
+    );
+    assert!(Response::parse("ucs").unwrap_err().contains("ucs_mpa"));
+}
