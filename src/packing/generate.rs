@@ -185,10 +185,14 @@ fn project_inside(p: DVec3, r: f64, env: &Envelope) -> DVec3 {
 fn relax_sweep(pos: &[DVec3], radius: &[f64], env: &Envelope, out: &mut [DVec3]) -> (f64, f64) {
     let r_max = radius.iter().cloned().fold(0.0, f64::max);
     let grid = CellGrid::build(pos, 2.0 * r_max);
-    let totals = out
-        .par_iter_mut()
-        .enumerate()
-        .map(|(i, o)| {
+    // Spheres are visited cell by cell (the grid's order), so consecutive spheres share their
+    // neighbours in the caches; each result is still a function of its own sphere alone and
+    // is put back in index order, so the sweep's outcome does not depend on the visit order.
+    let visited: Vec<(u32, DVec3, f64, usize, f64)> = grid
+        .items()
+        .par_iter()
+        .map(|&i| {
+            let i = i as usize;
             let (xi, ri) = (pos[i], radius[i]);
             let vi = ri * ri * ri;
             let mut shift = DVec3::ZERO;
@@ -221,14 +225,23 @@ fn relax_sweep(pos: &[DVec3], radius: &[f64], env: &Envelope, out: &mut [DVec3])
                     shift += dir * (0.5 * overlap * vj / (vi + vj));
                 }
             });
-            *o = project_inside(xi + shift, ri, env);
-            (sum, count, worst)
+            (
+                i as u32,
+                project_inside(xi + shift, ri, env),
+                sum,
+                count,
+                worst,
+            )
         })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold((0.0, 0usize, 0.0f64), |a, b| {
-            (a.0 + b.0, a.1 + b.1, a.2.max(b.2))
-        });
-    let (sum, count, worst) = totals;
+        .collect();
+    let mut per = vec![(0.0, 0usize, 0.0f64); pos.len()];
+    for (i, p, sum, count, worst) in visited {
+        out[i as usize] = p;
+        per[i as usize] = (sum, count, worst);
+    }
+    // Summed in index order: the same totals whatever the visit order.
+    let (sum, count, worst) = per.into_iter().fold((0.0, 0usize, 0.0f64), |a, b| {
+        (a.0 + b.0, a.1 + b.1, a.2.max(b.2))
+    });
     (if count > 0 { sum / count as f64 } else { 0.0 }, worst)
 }

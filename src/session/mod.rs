@@ -102,6 +102,17 @@ pub enum SessionError {
     #[error(transparent)]
     Specimen(#[from] SpecimenError),
     #[error(
+        "{spheres} spheres need about {need_mb:.0} MB ({per_sphere:.0} bytes a sphere while \
+         packing and bonding), and this machine has {available_mb:.0} MB available: ask for \
+         fewer spheres"
+    )]
+    TooLarge {
+        spheres: usize,
+        per_sphere: f64,
+        need_mb: f64,
+        available_mb: f64,
+    },
+    #[error(
         "{file} cannot continue the checkpoint of {checkpoint}: {what} differs (a branch keeps \
          the packing, its bonds and their constants; only the law's strengths and limits and \
          the loading may change)"
@@ -186,6 +197,8 @@ pub struct Session {
     max_steps: Option<u64>,
     max_strain: Option<f64>,
     run_seconds: f64,
+    /// Of which in the rig (drive and measure) [s].
+    rig_seconds: f64,
     stopped: Option<String>,
     orientation_bins: Option<usize>,
     /// (test stress, sample, study) at every sample that raised the peak.
@@ -195,6 +208,7 @@ pub struct Session {
 impl Session {
     pub fn new(specimen: Specimen, options: &RunOptions) -> Result<Session, SessionError> {
         let request = specimen.pack_request(options.spheres, options.seed);
+        check_memory(request.spheres)?;
         let t0 = Instant::now();
         let report = |stage: &str, f: f64| {
             if let Some(p) = &options.preparation {
@@ -249,6 +263,7 @@ impl Session {
             max_steps: options.max_steps,
             max_strain: options.max_strain,
             run_seconds: 0.0,
+            rig_seconds: 0.0,
             stopped: None,
             orientation_bins: options.orientation_bins,
             orientation: Vec::new(),
@@ -346,6 +361,7 @@ impl Session {
             max_steps: options.max_steps,
             max_strain: options.max_strain,
             run_seconds: s.run_seconds,
+            rig_seconds: 0.0,
             stopped: None,
             orientation_bins: s.orientation_bins,
             orientation: s.orientation,
@@ -384,7 +400,9 @@ impl Session {
                 result = Ok(Progress::Finished);
                 break;
             }
+            let t = Instant::now();
             self.rig.drive(&mut self.world);
+            self.rig_seconds += t.elapsed().as_secs_f64();
             if let Err(e) = self.world.step() {
                 self.stopped = Some(e.to_string());
                 result = Err(e);
@@ -392,7 +410,9 @@ impl Session {
             }
             let step = self.world.step_count();
             if step.is_multiple_of(self.sample_every) || self.rig.finished() {
+                let t = Instant::now();
                 self.take_sample();
+                self.rig_seconds += t.elapsed().as_secs_f64();
             }
             if let Some(m) = self.max_steps
                 && step >= m
@@ -422,6 +442,11 @@ impl Session {
         {
             self.stop(&format!("the strain limit was reached (axial strain {e})"));
         }
+    }
+
+    /// Time in the rig (driving the walls, measuring, sampling) since the session began [s].
+    pub fn rig_seconds(&self) -> f64 {
+        self.rig_seconds
     }
 
     /// Stop the run here (a limit of the caller, an interruption).
@@ -494,6 +519,42 @@ impl Session {
             w.dt()
         )
     }
+}
+
+/// Bytes a sphere takes while a session packs, bonds and steps (measured: the packer's
+/// buffers, then the world's particle, bond and contact arrays at N_c ≈ 10).
+pub const BYTES_PER_SPHERE: f64 = 1400.0;
+
+/// Refuse up front a request this machine cannot hold (an allocation would abort instead).
+fn check_memory(spheres: usize) -> Result<(), SessionError> {
+    let need = spheres as f64 * BYTES_PER_SPHERE;
+    if let Some(available) = available_memory()
+        && need > available
+    {
+        return Err(SessionError::TooLarge {
+            spheres,
+            per_sphere: BYTES_PER_SPHERE,
+            need_mb: need / 1e6,
+            available_mb: available / 1e6,
+        });
+    }
+    Ok(())
+}
+
+/// `MemAvailable` of /proc/meminfo [B] (Linux; `None` elsewhere).
+pub fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// The process's peak resident memory so far (`VmHWM`, Linux) [B].
+pub fn peak_resident_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
 }
 
 /// Two sections of specimen files hold the same values.

@@ -97,6 +97,20 @@ impl World {
             .collect()
     }
 
+    /// Bytes held by the bond arrays and their adjacency (capacity).
+    pub fn bond_memory_bytes(&self) -> usize {
+        fn cap<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let b = self.bonds();
+        cap(&b.pairs)
+            + cap(&b.geom)
+            + cap(&b.state)
+            + cap(&b.force)
+            + cap(&b.torque_unit)
+            + self.bond_adjacency_bytes()
+    }
+
     /// Bytes held by the particle, bond, contact and wall arrays (capacity, not length).
     pub fn memory_bytes(&self) -> usize {
         fn cap<T>(v: &Vec<T>) -> usize {

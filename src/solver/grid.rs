@@ -83,6 +83,12 @@ impl CellGrid {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
+    /// The points cell by cell (cells in z, y, x order; within a cell by index): a spatially
+    /// coherent order to visit them in.
+    pub fn items(&self) -> &[u32] {
+        &self.items
+    }
+
     /// Call `f(j)` for every point in the 27 cells around `p`.
     #[inline]
     pub fn for_each_near(&self, p: DVec3, mut f: impl FnMut(usize)) {

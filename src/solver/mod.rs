@@ -22,4 +22,4 @@ pub use boundary::{Boundary, CylinderWall, PlaneWall, WallReactions};
 pub use contacts::Contacts;
 pub use particles::Particles;
 pub use settings::SolverSettings;
-pub use world::{Instability, World};
+pub use world::{Instability, StageTimes, World};

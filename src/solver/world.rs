@@ -27,6 +27,20 @@ use std::f64::consts::PI;
 /// Particles per chunk in the particle loop: fixes the order of every reduction.
 const CHUNK: usize = 1024;
 
+/// Wall-clock time spent in each stage of [`World::step`] so far [s] (the profile in the
+/// algorithm's own terms; `demlab bench` prints it).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// The bond pass (§5–§8).
+    pub bonds: f64,
+    /// The frictional contacts (Eq. 45).
+    pub contacts: f64,
+    /// The particle pass: gather, walls, confinement, damping, integration (§3.2, §6).
+    pub particles: f64,
+    /// Refreshes of the contact list (§4.3).
+    pub refresh: f64,
+}
+
 /// The run stopped because it went numerically unstable.
 #[derive(Clone, Debug, thiserror::Error)]
 #[error("numerical instability at step {step} (t = {time:.3e} s): {reason}")]
@@ -65,6 +79,8 @@ pub struct World {
     /// Scratch of the particle pass (no state).
     #[serde(skip)]
     partials: Vec<Partial>,
+    #[serde(skip)]
+    times: StageTimes,
     r_min: f64,
 }
 
@@ -112,6 +128,7 @@ impl World {
             time: 0.0,
             step_count: 0,
             partials: Vec::new(),
+            times: StageTimes::default(),
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
             particles,
         };
@@ -184,6 +201,11 @@ impl World {
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.step_count
+    }
+
+    /// Time spent in each stage of the step so far.
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
     }
 
     /// The bonds of particle `p` (indices into [`World::bonds`]), sorted by partner.
@@ -286,10 +308,17 @@ impl World {
         // (1) §4.3: the contact list is refreshed at the end of the previous step when
         // someone used half the skin (below), so it is current here.
         // (2)–(3) §5–§8: each interaction once.
+        let t0 = std::time::Instant::now();
         self.evaluate_bonds();
+        let t1 = std::time::Instant::now();
         self.contacts.evaluate(&self.particles, &self.law, self.dt);
+        let t2 = std::time::Instant::now();
         // (4) §3.2, §6: gather, walls, confinement, damping, integration.
         self.integrate_particles();
+        let t3 = std::time::Instant::now();
+        self.times.bonds += (t1 - t0).as_secs_f64();
+        self.times.contacts += (t2 - t1).as_secs_f64();
+        self.times.particles += (t3 - t2).as_secs_f64();
         // (5) platens move after the forces at time n were taken.
         self.boundary.advance(self.dt);
         self.time += self.dt;
@@ -321,7 +350,9 @@ impl World {
         }
         let skin = self.settings.contact_skin * self.r_min;
         if 4.0 * acc.max_move2 > skin * skin {
+            let t = std::time::Instant::now();
             self.refresh_contacts();
+            self.times.refresh += t.elapsed().as_secs_f64();
         }
         Ok(())
     }

@@ -81,6 +81,9 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Measure the memory bandwidth instead (a STREAM-like triad), on one thread and on all.
+    #[arg(long)]
+    pub bandwidth: bool,
 }
 
 #[derive(clap::Args)]

@@ -1,13 +1,17 @@
-//! `demlab bench`: the step loop of a cement UCS run, timed.
+//! `demlab bench`: the step loop of a cement UCS run, timed, with the time per stage and the
+//! memory per sphere and per bond.
 
 use crate::args::BenchArgs;
 use anyhow::Result;
-use demlab::session::{RunOptions, Session};
+use demlab::session::{RunOptions, Session, peak_resident_memory};
 use std::time::Instant;
 
 /// Packs (or loads the cached packing), creates the bonds, then times exactly the step loop of
 /// a UCS run (platen moving, jacket pressure on, sampling off).
 pub fn bench(args: BenchArgs) -> Result<()> {
+    if args.bandwidth {
+        return bandwidth();
+    }
     let pool = crate::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     pool.install(|| -> Result<()> {
@@ -22,14 +26,26 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             },
         )?;
         let setup = t0.elapsed().as_secs_f64();
+        let before = session.world().stage_times();
+        let rig_before = session.rig_seconds();
         let t1 = Instant::now();
         session.advance(args.steps)?;
         let wall = t1.elapsed().as_secs_f64();
         let w = session.world();
         let n = w.particles().len();
+        let nb = w.bonds().len();
         let rate = n as f64 * args.steps as f64 / wall;
+        let times = w.stage_times();
+        let stage = |a: f64, b: f64| {
+            let s = a - b;
+            format!("{s:8.3} s  {:5.1} %", 100.0 * s / wall)
+        };
         println!("spheres            {n}");
-        println!("bonds per sphere   {:.2}", w.coordination());
+        println!(
+            "bonds              {nb} ({:.2} per sphere)",
+            w.coordination()
+        );
+        println!("contact candidates {}", w.contacts().candidates());
         println!("steps              {}", args.steps);
         println!("threads            {threads}");
         println!(
@@ -41,12 +57,80 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             }
         );
         println!("wall s             {wall:.3}");
+        println!("  bond pass        {}", stage(times.bonds, before.bonds));
+        println!(
+            "  contact pass     {}",
+            stage(times.contacts, before.contacts)
+        );
+        println!(
+            "  particle pass    {}",
+            stage(times.particles, before.particles)
+        );
+        println!(
+            "  contact refresh  {}",
+            stage(times.refresh, before.refresh)
+        );
+        println!(
+            "  rig              {}",
+            stage(session.rig_seconds(), rig_before)
+        );
         println!("particle-steps/s   {rate:.3e}");
         println!(
-            "memory per sphere  {:.0} B",
-            w.memory_bytes() as f64 / n as f64
+            "bond-steps/s       {:.3e}",
+            nb as f64 * args.steps as f64 / wall
         );
+        let bytes = w.memory_bytes() as f64;
+        println!(
+            "memory (arrays)    {:.1} MB: {:.0} B per sphere, {:.0} B per bond",
+            bytes / 1e6,
+            bytes / n as f64,
+            w.bond_memory_bytes() as f64 / nb.max(1) as f64
+        );
+        if let Some(peak) = peak_resident_memory() {
+            println!(
+                "peak resident      {:.1} MB ({:.0} B per sphere)",
+                peak / 1e6,
+                peak / n as f64
+            );
+        }
         println!("particle_steps_per_s={rate:.0}");
         Ok(())
     })
+}
+
+/// A STREAM-like triad a[i] = b[i] + s·c[i] over arrays far larger than the caches, on one
+/// thread and on all: the memory bandwidth the step loop's traffic is measured against.
+fn bandwidth() -> Result<()> {
+    let n = 1 << 25; // 3 × 256 MiB of f64
+    let mut a = vec![0.0f64; n];
+    let b = vec![1.0f64; n];
+    let c = vec![2.0f64; n];
+    for threads in [1, rayon::current_num_threads().max(2)] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let best = pool.install(|| {
+            use rayon::prelude::*;
+            (0..5)
+                .map(|_| {
+                    let t = Instant::now();
+                    a.par_chunks_mut(1 << 16)
+                        .zip(b.par_chunks(1 << 16))
+                        .zip(c.par_chunks(1 << 16))
+                        .for_each(|((a, b), c)| {
+                            for k in 0..a.len() {
+                                a[k] = b[k] + 3.0 * c[k];
+                            }
+                        });
+                    t.elapsed().as_secs_f64()
+                })
+                .fold(f64::INFINITY, f64::min)
+        });
+        std::hint::black_box(&a);
+        println!(
+            "triad, {threads} thread(s): {:.1} GB/s (24 bytes an element)",
+            24.0 * n as f64 / best / 1e9
+        );
+    }
+    Ok(())
 }
