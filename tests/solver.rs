@@ -264,6 +264,10 @@ fn grid_search_finds_exactly_the_brute_force_pairs() {
 }
 
 fn compress_cluster(threads: usize) -> (Vec<DVec3>, (usize, usize)) {
+    compress_cluster_with(threads, false)
+}
+
+fn compress_cluster_with(threads: usize, scalar: bool) -> (Vec<DVec3>, (usize, usize)) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -274,6 +278,7 @@ fn compress_cluster(threads: usize) -> (Vec<DVec3>, (usize, usize)) {
         law.shear_strength = 2e6;
         law.limit_compressive_stress = [3e6, 4e6, 5e6];
         let mut w = World::new(cluster(12), law, SolverSettings::default());
+        w.set_scalar_kernels(scalar);
         // Shear the top layers against the bottom to break bonds and make contacts.
         for step in 0..3000 {
             for i in 0..w.particles().len() {
@@ -294,6 +299,21 @@ fn compress_cluster(threads: usize) -> (Vec<DVec3>, (usize, usize)) {
 fn one_and_two_threads_give_bit_identical_results() {
     let (a, broken_a) = compress_cluster(1);
     let (b, broken_b) = compress_cluster(2);
+    assert!(broken_a.0 + broken_a.1 > 0, "the run must break bonds");
+    assert_eq!(broken_a, broken_b);
+    assert!(a.iter().zip(&b).all(|(x, y)| x.x.to_bits() == y.x.to_bits()
+        && x.y.to_bits() == y.y.to_bits()
+        && x.z.to_bits() == y.z.to_bits()));
+}
+
+#[test]
+fn the_vector_bond_pass_gives_the_scalar_bits() {
+    // Both passes on a specimen that breaks bonds and makes contacts: the lanes take the
+    // intact bonds, the scalar law the rest, and every position must come out the same.
+    let lanes = demlab::solver::vector_kernels();
+    eprintln!("vector lanes on this CPU: {lanes}");
+    let (a, broken_a) = compress_cluster_with(2, false);
+    let (b, broken_b) = compress_cluster_with(2, true);
     assert!(broken_a.0 + broken_a.1 > 0, "the run must break bonds");
     assert_eq!(broken_a, broken_b);
     assert!(a.iter().zip(&b).all(|(x, y)| x.x.to_bits() == y.x.to_bits()

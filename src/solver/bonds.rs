@@ -67,8 +67,17 @@ impl Bonds {
     }
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers; `step` is the number of
-    /// the step being taken (the breaking step of the bonds that break in it).
-    pub(crate) fn evaluate(&mut self, p: &Particles, law: &LawParams, dt: f64, step: u64) {
+    /// the step being taken (the breaking step of the bonds that break in it). Four bonds at
+    /// a time in vector lanes where the CPU has them ([`super::simd`]), the same bits as the
+    /// scalar law.
+    pub(crate) fn evaluate(
+        &mut self,
+        p: &Particles,
+        law: &LawParams,
+        dt: f64,
+        step: u64,
+        vector: bool,
+    ) {
         let step = u32::try_from(step).unwrap_or(u32::MAX);
         let shear_ratio = law.shear_ratio();
         let Bonds {
@@ -78,33 +87,94 @@ impl Bonds {
             force,
             torque_unit: tq,
         } = self;
+        let scalar = |b: usize, s: &mut BondState, f: &mut DVec3, t: &mut DVec3| {
+            scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &geom[b], s, f, t);
+        };
+        #[cfg(target_arch = "x86_64")]
+        if vector {
+            let lanes = super::simd::avx2::LawLanes::new(law, shear_ratio);
+            state
+                .par_chunks_mut(BOND_CHUNK)
+                .zip(force.par_chunks_mut(BOND_CHUNK))
+                .zip(tq.par_chunks_mut(BOND_CHUNK))
+                .enumerate()
+                .for_each(|(c, ((s, f), t))| {
+                    let base = c * BOND_CHUNK;
+                    let mut k = 0;
+                    while k + 4 <= s.len() {
+                        let b = base + k;
+                        let four = [pairs[b], pairs[b + 1], pairs[b + 2], pairs[b + 3]];
+                        // SAFETY: `vector_kernels()` found AVX2 on this CPU.
+                        let rare = unsafe {
+                            super::simd::avx2::four_bonds(
+                                p,
+                                &four,
+                                &geom[b..b + 4],
+                                &mut s[k..k + 4],
+                                &mut f[k..k + 4],
+                                &mut t[k..k + 4],
+                                &lanes,
+                                dt,
+                            )
+                        };
+                        for l in 0..4 {
+                            if rare & (1 << l) != 0 {
+                                scalar(b + l, &mut s[k + l], &mut f[k + l], &mut t[k + l]);
+                            }
+                        }
+                        k += 4;
+                    }
+                    for l in k..s.len() {
+                        scalar(base + l, &mut s[l], &mut f[l], &mut t[l]);
+                    }
+                });
+            return;
+        }
         state
             .par_iter_mut()
             .zip(force.par_iter_mut())
             .zip(tq.par_iter_mut())
             .enumerate()
-            .for_each(|(b, ((s, f), t))| {
-                let [i, j] = pairs[b];
-                let (i, j) = (i as usize, j as usize);
-                let g = &geom[b];
-                let m = pair_motion(p, i, j, dt);
-                let mut st = *s;
-                st.shear_disp = rotate_onto_plane(st.shear_disp, m.n, m.twist);
-                let kin = BondKinematics {
-                    normal_disp: m.d - g.d0,
-                    normal_vel: m.normal_vel,
-                    shear_increment: m.shear_increment,
-                };
-                let (out, mut next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
-                if next.status != st.status {
-                    next.broken_step = step;
-                }
-                *s = next;
-                let total = out.normal_total() * m.n + out.shear;
-                *f = total;
-                *t = torque_unit(&m, total);
-            });
+            .for_each(|(b, ((s, f), t))| scalar(b, s, f, t));
     }
+}
+
+/// Bonds per chunk of the vector pass (a multiple of four).
+const BOND_CHUNK: usize = 512;
+
+/// One bond's step by the scalar law: its pair's motion, the stored spring turned onto the
+/// new contact plane, the law, the force and torque unit.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn scalar_bond(
+    p: &Particles,
+    law: &LawParams,
+    shear_ratio: f64,
+    dt: f64,
+    step: u32,
+    pair: [u32; 2],
+    g: &BondGeom,
+    s: &mut BondState,
+    f: &mut DVec3,
+    t: &mut DVec3,
+) {
+    let [i, j] = pair;
+    let m = pair_motion(p, i as usize, j as usize, dt);
+    let mut st = *s;
+    st.shear_disp = rotate_onto_plane(st.shear_disp, m.n, m.twist);
+    let kin = BondKinematics {
+        normal_disp: m.d - g.d0,
+        normal_vel: m.normal_vel,
+        shear_increment: m.shear_increment,
+    };
+    let (out, mut next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
+    if next.status != st.status {
+        next.broken_step = step;
+    }
+    *s = next;
+    let total = out.normal_total() * m.n + out.shear;
+    *f = total;
+    *t = torque_unit(&m, total);
 }
 
 /// CSR adjacency of a sorted pair list: for each particle its pair indices in pair order (which

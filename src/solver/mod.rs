@@ -15,6 +15,7 @@ pub mod grid;
 pub(crate) mod kinematics;
 pub mod particles;
 pub mod settings;
+pub mod simd;
 pub mod world;
 
 pub use bonds::{Adjacency, Bonds};
@@ -22,4 +23,5 @@ pub use boundary::{Boundary, CylinderWall, PlaneWall, WallReactions};
 pub use contacts::Contacts;
 pub use particles::Particles;
 pub use settings::SolverSettings;
+pub use simd::{use_vector_kernels, vector_kernels};
 pub use world::{Instability, StageTimes, World};

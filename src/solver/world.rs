@@ -81,6 +81,9 @@ pub struct World {
     partials: Vec<Partial>,
     #[serde(skip)]
     times: StageTimes,
+    /// The bond pass on the scalar law only, even where vector lanes exist.
+    #[serde(skip)]
+    scalar_only: bool,
     r_min: f64,
 }
 
@@ -129,6 +132,7 @@ impl World {
             step_count: 0,
             partials: Vec::new(),
             times: StageTimes::default(),
+            scalar_only: false,
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
             particles,
         };
@@ -267,8 +271,20 @@ impl World {
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
-        self.bonds
-            .evaluate(&self.particles, &self.law, self.dt, self.step_count + 1);
+        let vector = !self.scalar_only && super::simd::vector_kernels();
+        self.bonds.evaluate(
+            &self.particles,
+            &self.law,
+            self.dt,
+            self.step_count + 1,
+            vector,
+        );
+    }
+
+    /// Run this world's bond pass on the scalar law alone (`true`) or in vector lanes where
+    /// the CPU has them (`false`, the default): the results are the same bits either way.
+    pub fn set_scalar_kernels(&mut self, scalar: bool) {
+        self.scalar_only = scalar;
     }
 
     /// Replace the law's constants between steps (a rig's stage that models the material
