@@ -8,8 +8,10 @@ use super::params::{LawParams, PlasticShear};
 use super::shear::{coulomb_cap, shear_strength};
 use glam::DVec3;
 
-/// Constants of one bond, fixed when the bond is created (Eqs. 17, 21, 30).
+/// Constants of one bond, fixed when the bond is created (Eqs. 17, 21, 30). `repr(C)`: the
+/// vector bond pass loads four of them as four 32-byte rows.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
 pub struct BondGeom {
     /// d0: the equilibrium centre distance, the initial distance (Eq. 17) [m].
     pub d0: f64,
@@ -41,8 +43,11 @@ impl BondStatus {
     }
 }
 
-/// History of one bond: everything the law needs from previous steps.
+/// History of one bond: everything the law needs from previous steps. `repr(C)`: the vector
+/// bond pass loads its first 32 bytes (the shear spring and the plastic compaction) and its
+/// second (the damages and the envelope shift) as rows.
 #[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
 pub struct BondState {
     /// Undamaged elastic shear displacement u_s, kept in the current contact plane [m] (Eq. 34).
     pub shear_disp: DVec3,

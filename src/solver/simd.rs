@@ -167,6 +167,40 @@ pub(crate) mod avx2 {
         unsafe { _mm256_loadu_pd(a.as_ptr()) }
     }
 
+    /// The first 32 bytes of a `repr(C)` struct of f64s as a row.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn row<T>(x: &T) -> V {
+        const { assert!(std::mem::size_of::<T>() >= 32) };
+        // SAFETY: T is at least 32 bytes; the bytes read are its first four f64 fields.
+        unsafe { _mm256_loadu_pd(x as *const T as *const f64) }
+    }
+
+    /// (x, y, z, 0) of a vector, reading exactly its 24 bytes.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn xyz(v: &DVec3) -> V {
+        let p = v as *const DVec3 as *const f64;
+        // SAFETY: DVec3 is `repr(C)` x, y, z; the mask leaves the fourth lane unread.
+        unsafe { _mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1)) }
+    }
+
+    /// Four rows into four columns.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn transpose(r0: V, r1: V, r2: V, r3: V) -> [V; 4] {
+        let t0 = _mm256_unpacklo_pd(r0, r1);
+        let t1 = _mm256_unpackhi_pd(r0, r1);
+        let t2 = _mm256_unpacklo_pd(r2, r3);
+        let t3 = _mm256_unpackhi_pd(r2, r3);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
+
     #[inline]
     #[target_feature(enable = "avx2")]
     fn vsub(a: V3, b: V3) -> V3 {
@@ -293,55 +327,42 @@ pub(crate) mod avx2 {
         if eligible == 0 {
             return 0b1111;
         }
-        // Gather the lanes' operands (a transpose through the stack).
-        let mut a = [[0.0f64; 4]; 29];
-        for k in 0..4 {
-            let (i, j) = (pairs[k][0] as usize, pairs[k][1] as usize);
-            let (g, s) = (&geom[k], &state[k]);
-            let row = [
-                p.pos[i].x,
-                p.pos[i].y,
-                p.pos[i].z,
-                p.pos[j].x,
-                p.pos[j].y,
-                p.pos[j].z,
-                p.vel[i].x,
-                p.vel[i].y,
-                p.vel[i].z,
-                p.vel[j].x,
-                p.vel[j].y,
-                p.vel[j].z,
-                p.omega[i].x,
-                p.omega[i].y,
-                p.omega[i].z,
-                p.omega[j].x,
-                p.omega[j].y,
-                p.omega[j].z,
-                p.radius[i],
-                p.radius[j],
-                g.d0,
-                g.kn,
-                g.cn,
-                g.area,
-                s.plastic_compaction,
-                s.envelope_shift,
-                s.shear_disp.x,
-                s.shear_disp.y,
-                s.shear_disp.z,
-            ];
-            for (f, v) in a.iter_mut().zip(row) {
-                f[k] = v;
-            }
-        }
-        let l = |f: usize| load(&a[f]);
-        let l3 = |f: usize| V3 {
-            x: l(f),
-            y: l(f + 1),
-            z: l(f + 2),
+        // Gather the lanes' operands: each bond's constants and history as 32-byte rows, each
+        // particle's vectors as (x, y, z, 0) rows, transposed four by four into lanes.
+        let (ii, jj) = (pairs.map(|q| q[0] as usize), pairs.map(|q| q[1] as usize));
+        let geo = transpose(row(&geom[0]), row(&geom[1]), row(&geom[2]), row(&geom[3]));
+        let (d0, area, kn, cn) = (geo[0], geo[1], geo[2], geo[3]);
+        let hist = transpose(
+            row(&state[0]),
+            row(&state[1]),
+            row(&state[2]),
+            row(&state[3]),
+        );
+        let u = V3 {
+            x: hist[0],
+            y: hist[1],
+            z: hist[2],
         };
-        let (pi, pj, vi, vj, wi, wj) = (l3(0), l3(3), l3(6), l3(9), l3(12), l3(15));
-        let (ri, rj, d0, kn, cn, area) = (l(18), l(19), l(20), l(21), l(22), l(23));
-        let (plastic, shift, u) = (l(24), l(25), l3(26));
+        let plastic = hist[3];
+        let shift = load(&[0, 1, 2, 3].map(|k| state[k].envelope_shift));
+        let vec3 = |v: &[DVec3], idx: [usize; 4]| {
+            let t = transpose(
+                xyz(&v[idx[0]]),
+                xyz(&v[idx[1]]),
+                xyz(&v[idx[2]]),
+                xyz(&v[idx[3]]),
+            );
+            V3 {
+                x: t[0],
+                y: t[1],
+                z: t[2],
+            }
+        };
+        let (pi, pj) = (vec3(&p.pos, ii), vec3(&p.pos, jj));
+        let (vi, vj) = (vec3(&p.vel, ii), vec3(&p.vel, jj));
+        let (wi, wj) = (vec3(&p.omega, ii), vec3(&p.omega, jj));
+        let ri = load(&ii.map(|i| p.radius[i]));
+        let rj = load(&jj.map(|j| p.radius[j]));
         let dtv = splat(dt);
         let (zero, one, half) = (splat(0.0), splat(1.0), splat(0.5));
 
