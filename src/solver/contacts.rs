@@ -2,7 +2,7 @@
 //! refreshed within a Verlet skin, each contact evaluated once per step.
 
 use super::bonds::{Adjacency, Bonds};
-use super::grid::find_pairs;
+use super::grid::find_pairs_where;
 use super::kinematics::{pair_motion, torque_unit};
 use super::particles::Particles;
 use crate::model::{BondForce, InterfaceModel, LawParams, contact_law, rotate_onto_plane};
@@ -38,14 +38,17 @@ impl Contacts {
     ) {
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
         let radius = &p.radius;
-        let candidates = find_pairs(&p.pos, 2.0 * r_max + skin, |i, j| {
-            radius[i] + radius[j] + skin
-        });
-        let new_pairs: Vec<[u32; 2]> = candidates
-            .into_iter()
-            .filter(|&(i, j)| !bond_adjacency.connects(&bonds.pairs, i as usize, j as usize))
-            .map(|(i, j)| [i, j])
-            .collect();
+        // Bonded pairs are left out in the search itself: the search's buffer then holds
+        // only the candidates (every bonded pair would add some 40 bytes per sphere).
+        let new_pairs: Vec<[u32; 2]> = find_pairs_where(
+            &p.pos,
+            2.0 * r_max + skin,
+            |i, j| radius[i] + radius[j] + skin,
+            |i, j| !bond_adjacency.connects(&bonds.pairs, i, j),
+        )
+        .into_iter()
+        .map(|(i, j)| [i, j])
+        .collect();
         let old = std::mem::take(self);
         let mut shear = vec![DVec3::ZERO; new_pairs.len()];
         let mut k = 0;

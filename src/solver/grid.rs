@@ -129,28 +129,48 @@ pub fn find_pairs(
     max_reach: f64,
     reach: impl Fn(usize, usize) -> f64 + Sync,
 ) -> Vec<(u32, u32)> {
+    find_pairs_where(pos, max_reach, reach, |_, _| true)
+}
+
+/// [`find_pairs`] keeping only the pairs `keep` accepts (asked after the distance test).
+///
+/// Memory: each chunk of particles collects its pairs in one vector and the result is their
+/// exact concatenation, so the search holds about twice its result at most (a vector per
+/// particle cost some 80 bytes per sphere more at a million spheres).
+pub fn find_pairs_where(
+    pos: &[DVec3],
+    max_reach: f64,
+    reach: impl Fn(usize, usize) -> f64 + Sync,
+    keep: impl Fn(usize, usize) -> bool + Sync,
+) -> Vec<(u32, u32)> {
+    const CHUNK: usize = 4096;
     let grid = CellGrid::build(pos, max_reach);
-    let per_particle: Vec<Vec<u32>> = (0..pos.len())
+    let per_chunk: Vec<Vec<(u32, u32)>> = (0..pos.len().div_ceil(CHUNK))
         .into_par_iter()
-        .map(|i| {
+        .map(|c| {
+            let mut out = Vec::new();
             let mut found = Vec::new();
-            grid.for_each_near(pos[i], |j| {
-                if j > i {
-                    let r = reach(i, j);
-                    if pos[i].distance_squared(pos[j]) < r * r {
-                        found.push(j as u32);
+            for i in c * CHUNK..((c + 1) * CHUNK).min(pos.len()) {
+                found.clear();
+                grid.for_each_near(pos[i], |j| {
+                    if j > i {
+                        let r = reach(i, j);
+                        if pos[i].distance_squared(pos[j]) < r * r && keep(i, j) {
+                            found.push(j as u32);
+                        }
                     }
-                }
-            });
-            found.sort_unstable();
-            found
+                });
+                found.sort_unstable();
+                out.extend(found.iter().map(|&j| (i as u32, j)));
+            }
+            out
         })
         .collect();
-    per_particle
-        .into_iter()
-        .enumerate()
-        .flat_map(|(i, js)| js.into_iter().map(move |j| (i as u32, j)))
-        .collect()
+    let mut pairs = Vec::with_capacity(per_chunk.iter().map(Vec::len).sum());
+    for chunk in per_chunk {
+        pairs.extend_from_slice(&chunk);
+    }
+    pairs
 }
 
 /// The O(N²) reference for [`find_pairs`], for tests.

@@ -112,7 +112,10 @@ impl World {
                 )
             })
             .collect();
-        let pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
+        // The collect reuses the search's buffer (the candidates within reach before the
+        // bond-range filter): give back what the filter removed.
+        let mut pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
+        pairs.shrink_to_fit();
         let bond_adjacency = Adjacency::of_pairs(n, &pairs);
         let r_min = particles
             .radius
