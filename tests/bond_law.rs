@@ -346,7 +346,12 @@ fn plastic_shear_reading_sets_the_shear_tangent_on_the_plastic_branch() {
     assert_eq!(compression_envelope_and_tangent(&p, &g, 0.5 * d1).1, 1.0);
 
     // Eq. 42 only: the spring keeps K_s.
-    assert_eq!(p.plastic_shear, PlasticShear::StrengthOnly);
+    assert_eq!(
+        p.plastic_shear,
+        PlasticShear::Authors,
+        "the default reading"
+    );
+    p.plastic_shear = PlasticShear::StrengthOnly;
     let (loading, unloading) = shear_on_the_plastic_branch(&p, &g, delta, du);
     assert!((loading / (ks * du) - 1.0).abs() < 1e-9, "{loading}");
     assert!((unloading / (ks * du) - 1.0).abs() < 1e-9, "{unloading}");

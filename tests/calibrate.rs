@@ -13,9 +13,21 @@ fn load(name: &str) -> Specimen {
         .unwrap()
 }
 
+/// The file with Eq. 42's literal shear reading: this test checks the iteration, and at 400
+/// spheres the default (authors') reading makes the UCS jump with the parameters (measured:
+/// a 0.25 % change of the compressive scale moved it 1.9 %), more than the 1 % asked here.
+fn load_smooth(name: &str) -> Specimen {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("specimens/{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "plastic_shear = \"authors\"",
+        "plastic_shear = \"strength-only\"",
+    );
+    Specimen::parse(&text, &path.display().to_string()).unwrap()
+}
+
 #[test]
 fn a_calibration_recovers_the_parameters_that_made_its_targets() {
-    let (ucs, bts) = (load("cement-ucs"), load("cement-bts"));
+    let (ucs, bts) = (load_smooth("cement-ucs"), load_smooth("cement-bts"));
     // The "laboratory": the model itself with σ_t = 4.0 MPa and τ_f, LCS × 0.85.
     let truth = [
         (Parameter::TensileStrength, 4.0),

@@ -255,21 +255,13 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
         "{m}"
     );
 
-    let m = parse_err(&with_field(
-        &base,
-        "failure_criterion",
-        "\"uncoupled\"\nplastic_shear = \"bogus\"",
-    ));
+    let m = parse_err(&with_field(&base, "plastic_shear", "\"bogus\""));
     assert!(
         m.contains("model.plastic_shear") && m.contains("strength-only") && m.contains("tangent"),
         "{m}"
     );
     let tangent = Specimen::parse(
-        &with_field(
-            &base,
-            "failure_criterion",
-            "\"uncoupled\"\nplastic_shear = \"tangent\"",
-        ),
+        &with_field(&base, "plastic_shear", "\"tangent\""),
         "tangent.toml",
     )
     .unwrap();
@@ -282,7 +274,7 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
             .unwrap()
             .law
             .plastic_shear,
-        demlab::model::PlasticShear::StrengthOnly
+        demlab::model::PlasticShear::Authors
     );
 
     let m = parse_err(&with_field(&base, "shape", "\"disc\""));

@@ -133,10 +133,13 @@ fn paraview_files_read_back_through_vtk_with_the_runs_spheres_bonds_and_cracks()
         );
         let p0 = spheres["first_point"].as_array().unwrap();
         assert_eq!(p0[0].as_f64().unwrap(), w.particles().pos[0].x);
-        assert_eq!(
-            spheres["field"]["TimeValue"].as_f64().unwrap(),
-            w.time(),
-            "time as field data"
+        // The file holds the shortest decimal that round-trips; VTK's ASCII parser is not
+        // always correctly rounded (one ulp off, seen with VTK 9.1), so allow that much.
+        let time = spheres["field"]["TimeValue"].as_f64().unwrap();
+        assert!(
+            (time - w.time()).abs() <= 2.0 * f64::EPSILON * w.time(),
+            "time as field data: {time} vs {}",
+            w.time()
         );
         assert_eq!(spheres["field"]["step"].as_f64().unwrap(), steps as f64);
 

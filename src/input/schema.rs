@@ -155,13 +155,16 @@ pub struct ModelSpec {
     /// Δt = safety · Δt_cr, 0 to 1.
     #[serde(default = "d_safety")]
     pub time_step_safety: f64,
-    /// How compressive plasticity acts on shear (§8): "strength-only" (Eq. 42) or
-    /// "tangent" (also the shear stiffness follows E_T/E0, Eqs. 36 and 53).
+    /// How compressive plasticity acts on shear (§8): "authors" (the default: the authors'
+    /// code's degradation factor), "strength-only" (Eq. 42 only), "tangent" (E_T/E0 on the
+    /// steps on a plastic branch, Eqs. 36 and 53) or "persistent" (the tangent at the
+    /// largest compaction, kept).
     #[serde(default)]
     pub plastic_shear: PlasticShear,
-    /// How a triaxial's hydrostatic stage is modelled (§10.1.1): "plastic" (Fig. 10 from d0
-    /// throughout), "elastic" (stage (a) elastic) or "shifted-envelope" (stage (a) elastic,
-    /// Fig. 10 measured from the state at the start of stage (b)).
+    /// How a triaxial's hydrostatic stage is modelled (§10.1.1): "shifted-envelope" (the
+    /// default: stage (a) elastic, Fig. 10 measured from the state at the start of stage
+    /// (b)), "elastic" (stage (a) elastic, Fig. 10 from d0) or "plastic" (Fig. 10 from d0
+    /// throughout).
     #[serde(default)]
     pub hydrostatic_stage: HydrostaticStage,
 }

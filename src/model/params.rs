@@ -47,20 +47,25 @@ pub struct LawParams {
 /// the normal compressive direction also affect the evolution of the tangential forces"). Each
 /// scales the shear increments of an intact bond by a factor g ≤ 1 (the spring stays the
 /// undamaged one: F_s = K_s^d·u_s with u_s += g·Δu_s, Eqs. 35–36 with K_s·g).
+///
+/// The default is the authors' code's reading (KRATOS `DEM_Dempack`, the code the paper's
+/// results came from): §8 says the tangential forces are affected but not how, and Eq. 36
+/// ties K_s to K_n, which Fig. 10 degrades. The literal reading (through Eq. 42's strength
+/// only) stays as `strength-only`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlasticShear {
     /// Through the strength only: 𝓕_s = τ_f·Ā + μ1·|F_nc| (Eq. 42) with the plastic F_nc;
     /// the shear spring keeps K_s = K_n0/(2(1+ν)): g = 1.
-    #[default]
     StrengthOnly,
     /// Also through the stiffness, on the steps that load on a plastic branch of Fig. 10:
     /// g = E_T/E0 (Eq. 36 with K_n the tangent K_Tn of Eq. 53), 1 otherwise.
     Tangent,
-    /// The authors' code (KRATOS `DEM_Dempack`): a degradation factor kept per bond, the
-    /// branch's slope over K_n0 while the bond loads on the envelope, the plastic unloading
-    /// slope over K_n0 below its largest compaction (1: the paper unloads with K_n0, Eq. 52b),
-    /// and 1 − d_n while the bond is open (in tension from d0).
+    /// The authors' code (KRATOS `DEM_Dempack`), the default: a degradation factor kept per
+    /// bond, the branch's slope over K_n0 while the bond loads on the envelope (Eq. 53's
+    /// E_T/E0), the plastic unloading slope over K_n0 below its largest compaction (1: the
+    /// paper unloads with K_n0, Eq. 52b), and 1 − d_n while the bond is open (Eq. 49a).
+    #[default]
     Authors,
     /// The tangent at the largest compaction reached, kept through unloading and reloading
     /// (a crushed interface stays crushed), times 1 − d_n while the bond is open.
@@ -71,17 +76,25 @@ pub enum PlasticShear {
 /// (deduced from the uniaxial strain compaction test) was chosen for modelling the hydrostatic
 /// compaction of the sample during the application of the confining pressure", the goal being
 /// "the structural behaviour of the sample during the axial compression phase").
+///
+/// The default is `shifted-envelope`: the text makes stage (a) elastic, and only measuring
+/// Fig. 10 from the state stage (a) left keeps it so: with the envelope from d0 ("elastic"),
+/// the bonds the cell pressure compressed past LCS1 (4000 psi is 27.6 MPa, Table 4's LCS1
+/// 21 MPa) return to the envelope on the first step of stage (b), and stage (a) acts
+/// plastically after all. The authors' test driver does not separate the stages (its cell
+/// pressure follows the axial stress up to the target), so its code gives no reading here.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum HydrostaticStage {
     /// The full law of Fig. 10, from d0, in both stages.
-    #[default]
     Plastic,
     /// Stage (a) elastic (no plasticity, no damage, E0: the files give no other modulus),
     /// then Fig. 10 from d0 in stage (b).
     Elastic,
     /// Stage (a) elastic, then Fig. 10 measured from each bond's state at the start of
-    /// stage (b): its envelope shifted by the compaction the hydrostatic stage gave it.
+    /// stage (b): its envelope shifted by the compaction the hydrostatic stage gave it (the
+    /// default).
+    #[default]
     ShiftedEnvelope,
 }
 
