@@ -312,7 +312,7 @@ fn orientation_study_bins_interface_stresses_by_inclination() {
         SolverSettings::default(),
     );
     assert_eq!(w.bonds().len(), 2);
-    let area = w.bonds().geom[0].area;
+    let area = w.bonds().geom(0).area;
     // Forces on i: the axial bond compressed by 3 MPa and sheared by 1 MPa along x, the
     // lateral one pulled by 0.5 MPa.
     let axial = w.bonds().pairs.iter().position(|&[i, _]| i == 0).unwrap();

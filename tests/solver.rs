@@ -49,7 +49,7 @@ fn pair(gap: f64, settings: SolverSettings) -> World {
 fn trace(w: &mut World, steps: usize) -> Vec<f64> {
     w.particles_mut().vel[0] = DVec3::new(-0.01, 0.0, 0.0);
     w.particles_mut().vel[1] = DVec3::new(0.01, 0.0, 0.0);
-    let d0 = w.bonds().geom[0].d0;
+    let d0 = w.bonds().geom(0).d0;
     (0..steps)
         .map(|_| {
             w.step().unwrap();
@@ -70,7 +70,7 @@ fn crossings(u: &[f64], dt: f64) -> Vec<f64> {
 #[test]
 fn bonded_pair_oscillates_with_the_two_body_period() {
     let mut w = pair(0.02, undamped());
-    let g = w.bonds().geom[0];
+    let g = w.bonds().geom(0);
     let m = w.particles().mass[0];
     let m_ij = m * m / (2.0 * m);
     let omega = (g.kn / m_ij).sqrt();
@@ -110,7 +110,7 @@ fn local_damping_gives_the_fraction_of_critical_decay() {
         ..undamped()
     };
     let mut w = pair(0.0, settings);
-    let g = w.bonds().geom[0];
+    let g = w.bonds().geom(0);
     let m = w.particles().mass[0];
     let m_ij = 0.5 * m;
     let zeta = g.cn / (2.0 * (m_ij * g.kn).sqrt());
@@ -143,7 +143,7 @@ fn the_literal_reading_of_eq30_overdamps_the_pair() {
         ..undamped()
     };
     let w = pair(0.0, settings);
-    let g = w.bonds().geom[0];
+    let g = w.bonds().geom(0);
     let m_ij = 0.5 * w.particles().mass[0];
     let zeta = g.cn / (2.0 * (m_ij * g.kn).sqrt());
     // π·r_c·α·ξ/d with d = 2 r_c: π·0.9/2 ≈ 1.41.
@@ -214,7 +214,7 @@ fn a_rigidly_rotating_cluster_creates_no_force_and_carries_its_shear() {
     let rate = 50.0; // rad/s
     let dt = w.dt();
     let steps = (0.5 * PI / (rate * dt)).round() as usize; // a quarter turn
-    let kn = w.bonds().geom[0].kn;
+    let kn = w.bonds().geom(0).kn;
     let mut worst = 0.0f64;
     for k in 1..=steps {
         let rot = DMat3::from_axis_angle(axis, rate * dt * k as f64);
@@ -231,7 +231,7 @@ fn a_rigidly_rotating_cluster_creates_no_force_and_carries_its_shear() {
     }
     // Zero-force bonds: any force is discretisation or round-off; compare with the force of
     // a 1e-10 strain (round-off alone, 18,000 steps of 1e-19 m, gives ~1e-12).
-    let scale = kn * 1e-10 * w.bonds().geom[0].d0;
+    let scale = kn * 1e-10 * w.bonds().geom(0).d0;
     eprintln!(
         "largest spurious force {:.3e} N (1e-10 strain: {:.3e} N)",
         worst, scale

@@ -49,7 +49,7 @@ pub fn orientation_study(world: &World, axis: DVec3, bins: usize) -> Vec<Orienta
         let f = b.force[k];
         // The force on i is f_n·n + f_s with f_n > 0 in tension (law.rs conventions).
         let normal = f.dot(n);
-        let area = b.geom[k].area;
+        let area = b.constants[k].area;
         let o = &mut out[bin];
         o.bonds += 1;
         o.normal_stress_mpa += -normal / area / 1e6;
@@ -224,7 +224,7 @@ pub fn branch_census(world: &World) -> BranchCensus {
     };
     for k in 0..b.len() {
         let [i, j] = b.pairs[k];
-        let g = &b.geom[k];
+        let g = &b.geom(k);
         let s = &b.state[k];
         let d = p.pos[i as usize].distance(p.pos[j as usize]);
         let cohesive = !s.status.is_broken();

@@ -39,6 +39,6 @@ pub use normal::{
     NormalOutcome, compression_envelope, compression_envelope_and_tangent, linear_softening_damage,
     normal_law, secant_factor, shifted_envelope_and_tangent, tangent_at_plastic_compaction,
 };
-pub use pair::{InterfaceModel, reduced_mass};
+pub use pair::{InterfaceModel, normal_stiffness, reduced_mass};
 pub use params::{DampingReading, FailureCriterion, HydrostaticStage, LawParams, PlasticShear};
 pub use shear::{coulomb_cap, rotate_onto_plane, shear_strength};

@@ -43,7 +43,7 @@ impl InterfaceModel {
     pub fn interface(&self, ri: f64, rj: f64, mi: f64, mj: f64, d: f64) -> BondGeom {
         let r_c = ri.min(rj);
         let area = self.alpha * PI * r_c * r_c;
-        let kn = area * self.young_modulus / d;
+        let kn = normal_stiffness(area, self.young_modulus, d);
         let m_ij = reduced_mass(mi, mj);
         BondGeom {
             d0: d,
@@ -52,6 +52,13 @@ impl InterfaceModel {
             cn: self.damping_coefficient(kn, m_ij, r_c, d),
         }
     }
+}
+
+/// K_n0 = Ā·E0/d (Eq. 30). One expression for every use, so a stiffness derived again from
+/// a bond's stored Ā and d0 has the bits of the one computed at its creation.
+#[inline(always)]
+pub fn normal_stiffness(area: f64, young_modulus: f64, d: f64) -> f64 {
+    area * young_modulus / d
 }
 
 #[cfg(test)]

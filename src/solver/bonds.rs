@@ -5,17 +5,54 @@ use super::kinematics::{pair_motion, torque_unit};
 use super::particles::Particles;
 use crate::model::{
     BondGeom, BondKinematics, BondState, BondStatus, LawParams, bond_law_with_shear_ratio,
-    rotate_onto_plane,
+    normal_stiffness, rotate_onto_plane,
 };
 use glam::DVec3;
 use rayon::prelude::*;
+
+/// What a bond stores of its constants ([`BondGeom`]): d0, Ā and C_n. K_n0 = Ā·E0/d0 is
+/// derived where it is used, by the expression that made it ([`normal_stiffness`], so the
+/// same bits): 24 bytes a bond instead of 32 (40 MB at a million spheres).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
+pub struct BondConstants {
+    /// d0, the initial centre distance (Eq. 17) [m].
+    pub d0: f64,
+    /// Ā, the effective interface area (Eq. 21) [m²].
+    pub area: f64,
+    /// C_n, the local normal damping coefficient (Eqs. 27, 30) [N·s/m].
+    pub cn: f64,
+}
+
+impl BondConstants {
+    pub fn of(g: &BondGeom) -> BondConstants {
+        BondConstants {
+            d0: g.d0,
+            area: g.area,
+            cn: g.cn,
+        }
+    }
+
+    /// The law's constants, K_n0 derived with the bonds' E0.
+    #[inline(always)]
+    pub fn geom(&self, young_modulus: f64) -> BondGeom {
+        BondGeom {
+            d0: self.d0,
+            area: self.area,
+            kn: normal_stiffness(self.area, young_modulus, self.d0),
+            cn: self.cn,
+        }
+    }
+}
 
 /// Bonds created at start: pairs, constants, history and the per-step force buffer.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Bonds {
     /// The two spheres of each bond, `i < j`, sorted.
     pub pairs: Vec<[u32; 2]>,
-    pub geom: Vec<BondGeom>,
+    pub(crate) constants: Vec<BondConstants>,
+    /// E0 the stiffnesses were made with (K_n0 = Ā·E0/d0, Eq. 30) [Pa].
+    young_modulus: f64,
     pub state: Vec<BondState>,
     /// Force on particle i of the pair in the last evaluation [N].
     pub force: Vec<DVec3>,
@@ -24,12 +61,14 @@ pub struct Bonds {
 }
 
 impl Bonds {
-    /// Fresh bonds (no history, no force) with these pairs and constants.
-    pub fn new(pairs: Vec<[u32; 2]>, geom: Vec<BondGeom>) -> Bonds {
+    /// Fresh bonds (no history, no force) with these pairs and constants, made with E0
+    /// `young_modulus` (each constant's K_n0 must be Ā·E0/d0 by [`normal_stiffness`]).
+    pub fn new(pairs: Vec<[u32; 2]>, constants: Vec<BondConstants>, young_modulus: f64) -> Bonds {
         let nb = pairs.len();
         Bonds {
             pairs,
-            geom,
+            constants,
+            young_modulus,
             state: vec![BondState::default(); nb],
             force: vec![DVec3::ZERO; nb],
             torque_unit: vec![DVec3::ZERO; nb],
@@ -38,6 +77,12 @@ impl Bonds {
 
     pub fn len(&self) -> usize {
         self.pairs.len()
+    }
+
+    /// Bond `b`'s constants as the law takes them (Eqs. 17, 21, 27–30).
+    #[inline]
+    pub fn geom(&self, b: usize) -> BondGeom {
+        self.constants[b].geom(self.young_modulus)
     }
     pub fn is_empty(&self) -> bool {
         self.pairs.is_empty()
@@ -62,7 +107,7 @@ impl Bonds {
         for (b, s) in self.state.iter_mut().enumerate() {
             let [i, j] = self.pairs[b];
             let d = p.pos[i as usize].distance(p.pos[j as usize]);
-            s.envelope_shift = (self.geom[b].d0 - d).max(0.0);
+            s.envelope_shift = (self.constants[b].d0 - d).max(0.0);
         }
     }
 
@@ -82,17 +127,20 @@ impl Bonds {
         let shear_ratio = law.shear_ratio();
         let Bonds {
             pairs,
-            geom,
+            constants,
+            young_modulus,
             state,
             force,
             torque_unit: tq,
         } = self;
+        let young = *young_modulus;
         let scalar = |b: usize, s: &mut BondState, f: &mut DVec3, t: &mut DVec3| {
-            scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &geom[b], s, f, t);
+            let g = constants[b].geom(young);
+            scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &g, s, f, t);
         };
         #[cfg(target_arch = "x86_64")]
         if vector {
-            let lanes = super::simd::avx2::LawLanes::new(law, shear_ratio);
+            let lanes = super::simd::avx2::LawLanes::new(law, shear_ratio, young);
             state
                 .par_chunks_mut(BOND_CHUNK)
                 .zip(force.par_chunks_mut(BOND_CHUNK))
@@ -109,7 +157,7 @@ impl Bonds {
                             super::simd::avx2::four_bonds(
                                 p,
                                 &four,
-                                &geom[b..b + 4],
+                                &constants[b..b + 4],
                                 &mut s[k..k + 4],
                                 &mut f[k..k + 4],
                                 &mut t[k..k + 4],

@@ -36,12 +36,27 @@ pub struct WallReactions {
 /// The most platens a rig can place.
 pub const MAX_PLATENS: usize = 2;
 
+/// Particles per chunk of the particle pass; the platen springs are kept per chunk.
+pub(crate) const PARTICLE_CHUNK: usize = 1024;
+
+/// The tangential spring of a sphere against a platen it touches.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct PlatenSpring {
+    /// The sphere's index within its chunk of [`PARTICLE_CHUNK`].
+    pub index: u32,
+    pub platen: u32,
+    /// The spring's elongation u_s [m].
+    pub shear: DVec3,
+}
+
 /// Walls and confinement around the specimen.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Boundary {
     pub(crate) planes: Vec<PlaneWall>,
-    /// Tangential spring of each particle against each platen [m].
-    pub(crate) plane_shear: Vec<[DVec3; MAX_PLATENS]>,
+    /// Tangential springs of the spheres touching a platen: one list per chunk of
+    /// [`PARTICLE_CHUNK`] particles, sorted by (index, platen). Only the spheres at the ends
+    /// touch a platen; a spring per sphere and platen cost 48 bytes per sphere.
+    pub(crate) platen_springs: Vec<Vec<PlatenSpring>>,
     pub(crate) cylinder: Option<CylinderWall>,
     /// Area each particle carries the confining pressure on (0 off the skin) [m²].
     pub(crate) confinement_area: Vec<f64>,
@@ -60,7 +75,7 @@ impl Boundary {
     pub(crate) fn free(n: usize) -> Boundary {
         Boundary {
             planes: Vec::new(),
-            plane_shear: vec![[DVec3::ZERO; MAX_PLATENS]; n],
+            platen_springs: vec![Vec::new(); n.div_ceil(PARTICLE_CHUNK)],
             cylinder: None,
             confinement_area: vec![0.0; n],
             confinement_center: DVec3::ZERO,
@@ -125,7 +140,11 @@ impl Boundary {
 
     /// Bytes held (capacity).
     pub(crate) fn memory_bytes(&self) -> usize {
-        self.plane_shear.capacity() * std::mem::size_of::<[DVec3; MAX_PLATENS]>()
+        self.platen_springs
+            .iter()
+            .map(|c| c.capacity() * std::mem::size_of::<PlatenSpring>())
+            .sum::<usize>()
+            + self.platen_springs.capacity() * std::mem::size_of::<Vec<PlatenSpring>>()
             + self.confinement_area.capacity() * std::mem::size_of::<f64>()
     }
 }

@@ -34,7 +34,7 @@ impl World {
         (0..b.len())
             .map(|k| {
                 let [i, j] = b.pairs[k];
-                let g = &b.geom[k];
+                let g = &b.geom(k);
                 let d = p.pos[i as usize].distance(p.pos[j as usize]);
                 let un = d - g.d0;
                 let us = b.state[k].shear_disp;
@@ -104,7 +104,7 @@ impl World {
         }
         let b = self.bonds();
         cap(&b.pairs)
-            + cap(&b.geom)
+            + cap(&b.constants)
             + cap(&b.state)
             + cap(&b.force)
             + cap(&b.torque_unit)
@@ -127,7 +127,7 @@ impl World {
             + cap(&p.inertia)
             + cap(&p.skin)
             + cap(&b.pairs)
-            + cap(&b.geom)
+            + cap(&b.constants)
             + cap(&b.state)
             + cap(&b.force)
             + cap(&b.torque_unit)

@@ -51,9 +51,8 @@ fn detected() -> bool {
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
-    use crate::model::{
-        BondGeom, BondState, BondStatus, FailureCriterion, LawParams, PlasticShear,
-    };
+    use crate::model::{BondState, BondStatus, FailureCriterion, LawParams, PlasticShear};
+    use crate::solver::bonds::BondConstants;
     use crate::solver::particles::Particles;
     use glam::DVec3;
     use std::arch::x86_64::*;
@@ -176,14 +175,21 @@ pub(crate) mod avx2 {
         unsafe { _mm256_loadu_pd(x as *const T as *const f64) }
     }
 
-    /// (x, y, z, 0) of a vector, reading exactly its 24 bytes.
+    /// Three f64 and a zero lane from a 24-byte `repr(C)` record (a `DVec3`, a bond's
+    /// constants), reading exactly its 24 bytes.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn xyz(v: &DVec3) -> V {
-        let p = v as *const DVec3 as *const f64;
-        // SAFETY: DVec3 is `repr(C)` x, y, z; the mask leaves the fourth lane unread.
+    fn xyz<T: Three>(v: &T) -> V {
+        const { assert!(std::mem::size_of::<T>() == 24) };
+        let p = v as *const T as *const f64;
+        // SAFETY: T is three f64 in `repr(C)` order; the mask leaves the fourth lane unread.
         unsafe { _mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1)) }
     }
+
+    /// Records that are three f64 laid out in order.
+    trait Three {}
+    impl Three for DVec3 {}
+    impl Three for BondConstants {}
 
     /// Four rows into four columns.
     #[inline]
@@ -264,6 +270,8 @@ pub(crate) mod avx2 {
     /// What the lanes need of the law, hoisted out of the pass.
     pub(crate) struct LawLanes {
         shear_ratio: V,
+        /// E0 of the bonds' stiffnesses (K_n0 = Ā·E0/d0 is derived in the lanes).
+        young: V,
         lcs1: V,
         tensile: V,
         tau: V,
@@ -273,15 +281,16 @@ pub(crate) mod avx2 {
     }
 
     impl LawLanes {
-        pub(crate) fn new(law: &LawParams, shear_ratio: f64) -> LawLanes {
+        pub(crate) fn new(law: &LawParams, shear_ratio: f64, young_modulus: f64) -> LawLanes {
             // SAFETY: only built where `vector_kernels()` found AVX2.
-            unsafe { LawLanes::new_avx2(law, shear_ratio) }
+            unsafe { LawLanes::new_avx2(law, shear_ratio, young_modulus) }
         }
 
         #[target_feature(enable = "avx2")]
-        fn new_avx2(law: &LawParams, shear_ratio: f64) -> LawLanes {
+        fn new_avx2(law: &LawParams, shear_ratio: f64, young_modulus: f64) -> LawLanes {
             LawLanes {
                 shear_ratio: splat(shear_ratio),
+                young: splat(young_modulus),
                 lcs1: splat(law.limit_compressive_stress[0]),
                 tensile: splat(law.tensile_strength),
                 tau: splat(law.shear_strength),
@@ -303,7 +312,7 @@ pub(crate) mod avx2 {
     pub(crate) unsafe fn four_bonds(
         p: &Particles,
         pairs: &[[u32; 2]; 4],
-        geom: &[BondGeom],
+        constants: &[BondConstants],
         state: &mut [BondState],
         force: &mut [DVec3],
         tq: &mut [DVec3],
@@ -330,8 +339,15 @@ pub(crate) mod avx2 {
         // Gather the lanes' operands: each bond's constants and history as 32-byte rows, each
         // particle's vectors as (x, y, z, 0) rows, transposed four by four into lanes.
         let (ii, jj) = (pairs.map(|q| q[0] as usize), pairs.map(|q| q[1] as usize));
-        let geo = transpose(row(&geom[0]), row(&geom[1]), row(&geom[2]), row(&geom[3]));
-        let (d0, area, kn, cn) = (geo[0], geo[1], geo[2], geo[3]);
+        let geo = transpose(
+            xyz(&constants[0]),
+            xyz(&constants[1]),
+            xyz(&constants[2]),
+            xyz(&constants[3]),
+        );
+        let (d0, area, cn) = (geo[0], geo[1], geo[2]);
+        // K_n0 = Ā·E0/d0 as `normal_stiffness` computes it (the same bits).
+        let kn = div(mul(area, law.young), d0);
         let hist = transpose(
             row(&state[0]),
             row(&state[1]),

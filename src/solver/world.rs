@@ -10,8 +10,10 @@
 //! depends on the thread count: each interaction is computed once and gathered per particle
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
-use super::bonds::{Adjacency, Bonds};
-use super::boundary::{Boundary, MAX_PLATENS, WallReactions, confining_force};
+use super::bonds::{Adjacency, BondConstants, Bonds};
+use super::boundary::{
+    Boundary, MAX_PLATENS, PARTICLE_CHUNK, PlatenSpring, WallReactions, confining_force,
+};
 use super::contacts::Contacts;
 use super::particles::Particles;
 use super::settings::SolverSettings;
@@ -25,7 +27,7 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Particles per chunk in the particle loop: fixes the order of every reduction.
-const CHUNK: usize = 1024;
+const CHUNK: usize = PARTICLE_CHUNK;
 
 /// Wall-clock time spent in each stage of [`World::step`] so far [s] (the profile in the
 /// algorithm's own terms; `demlab bench` prints it).
@@ -79,6 +81,10 @@ pub struct World {
     /// Scratch of the particle pass (no state).
     #[serde(skip)]
     partials: Vec<Partial>,
+    /// Scratch of the particle pass: the platen springs of this step, swapped with the
+    /// boundary's after it (no state; the lists keep their capacity, so no allocation).
+    #[serde(skip)]
+    platen_springs_next: Vec<Vec<PlatenSpring>>,
     #[serde(skip)]
     times: StageTimes,
     /// The bond pass on the scalar law only, even where vector lanes exist.
@@ -97,19 +103,19 @@ impl World {
             settings.interaction_range,
         );
         let model = settings.interface_model(&law);
-        let geom = pairs
+        let constants = pairs
             .iter()
             .map(|&(i, j)| {
                 let (i, j) = (i as usize, j as usize);
                 // A bond's length is its initial centre distance d0 (Eq. 17).
                 let d0 = particles.pos[i].distance(particles.pos[j]);
-                model.interface(
+                BondConstants::of(&model.interface(
                     particles.radius[i],
                     particles.radius[j],
                     particles.mass[i],
                     particles.mass[j],
                     d0,
-                )
+                ))
             })
             .collect();
         // The collect reuses the search's buffer (the candidates within reach before the
@@ -123,7 +129,7 @@ impl World {
             .cloned()
             .fold(f64::INFINITY, f64::min);
         let mut world = World {
-            bonds: Bonds::new(pairs, geom),
+            bonds: Bonds::new(pairs, constants, model.young_modulus),
             bond_adjacency,
             contacts: Contacts::default(),
             law,
@@ -134,6 +140,7 @@ impl World {
             time: 0.0,
             step_count: 0,
             partials: Vec::new(),
+            platen_springs_next: Vec::new(),
             times: StageTimes::default(),
             scalar_only: false,
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
@@ -243,7 +250,7 @@ impl World {
                 let mut kr = 0.0;
                 let mut zeta: f64 = 0.0;
                 for b in self.bonds_of(i) {
-                    let g = &self.bonds.geom[b];
+                    let g = &self.bonds.geom(b);
                     let [a, c] = self.bonds.pairs[b];
                     let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
                     let arm = g.d0 * p.radius[i] / (ra + rc);
@@ -401,6 +408,7 @@ impl World {
             contacts,
             boundary,
             partials,
+            platen_springs_next,
             ..
         } = self;
         let Particles {
@@ -415,7 +423,7 @@ impl World {
         let (radius, mass, inertia) = (&*radius, &*mass, &*inertia);
         let Boundary {
             planes,
-            plane_shear,
+            platen_springs,
             cylinder,
             confinement_area,
             confinement_center,
@@ -430,13 +438,21 @@ impl World {
         let center = *confinement_center;
         let (confinement_area, bonds, contacts) = (&*confinement_area, &*bonds, &*contacts);
         let bond_adjacency = &*bond_adjacency;
+        if platen_springs_next.len() != platen_springs.len() {
+            // The first step (or the first after a checkpoint is read): size the scratch.
+            platen_springs_next.resize(platen_springs.len(), Vec::new());
+        }
         pos.par_chunks_mut(CHUNK)
             .zip(vel.par_chunks_mut(CHUNK))
             .zip(omega.par_chunks_mut(CHUNK))
-            .zip(plane_shear.par_chunks_mut(CHUNK))
+            .zip(platen_springs.par_iter())
+            .zip(platen_springs_next.par_iter_mut())
             .enumerate()
-            .map(|(c, (((pos, vel), omega), pshear))| {
+            .map(|(c, ((((pos, vel), omega), springs), next))| {
                 let mut part = Partial::default();
+                next.clear();
+                // The chunk's springs are sorted as the loop visits them: one cursor.
+                let mut old = springs.iter().peekable();
                 for k in 0..pos.len() {
                     let i = c * CHUNK + k;
                     let r = radius[i];
@@ -460,34 +476,43 @@ impl World {
                         radius: r,
                         mass: mass[i],
                     };
-                    let spring = WallSpring::of_sphere(young, r, xi, shear_ratio);
+                    let wall_spring = WallSpring::of_sphere(young, r, xi, shear_ratio);
                     for (wi, wall) in planes.iter().enumerate() {
+                        let key = (k as u32, wi as u32);
+                        // Skip springs of platens no longer placed, then take this one's.
+                        while old.next_if(|o| (o.index, o.platen) < key).is_some() {}
+                        let spring = match old.next_if(|o| (o.index, o.platen) == key) {
+                            Some(o) => o.shear,
+                            None => DVec3::ZERO,
+                        };
                         let plane = PlatenPlane {
                             point: wall.point,
                             normal: wall.normal,
                             velocity: wall.velocity,
                             friction: wall.friction,
                         };
-                        match shaped_platen_contact(
+                        // Out of touch, the spring is gone (not kept in the list).
+                        if let Some(contact) = shaped_platen_contact(
                             &sphere,
                             &plane,
                             &wall.shape,
-                            &spring,
-                            pshear[k][wi],
+                            &wall_spring,
+                            spring,
                             dt,
                         ) {
-                            Some(contact) => {
-                                pshear[k][wi] = contact.shear_disp;
-                                f += contact.force;
-                                t += contact.torque;
-                                part.plane_force[wi] -= contact.force;
-                            }
-                            None => pshear[k][wi] = DVec3::ZERO,
+                            next.push(PlatenSpring {
+                                index: key.0,
+                                platen: key.1,
+                                shear: contact.shear_disp,
+                            });
+                            f += contact.force;
+                            t += contact.torque;
+                            part.plane_force[wi] -= contact.force;
                         }
                     }
                     if let Some(cyl) = cylinder
                         && let Some((fn_, e)) =
-                            cylinder_wall_contact(&sphere, cyl.center, cyl.radius, &spring)
+                            cylinder_wall_contact(&sphere, cyl.center, cyl.radius, &wall_spring)
                     {
                         f -= fn_ * e;
                         part.cylinder_radial += fn_;
@@ -524,6 +549,7 @@ impl World {
                 part
             })
             .collect_into_vec(partials);
+        std::mem::swap(platen_springs, platen_springs_next);
     }
 }
 
