@@ -295,11 +295,15 @@ impl Adjacency {
         }
         for &e in self.entries(p) {
             let b = (e >> 1) as usize;
-            if e & 1 == 0 {
-                *f += force[b];
-            } else {
-                *f -= force[b];
-            }
+            // The second particle of a pair takes −F: the sign bit flipped, no branch (the
+            // sides alternate per particle and mispredict). f + (−F) is f − F, bit for bit.
+            let flip = u64::from(e & 1) << 63;
+            let fb = force[b];
+            *f += DVec3::new(
+                f64::from_bits(fb.x.to_bits() ^ flip),
+                f64::from_bits(fb.y.to_bits() ^ flip),
+                f64::from_bits(fb.z.to_bits() ^ flip),
+            );
             *t += r * tq[b];
         }
     }
