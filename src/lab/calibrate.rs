@@ -26,6 +26,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// Below this sensitivity (% of a response per % of the parameter) on every response, a
+/// parameter is not determined by the targets.
+const INERT_SENSITIVITY: f64 = 0.05;
+
 /// A micro parameter the calibration may move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum Parameter {
@@ -476,6 +480,19 @@ impl Problem<'_> {
     }
 }
 
+/// The columns (parameters) of a sensitivity table that move no response: every entry below
+/// `INERT_SENSITIVITY` in magnitude.
+fn inert_parameters(sensitivity: &[Vec<f64>]) -> Vec<usize> {
+    let n = sensitivity.first().map_or(0, Vec::len);
+    (0..n)
+        .filter(|&j| {
+            sensitivity
+                .iter()
+                .all(|row| row[j].abs() < INERT_SENSITIVITY)
+        })
+        .collect()
+}
+
 /// Solve (JᵀJ + λ·diag(JᵀJ)) Δ = −Jᵀr by Gaussian elimination with partial pivoting.
 fn damped_step(jac: &[Vec<f64>], r: &[f64], lambda: f64) -> Option<Vec<f64>> {
     let n = jac.first()?.len();
@@ -807,6 +824,24 @@ pub fn calibrate(
     } else {
         problem.difference_jacobian(&x, &r)?
     };
+    // A parameter that no target feels at the solution is not determined there: it may have
+    // saturated on the way (the concrete's compressive scale rose until neither τ_f nor the LCS
+    // limited the UCS, which then failed in tension alone), so any value beyond gives the same
+    // responses. The user should hear so rather than read a fitted value.
+    for j in inert_parameters(&sensitivity) {
+        let p = setup.parameters[j];
+        {
+            reason.push_str(&format!(
+                "; {} moves no target at the solution (every sensitivity below {INERT_SENSITIVITY} \
+                 %/%): the responses no longer depend on it, so its value ({:.4}, from {:.4}) is \
+                 one of many that give them (it may have saturated); calibrate without it (--fit) \
+                 to see whether the others reach the targets alone",
+                p.key(),
+                x[j].exp(),
+                start[j]
+            ));
+        }
+    }
     Ok(Outcome {
         parameters: setup.parameters.clone(),
         start,
@@ -954,6 +989,18 @@ fn scale_arrays(line: &str, s: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_parameter_no_response_feels_is_reported_inert() {
+        // The concrete's sensitivities at its solution: the compressive scale moves nothing.
+        let s = vec![
+            vec![0.93, 0.00, 0.03],
+            vec![0.86, 0.004, 0.70],
+            vec![0.88, -0.02, 1.18],
+        ];
+        assert_eq!(inert_parameters(&s), vec![1]);
+        assert!(inert_parameters(&[vec![0.9, 0.06], vec![0.0, 0.0]]).is_empty());
+    }
 
     #[test]
     fn the_damped_step_solves_a_square_linear_system() {
