@@ -27,7 +27,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// Below this sensitivity (% of a response per % of the parameter) on every response, a
-/// parameter is not determined by the targets.
+/// parameter cannot be fitted: the iteration stops.
+const UNFITTABLE_SENSITIVITY: f64 = 0.02;
+/// Below this one at the solution, the targets do not determine the parameter's value.
 const INERT_SENSITIVITY: f64 = 0.05;
 
 /// A micro parameter the calibration may move.
@@ -481,15 +483,11 @@ impl Problem<'_> {
 }
 
 /// The columns (parameters) of a sensitivity table that move no response: every entry below
-/// `INERT_SENSITIVITY` in magnitude.
-fn inert_parameters(sensitivity: &[Vec<f64>]) -> Vec<usize> {
+/// `below` in magnitude.
+fn inert_parameters(sensitivity: &[Vec<f64>], below: f64) -> Vec<usize> {
     let n = sensitivity.first().map_or(0, Vec::len);
     (0..n)
-        .filter(|&j| {
-            sensitivity
-                .iter()
-                .all(|row| row[j].abs() < INERT_SENSITIVITY)
-        })
+        .filter(|&j| sensitivity.iter().all(|row| row[j].abs() < below))
         .collect()
 }
 
@@ -709,13 +707,12 @@ pub fn calibrate(
     while !converged && it < setup.max_iterations {
         it += 1;
         // A parameter that moves no response cannot be fitted.
-        for (j, p) in setup.parameters.iter().enumerate() {
-            if jac.iter().all(|row| row[j].abs() < 0.02) {
-                reason = format!(
-                    "{} moves no target (every sensitivity below 0.02 %/%): fit another parameter",
-                    p.key()
-                );
-            }
+        for j in inert_parameters(&jac, UNFITTABLE_SENSITIVITY) {
+            reason = format!(
+                "{} moves no target (every sensitivity below {UNFITTABLE_SENSITIVITY} %/%): fit \
+                 another parameter",
+                setup.parameters[j].key()
+            );
         }
         if !reason.is_empty() {
             break;
@@ -828,19 +825,16 @@ pub fn calibrate(
     // saturated on the way (the concrete's compressive scale rose until neither τ_f nor the LCS
     // limited the UCS, which then failed in tension alone), so any value beyond gives the same
     // responses. The user should hear so rather than read a fitted value.
-    for j in inert_parameters(&sensitivity) {
-        let p = setup.parameters[j];
-        {
-            reason.push_str(&format!(
-                "; {} moves no target at the solution (every sensitivity below {INERT_SENSITIVITY} \
+    for j in inert_parameters(&sensitivity, INERT_SENSITIVITY) {
+        reason.push_str(&format!(
+            "; {} moves no target at the solution (every sensitivity below {INERT_SENSITIVITY} \
                  %/%): the responses no longer depend on it, so its value ({:.4}, from {:.4}) is \
                  one of many that give them (it may have saturated); calibrate without it (--fit) \
                  to see whether the others reach the targets alone",
-                p.key(),
-                x[j].exp(),
-                start[j]
-            ));
-        }
+            setup.parameters[j].key(),
+            x[j].exp(),
+            start[j]
+        ));
     }
     Ok(Outcome {
         parameters: setup.parameters.clone(),
@@ -998,8 +992,8 @@ mod tests {
             vec![0.86, 0.004, 0.70],
             vec![0.88, -0.02, 1.18],
         ];
-        assert_eq!(inert_parameters(&s), vec![1]);
-        assert!(inert_parameters(&[vec![0.9, 0.06], vec![0.0, 0.0]]).is_empty());
+        assert_eq!(inert_parameters(&s, INERT_SENSITIVITY), vec![1]);
+        assert!(inert_parameters(&[vec![0.9, 0.06], vec![0.0, 0.0]], INERT_SENSITIVITY).is_empty());
     }
 
     #[test]

@@ -250,7 +250,7 @@ impl World {
                 let mut kr = 0.0;
                 let mut zeta: f64 = 0.0;
                 for b in self.bonds_of(i) {
-                    let g = &self.bonds.geom(b);
+                    let g = self.bonds.geom(b);
                     let [a, c] = self.bonds.pairs[b];
                     let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
                     let arm = g.d0 * p.radius[i] / (ra + rc);
