@@ -151,6 +151,11 @@ impl Bonds {
                     let mut k = 0;
                     while k + 4 <= s.len() {
                         let b = base + k;
+                        if b + PREFETCH_BONDS + 4 <= pairs.len() {
+                            for q in &pairs[b + PREFETCH_BONDS..b + PREFETCH_BONDS + 4] {
+                                super::simd::prefetch_partner(p, q[1] as usize);
+                            }
+                        }
                         let four = [pairs[b], pairs[b + 1], pairs[b + 2], pairs[b + 3]];
                         // SAFETY: `vector_kernels()` found AVX2 on this CPU.
                         let rare = unsafe {
@@ -189,6 +194,11 @@ impl Bonds {
 
 /// Bonds per chunk of the vector pass (a multiple of four).
 const BOND_CHUNK: usize = 512;
+
+/// How many bonds ahead the vector pass asks for a pair's second sphere.
+/// A hint only: the partners' rows are read at random in a Morton-ordered array, and a
+/// million-sphere packing does not fit the cache (measured in the README's speed section).
+const PREFETCH_BONDS: usize = 32;
 
 /// One bond's step by the scalar law: its pair's motion, the stored spring turned onto the
 /// new contact plane, the law, the force and torque unit.

@@ -49,6 +49,26 @@ fn detected() -> bool {
     }
 }
 
+/// Ask for sphere `j`'s rows (position, velocity, spin, radius) to be brought to the cache
+/// before the vector pass reads them: a hint, no effect on any value (the bits stay the
+/// scalar pass's).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn prefetch_partner(p: &crate::solver::particles::Particles, j: usize) {
+    use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+    let rows = [
+        p.pos.as_ptr().wrapping_add(j).cast::<i8>(),
+        p.vel.as_ptr().wrapping_add(j).cast::<i8>(),
+        p.omega.as_ptr().wrapping_add(j).cast::<i8>(),
+        p.radius.as_ptr().wrapping_add(j).cast::<i8>(),
+    ];
+    for row in rows {
+        // SAFETY: a prefetch reads nothing the program sees and never faults, whatever the
+        // address; SSE is part of every x86-64.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(row) };
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
     use crate::model::{BondState, BondStatus, FailureCriterion, LawParams, PlasticShear};
