@@ -9,10 +9,11 @@
 //! Method: a damped Newton iteration with Broyden updates on the logarithms of the parameters,
 //! the residuals being the logarithms of response over target. The first Jacobian is a forward
 //! difference (each parameter ×1.1); after an accepted step Broyden's rank-one update refines
-//! it; a step that does not lower the residual is halved twice, then the Jacobian is taken
-//! again by differences, and if that does not help either the iteration stops and says so.
-//! Steps are Levenberg–Marquardt damped least squares (more responses than parameters are
-//! allowed) and at most a factor 2 per parameter. Each evaluation is the mean over `seeds`
+//! it. Steps are Levenberg–Marquardt damped least squares (more responses than parameters are
+//! allowed) and at most a factor 2 per parameter; a step that does not lower the residual is
+//! halved, then damped more and more (λ = 0.1, 1, 10: towards steepest descent), then the
+//! Jacobian is taken again by differences, and if that does not help either the iteration
+//! stops and says so. Each evaluation is the mean over `seeds`
 //! packings at `spheres` spheres; the runs of one iteration (seeds × tests × difference
 //! points) are independent and run in parallel, one thread each. Every run is cached in the
 //! output folder by its specimen text, count and seed, so an interrupted calibration resumes
@@ -491,6 +492,30 @@ fn inert_parameters(sensitivity: &[Vec<f64>], below: f64) -> Vec<usize> {
         .collect()
 }
 
+/// The steps tried from one point, in order, as (Levenberg–Marquardt λ, fraction of the
+/// step): the Gauss–Newton step and its half, then more and more damped ones, which turn
+/// from the Newton direction towards the steepest descent of each parameter's own scale.
+/// Halving alone keeps the direction, which fails where two responses move almost alike
+/// (an ill-conditioned Jacobian asks for large opposite moves of two parameters).
+const TRIAL_STEPS: &[(f64, f64)] = &[
+    (1e-3, 1.0),
+    (1e-3, 0.5),
+    (0.1, 1.0),
+    (1.0, 1.0),
+    (10.0, 1.0),
+];
+
+/// The damped step of [`damped_step`] times `fraction`, scaled down so that no parameter
+/// changes by more than a factor 2.
+fn capped_step(jac: &[Vec<f64>], r: &[f64], lambda: f64, fraction: f64) -> Option<Vec<f64>> {
+    let mut step = damped_step(jac, r, lambda)?;
+    let biggest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    let cap = 2f64.ln();
+    let scale = fraction * if biggest > cap { cap / biggest } else { 1.0 };
+    step.iter_mut().for_each(|s| *s *= scale);
+    Some(step)
+}
+
 /// Solve (JᵀJ + λ·diag(JᵀJ)) Δ = −Jᵀr by Gaussian elimination with partial pivoting.
 fn damped_step(jac: &[Vec<f64>], r: &[f64], lambda: f64) -> Option<Vec<f64>> {
     let n = jac.first()?.len();
@@ -717,18 +742,16 @@ pub fn calibrate(
         if !reason.is_empty() {
             break;
         }
-        let Some(mut step) = damped_step(&jac, &r, 1e-3) else {
+        if damped_step(&jac, &r, TRIAL_STEPS[0].0).is_none() {
             reason =
                 "the sensitivities are singular: two parameters move the responses alike".into();
             break;
-        };
-        let biggest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
-        let cap = 2f64.ln();
-        if biggest > cap {
-            step.iter_mut().for_each(|s| *s *= cap / biggest);
         }
         let mut accepted = None;
-        for _ in 0..3 {
+        for &(lambda, fraction) in TRIAL_STEPS {
+            let Some(step) = capped_step(&jac, &r, lambda, fraction) else {
+                continue;
+            };
             let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
             let p: Vec<f64> = trial.iter().map(|v| v.exp()).collect();
             match apply(
@@ -754,7 +777,6 @@ pub fn calibrate(
                     break;
                 }
             }
-            step.iter_mut().for_each(|s| *s *= 0.5);
         }
         if !reason.is_empty() {
             break;
@@ -1006,6 +1028,46 @@ mod tests {
             assert!((jx + ri).abs() < 1e-12);
         }
         assert!(damped_step(&[vec![1.0, 1.0], vec![1.0, 1.0]], &r, 0.0).is_none());
+    }
+
+    #[test]
+    fn every_trial_step_is_capped_and_descends_on_an_ill_conditioned_jacobian() {
+        // Two responses that move almost alike with two parameters (the shale's UCS and BTS
+        // with the compressive scale and σ_t at 8,000 spheres): the Newton step asks for large
+        // opposite moves; the damped ones must still lower the linear model's residual.
+        let jac = vec![vec![0.35, 0.63], vec![0.78, 1.03]];
+        let r = vec![0.054, -0.085];
+        let grad: Vec<f64> = (0..2)
+            .map(|j| jac.iter().zip(&r).map(|(row, ri)| row[j] * ri).sum())
+            .collect();
+        let linear = |step: &[f64]| -> f64 {
+            let res: Vec<f64> = jac
+                .iter()
+                .zip(&r)
+                .map(|(row, ri)| ri + row.iter().zip(step).map(|(a, b)| a * b).sum::<f64>())
+                .collect();
+            norm(&res)
+        };
+        let mut last_norm = f64::INFINITY;
+        for &(lambda, fraction) in TRIAL_STEPS {
+            let step = capped_step(&jac, &r, lambda, fraction).unwrap();
+            assert!(
+                step.iter().all(|s| s.abs() <= 2f64.ln() + 1e-12),
+                "{step:?}"
+            );
+            assert!(linear(&step) < norm(&r), "λ {lambda}: {step:?}");
+            let size = norm(&step);
+            assert!(
+                size <= last_norm + 1e-12,
+                "the steps shrink as they are damped"
+            );
+            last_norm = size;
+        }
+        // The most damped step points down each parameter's own gradient.
+        let damped = capped_step(&jac, &r, 10.0, 1.0).unwrap();
+        for (s, g) in damped.iter().zip(&grad) {
+            assert!(s * g < 0.0, "{damped:?} against the gradient {grad:?}");
+        }
     }
 
     #[test]

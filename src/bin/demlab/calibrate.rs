@@ -73,7 +73,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         seeds: args.seeds as usize,
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
-        cache: Some(args.out.join(".calibration-cache.jsonl")),
+        cache: Some(args.out.join("runs.jsonl")),
     };
     let pool = crate::thread_pool(args.threads)?;
     let t0 = Instant::now();
