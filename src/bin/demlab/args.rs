@@ -129,9 +129,10 @@ pub struct CalibrateArgs {
     /// modulus, compressive_scale for the UCS, tensile_strength for the BTS).
     #[arg(long, value_delimiter = ',')]
     pub fit: Vec<String>,
-    /// Spheres per run (default 4000).
-    #[arg(long, default_value_t = 4000)]
-    pub spheres: usize,
+    /// Spheres per run: a number (at least 50), or `files` for each test at its file's count
+    /// (the paper's: slow, but no size effect between calibration and use).
+    #[arg(long, default_value = "4000", value_parser = parse_calibration_count)]
+    pub spheres: CalibrationCount,
     /// Packings per evaluation (the files' seed and the next ones).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=50))]
     pub seeds: u64,
@@ -341,6 +342,66 @@ impl CommonRun {
                     demlab::output::vtk::VtkEncoding::Binary
                 },
             }),
+        }
+    }
+}
+
+/// `demlab calibrate --spheres`: one count for every run, or each file's own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CalibrationCount {
+    Spheres(usize),
+    Files,
+}
+
+impl CalibrationCount {
+    /// The count the library takes (`None`: each file's).
+    pub fn spheres(self) -> Option<usize> {
+        match self {
+            CalibrationCount::Spheres(n) => Some(n),
+            CalibrationCount::Files => None,
+        }
+    }
+}
+
+impl std::fmt::Display for CalibrationCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CalibrationCount::Spheres(n) => write!(f, "{n} spheres"),
+            CalibrationCount::Files => write!(f, "the files' sphere counts"),
+        }
+    }
+}
+
+fn parse_calibration_count(text: &str) -> Result<CalibrationCount, String> {
+    if text == "files" {
+        return Ok(CalibrationCount::Files);
+    }
+    match text.parse::<usize>() {
+        Ok(n) if n >= 50 => Ok(CalibrationCount::Spheres(n)),
+        _ => Err(format!(
+            "{text}: a sphere count of at least 50, or `files` for each file's own count"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_calibration_count_is_a_number_from_50_or_files() {
+        assert_eq!(
+            parse_calibration_count("4000"),
+            Ok(CalibrationCount::Spheres(4000))
+        );
+        assert_eq!(
+            parse_calibration_count("files"),
+            Ok(CalibrationCount::Files)
+        );
+        assert_eq!(CalibrationCount::Files.spheres(), None);
+        for bad in ["49", "-3", "file", "4k", ""] {
+            let e = parse_calibration_count(bad).unwrap_err();
+            assert!(e.contains("at least 50") && e.contains("files"), "{e}");
         }
     }
 }

@@ -16,11 +16,6 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         ucs.is_some() || bts.is_some(),
         "give the material's --ucs file, its --bts file, or both"
     );
-    anyhow::ensure!(
-        args.spheres >= 50,
-        "--spheres {}: at least 50",
-        args.spheres
-    );
     let mut targets: Vec<(Response, f64)> = Vec::new();
     for t in &args.targets {
         let (k, v) = t
@@ -69,7 +64,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         bts: bts.clone(),
         targets,
         parameters,
-        spheres: Some(args.spheres),
+        spheres: args.spheres.spheres(),
         seeds: args.seeds as usize,
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
@@ -79,7 +74,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let t0 = Instant::now();
     let names: Vec<&str> = setup.parameters.iter().map(|p| p.key()).collect();
     println!(
-        "calibrating {} on {} at {} spheres, {} seeds: targets {}",
+        "calibrating {} on {} at {}, {} seeds: targets {}",
         names.join(", "),
         [&args.ucs, &args.bts]
             .iter()
@@ -181,14 +176,14 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
         .map(|d| d.to_path_buf())
         .unwrap_or_default();
     let header = format!(
-        "# Calibrated by `demlab calibrate` ({}, {} spheres, {} seeds, {} iterations, {} runs, \
+        "# Calibrated by `demlab calibrate` ({}, {}, {} seeds, {} iterations, {} runs, \
          {secs:.0} s; {}):\n# targets {}\n# reached {}\n# parameters {}\n",
         if o.converged {
             "converged"
         } else {
             "NOT converged"
         },
-        o.spheres,
+        args.spheres,
         o.seeds,
         o.iterations,
         o.runs,
