@@ -80,6 +80,11 @@ fn a_calibration_recovers_the_parameters_that_made_its_targets() {
     // A second run reads every evaluation from the cache: no new run.
     let again = calibrate(&setup, |_| {}).unwrap();
     assert_eq!(again.runs, 0);
+    assert_eq!(
+        again.cached_runs, o.runs,
+        "every run the first made, read back once"
+    );
+    assert_eq!(o.cached_runs, 0);
     assert_eq!(again.end, o.end);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -206,6 +206,8 @@ pub struct Outcome {
     pub sensitivity: Vec<Vec<f64>>,
     /// Runs made (not counting those read from the cache).
     pub runs: usize,
+    /// Runs read from the cache (made by an earlier invocation that stopped or failed).
+    pub cached_runs: usize,
     pub spheres: usize,
     pub seeds: usize,
 }
@@ -275,6 +277,10 @@ struct Cache {
     runs: Mutex<HashMap<String, RunResult>>,
     file: Option<PathBuf>,
     made: Mutex<usize>,
+    /// The keys read from the file (an earlier invocation's runs) not yet used by this one.
+    earlier: Mutex<std::collections::HashSet<String>>,
+    /// Runs this calibration took from an earlier invocation.
+    reused: Mutex<usize>,
 }
 
 impl Cache {
@@ -293,9 +299,11 @@ impl Cache {
             }
         }
         Ok(Cache {
+            earlier: Mutex::new(runs.keys().cloned().collect()),
             runs: Mutex::new(runs),
             file: path.map(Path::to_path_buf),
             made: Mutex::new(0),
+            reused: Mutex::new(0),
         })
     }
 
@@ -306,11 +314,22 @@ impl Cache {
     }
 
     fn get(&self, key: &str) -> Option<RunResult> {
-        self.runs
+        let hit = self
+            .runs
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .get(key)
-            .copied()
+            .copied();
+        if hit.is_some()
+            && self
+                .earlier
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .remove(key)
+        {
+            *self.reused.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        }
+        hit
     }
 
     fn put(&self, key: String, r: RunResult) -> Result<(), CalibrateError> {
@@ -871,6 +890,11 @@ pub fn calibrate(
         history,
         sensitivity,
         runs: runs(),
+        cached_runs: *problem
+            .cache
+            .reused
+            .lock()
+            .unwrap_or_else(|e| e.into_inner()),
         spheres,
         seeds: setup.seeds,
     })
@@ -901,9 +925,35 @@ pub fn calibrated_text(text: &str, outcome: &Outcome, header: &str) -> String {
             .position(|q| *q == p)
             .map(|k| outcome.end[k])
     };
-    let lcs_scale = value_of(Parameter::LcsScale).unwrap_or(1.0)
-        * value_of(Parameter::CompressiveScale).unwrap_or(1.0);
-    let tau_scale = value_of(Parameter::CompressiveScale).unwrap_or(1.0);
+    // The values exactly as `apply` makes them, the same products in the same order, and
+    // written in full: a DEM run's peak moves by a few per cent when a strength changes in
+    // its fifth digit (the shale's BTS at 8,000 spheres: 4.95 against 5.09 MPa with the
+    // values rounded to four decimals), so a rounded file would not reproduce the
+    // calibration's responses.
+    let fitted = || {
+        outcome
+            .parameters
+            .iter()
+            .copied()
+            .zip(outcome.end.iter().copied())
+    };
+    let tau_of = |old: f64| {
+        fitted().fold(old, |tau, (p, v)| match p {
+            Parameter::ShearStrength => v,
+            Parameter::CompressiveScale => tau * v,
+            _ => tau,
+        })
+    };
+    let lcs_of = |old: f64| {
+        fitted().fold(old, |lcs, (p, v)| match p {
+            Parameter::LcsScale | Parameter::CompressiveScale => lcs * v,
+            _ => lcs,
+        })
+    };
+    let moves_tau =
+        fitted().any(|(p, _)| matches!(p, Parameter::ShearStrength | Parameter::CompressiveScale));
+    let moves_lcs =
+        fitted().any(|(p, _)| matches!(p, Parameter::LcsScale | Parameter::CompressiveScale));
     let mut section = String::new();
     for line in &mut lines {
         let trimmed = line.trim_start();
@@ -938,46 +988,40 @@ pub fn calibrated_text(text: &str, outcome: &Outcome, header: &str) -> String {
         match (section.as_str(), key) {
             ("model", "alpha") => {
                 if let Some(a) = value_of(Parameter::Alpha) {
-                    set(line, format!("{a:.4}"));
+                    set(line, format!("{a}"));
                 }
             }
             ("material", "young_modulus_gpa") => {
                 if let Some(e) = value_of(Parameter::YoungModulus) {
-                    set(line, format!("{e:.4}"));
+                    set(line, format!("{e}"));
                 }
             }
             ("material", "tensile_strength_mpa") => {
                 if let Some(v) = value_of(Parameter::TensileStrength) {
-                    set(line, format!("{v:.4}"));
+                    set(line, format!("{v}"));
                 }
             }
-            ("material", "shear_strength_mpa") => {
-                let explicit = value_of(Parameter::ShearStrength);
-                if explicit.is_some() || tau_scale != 1.0 {
-                    let old: f64 = line
-                        .split('=')
-                        .nth(1)
-                        .and_then(|v| v.split('#').next())
-                        .and_then(|v| v.trim().parse().ok())
-                        .unwrap_or(0.0);
-                    set(line, format!("{:.4}", explicit.unwrap_or(old) * tau_scale));
-                }
+            ("material", "shear_strength_mpa") if moves_tau => {
+                let old: f64 = line
+                    .split('=')
+                    .nth(1)
+                    .and_then(|v| v.split('#').next())
+                    .and_then(|v| v.trim().parse().ok())
+                    .unwrap_or(0.0);
+                set(line, format!("{}", tau_of(old)));
             }
             _ => {}
         }
         // LCS arrays: the file's own row and the rows of the table, wherever they stand.
-        if lcs_scale != 1.0
-            && line.contains("limit_compressive_stress_mpa")
-            && section == "material"
-        {
-            *line = scale_arrays(line, lcs_scale);
+        if moves_lcs && line.contains("limit_compressive_stress_mpa") && section == "material" {
+            *line = scale_arrays(line, &lcs_of);
         }
     }
     format!("{header}{}\n", lines.join("\n"))
 }
 
-/// Every `limit_compressive_stress_mpa = [a, b, c]` in `line` with its values × `s`.
-fn scale_arrays(line: &str, s: f64) -> String {
+/// Every `limit_compressive_stress_mpa = [a, b, c]` in `line` with its values mapped by `f`.
+fn scale_arrays(line: &str, f: &dyn Fn(f64) -> f64) -> String {
     let key = "limit_compressive_stress_mpa";
     let mut out = String::new();
     let mut rest = line;
@@ -990,7 +1034,7 @@ fn scale_arrays(line: &str, s: f64) -> String {
                 .map(|v| {
                     v.trim()
                         .parse::<f64>()
-                        .map(|x| format!("{:.4}", x * s))
+                        .map(|x| format!("{}", f(x)))
                         .unwrap_or_else(|_| v.trim().to_string())
                 })
                 .collect();
@@ -1071,6 +1115,54 @@ mod tests {
     }
 
     #[test]
+    fn a_calibrated_file_holds_exactly_the_values_the_calibration_ran() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/concrete-ucs.toml");
+        let spec = Specimen::load(&path).unwrap();
+        let awkward = [
+            vec![
+                (Parameter::Alpha, 0.923_726_680_994_304_2),
+                (Parameter::CompressiveScale, 0.711_512_345_678_9),
+                (Parameter::TensileStrength, 10.515_112_345_67),
+            ],
+            vec![
+                (Parameter::LcsScale, 1.234_567_890_123),
+                (Parameter::CompressiveScale, 0.876_543_210_987),
+                (Parameter::YoungModulus, 29.111_111_111_11),
+            ],
+            vec![(Parameter::ShearStrength, 13.510_101_010_1)],
+        ];
+        for values in awkward {
+            let ran = apply(&spec, &values).unwrap();
+            let outcome = Outcome {
+                parameters: values.iter().map(|v| v.0).collect(),
+                start: vec![1.0; values.len()],
+                end: values.iter().map(|v| v.1).collect(),
+                targets: vec![],
+                responses: vec![],
+                errors: vec![],
+                converged: true,
+                reason: String::new(),
+                iterations: 1,
+                history: vec![],
+                sensitivity: vec![],
+                runs: 0,
+                cached_runs: 0,
+                spheres: 0,
+                seeds: 1,
+            };
+            let written = calibrated_text(&spec.text, &outcome, "# header\n");
+            let read = Specimen::parse(&written, "calibrated.toml").unwrap();
+            let json = |s: &Specimen| {
+                (
+                    serde_json::to_string(&s.file.material).unwrap(),
+                    serde_json::to_string(&s.file.model.alpha).unwrap(),
+                )
+            };
+            assert_eq!(json(&read), json(&ran), "{values:?}\n{written}");
+        }
+    }
+
+    #[test]
     fn calibrated_files_keep_their_comments_and_scale_every_lcs_row() {
         let text = "[material]\nshear_strength_mpa = 8.5       # tau_f\nlimit_compressive_stress_mpa = [8.5, 9.0, 11.0]   # LCS\n\
                     rows = [\n    { confinement_psi = 70, limit_compressive_stress_mpa = [8.5, 9.0, 11.0] },\n]\n\
@@ -1088,27 +1180,26 @@ mod tests {
             history: vec![],
             sensitivity: vec![],
             runs: 0,
+            cached_runs: 0,
             spheres: 0,
             seeds: 1,
         };
         let t = calibrated_text(text, &outcome, "# header\n");
         assert!(t.starts_with("# header\n"));
         assert!(
-            t.contains("shear_strength_mpa = 4.2500  # calibrated (was 8.5); tau_f"),
+            t.contains("shear_strength_mpa = 4.25  # calibrated (was 8.5); tau_f"),
             "{t}"
         );
         assert!(
-            t.contains("limit_compressive_stress_mpa = [4.2500, 4.5000, 5.5000]   # LCS"),
+            t.contains("limit_compressive_stress_mpa = [4.25, 4.5, 5.5]   # LCS"),
             "{t}"
         );
         assert!(
-            t.contains(
-                "confinement_psi = 70, limit_compressive_stress_mpa = [4.2500, 4.5000, 5.5000] },"
-            ),
+            t.contains("confinement_psi = 70, limit_compressive_stress_mpa = [4.25, 4.5, 5.5] },"),
             "{t}"
         );
         assert!(
-            t.contains("alpha = 1.2000  # calibrated (was \"from-packing\"); Eq. 22"),
+            t.contains("alpha = 1.2  # calibrated (was \"from-packing\"); Eq. 22"),
             "{t}"
         );
     }

@@ -117,13 +117,13 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     print_tables(&outcome);
     println!(
-        "{} ({} runs in {secs:.0} s)",
+        "{} ({} in {secs:.0} s)",
         if outcome.converged {
             format!("converged: {}", outcome.reason)
         } else {
             format!("not converged: {}", outcome.reason)
         },
-        outcome.runs
+        runs_made(&outcome)
     );
     write_files(
         &args,
@@ -176,7 +176,7 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
         .map(|d| d.to_path_buf())
         .unwrap_or_default();
     let header = format!(
-        "# Calibrated by `demlab calibrate` ({}, {}, {} seeds, {} iterations, {} runs, \
+        "# Calibrated by `demlab calibrate` ({}, {}, {} seeds, {} iterations, {} in \
          {secs:.0} s; {}):\n# targets {}\n# reached {}\n# parameters {}\n",
         if o.converged {
             "converged"
@@ -186,7 +186,7 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
         args.spheres,
         o.seeds,
         o.iterations,
-        o.runs,
+        runs_made(o),
         o.reason,
         o.targets
             .iter()
@@ -225,4 +225,16 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
         report.display()
     );
     Ok(())
+}
+
+/// "N runs", and how many more came from the cache of an earlier invocation.
+fn runs_made(o: &Outcome) -> String {
+    if o.cached_runs == 0 {
+        format!("{} runs", o.runs)
+    } else {
+        format!(
+            "{} runs and {} from the cache of an earlier invocation",
+            o.runs, o.cached_runs
+        )
+    }
 }
