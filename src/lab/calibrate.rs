@@ -403,7 +403,7 @@ impl Problem<'_> {
     /// The responses at each of several parameter points, running what the cache lacks in
     /// parallel (one thread per run).
     fn evaluate(&self, points: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, CalibrateError> {
-        use rayon::prelude::*;
+        use std::sync::atomic::{AtomicUsize, Ordering};
         let s = self.setup;
         let mut jobs = Vec::new();
         for (k, p) in points.iter().enumerate() {
@@ -421,23 +421,50 @@ impl Problem<'_> {
                 }
             }
         }
-        let results: Vec<Result<(usize, TestKind, RunResult), CalibrateError>> = jobs
-            .into_par_iter()
-            .map(|(k, test, spec, seed)| {
-                let key = Cache::key(&spec, s.spheres, seed);
-                if let Some(r) = self.cache.get(&key) {
-                    return Ok((k, test, r));
-                }
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .map_err(|e| CalibrateError::Setup(e.to_string()))?;
-                let summary = pool.install(|| run_to_end(spec, s.spheres, Some(seed), None))?;
-                let r = RunResult::from(&summary);
-                self.cache.put(key, r)?;
-                Ok((k, test, r))
-            })
-            .collect();
+        // Workers of our own, each with a pool of one thread for its runs' parallel loops: a
+        // rayon worker that calls `install` on another pool keeps taking work of its own while
+        // it waits, so runs started from a parallel iterator all ran at once (twelve on two
+        // cores for a difference Jacobian), and none finished — none was cached — until all did.
+        let workers = rayon::current_num_threads().clamp(1, jobs.len().max(1));
+        let next = AtomicUsize::new(0);
+        type Slot = Mutex<Option<Result<(usize, TestKind, RunResult), CalibrateError>>>;
+        let slots: Vec<Slot> = (0..jobs.len()).map(|_| Mutex::new(None)).collect();
+        let run_one = |pool: &rayon::ThreadPool, job: &(usize, TestKind, Specimen, u64)| {
+            let (k, test, spec, seed) = job;
+            let key = Cache::key(spec, s.spheres, *seed);
+            if let Some(r) = self.cache.get(&key) {
+                return Ok((*k, *test, r));
+            }
+            let summary =
+                pool.install(|| run_to_end(spec.clone(), s.spheres, Some(*seed), None))?;
+            let r = RunResult::from(&summary);
+            self.cache.put(key, r)?;
+            Ok((*k, *test, r))
+        };
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .build()
+                        .map_err(|e| CalibrateError::Setup(e.to_string()));
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(job) = jobs.get(i) else { break };
+                        let result = match &pool {
+                            Ok(pool) => run_one(pool, job),
+                            Err(e) => Err(CalibrateError::Setup(e.to_string())),
+                        };
+                        *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                    }
+                });
+            }
+        });
+        let results = slots.into_iter().map(|slot| {
+            slot.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| Err(CalibrateError::Setup("a run was not made".into())))
+        });
         let mut sums = vec![HashMap::<TestKind, Vec<RunResult>>::new(); points.len()];
         for r in results {
             let (k, test, run) = r?;
