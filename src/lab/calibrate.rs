@@ -1141,6 +1141,27 @@ mod tests {
         }
     }
 
+    /// A converged outcome that ended at `values` (what `calibrated_text` reads of it).
+    fn ended_at(values: &[(Parameter, f64)]) -> Outcome {
+        Outcome {
+            parameters: values.iter().map(|v| v.0).collect(),
+            start: vec![1.0; values.len()],
+            end: values.iter().map(|v| v.1).collect(),
+            targets: vec![],
+            responses: vec![],
+            errors: vec![],
+            converged: true,
+            reason: String::new(),
+            iterations: 1,
+            history: vec![],
+            sensitivity: vec![],
+            runs: 0,
+            cached_runs: 0,
+            spheres: 0,
+            seeds: 1,
+        }
+    }
+
     #[test]
     fn a_calibrated_file_holds_exactly_the_values_the_calibration_ran() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/concrete-ucs.toml");
@@ -1160,23 +1181,7 @@ mod tests {
         ];
         for values in awkward {
             let ran = apply(&spec, &values).unwrap();
-            let outcome = Outcome {
-                parameters: values.iter().map(|v| v.0).collect(),
-                start: vec![1.0; values.len()],
-                end: values.iter().map(|v| v.1).collect(),
-                targets: vec![],
-                responses: vec![],
-                errors: vec![],
-                converged: true,
-                reason: String::new(),
-                iterations: 1,
-                history: vec![],
-                sensitivity: vec![],
-                runs: 0,
-                cached_runs: 0,
-                spheres: 0,
-                seeds: 1,
-            };
+            let outcome = ended_at(&values);
             let written = calibrated_text(&spec.text, &outcome, "# header\n");
             let read = Specimen::parse(&written, "calibrated.toml").unwrap();
             let json = |s: &Specimen| {
@@ -1194,23 +1199,7 @@ mod tests {
         let text = "[material]\nshear_strength_mpa = 8.5       # tau_f\nlimit_compressive_stress_mpa = [8.5, 9.0, 11.0]   # LCS\n\
                     rows = [\n    { confinement_psi = 70, limit_compressive_stress_mpa = [8.5, 9.0, 11.0] },\n]\n\
                     [model]\nalpha = \"from-packing\"   # Eq. 22\n";
-        let outcome = Outcome {
-            parameters: vec![Parameter::CompressiveScale, Parameter::Alpha],
-            start: vec![1.0, 1.1],
-            end: vec![0.5, 1.2],
-            targets: vec![],
-            responses: vec![],
-            errors: vec![],
-            converged: true,
-            reason: String::new(),
-            iterations: 1,
-            history: vec![],
-            sensitivity: vec![],
-            runs: 0,
-            cached_runs: 0,
-            spheres: 0,
-            seeds: 1,
-        };
+        let outcome = ended_at(&[(Parameter::CompressiveScale, 0.5), (Parameter::Alpha, 1.2)]);
         let t = calibrated_text(text, &outcome, "# header\n");
         assert!(t.starts_with("# header\n"));
         assert!(
