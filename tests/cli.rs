@@ -263,3 +263,31 @@ fn confinement_can_be_set_from_the_command_line() {
         "{err}"
     );
 }
+
+#[test]
+fn a_bond_kernel_that_does_not_exist_is_refused_by_name() {
+    let out = demlab()
+        .env("DEMLAB_BOND_KERNEL", "avx9")
+        .args(["bench", "--spheres", "200", "--steps", "1"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("DEMLAB_BOND_KERNEL") && err.contains("scalar, avx2 or avx512"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bench_names_the_bond_kernel_it_ran() {
+    let out = demlab()
+        .env("DEMLAB_BOND_KERNEL", "scalar")
+        .args(["bench", "--spheres", "200", "--steps", "2"])
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("bond kernel        scalar"), "{text}");
+}

@@ -5,7 +5,7 @@ use demlab::model::DampingReading;
 use demlab::model::LawParams;
 use demlab::solver::Particles;
 use demlab::solver::grid::{brute_force_pairs, find_pairs};
-use demlab::solver::{SolverSettings, World};
+use demlab::solver::{BondKernel, SolverSettings, World};
 use glam::{DMat3, DVec3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -264,10 +264,10 @@ fn grid_search_finds_exactly_the_brute_force_pairs() {
 }
 
 fn compress_cluster(threads: usize) -> (Vec<DVec3>, (usize, usize)) {
-    compress_cluster_with(threads, false)
+    compress_cluster_with(threads, BondKernel::preferred())
 }
 
-fn compress_cluster_with(threads: usize, scalar: bool) -> (Vec<DVec3>, (usize, usize)) {
+fn compress_cluster_with(threads: usize, kernel: BondKernel) -> (Vec<DVec3>, (usize, usize)) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -278,7 +278,7 @@ fn compress_cluster_with(threads: usize, scalar: bool) -> (Vec<DVec3>, (usize, u
         law.shear_strength = 2e6;
         law.limit_compressive_stress = [3e6, 4e6, 5e6];
         let mut w = World::new(cluster(12), law, SolverSettings::default());
-        w.set_scalar_kernels(scalar);
+        w.set_bond_kernel(kernel).unwrap();
         // Shear the top layers against the bottom to break bonds and make contacts.
         for step in 0..3000 {
             for i in 0..w.particles().len() {
@@ -307,18 +307,24 @@ fn one_and_two_threads_give_bit_identical_results() {
 }
 
 #[test]
-fn the_vector_bond_pass_gives_the_scalar_bits() {
-    // Both passes on a specimen that breaks bonds and makes contacts: the lanes take the
-    // intact bonds, the scalar law the rest, and every position must come out the same.
-    let lanes = demlab::solver::vector_kernels();
-    eprintln!("vector lanes on this CPU: {lanes}");
-    let (a, broken_a) = compress_cluster_with(2, false);
-    let (b, broken_b) = compress_cluster_with(2, true);
+fn every_vector_bond_pass_gives_the_scalar_bits() {
+    // Every kernel this CPU has on a specimen that breaks bonds and makes contacts: the lanes
+    // take the intact bonds, the scalar law the rest, and every position must come out the
+    // same as the scalar pass's.
+    let kernels = BondKernel::available_ones();
+    eprintln!("bond kernels on this CPU: {kernels:?}");
+    let (a, broken_a) = compress_cluster_with(2, BondKernel::Scalar);
     assert!(broken_a.0 + broken_a.1 > 0, "the run must break bonds");
-    assert_eq!(broken_a, broken_b);
-    assert!(a.iter().zip(&b).all(|(x, y)| x.x.to_bits() == y.x.to_bits()
-        && x.y.to_bits() == y.y.to_bits()
-        && x.z.to_bits() == y.z.to_bits()));
+    for kernel in kernels.into_iter().filter(|k| *k != BondKernel::Scalar) {
+        let (b, broken_b) = compress_cluster_with(2, kernel);
+        assert_eq!(broken_a, broken_b, "{kernel}");
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| x.x.to_bits() == y.x.to_bits()
+                && x.y.to_bits() == y.y.to_bits()
+                && x.z.to_bits() == y.z.to_bits()),
+            "{kernel}"
+        );
+    }
 }
 
 #[test]

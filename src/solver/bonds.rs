@@ -3,6 +3,7 @@
 
 use super::kinematics::{pair_motion, torque_unit};
 use super::particles::Particles;
+use super::simd::BondKernel;
 use crate::model::{
     BondGeom, BondKinematics, BondState, BondStatus, LawParams, bond_law_with_shear_ratio,
     normal_stiffness, rotate_onto_plane,
@@ -112,16 +113,16 @@ impl Bonds {
     }
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers; `step` is the number of
-    /// the step being taken (the breaking step of the bonds that break in it). Four bonds at
-    /// a time in vector lanes where the CPU has them ([`super::simd`]), the same bits as the
-    /// scalar law.
+    /// the step being taken (the breaking step of the bonds that break in it). Four or eight
+    /// bonds at a time in vector lanes with `kernel` ([`super::simd`]), the same bits as the
+    /// scalar law; `kernel` must be one the CPU has ([`BondKernel::available`]).
     pub(crate) fn evaluate(
         &mut self,
         p: &Particles,
         law: &LawParams,
         dt: f64,
         step: u64,
-        vector: bool,
+        kernel: BondKernel,
     ) {
         let step = u32::try_from(step).unwrap_or(u32::MAX);
         let shear_ratio = law.shear_ratio();
@@ -138,50 +139,31 @@ impl Bonds {
             let g = constants[b].geom(young);
             scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &g, s, f, t);
         };
+        debug_assert!(kernel.available());
         #[cfg(target_arch = "x86_64")]
-        if vector {
-            let lanes = super::simd::avx2::LawLanes::new(law, shear_ratio, young);
-            state
-                .par_chunks_mut(BOND_CHUNK)
-                .zip(force.par_chunks_mut(BOND_CHUNK))
-                .zip(tq.par_chunks_mut(BOND_CHUNK))
-                .enumerate()
-                .for_each(|(c, ((s, f), t))| {
-                    let base = c * BOND_CHUNK;
-                    let mut k = 0;
-                    while k + 4 <= s.len() {
-                        let b = base + k;
-                        if b + PREFETCH_BONDS + 4 <= pairs.len() {
-                            for q in &pairs[b + PREFETCH_BONDS..b + PREFETCH_BONDS + 4] {
-                                super::simd::prefetch_partner(p, q[1] as usize);
-                            }
-                        }
-                        let four = [pairs[b], pairs[b + 1], pairs[b + 2], pairs[b + 3]];
-                        // SAFETY: `vector_kernels()` found AVX2 on this CPU.
-                        let rare = unsafe {
-                            super::simd::avx2::four_bonds(
-                                p,
-                                &four,
-                                &constants[b..b + 4],
-                                &mut s[k..k + 4],
-                                &mut f[k..k + 4],
-                                &mut t[k..k + 4],
-                                &lanes,
-                                dt,
-                            )
-                        };
-                        for l in 0..4 {
-                            if rare & (1 << l) != 0 {
-                                scalar(b + l, &mut s[k + l], &mut f[k + l], &mut t[k + l]);
-                            }
-                        }
-                        k += 4;
-                    }
-                    for l in k..s.len() {
-                        scalar(base + l, &mut s[l], &mut f[l], &mut t[l]);
-                    }
-                });
-            return;
+        match kernel {
+            BondKernel::Avx2 => {
+                use super::simd::avx2;
+                // SAFETY (here and in the lanes): the caller asks only for a kernel the CPU
+                // has.
+                let lanes = unsafe { avx2::LawLanes::new(law, shear_ratio, young) };
+                let four = |b: usize, s: &mut [_], f: &mut [_], t: &mut [_]| unsafe {
+                    avx2::bonds(p, &pairs[b..], &constants[b..], s, f, t, &lanes, dt)
+                };
+                lanes_pass::<4>(p, pairs, state, force, tq, four, scalar);
+                return;
+            }
+            BondKernel::Avx512 => {
+                use super::simd::avx512;
+                // SAFETY: as for AVX2.
+                let lanes = unsafe { avx512::LawLanes::new(law, shear_ratio, young) };
+                let eight = |b: usize, s: &mut [_], f: &mut [_], t: &mut [_]| unsafe {
+                    avx512::bonds(p, &pairs[b..], &constants[b..], s, f, t, &lanes, dt)
+                };
+                lanes_pass::<8>(p, pairs, state, force, tq, eight, scalar);
+                return;
+            }
+            BondKernel::Scalar => {}
         }
         state
             .par_iter_mut()
@@ -192,7 +174,51 @@ impl Bonds {
     }
 }
 
-/// Bonds per chunk of the vector pass (a multiple of four).
+/// The vector pass over chunks of [`BOND_CHUNK`] bonds: `N` bonds at a time through `lanes`
+/// (given the first bond's index and the chunk's slices from it; it returns a bit per lane the
+/// scalar law must redo), the rest of a chunk by `scalar`. Chunks are fixed, so the result
+/// does not depend on the thread count.
+#[cfg(target_arch = "x86_64")]
+fn lanes_pass<const N: usize>(
+    p: &Particles,
+    pairs: &[[u32; 2]],
+    state: &mut [BondState],
+    force: &mut [DVec3],
+    tq: &mut [DVec3],
+    lanes: impl Fn(usize, &mut [BondState], &mut [DVec3], &mut [DVec3]) -> u32 + Sync,
+    scalar: impl Fn(usize, &mut BondState, &mut DVec3, &mut DVec3) + Sync,
+) {
+    const { assert!(BOND_CHUNK.is_multiple_of(N)) };
+    state
+        .par_chunks_mut(BOND_CHUNK)
+        .zip(force.par_chunks_mut(BOND_CHUNK))
+        .zip(tq.par_chunks_mut(BOND_CHUNK))
+        .enumerate()
+        .for_each(|(c, ((s, f), t))| {
+            let base = c * BOND_CHUNK;
+            let mut k = 0;
+            while k + N <= s.len() {
+                let b = base + k;
+                if b + PREFETCH_BONDS + N <= pairs.len() {
+                    for q in &pairs[b + PREFETCH_BONDS..b + PREFETCH_BONDS + N] {
+                        super::simd::prefetch_partner(p, q[1] as usize);
+                    }
+                }
+                let rare = lanes(b, &mut s[k..k + N], &mut f[k..k + N], &mut t[k..k + N]);
+                for l in 0..N {
+                    if rare & (1 << l) != 0 {
+                        scalar(b + l, &mut s[k + l], &mut f[k + l], &mut t[k + l]);
+                    }
+                }
+                k += N;
+            }
+            for l in k..s.len() {
+                scalar(base + l, &mut s[l], &mut f[l], &mut t[l]);
+            }
+        });
+}
+
+/// Bonds per chunk of the vector pass (a multiple of every kernel's lanes).
 const BOND_CHUNK: usize = 512;
 
 /// How many bonds ahead the vector pass asks for a pair's second sphere.
@@ -321,5 +347,172 @@ impl Adjacency {
     /// Bytes held (capacity).
     pub(crate) fn memory_bytes(&self) -> usize {
         (self.start.capacity() + self.entries.capacity()) * std::mem::size_of::<u32>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// `n` bonds between random spheres, each a little off its rest length (both ways, inside
+    /// the elastic lines), with a small shear spring in its contact plane and small motions:
+    /// the common case the lanes are for.
+    fn elastic_bonds(n: usize, seed: u64) -> (Particles, Bonds, LawParams) {
+        let law = crate::input::default_specimen().law;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let r = 1e-3;
+        let mut pos = Vec::new();
+        let mut pairs = Vec::new();
+        let mut constants = Vec::new();
+        let mut shear = Vec::new();
+        for b in 0..n {
+            let a = DVec3::new(rng.random(), rng.random(), rng.random()) * 0.1;
+            let dir = DVec3::new(rng.random(), rng.random(), rng.random())
+                .map(|c| c - 0.5)
+                .normalize();
+            let d = 2.0 * r;
+            pos.push(a);
+            pos.push(a + dir * d);
+            pairs.push([2 * b as u32, 2 * b as u32 + 1]);
+            // |u_n| ≤ 2·10⁻⁵ d0: under σ_t·d0/E0 (1.2·10⁻⁴, cement) and LCS1·d0/E0.
+            let d0 = d * (1.0 + 2e-5 * (2.0 * rng.random::<f64>() - 1.0));
+            constants.push(BondConstants {
+                d0,
+                area: std::f64::consts::PI * r * r,
+                cn: 1e-3,
+            });
+            let side = dir.any_orthonormal_vector();
+            shear.push(side * (1e-9 * rng.random::<f64>()));
+        }
+        let m = pos.len();
+        let mut p = Particles::new(pos, vec![r; m], vec![false; m], 2000.0);
+        for i in 0..m {
+            p.vel[i] = DVec3::new(rng.random(), rng.random(), rng.random()) * 1e-3;
+            p.omega[i] = DVec3::new(rng.random(), rng.random(), rng.random());
+        }
+        let mut bonds = Bonds::new(pairs, constants, law.young_modulus);
+        for (s, u) in bonds.state.iter_mut().zip(shear) {
+            s.shear_disp = u;
+        }
+        (p, bonds, law)
+    }
+
+    #[test]
+    fn every_kernel_gives_the_scalar_bits_on_elastic_bonds() {
+        // 1,003 bonds: two chunks and a tail that is not a multiple of any kernel's lanes.
+        let (p, fresh, law) = elastic_bonds(1003, 7);
+        let dt = 1e-7;
+        let mut scalar = fresh.clone();
+        scalar.evaluate(&p, &law, dt, 1, BondKernel::Scalar);
+        assert!(scalar.state.iter().all(|s| s.status == BondStatus::Intact));
+        for kernel in BondKernel::available_ones() {
+            let mut b = fresh.clone();
+            b.evaluate(&p, &law, dt, 1, kernel);
+            let bits = |v: &DVec3| v.to_array().map(f64::to_bits);
+            for k in 0..b.len() {
+                assert_eq!(
+                    bits(&b.force[k]),
+                    bits(&scalar.force[k]),
+                    "{kernel} bond {k}"
+                );
+                assert_eq!(
+                    bits(&b.torque_unit[k]),
+                    bits(&scalar.torque_unit[k]),
+                    "{kernel} bond {k}"
+                );
+                assert_eq!(
+                    bits(&b.state[k].shear_disp),
+                    bits(&scalar.state[k].shear_disp),
+                    "{kernel} bond {k}"
+                );
+                assert_eq!(b.state[k], scalar.state[k], "{kernel} bond {k}");
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_lanes_take_every_elastic_bond() {
+        // If the lanes sent these bonds back to the scalar law, the bit comparison above
+        // would hold trivially: count the lanes that take the common path.
+        let (p, fresh, law) = elastic_bonds(256, 11);
+        let dt = 1e-7;
+        let shear_ratio = law.shear_ratio();
+        let young = law.young_modulus;
+        for kernel in BondKernel::available_ones() {
+            let mut b = fresh.clone();
+            let n = kernel.lanes();
+            let mut rare = 0;
+            for k in (0..256).step_by(n) {
+                let Bonds {
+                    pairs,
+                    constants,
+                    state,
+                    force,
+                    torque_unit,
+                    ..
+                } = &mut b;
+                let (s, f, t) = (
+                    &mut state[k..k + n],
+                    &mut force[k..k + n],
+                    &mut torque_unit[k..k + n],
+                );
+                // SAFETY: the kernel is one this CPU has; the slices hold `n` bonds.
+                let bits = unsafe {
+                    match kernel {
+                        BondKernel::Scalar => 0,
+                        BondKernel::Avx2 => {
+                            let l =
+                                super::super::simd::avx2::LawLanes::new(&law, shear_ratio, young);
+                            super::super::simd::avx2::bonds(
+                                &p,
+                                &pairs[k..],
+                                &constants[k..],
+                                s,
+                                f,
+                                t,
+                                &l,
+                                dt,
+                            )
+                        }
+                        BondKernel::Avx512 => {
+                            let l =
+                                super::super::simd::avx512::LawLanes::new(&law, shear_ratio, young);
+                            super::super::simd::avx512::bonds(
+                                &p,
+                                &pairs[k..],
+                                &constants[k..],
+                                s,
+                                f,
+                                t,
+                                &l,
+                                dt,
+                            )
+                        }
+                    }
+                };
+                rare += bits.count_ones();
+            }
+            assert_eq!(
+                rare, 0,
+                "{kernel}: {rare} of 256 elastic bonds left to the scalar law"
+            );
+        }
+    }
+
+    #[test]
+    fn a_bond_to_a_sphere_that_does_not_exist_panics_in_every_kernel() {
+        // The lanes read the spheres' rows unchecked after one check a group: a broken pair
+        // list must still stop the pass, as indexing would, never read outside the arrays.
+        let (p, mut bonds, law) = elastic_bonds(16, 5);
+        bonds.pairs[3][1] = 10_000;
+        for kernel in BondKernel::available_ones() {
+            let mut b = bonds.clone();
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                b.evaluate(&p, &law, 1e-7, 1, kernel)
+            }));
+            assert!(r.is_err(), "{kernel} went on with sphere 10,000 of 32");
+        }
     }
 }

@@ -23,5 +23,5 @@ pub use boundary::{Boundary, CylinderWall, PlaneWall, WallReactions};
 pub use contacts::Contacts;
 pub use particles::Particles;
 pub use settings::SolverSettings;
-pub use simd::{use_vector_kernels, vector_kernels};
+pub use simd::{BondKernel, bond_kernel, set_bond_kernel};
 pub use world::{Instability, StageTimes, World};

@@ -1,5 +1,6 @@
-//! The bond pass four bonds at a time in AVX2 lanes (x86-64 with AVX2, chosen at run time; a
-//! scalar pass everywhere else and on request).
+//! The bond pass several bonds at a time in vector lanes: four in AVX2 (256-bit) lanes on
+//! x86-64 where the CPU has them (chosen at run time), eight in AVX-512 (512-bit) lanes on
+//! request, a scalar pass everywhere else and on request ([`BondKernel`]).
 //!
 //! The lanes take the common case of a step: an intact, undamaged bond below its strengths
 //! (elastic in compression under LCS1, elastic in tension under σ_t, shear under Eq. 42's
@@ -8,45 +9,134 @@
 //! criterion in tension, the persistent reading on a yielded bond) is done again by the scalar
 //! law, so every bond gets exactly the scalar pass's arithmetic: the lanes evaluate the same
 //! IEEE operations (add, subtract, multiply, divide, square root; nothing fused) in the same
-//! order, which gives the same bits. `tests/solver.rs` runs a breaking specimen both ways and
-//! compares positions bit for bit.
+//! order, which gives the same bits. Both widths run one text of the law ([`lane_law!`]) over
+//! their own primitives. `tests/solver.rs` runs a breaking specimen with every kernel the CPU
+//! has and compares positions bit for bit.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
-/// 0: not decided yet, 1: vector lanes, 2: scalar.
-static KERNEL: AtomicU8 = AtomicU8::new(0);
+/// How the bond pass evaluates the law. Every kernel gives the scalar law's bits; they differ
+/// in speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum BondKernel {
+    /// One bond at a time, on any CPU.
+    Scalar,
+    /// Four bonds in 256-bit lanes (x86-64 with AVX2).
+    Avx2,
+    /// Eight bonds in 512-bit lanes (x86-64 with AVX-512 F).
+    Avx512,
+}
 
-/// Whether the bond pass uses the vector lanes: the CPU has AVX2 and neither
-/// [`use_vector_kernels`]`(false)` nor `DEMLAB_SCALAR=1` asked for the scalar pass.
-pub fn vector_kernels() -> bool {
-    match KERNEL.load(Ordering::Relaxed) {
-        1 => true,
-        2 => false,
-        _ => {
-            let on = detected() && std::env::var_os("DEMLAB_SCALAR").is_none_or(|v| v != "1");
-            KERNEL.store(if on { 1 } else { 2 }, Ordering::Relaxed);
-            on
+impl BondKernel {
+    /// Every kernel, narrowest first.
+    pub const ALL: [BondKernel; 3] = [BondKernel::Scalar, BondKernel::Avx2, BondKernel::Avx512];
+
+    /// The name `DEMLAB_BOND_KERNEL` and reports use.
+    pub fn key(self) -> &'static str {
+        match self {
+            BondKernel::Scalar => "scalar",
+            BondKernel::Avx2 => "avx2",
+            BondKernel::Avx512 => "avx512",
         }
     }
+
+    pub fn parse(s: &str) -> Result<BondKernel, String> {
+        BondKernel::ALL
+            .into_iter()
+            .find(|k| k.key() == s)
+            .ok_or_else(|| format!("`{s}` is not a bond kernel (scalar, avx2 or avx512)"))
+    }
+
+    /// Bonds per instruction.
+    pub fn lanes(self) -> usize {
+        match self {
+            BondKernel::Scalar => 1,
+            BondKernel::Avx2 => 4,
+            BondKernel::Avx512 => 8,
+        }
+    }
+
+    /// Whether this CPU (and its operating system) can run the kernel.
+    pub fn available(self) -> bool {
+        match self {
+            BondKernel::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            BondKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            BondKernel::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("avx512f")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The kernel a world uses unless told otherwise: AVX2 where the CPU has it, else the
+    /// scalar pass. Not AVX-512 even where it exists: on the Xeon guest the README's speed
+    /// table was measured on, eight lanes were within 3 % of four (the pass is not bound by
+    /// its arithmetic: see the README), and older Xeons lower their clock for 512-bit
+    /// instructions. `DEMLAB_BOND_KERNEL=avx512` chooses it where it helps.
+    pub fn preferred() -> BondKernel {
+        if BondKernel::Avx2.available() {
+            BondKernel::Avx2
+        } else {
+            BondKernel::Scalar
+        }
+    }
+
+    /// The kernels this CPU has, narrowest first.
+    pub fn available_ones() -> Vec<BondKernel> {
+        BondKernel::ALL
+            .into_iter()
+            .filter(|k| k.available())
+            .collect()
+    }
 }
 
-/// Choose the vector lanes (where the CPU has them) or the scalar pass for every bond pass
-/// from now on; returns whether the lanes are in use.
-pub fn use_vector_kernels(on: bool) -> bool {
-    let on = on && detected();
-    KERNEL.store(if on { 1 } else { 2 }, Ordering::Relaxed);
-    on
+impl std::fmt::Display for BondKernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.key())
+    }
 }
 
-fn detected() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
+/// 0: not decided (the preferred kernel), else 1 + the kernel's index in [`BondKernel::ALL`].
+static KERNEL: AtomicU8 = AtomicU8::new(0);
+
+/// The bond pass of every world that did not choose one
+/// ([`crate::solver::World::set_bond_kernel`]): [`BondKernel::preferred`], unless
+/// [`set_bond_kernel`] chose another.
+pub fn bond_kernel() -> BondKernel {
+    match KERNEL.load(Ordering::Relaxed) {
+        0 => BondKernel::preferred(),
+        k => BondKernel::ALL[(k - 1) as usize],
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+}
+
+/// Choose the bond pass of every world from now on (`DEMLAB_BOND_KERNEL` on the command
+/// line); an error names the kernels this CPU has if it lacks `kernel`.
+pub fn set_bond_kernel(kernel: BondKernel) -> Result<(), String> {
+    if !kernel.available() {
+        return Err(unavailable(kernel));
     }
+    let index = BondKernel::ALL
+        .iter()
+        .position(|k| *k == kernel)
+        .unwrap_or(0);
+    KERNEL.store(index as u8 + 1, Ordering::Relaxed);
+    Ok(())
+}
+
+/// "this CPU has no `avx512` (it has scalar, avx2)".
+pub(crate) fn unavailable(kernel: BondKernel) -> String {
+    let have: Vec<&str> = BondKernel::available_ones()
+        .iter()
+        .map(|k| k.key())
+        .collect();
+    format!(
+        "this CPU cannot run the `{kernel}` bond kernel (it has {})",
+        have.join(", ")
+    )
 }
 
 /// Ask for sphere `j`'s rows (position, velocity, spin, radius) to be brought to the cache
@@ -69,23 +159,391 @@ pub(crate) fn prefetch_partner(p: &crate::solver::particles::Particles, j: usize
     }
 }
 
+/// The law in lanes, one text for both widths. Expanded in a module that defines `LANES`, a
+/// vector `V` of `LANES` f64, a mask `M`, the primitives `splat add sub mul div sqrt neg le lt
+/// ge gt eq and or select abs lanes mask_bits` over them (each one IEEE instruction), and
+/// `operands` (the lanes' inputs gathered from the bonds' and spheres' rows).
+#[cfg(target_arch = "x86_64")]
+macro_rules! lane_law {
+    ($feature:literal) => {
+        use crate::model::{BondState, BondStatus, FailureCriterion, LawParams, PlasticShear};
+        use crate::solver::bonds::BondConstants;
+        use crate::solver::particles::Particles;
+        use glam::DVec3;
+
+        /// Every lane's bit.
+        const ALL_LANES: u32 = (1 << LANES) - 1;
+
+        /// Three vectors of lanes: x, y, z.
+        #[derive(Clone, Copy)]
+        pub(super) struct V3 {
+            pub(super) x: V,
+            pub(super) y: V,
+            pub(super) z: V,
+        }
+
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn vsub(a: V3, b: V3) -> V3 {
+            V3 {
+                x: sub(a.x, b.x),
+                y: sub(a.y, b.y),
+                z: sub(a.z, b.z),
+            }
+        }
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn vadd(a: V3, b: V3) -> V3 {
+            V3 {
+                x: add(a.x, b.x),
+                y: add(a.y, b.y),
+                z: add(a.z, b.z),
+            }
+        }
+        /// `v * s` (glam: each component times the scalar).
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn scale(v: V3, s: V) -> V3 {
+            V3 {
+                x: mul(v.x, s),
+                y: mul(v.y, s),
+                z: mul(v.z, s),
+            }
+        }
+        /// glam's dot: (x·x') + (y·y') + (z·z'), left to right.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn dot(a: V3, b: V3) -> V {
+            add(add(mul(a.x, b.x), mul(a.y, b.y)), mul(a.z, b.z))
+        }
+        /// glam's cross: (y·z' − y'·z, z·x' − z'·x, x·y' − x'·y).
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn cross(a: V3, b: V3) -> V3 {
+            V3 {
+                x: sub(mul(a.y, b.z), mul(b.y, a.z)),
+                y: sub(mul(a.z, b.x), mul(b.z, a.x)),
+                z: sub(mul(a.x, b.y), mul(b.x, a.y)),
+            }
+        }
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn vselect(m: M, a: V3, b: V3) -> V3 {
+            V3 {
+                x: select(m, a.x, b.x),
+                y: select(m, a.y, b.y),
+                z: select(m, a.z, b.z),
+            }
+        }
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn out3(v: V3) -> [DVec3; LANES] {
+            let (x, y, z) = (lanes(v.x), lanes(v.y), lanes(v.z));
+            std::array::from_fn(|k| DVec3::new(x[k], y[k], z[k]))
+        }
+
+        /// What the lanes need of the law, hoisted out of the pass.
+        pub(crate) struct LawLanes {
+            shear_ratio: V,
+            /// E0 of the bonds' stiffnesses (K_n0 = Ā·E0/d0 is derived in the lanes).
+            young: V,
+            lcs1: V,
+            tensile: V,
+            tau: V,
+            mu1: V,
+            coupled: bool,
+            persistent: bool,
+        }
+
+        impl LawLanes {
+            /// # Safety
+            /// The CPU must have this module's kernel ([`super::BondKernel::available`]).
+            pub(crate) unsafe fn new(
+                law: &LawParams,
+                shear_ratio: f64,
+                young_modulus: f64,
+            ) -> LawLanes {
+                // SAFETY: the caller found the features.
+                unsafe { LawLanes::new_in_lanes(law, shear_ratio, young_modulus) }
+            }
+
+            #[target_feature(enable = $feature)]
+            fn new_in_lanes(law: &LawParams, shear_ratio: f64, young_modulus: f64) -> LawLanes {
+                LawLanes {
+                    shear_ratio: splat(shear_ratio),
+                    young: splat(young_modulus),
+                    lcs1: splat(law.limit_compressive_stress[0]),
+                    tensile: splat(law.tensile_strength),
+                    tau: splat(law.shear_strength),
+                    mu1: splat(law.static_friction),
+                    coupled: law.failure_criterion == FailureCriterion::Coupled,
+                    persistent: law.plastic_shear == PlasticShear::Persistent,
+                }
+            }
+        }
+
+        /// The lanes' inputs: each bond's constants and history, each end's sphere.
+        pub(super) struct Operands {
+            pub(super) d0: V,
+            pub(super) area: V,
+            pub(super) cn: V,
+            /// The stored shear spring u_s and the plastic compaction δ_p.
+            pub(super) u: V3,
+            pub(super) plastic: V,
+            pub(super) shift: V,
+            pub(super) pi: V3,
+            pub(super) pj: V3,
+            pub(super) vi: V3,
+            pub(super) vj: V3,
+            pub(super) wi: V3,
+            pub(super) wj: V3,
+            pub(super) ri: V,
+            pub(super) rj: V,
+        }
+
+        /// The lanes that may take the common path: intact, undamaged, and not a yielded bond
+        /// under the persistent reading.
+        #[inline(always)]
+        fn eligible(state: &[BondState; LANES], law: &LawLanes) -> u32 {
+            let mut bits = 0;
+            for (k, s) in state.iter().enumerate() {
+                let ok = s.status == BondStatus::Intact
+                    && s.damage_normal == 0.0
+                    && s.damage_shear == 0.0
+                    && !(law.persistent && s.plastic_compaction > 0.0);
+                if ok {
+                    bits |= 1 << k;
+                }
+            }
+            bits
+        }
+
+        /// The group's sphere indices, checked once for all the rows read with them: the
+        /// four arrays have one length and every index is below it (8 compares a group
+        /// instead of 32 bounds checks). Panics, as indexing would, if a caller broke it.
+        #[inline(always)]
+        fn sphere_indices(
+            p: &Particles,
+            pairs: &[[u32; 2]; LANES],
+        ) -> ([usize; LANES], [usize; LANES]) {
+            let n = p.pos.len();
+            assert!(
+                p.vel.len() == n && p.omega.len() == n && p.radius.len() == n,
+                "the particle arrays differ in length"
+            );
+            let ii: [usize; LANES] = std::array::from_fn(|k| pairs[k][0] as usize);
+            let jj: [usize; LANES] = std::array::from_fn(|k| pairs[k][1] as usize);
+            let top = ii.iter().chain(&jj).fold(0, |a, &b| a.max(b));
+            assert!(top < n, "bond sphere {top} is outside the {n} particles");
+            (ii, jj)
+        }
+
+        /// The group's operands: each bond's constants and history as rows (`row`, `xyz`:
+        /// 32 and 24 bytes), each sphere's vectors as (x, y, z, 0) rows, turned into lanes by
+        /// the module's `columns`.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn operands(
+            p: &Particles,
+            pairs: &[[u32; 2]; LANES],
+            constants: &[BondConstants; LANES],
+            state: &[BondState; LANES],
+        ) -> Operands {
+            use super::avx2::{row, xyz};
+            let (ii, jj) = sphere_indices(p, pairs);
+            let geo = columns(|k| xyz(&constants[k]));
+            let hist = columns(|k| row(&state[k]));
+            // SAFETY (every `get_unchecked`): `sphere_indices` checked the indices against
+            // the arrays' common length.
+            let vec3 = |v: &[DVec3], idx: [usize; LANES]| {
+                let t = columns(|k| xyz(unsafe { v.get_unchecked(idx[k]) }));
+                V3 {
+                    x: t[0],
+                    y: t[1],
+                    z: t[2],
+                }
+            };
+            let radii =
+                |idx: [usize; LANES]| load(&idx.map(|i| unsafe { *p.radius.get_unchecked(i) }));
+            Operands {
+                d0: geo[0],
+                area: geo[1],
+                cn: geo[2],
+                u: V3 {
+                    x: hist[0],
+                    y: hist[1],
+                    z: hist[2],
+                },
+                plastic: hist[3],
+                shift: load(&std::array::from_fn(|k| state[k].envelope_shift)),
+                pi: vec3(&p.pos, ii),
+                pj: vec3(&p.pos, jj),
+                vi: vec3(&p.vel, ii),
+                vj: vec3(&p.vel, jj),
+                wi: vec3(&p.omega, ii),
+                wj: vec3(&p.omega, jj),
+                ri: radii(ii),
+                rj: radii(jj),
+            }
+        }
+
+        /// `LANES` bonds starting at `pairs[0]` of a chunk: the lanes that take the common path
+        /// are written (state's shear spring, force, torque unit); returns a bit per lane that
+        /// must be done by the scalar law instead.
+        ///
+        /// # Safety
+        /// The CPU must have this module's kernel ([`super::BondKernel::available`]). (Every
+        /// slice must hold at least `LANES` bonds; it panics if not.)
+        #[allow(clippy::too_many_arguments)]
+        #[target_feature(enable = $feature)]
+        pub(crate) unsafe fn bonds(
+            p: &Particles,
+            pairs: &[[u32; 2]],
+            constants: &[BondConstants],
+            state: &mut [BondState],
+            force: &mut [DVec3],
+            tq: &mut [DVec3],
+            law: &LawLanes,
+            dt: f64,
+        ) -> u32 {
+            // Fixed-size views: one bounds check each here, none in the lanes' loads and
+            // stores below.
+            let pairs: &[[u32; 2]; LANES] = pairs[..LANES].try_into().expect("LANES bonds");
+            let constants: &[BondConstants; LANES] =
+                constants[..LANES].try_into().expect("LANES bonds");
+            let state: &mut [BondState; LANES] =
+                (&mut state[..LANES]).try_into().expect("LANES bonds");
+            let force: &mut [DVec3; LANES] = (&mut force[..LANES]).try_into().expect("LANES bonds");
+            let tq: &mut [DVec3; LANES] = (&mut tq[..LANES]).try_into().expect("LANES bonds");
+            let eligible = eligible(state, law);
+            if eligible == 0 {
+                return ALL_LANES;
+            }
+            let o = operands(p, pairs, constants, state);
+            let dtv = splat(dt);
+            let (zero, one, half) = (splat(0.0), splat(1.0), splat(0.5));
+
+            // pair_motion (Eqs. 26, 34b at mid-step).
+            let dx = vsub(o.pj, o.pi);
+            let d = sqrt(dot(dx, dx));
+            let n = scale(dx, div(one, d));
+            let inv_rs = div(one, add(o.ri, o.rj));
+            let dv = vsub(o.vj, o.vi);
+            let mid = vsub(dx, scale(scale(dv, half), dtv));
+            let arm_i = scale(mid, mul(o.ri, inv_rs));
+            let arm_j = vsub(mid, arm_i);
+            let rel = vsub(vsub(dv, cross(o.wj, arm_j)), cross(o.wi, arm_i));
+            let q = div(dot(rel, mid), dot(mid, mid));
+            let inc = scale(vsub(rel, scale(mid, q)), dtv);
+            let shear_increment = vsub(inc, scale(n, dot(inc, n)));
+            let normal_vel = dot(dv, n);
+            let twist = mul(mul(half, dot(vadd(o.wi, o.wj), n)), dtv);
+
+            // rotate_onto_plane, the series branches.
+            let u = o.u;
+            let len2 = dot(u, u);
+            let along = dot(u, n);
+            let projected = vsub(u, scale(n, along));
+            let plen2 = dot(projected, projected);
+            let x = div(mul(along, along), plen2);
+            let series = add(one, mul(mul(half, x), sub(one, mul(splat(0.25), x))));
+            let v = scale(projected, series);
+            let t2 = mul(twist, twist);
+            let s = mul(
+                twist,
+                sub(
+                    one,
+                    mul(div(t2, splat(6.0)), sub(one, div(t2, splat(20.0)))),
+                ),
+            );
+            let c = sub(one, mul(mul(half, t2), sub(one, div(t2, splat(12.0)))));
+            let ncv = cross(n, v);
+            let turned = vadd(scale(v, c), scale(ncv, s));
+            let untwisted = eq(twist, zero);
+            let rotated = vselect(eq(len2, zero), u, vselect(untwisted, v, turned));
+            let rot_ok = or(
+                eq(len2, zero),
+                and(
+                    and(gt(plen2, zero), lt(x, splat(1e-5))),
+                    or(untwisted, lt(abs(twist), splat(1e-3))),
+                ),
+            );
+
+            // The normal law's elastic lines (§7, §8). K_n0 = Ā·E0/d0 as
+            // `normal_stiffness` computes it (the same bits).
+            let kn = div(mul(o.area, law.young), o.d0);
+            let delta = neg(sub(d, o.d0));
+            let delta_e = sub(delta, o.plastic);
+            let compressed = ge(delta_e, zero);
+            let trial = mul(kn, delta_e);
+            let limit = add(mul(law.lcs1, o.area), mul(kn, o.shift));
+            let opening = neg(delta_e);
+            let comp_ok = le(trial, limit);
+            let tens_ok = le(mul(kn, opening), mul(law.tensile, o.area));
+            let normal_ok = select_mask(compressed, comp_ok, tens_ok);
+            let fnorm = select(compressed, neg(trial), mul(kn, opening));
+
+            // Shear (Eqs. 35–36, 42): the spring with the step's increment, below its strength.
+            let ks = mul(kn, law.shear_ratio);
+            let sd = vadd(rotated, shear_increment);
+            let cohesion = mul(law.tau, o.area);
+            let in_compression = le(fnorm, zero);
+            let strength = select(
+                in_compression,
+                add(cohesion, mul(law.mu1, neg(fnorm))),
+                cohesion,
+            );
+            let trial2 = mul(mul(ks, ks), dot(sd, sd));
+            let mut shear_ok = and(gt(strength, zero), le(trial2, mul(strength, strength)));
+            if law.coupled {
+                shear_ok = and(shear_ok, in_compression);
+            }
+            let shear = scale(sd, ks);
+            let viscous = mul(o.cn, normal_vel);
+            let total = vadd(scale(n, add(fnorm, viscous)), shear);
+            let torque = scale(cross(n, total), mul(d, inv_rs));
+
+            let fast = eligible & mask_bits(and(and(rot_ok, normal_ok), shear_ok));
+            if fast == ALL_LANES {
+                store_all(sd, o.plastic, total, torque, state, force, tq);
+            } else {
+                store_some(fast, sd, total, torque, state, force, tq);
+            }
+            !fast & ALL_LANES
+        }
+
+        /// The lanes of `fast` written one by one: the state's shear spring, force, torque unit.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn store_some(
+            fast: u32,
+            sd: V3,
+            total: V3,
+            torque: V3,
+            state: &mut [BondState; LANES],
+            force: &mut [DVec3; LANES],
+            tq: &mut [DVec3; LANES],
+        ) {
+            let (sd, total, torque) = (out3(sd), out3(total), out3(torque));
+            for k in 0..LANES {
+                if fast & (1 << k) != 0 {
+                    state[k].shear_disp = sd[k];
+                    force[k] = total[k];
+                    tq[k] = torque[k];
+                }
+            }
+        }
+    };
+}
+
+/// Four bonds in 256-bit lanes; masks are lanes of all ones or all zeros.
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
-    use crate::model::{BondState, BondStatus, FailureCriterion, LawParams, PlasticShear};
-    use crate::solver::bonds::BondConstants;
-    use crate::solver::particles::Particles;
-    use glam::DVec3;
     use std::arch::x86_64::*;
 
+    const LANES: usize = 4;
     type V = __m256d;
-
-    /// Three vectors of four lanes: x, y, z.
-    #[derive(Clone, Copy)]
-    struct V3 {
-        x: V,
-        y: V,
-        z: V,
-    }
+    type M = __m256d;
 
     #[inline]
     #[target_feature(enable = "avx2")]
@@ -124,43 +582,49 @@ pub(crate) mod avx2 {
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn le(a: V, b: V) -> V {
+    fn le(a: V, b: V) -> M {
         _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn lt(a: V, b: V) -> V {
+    fn lt(a: V, b: V) -> M {
         _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn ge(a: V, b: V) -> V {
+    fn ge(a: V, b: V) -> M {
         _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn gt(a: V, b: V) -> V {
+    fn gt(a: V, b: V) -> M {
         _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn eq(a: V, b: V) -> V {
+    fn eq(a: V, b: V) -> M {
         _mm256_cmp_pd::<_CMP_EQ_OQ>(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn and(a: V, b: V) -> V {
+    fn and(a: M, b: M) -> M {
         _mm256_and_pd(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn or(a: V, b: V) -> V {
+    fn or(a: M, b: M) -> M {
         _mm256_or_pd(a, b)
     }
     /// `mask ? a : b` lane by lane.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn select(mask: V, a: V, b: V) -> V {
+    fn select(mask: M, a: V, b: V) -> V {
+        _mm256_blendv_pd(b, a, mask)
+    }
+    /// `mask ? a : b` of two masks.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn select_mask(mask: M, a: M, b: M) -> M {
         _mm256_blendv_pd(b, a, mask)
     }
     #[inline]
@@ -170,26 +634,28 @@ pub(crate) mod avx2 {
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn lanes(a: V) -> [f64; 4] {
-        let mut out = [0.0; 4];
+    fn lanes(a: V) -> [f64; LANES] {
+        let mut out = [0.0; LANES];
+        // SAFETY: `out` holds four f64.
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), a) };
         out
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn mask_bits(m: V) -> i32 {
-        _mm256_movemask_pd(m)
+    fn mask_bits(m: M) -> u32 {
+        _mm256_movemask_pd(m) as u32
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn load(a: &[f64; 4]) -> V {
+    fn load(a: &[f64; LANES]) -> V {
+        // SAFETY: `a` holds four f64.
         unsafe { _mm256_loadu_pd(a.as_ptr()) }
     }
 
     /// The first 32 bytes of a `repr(C)` struct of f64s as a row.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn row<T>(x: &T) -> V {
+    pub(super) fn row<T>(x: &T) -> V {
         const { assert!(std::mem::size_of::<T>() >= 32) };
         // SAFETY: T is at least 32 bytes; the bytes read are its first four f64 fields.
         unsafe { _mm256_loadu_pd(x as *const T as *const f64) }
@@ -199,7 +665,7 @@ pub(crate) mod avx2 {
     /// constants), reading exactly its 24 bytes.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn xyz<T: Three>(v: &T) -> V {
+    pub(super) fn xyz<T: Three>(v: &T) -> V {
         const { assert!(std::mem::size_of::<T>() == 24) };
         let p = v as *const T as *const f64;
         // SAFETY: T is three f64 in `repr(C)` order; the mask leaves the fourth lane unread.
@@ -207,7 +673,7 @@ pub(crate) mod avx2 {
     }
 
     /// Records that are three f64 laid out in order.
-    trait Three {}
+    pub(super) trait Three {}
     impl Three for DVec3 {}
     impl Three for BondConstants {}
 
@@ -227,267 +693,215 @@ pub(crate) mod avx2 {
         ]
     }
 
+    /// Four rows (x, y, z, w) into four columns of four lanes.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn vsub(a: V3, b: V3) -> V3 {
-        V3 {
-            x: sub(a.x, b.x),
-            y: sub(a.y, b.y),
-            z: sub(a.z, b.z),
-        }
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn vadd(a: V3, b: V3) -> V3 {
-        V3 {
-            x: add(a.x, b.x),
-            y: add(a.y, b.y),
-            z: add(a.z, b.z),
-        }
-    }
-    /// `v * s` (glam: each component times the scalar).
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn scale(v: V3, s: V) -> V3 {
-        V3 {
-            x: mul(v.x, s),
-            y: mul(v.y, s),
-            z: mul(v.z, s),
-        }
-    }
-    /// glam's dot: (x·x') + (y·y') + (z·z'), left to right.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn dot(a: V3, b: V3) -> V {
-        add(add(mul(a.x, b.x), mul(a.y, b.y)), mul(a.z, b.z))
-    }
-    /// glam's cross: (y·z' − y'·z, z·x' − z'·x, x·y' − x'·y).
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn cross(a: V3, b: V3) -> V3 {
-        V3 {
-            x: sub(mul(a.y, b.z), mul(b.y, a.z)),
-            y: sub(mul(a.z, b.x), mul(b.z, a.x)),
-            z: sub(mul(a.x, b.y), mul(b.x, a.y)),
-        }
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn vselect(m: V, a: V3, b: V3) -> V3 {
-        V3 {
-            x: select(m, a.x, b.x),
-            y: select(m, a.y, b.y),
-            z: select(m, a.z, b.z),
-        }
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn out3(v: V3) -> [DVec3; 4] {
-        let (x, y, z) = (lanes(v.x), lanes(v.y), lanes(v.z));
-        [0, 1, 2, 3].map(|k| DVec3::new(x[k], y[k], z[k]))
+    fn columns(row: impl Fn(usize) -> __m256d) -> [V; 4] {
+        transpose(row(0), row(1), row(2), row(3))
     }
 
-    /// What the lanes need of the law, hoisted out of the pass.
-    pub(crate) struct LawLanes {
-        shear_ratio: V,
-        /// E0 of the bonds' stiffnesses (K_n0 = Ā·E0/d0 is derived in the lanes).
-        young: V,
-        lcs1: V,
-        tensile: V,
-        tau: V,
-        mu1: V,
-        coupled: bool,
-        persistent: bool,
-    }
-
-    impl LawLanes {
-        pub(crate) fn new(law: &LawParams, shear_ratio: f64, young_modulus: f64) -> LawLanes {
-            // SAFETY: only built where `vector_kernels()` found AVX2.
-            unsafe { LawLanes::new_avx2(law, shear_ratio, young_modulus) }
+    /// Every lane written as rows: the shear spring with the (unchanged) plastic compaction as
+    /// the history's first 32 bytes, force and torque unit as 24-byte records (a 32-byte row
+    /// whose fourth lane the next row overwrites, the last one masked).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn store_all(
+        sd: V3,
+        plastic: V,
+        total: V3,
+        torque: V3,
+        state: &mut [BondState; LANES],
+        force: &mut [DVec3; LANES],
+        tq: &mut [DVec3; LANES],
+    ) {
+        const { assert!(std::mem::size_of::<BondState>() >= 32) };
+        let h = transpose(sd.x, sd.y, sd.z, plastic);
+        for (k, row) in h.into_iter().enumerate() {
+            // SAFETY: `BondState` is `repr(C)` with u_s and δ_p first, as `row` reads it.
+            unsafe { _mm256_storeu_pd(&mut state[k] as *mut BondState as *mut f64, row) };
         }
-
-        #[target_feature(enable = "avx2")]
-        fn new_avx2(law: &LawParams, shear_ratio: f64, young_modulus: f64) -> LawLanes {
-            LawLanes {
-                shear_ratio: splat(shear_ratio),
-                young: splat(young_modulus),
-                lcs1: splat(law.limit_compressive_stress[0]),
-                tensile: splat(law.tensile_strength),
-                tau: splat(law.shear_strength),
-                mu1: splat(law.static_friction),
-                coupled: law.failure_criterion == FailureCriterion::Coupled,
-                persistent: law.plastic_shear == PlasticShear::Persistent,
+        let zero = _mm256_setzero_pd();
+        for (v, out) in [(total, &mut *force), (torque, &mut *tq)] {
+            let rows = transpose(v.x, v.y, v.z, zero);
+            let base = out.as_mut_ptr() as *mut f64;
+            // SAFETY: four `repr(C)` DVec3 are twelve f64 from `base`; rows 0–2 write 32
+            // bytes in order (each fourth lane is the next record's x, written after it),
+            // row 3 exactly its 24.
+            unsafe {
+                _mm256_storeu_pd(base, rows[0]);
+                _mm256_storeu_pd(base.add(3), rows[1]);
+                _mm256_storeu_pd(base.add(6), rows[2]);
+                _mm256_maskstore_pd(base.add(9), _mm256_set_epi64x(0, -1, -1, -1), rows[3]);
             }
         }
     }
 
-    /// Four bonds `base..base + 4` of a chunk: the lanes that take the common path are
-    /// written (state's shear spring, force, torque unit); returns a bit per lane that must be
-    /// done by the scalar law instead.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2 (`vector_kernels()`).
-    #[allow(clippy::too_many_arguments)]
-    #[target_feature(enable = "avx2")]
-    pub(crate) unsafe fn four_bonds(
-        p: &Particles,
-        pairs: &[[u32; 2]; 4],
-        constants: &[BondConstants],
-        state: &mut [BondState],
-        force: &mut [DVec3],
-        tq: &mut [DVec3],
-        law: &LawLanes,
-        dt: f64,
-    ) -> i32 {
-        let mut eligible = 0i32;
-        let mut gather = |k: usize| {
-            let s = &state[k];
-            let ok = s.status == BondStatus::Intact
-                && s.damage_normal == 0.0
-                && s.damage_shear == 0.0
-                && !(law.persistent && s.plastic_compaction > 0.0);
-            if ok {
-                eligible |= 1 << k;
-            }
-        };
-        for k in 0..4 {
-            gather(k);
-        }
-        if eligible == 0 {
-            return 0b1111;
-        }
-        // Gather the lanes' operands: each bond's constants and history as 32-byte rows, each
-        // particle's vectors as (x, y, z, 0) rows, transposed four by four into lanes.
-        let (ii, jj) = (pairs.map(|q| q[0] as usize), pairs.map(|q| q[1] as usize));
-        let geo = transpose(
-            xyz(&constants[0]),
-            xyz(&constants[1]),
-            xyz(&constants[2]),
-            xyz(&constants[3]),
-        );
-        let (d0, area, cn) = (geo[0], geo[1], geo[2]);
-        // K_n0 = Ā·E0/d0 as `normal_stiffness` computes it (the same bits).
-        let kn = div(mul(area, law.young), d0);
-        let hist = transpose(
-            row(&state[0]),
-            row(&state[1]),
-            row(&state[2]),
-            row(&state[3]),
-        );
-        let u = V3 {
-            x: hist[0],
-            y: hist[1],
-            z: hist[2],
-        };
-        let plastic = hist[3];
-        let shift = load(&[0, 1, 2, 3].map(|k| state[k].envelope_shift));
-        let vec3 = |v: &[DVec3], idx: [usize; 4]| {
-            let t = transpose(
-                xyz(&v[idx[0]]),
-                xyz(&v[idx[1]]),
-                xyz(&v[idx[2]]),
-                xyz(&v[idx[3]]),
-            );
-            V3 {
-                x: t[0],
-                y: t[1],
-                z: t[2],
-            }
-        };
-        let (pi, pj) = (vec3(&p.pos, ii), vec3(&p.pos, jj));
-        let (vi, vj) = (vec3(&p.vel, ii), vec3(&p.vel, jj));
-        let (wi, wj) = (vec3(&p.omega, ii), vec3(&p.omega, jj));
-        let ri = load(&ii.map(|i| p.radius[i]));
-        let rj = load(&jj.map(|j| p.radius[j]));
-        let dtv = splat(dt);
-        let (zero, one, half) = (splat(0.0), splat(1.0), splat(0.5));
+    lane_law!("avx2");
+}
 
-        // pair_motion (Eqs. 26, 34b at mid-step).
-        let dx = vsub(pj, pi);
-        let d = sqrt(dot(dx, dx));
-        let n = scale(dx, div(one, d));
-        let inv_rs = div(one, add(ri, rj));
-        let dv = vsub(vj, vi);
-        let mid = vsub(dx, scale(scale(dv, half), dtv));
-        let arm_i = scale(mid, mul(ri, inv_rs));
-        let arm_j = vsub(mid, arm_i);
-        let rel = vsub(vsub(dv, cross(wj, arm_j)), cross(wi, arm_i));
-        let q = div(dot(rel, mid), dot(mid, mid));
-        let inc = scale(vsub(rel, scale(mid, q)), dtv);
-        let shear_increment = vsub(inc, scale(n, dot(inc, n)));
-        let normal_vel = dot(dv, n);
-        let twist = mul(mul(half, dot(vadd(wi, wj), n)), dtv);
+/// Eight bonds in 512-bit lanes; masks are AVX-512 mask registers (a bit a lane). The
+/// operands are loaded as rows and transposed (no gather instruction: its cost varies with
+/// the microcode's mitigations, the loads' does not).
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx512 {
+    use std::arch::x86_64::*;
 
-        // rotate_onto_plane, the series branches.
-        let len2 = dot(u, u);
-        let along = dot(u, n);
-        let projected = vsub(u, scale(n, along));
-        let plen2 = dot(projected, projected);
-        let x = div(mul(along, along), plen2);
-        let series = add(one, mul(mul(half, x), sub(one, mul(splat(0.25), x))));
-        let v = scale(projected, series);
-        let t2 = mul(twist, twist);
-        let s = mul(
-            twist,
-            sub(
-                one,
-                mul(div(t2, splat(6.0)), sub(one, div(t2, splat(20.0)))),
-            ),
-        );
-        let c = sub(one, mul(mul(half, t2), sub(one, div(t2, splat(12.0)))));
-        let ncv = cross(n, v);
-        let turned = vadd(scale(v, c), scale(ncv, s));
-        let untwisted = eq(twist, zero);
-        let rotated = vselect(eq(len2, zero), u, vselect(untwisted, v, turned));
-        let rot_ok = or(
-            eq(len2, zero),
-            and(
-                and(gt(plen2, zero), lt(x, splat(1e-5))),
-                or(untwisted, lt(abs(twist), splat(1e-3))),
-            ),
-        );
+    const LANES: usize = 8;
+    type V = __m512d;
+    type M = __mmask8;
 
-        // The normal law's elastic lines (§7, §8).
-        let delta = neg(sub(d, d0));
-        let delta_e = sub(delta, plastic);
-        let compressed = ge(delta_e, zero);
-        let trial = mul(kn, delta_e);
-        let limit = add(mul(law.lcs1, area), mul(kn, shift));
-        let opening = neg(delta_e);
-        let comp_ok = le(trial, limit);
-        let tens_ok = le(mul(kn, opening), mul(law.tensile, area));
-        let normal_ok = select(compressed, comp_ok, tens_ok);
-        let fnorm = select(compressed, neg(trial), mul(kn, opening));
-
-        // Shear (Eqs. 35–36, 42): the spring with the step's increment, below its strength.
-        let ks = mul(kn, law.shear_ratio);
-        let sd = vadd(rotated, shear_increment);
-        let cohesion = mul(law.tau, area);
-        let in_compression = le(fnorm, zero);
-        let strength = select(
-            in_compression,
-            add(cohesion, mul(law.mu1, neg(fnorm))),
-            cohesion,
-        );
-        let trial2 = mul(mul(ks, ks), dot(sd, sd));
-        let mut shear_ok = and(gt(strength, zero), le(trial2, mul(strength, strength)));
-        if law.coupled {
-            shear_ok = and(shear_ok, in_compression);
-        }
-        let shear = scale(sd, ks);
-        let viscous = mul(cn, normal_vel);
-        let total = vadd(scale(n, add(fnorm, viscous)), shear);
-        let torque = scale(cross(n, total), mul(d, inv_rs));
-
-        let fast = eligible & mask_bits(and(and(rot_ok, normal_ok), shear_ok));
-        let (sd, total, torque) = (out3(sd), out3(total), out3(torque));
-        for k in 0..4 {
-            if fast & (1 << k) != 0 {
-                state[k].shear_disp = sd[k];
-                force[k] = total[k];
-                tq[k] = torque[k];
-            }
-        }
-        !fast & 0b1111
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn splat(v: f64) -> V {
+        _mm512_set1_pd(v)
     }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn add(a: V, b: V) -> V {
+        _mm512_add_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn sub(a: V, b: V) -> V {
+        _mm512_sub_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn mul(a: V, b: V) -> V {
+        _mm512_mul_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn div(a: V, b: V) -> V {
+        _mm512_div_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn sqrt(a: V) -> V {
+        _mm512_sqrt_pd(a)
+    }
+    /// The sign bit flipped (as the scalar `-x`; 0 − x would give +0 for x = +0).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn neg(a: V) -> V {
+        _mm512_castsi512_pd(_mm512_xor_si512(
+            _mm512_castpd_si512(a),
+            _mm512_set1_epi64(i64::MIN),
+        ))
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn le(a: V, b: V) -> M {
+        _mm512_cmp_pd_mask::<_CMP_LE_OQ>(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn lt(a: V, b: V) -> M {
+        _mm512_cmp_pd_mask::<_CMP_LT_OQ>(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn ge(a: V, b: V) -> M {
+        _mm512_cmp_pd_mask::<_CMP_GE_OQ>(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn gt(a: V, b: V) -> M {
+        _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn eq(a: V, b: V) -> M {
+        _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, b)
+    }
+    #[inline]
+    fn and(a: M, b: M) -> M {
+        a & b
+    }
+    #[inline]
+    fn or(a: M, b: M) -> M {
+        a | b
+    }
+    /// `mask ? a : b` lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn select(mask: M, a: V, b: V) -> V {
+        _mm512_mask_blend_pd(mask, b, a)
+    }
+    /// `mask ? a : b` of two masks.
+    #[inline]
+    fn select_mask(mask: M, a: M, b: M) -> M {
+        (mask & a) | (!mask & b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn abs(a: V) -> V {
+        _mm512_abs_pd(a)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn lanes(a: V) -> [f64; LANES] {
+        let mut out = [0.0; LANES];
+        // SAFETY: `out` holds eight f64.
+        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), a) };
+        out
+    }
+    #[inline]
+    fn mask_bits(m: M) -> u32 {
+        u32::from(m)
+    }
+
+    /// Eight rows of four (bonds 0–7) into four columns of eight: row k beside row k + 4
+    /// in one register, then the AVX2 transpose's unpacks in each 256-bit half and one
+    /// two-source permute a column.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn transpose8(r: [__m256d; 8]) -> [V; 4] {
+        let z: [V; 4] = std::array::from_fn(|k| {
+            _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(r[k]), r[k + 4])
+        });
+        let t0 = _mm512_unpacklo_pd(z[0], z[1]);
+        let t1 = _mm512_unpackhi_pd(z[0], z[1]);
+        let t2 = _mm512_unpacklo_pd(z[2], z[3]);
+        let t3 = _mm512_unpackhi_pd(z[2], z[3]);
+        let low = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+        let high = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+        [
+            _mm512_permutex2var_pd(t0, low, t2),
+            _mm512_permutex2var_pd(t1, low, t3),
+            _mm512_permutex2var_pd(t0, high, t2),
+            _mm512_permutex2var_pd(t1, high, t3),
+        ]
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn load(a: &[f64; LANES]) -> V {
+        // SAFETY: `a` holds eight f64.
+        unsafe { _mm512_loadu_pd(a.as_ptr()) }
+    }
+
+    /// Eight rows (x, y, z, w) into four columns of eight lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn columns(row: impl Fn(usize) -> __m256d) -> [V; 4] {
+        transpose8(std::array::from_fn(row))
+    }
+
+    /// Every lane written, one by one.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn store_all(
+        sd: V3,
+        _plastic: V,
+        total: V3,
+        torque: V3,
+        state: &mut [BondState; LANES],
+        force: &mut [DVec3; LANES],
+        tq: &mut [DVec3; LANES],
+    ) {
+        store_some(ALL_LANES, sd, total, torque, state, force, tq);
+    }
+
+    lane_law!("avx512f");
 }

@@ -17,6 +17,7 @@ use super::boundary::{
 use super::contacts::Contacts;
 use super::particles::Particles;
 use super::settings::SolverSettings;
+use super::simd::BondKernel;
 use crate::model::wall::{
     PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping,
     shaped_platen_contact,
@@ -87,9 +88,10 @@ pub struct World {
     platen_springs_next: Vec<Vec<PlatenSpring>>,
     #[serde(skip)]
     times: StageTimes,
-    /// The bond pass on the scalar law only, even where vector lanes exist.
+    /// This world's bond kernel, if it chose one ([`World::set_bond_kernel`]); else the
+    /// process' ([`super::simd::bond_kernel`]).
     #[serde(skip)]
-    scalar_only: bool,
+    bond_kernel: Option<BondKernel>,
     r_min: f64,
 }
 
@@ -142,7 +144,7 @@ impl World {
             partials: Vec::new(),
             platen_springs_next: Vec::new(),
             times: StageTimes::default(),
-            scalar_only: false,
+            bond_kernel: None,
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
             particles,
         };
@@ -281,20 +283,30 @@ impl World {
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
-        let vector = !self.scalar_only && super::simd::vector_kernels();
+        let kernel = self.bond_kernel();
         self.bonds.evaluate(
             &self.particles,
             &self.law,
             self.dt,
             self.step_count + 1,
-            vector,
+            kernel,
         );
     }
 
-    /// Run this world's bond pass on the scalar law alone (`true`) or in vector lanes where
-    /// the CPU has them (`false`, the default): the results are the same bits either way.
-    pub fn set_scalar_kernels(&mut self, scalar: bool) {
-        self.scalar_only = scalar;
+    /// Run this world's bond pass with `kernel` (the default is the process' kernel,
+    /// [`BondKernel::preferred`]): the results are the same bits with every kernel. An error
+    /// names the kernels this CPU has if it lacks `kernel`.
+    pub fn set_bond_kernel(&mut self, kernel: BondKernel) -> Result<(), String> {
+        if !kernel.available() {
+            return Err(super::simd::unavailable(kernel));
+        }
+        self.bond_kernel = Some(kernel);
+        Ok(())
+    }
+
+    /// The bond kernel this world's steps use.
+    pub fn bond_kernel(&self) -> BondKernel {
+        self.bond_kernel.unwrap_or_else(super::simd::bond_kernel)
     }
 
     /// Replace the law's constants between steps (a rig's stage that models the material

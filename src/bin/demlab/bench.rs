@@ -49,6 +49,11 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         println!("steps              {}", args.steps);
         println!("threads            {threads}");
         println!(
+            "bond kernel        {} ({} bond(s) an instruction)",
+            w.bond_kernel(),
+            w.bond_kernel().lanes()
+        );
+        println!(
             "setup s            {setup:.2}{}",
             if session.packing_from_cache {
                 " (cached packing)"

@@ -23,6 +23,7 @@ fn main() {
 }
 
 fn dispatch(cli: Cli) -> Result<()> {
+    choose_bond_kernel()?;
     match cli.command {
         None => {
             println!(
@@ -50,6 +51,18 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Resume(args)) => run::resume(&args),
         Some(Command::Calibrate(args)) => calibrate::calibrate(args),
     }
+}
+
+/// `DEMLAB_BOND_KERNEL=scalar|avx2|avx512` chooses the bond pass (default: AVX2 where the CPU
+/// has it; every kernel gives the same bits, so this is for measuring them against each other).
+fn choose_bond_kernel() -> Result<()> {
+    let Some(v) = std::env::var_os("DEMLAB_BOND_KERNEL") else {
+        return Ok(());
+    };
+    let v = v.to_string_lossy();
+    let kernel = demlab::solver::BondKernel::parse(v.trim())
+        .map_err(|e| anyhow::anyhow!("DEMLAB_BOND_KERNEL: {e}"))?;
+    demlab::solver::set_bond_kernel(kernel).map_err(|e| anyhow::anyhow!("DEMLAB_BOND_KERNEL: {e}"))
 }
 
 /// A rayon pool of `threads` workers (default: all cores).
