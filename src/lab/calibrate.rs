@@ -208,7 +208,8 @@ pub struct Outcome {
     pub runs: usize,
     /// Runs read from the cache (made by an earlier invocation that stopped or failed).
     pub cached_runs: usize,
-    pub spheres: usize,
+    /// Spheres per run; `None`: each test at its file's count (`--spheres files`).
+    pub spheres: Option<usize>,
     pub seeds: usize,
 }
 
@@ -922,7 +923,7 @@ pub fn calibrate(
             .reused
             .lock()
             .unwrap_or_else(|e| e.into_inner()),
-        spheres,
+        spheres: setup.spheres,
         seeds: setup.seeds,
     })
 }
@@ -1157,7 +1158,7 @@ mod tests {
             sensitivity: vec![],
             runs: 0,
             cached_runs: 0,
-            spheres: 0,
+            spheres: Some(0),
             seeds: 1,
         }
     }
