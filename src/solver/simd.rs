@@ -28,7 +28,7 @@ pub enum BondKernel {
 }
 
 impl BondKernel {
-    /// Every kernel, narrowest first.
+    /// Every kernel, narrowest first (in discriminant order, which `set_bond_kernel` stores).
     pub const ALL: [BondKernel; 3] = [BondKernel::Scalar, BondKernel::Avx2, BondKernel::Avx512];
 
     /// The name `DEMLAB_BOND_KERNEL` and reports use.
@@ -100,7 +100,8 @@ impl std::fmt::Display for BondKernel {
     }
 }
 
-/// 0: not decided (the preferred kernel), else 1 + the kernel's index in [`BondKernel::ALL`].
+/// 0: not decided (the preferred kernel), else 1 + the kernel's discriminant, which is its
+/// index in [`BondKernel::ALL`].
 static KERNEL: AtomicU8 = AtomicU8::new(0);
 
 /// The bond pass of every world that did not choose one
@@ -119,15 +120,11 @@ pub fn set_bond_kernel(kernel: BondKernel) -> Result<(), String> {
     if !kernel.available() {
         return Err(unavailable(kernel));
     }
-    let index = BondKernel::ALL
-        .iter()
-        .position(|k| *k == kernel)
-        .unwrap_or(0);
-    KERNEL.store(index as u8 + 1, Ordering::Relaxed);
+    KERNEL.store(kernel as u8 + 1, Ordering::Relaxed);
     Ok(())
 }
 
-/// "this CPU has no `avx512` (it has scalar, avx2)".
+/// "this CPU cannot run the `avx512` bond kernel (it has scalar, avx2)".
 pub(crate) fn unavailable(kernel: BondKernel) -> String {
     let have: Vec<&str> = BondKernel::available_ones()
         .iter()
@@ -904,4 +901,19 @@ pub(crate) mod avx512 {
     }
 
     lane_law!("avx512f");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BondKernel;
+
+    #[test]
+    fn every_kernel_sits_at_its_discriminant_and_parses_from_its_key() {
+        for (i, k) in BondKernel::ALL.into_iter().enumerate() {
+            assert_eq!(k as usize, i, "{k}");
+            assert_eq!(BondKernel::parse(k.key()), Ok(k));
+        }
+        assert!(BondKernel::parse("avx9").is_err());
+        assert!(BondKernel::Scalar.available());
+    }
 }
