@@ -26,6 +26,7 @@ use crate::model::{LawParams, reduced_mass};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use std::mem::MaybeUninit;
 
 /// Particles per chunk in the particle loop: fixes the order of every reduction.
 const CHUNK: usize = PARTICLE_CHUNK;
@@ -463,9 +464,13 @@ impl World {
             .map(|(c, ((((pos, vel), omega), springs), next))| {
                 let mut part = Partial::default();
                 next.clear();
-                // The chunk's springs are sorted as the loop visits them: one cursor.
-                let mut old = springs.iter().peekable();
-                for k in 0..pos.len() {
+                // Two sweeps over the chunk: the gathers first, then the walls, damping and
+                // integration. Apart, each loop body is short enough for the core to overlap
+                // several particles' dependency chains (the sums; then |F| → root → v → x),
+                // and the gathers' scattered loads run back to back. The same operations in
+                // the same order: the same bits.
+                let mut gathered = [const { MaybeUninit::<(DVec3, DVec3)>::uninit() }; CHUNK];
+                for (k, slot) in gathered[..pos.len()].iter_mut().enumerate() {
                     let i = c * CHUNK + k;
                     let r = radius[i];
                     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
@@ -478,6 +483,15 @@ impl World {
                         &mut f,
                         &mut t,
                     );
+                    slot.write((f, t));
+                }
+                // The chunk's springs are sorted as the loop visits them: one cursor.
+                let mut old = springs.iter().peekable();
+                for (k, slot) in gathered[..pos.len()].iter().enumerate() {
+                    let i = c * CHUNK + k;
+                    let r = radius[i];
+                    // SAFETY: the sweep above wrote every slot below `pos.len()`.
+                    let (mut f, mut t) = unsafe { slot.assume_init_read() };
                     let x = pos[k];
                     let v = vel[k];
                     let w = omega[k];
