@@ -67,6 +67,56 @@ fn a_bad_specimen_file_exits_non_zero_with_the_field_named() {
 }
 
 #[test]
+fn affine_writes_the_uniform_strain_curve_of_a_usc_and_refuses_a_ucs() {
+    let dir = scratch("affine");
+    let csv = dir.join("a.csv");
+    let out = demlab()
+        .args([
+            "affine",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-usc.toml"),
+            "--spheres",
+            "800",
+            "--steps",
+            "120",
+            "--directions",
+            "500",
+            "--csv",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for key in ["bond density", "elastic", "differential", "2-5 % strain"] {
+        assert!(stdout.contains(key), "{key} missing in:\n{stdout}");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("axial_strain,axial_stress_mpa,lateral_stress_mpa,"));
+    assert_eq!(text.lines().count(), 122);
+    // The USC is strain-driven and hardens (Fig. 12): at 12 % well above the stress at 1 %.
+    let axial: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(axial[120] > 1.5 * axial[10], "{axial:?}");
+
+    let out = demlab()
+        .args([
+            "affine",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-ucs.toml"),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cement-ucs.toml") && stderr.contains("usc"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn pack_writes_the_spheres_and_reports_the_figures() {
     let dir = scratch("pack");
     let csv = dir.join("p.csv");

@@ -13,6 +13,7 @@
 //! - [`validate`]: the paper's tests against its reported values; [`calibrate`]: micro
 //!   parameters from a material's measured modulus, UCS and BTS.
 
+pub mod affine;
 pub mod analysis;
 pub mod calibrate;
 pub mod confinement;

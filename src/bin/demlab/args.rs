@@ -31,6 +31,9 @@ pub enum Command {
     /// Fit a material's micro parameters (α, σ_t, τ_f, LCS) to its measured modulus, UCS and
     /// BTS, and write calibrated specimen files.
     Calibrate(CalibrateArgs),
+    /// The uniform-strain (affine) estimate of a USC: the specimen's bond law on an isotropic
+    /// fabric with its packing's bond density, no particle relaxing.
+    Affine(AffineArgs),
     /// Continue a run from its checkpoint (`demlab run --checkpoint`), as it would have gone
     /// on: the same rows, bit for bit.
     Resume(Box<ResumeArgs>),
@@ -257,13 +260,42 @@ pub struct CommonRun {
     pub from: Option<PathBuf>,
 }
 
+/// A specimen file and which of its packings.
 #[derive(clap::Args)]
-pub struct PackArgs {
+pub struct PackingChoice {
+    /// Specimen file (TOML).
     pub specimen: PathBuf,
+    /// Sphere count (default: the file's).
     #[arg(long)]
     pub spheres: Option<usize>,
+    /// Packing seed (default: the file's).
     #[arg(long)]
     pub seed: Option<u64>,
+}
+
+#[derive(clap::Args)]
+pub struct AffineArgs {
+    /// A USC file; the bond density is its packing's.
+    #[command(flatten)]
+    pub packing: PackingChoice,
+    /// Strain to load to (default: the file's `max_axial_strain`).
+    #[arg(long)]
+    pub max_strain: Option<f64>,
+    /// Strain increments.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: usize,
+    /// Bond directions of the isotropic fabric.
+    #[arg(long, default_value_t = 2000)]
+    pub directions: usize,
+    /// Curve CSV (default: demlab-out/<name>-affine.csv).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct PackArgs {
+    #[command(flatten)]
+    pub packing: PackingChoice,
     /// Output CSV (x,y,z,r,skin in metres).
     #[arg(long)]
     pub out: PathBuf,

@@ -1,13 +1,13 @@
-//! `demlab pack`, `demlab validate` and `demlab render`.
+//! `demlab pack`, `demlab affine`, `demlab validate` and `demlab render`.
 
-use crate::args::{PackArgs, RenderArgs, ValidateArgs};
+use crate::args::{AffineArgs, PackArgs, RenderArgs, ValidateArgs};
 use anyhow::{Context, Result};
 use demlab::input::{Specimen, TestKind};
 use std::time::Instant;
 
 pub fn pack(args: PackArgs) -> Result<()> {
-    let spec = Specimen::load(&args.specimen)?;
-    let req = spec.pack_request(args.spheres, args.seed);
+    let spec = Specimen::load(&args.packing.specimen)?;
+    let req = spec.pack_request(args.packing.spheres, args.packing.seed);
     let t0 = Instant::now();
     let (packing, cached) = demlab::packing::pack_cached(&req)?;
     let secs = t0.elapsed().as_secs_f64();
@@ -38,6 +38,111 @@ pub fn pack(args: PackArgs) -> Result<()> {
         .collect();
     println!("N_c histogram {}", hist.join(" "));
     println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+pub fn affine(args: AffineArgs) -> Result<()> {
+    use demlab::lab::affine::{AffineNetwork, bond_density, elastic_closed_form};
+    let spec = Specimen::load(&args.packing.specimen)?;
+    let test = spec.test();
+    anyhow::ensure!(
+        test == TestKind::Usc,
+        "{}: `test = \"{}\"`: the affine estimate is for the uniaxial strain test (\"usc\"), the \
+         one test that stays homogeneous; a UCS, triaxial or BTS fails by localising, which \
+         uniform strain cannot",
+        args.packing.specimen.display(),
+        test.label()
+    );
+    anyhow::ensure!(args.steps >= 1, "--steps must be at least 1");
+    anyhow::ensure!(args.directions >= 100, "--directions must be at least 100");
+    let max_strain = args
+        .max_strain
+        .unwrap_or(spec.file.loading.max_axial_strain);
+    anyhow::ensure!(
+        max_strain > 0.0 && max_strain <= 0.5,
+        "--max-strain {max_strain}: allowed 0 < strain <= 0.5"
+    );
+    let options = demlab::session::RunOptions {
+        spheres: args.packing.spheres,
+        seed: args.packing.seed,
+        ..Default::default()
+    };
+    let session = demlab::session::Session::new(spec.clone(), &options)?;
+    let c = bond_density(session.world(), spec.envelope.volume());
+    // The file's law (a rig may hold the world's elastic for a first stage).
+    let law = spec.law;
+    let (e, nu) = elastic_closed_form(&law, c);
+    let mut net = AffineNetwork::isotropic(law, c, args.directions);
+    let curve = net.uniaxial_strain(max_strain, args.steps);
+    let csv = args.csv.unwrap_or_else(|| {
+        std::path::Path::new("demlab-out").join(format!("{}-affine.csv", spec.name()))
+    });
+    if let Some(dir) = csv.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut text = String::from(
+        "axial_strain,axial_stress_mpa,lateral_stress_mpa,differential_stress_mpa,yielded,broken\n",
+    );
+    for p in &curve {
+        text += &format!(
+            "{:.6e},{:.6},{:.6},{:.6},{:.5},{:.5}\n",
+            p.axial_strain,
+            p.axial_stress_mpa,
+            p.lateral_stress_mpa,
+            p.differential_stress_mpa(),
+            p.yielded,
+            p.broken
+        );
+    }
+    std::fs::write(&csv, text).with_context(|| format!("cannot write {}", csv.display()))?;
+    println!(
+        "specimen       {} (bond density of its {}-sphere packing)",
+        spec.name(),
+        session.world().particles().len()
+    );
+    println!("bond density   c = sum(A d0)/V = {c:.4}");
+    println!(
+        "elastic        E = {:.3} GPa ({:.3} E0), nu = {nu:.3}, K0 = {:.3} (affine closed form)",
+        e / 1e9,
+        e / law.young_modulus,
+        nu / (1.0 - nu)
+    );
+    for target in [0.002, 0.005, 0.01, 0.02, 0.05, 0.12] {
+        let Some(p) = curve
+            .iter()
+            .find(|p| p.axial_strain >= target * (1.0 - 1e-9))
+        else {
+            continue;
+        };
+        println!(
+            "at {:>5.1} %     axial {:7.2}  lateral {:7.2}  differential {:7.2} MPa  K0 {:.3}  yielded {:4.1} %  broken {:4.1} %",
+            100.0 * target,
+            p.axial_stress_mpa,
+            p.lateral_stress_mpa,
+            p.differential_stress_mpa(),
+            p.lateral_stress_mpa / p.axial_stress_mpa,
+            100.0 * p.yielded,
+            100.0 * p.broken
+        );
+    }
+    let band: Vec<f64> = curve
+        .iter()
+        .filter(|p| (0.02..=0.05).contains(&p.axial_strain))
+        .map(|p| p.differential_stress_mpa())
+        .collect();
+    if !band.is_empty() {
+        let mean = band.iter().sum::<f64>() / band.len() as f64;
+        let (lo, hi) = band
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        println!(
+            "2-5 % strain   differential {mean:.2} MPa ({lo:.2}-{hi:.2}); with c scaled to E = E0: {:.2} MPa",
+            mean * law.young_modulus / e
+        );
+    }
+    println!("wrote {}", csv.display());
     Ok(())
 }
 

@@ -45,6 +45,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             run::run(spec, &args.opts)
         }
         Some(Command::Pack(args)) => commands::pack(args),
+        Some(Command::Affine(args)) => commands::affine(args),
         Some(Command::Validate(args)) => commands::validate(args),
         Some(Command::Bench(args)) => bench::bench(args),
         Some(Command::Render(args)) => commands::render_frame(args),
