@@ -174,6 +174,35 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
         "hardening after the plateau: {}",
         dev(&last)
     );
+    // The packing follows the law's uniform-strain response (lab::affine) closely: the
+    // plateau's height is the law's at this bond density, not the packing's relaxation.
+    // Measured, differential DEM / uniform: 0.96-0.98 up to 1 % and 0.89-0.92 over 2-5 % at
+    // 16,000 spheres; 0.95-1.06 at 1,200, where the wall carries less lateral stress than
+    // the bonds would (K0 0.10 against 0.15 at 0.2 %) and the axial stress is 0.90-0.99 of
+    // uniform strain's.
+    let spec = &s.specimen;
+    let c = demlab::lab::affine::bond_density(s.world(), spec.envelope.volume());
+    let mut net = demlab::lab::affine::AffineNetwork::isotropic(spec.law, c, 1000);
+    let uniform = net.uniaxial_strain(0.05, 500);
+    let uniform_at = |e: f64| {
+        *uniform
+            .iter()
+            .find(|p| p.axial_strain >= e * (1.0 - 1e-9))
+            .unwrap()
+    };
+    for e in [0.005, 0.01, 0.02, 0.05] {
+        let (dem, u) = (at(e), uniform_at(e));
+        let differential = dev(&dem) / u.differential_stress_mpa();
+        let axial = dem.axial_stress_mpa / u.axial_stress_mpa;
+        eprintln!(
+            "USC at {e}: DEM / uniform strain, differential {differential:.3}, axial {axial:.3}"
+        );
+        assert!(
+            (0.85..=1.12).contains(&differential),
+            "at {e}: {differential}"
+        );
+        assert!((0.85..=1.03).contains(&axial), "at {e}: {axial}");
+    }
     // The hardening comes with new contacts: pores close and spheres that were never bonded
     // (farther apart than β) touch: none at 1 %, over 1 % of the bond count at 12 %.
     let bonds = s.summary().bonds;

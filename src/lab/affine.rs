@@ -5,10 +5,11 @@
 //! Why it is useful: with Eq. 21's stiffness K_n0 = Ā·E0/d0 a bond's stress F/Ā is a function
 //! of its strain u/d0 alone (every limit of the law is a stress), so the affine response of a
 //! packing with an isotropic bond fabric depends on one number of the packing, the bond
-//! density `c = Σ Ā·d0 / V`, and on the law. It is the stiffest response the law can give
-//! with that density (no particle relaxes to a lower energy), so where a test's measured
-//! stress sits near it the law with the file's parameters, not demlab's packing, sets the
-//! number; where it sits far below, the packing's relaxation does.
+//! density `c = Σ Ā·d0 / V`, and on the law. It is the bonds' response with no particle
+//! relaxing to a lower energy (stiffer than any relaxed packing of that density for an elastic
+//! law); the rig's platens and walls, which a small specimen leans on, are not in it. Where a
+//! test's measured stress sits near it the law with the file's parameters, not demlab's
+//! packing, sets the number; where it sits far below, the packing's relaxation does.
 //!
 //! Closed forms (elastic, isotropic fabric, λ = K_s/K_n of Eq. 36): Lamé constants
 //! `λ_L = c·E0·(1 − λ)/15` and `μ = c·E0·(2 + 3λ)/30`, so `E = c·E0·(2 + 3λ)/(3·(4 + λ))`,
@@ -194,6 +195,8 @@ impl AffineNetwork {
     /// `confinement` [Pa] (compression positive; 0 for a UCS), from the current state: each
     /// increment's lateral strain is solved for (bisection on trial steps). Stops early when
     /// no lateral strain holds the confinement any more (the network has failed laterally).
+    /// Its elastic part is E and ν of the closed forms; past the first failures it is no
+    /// strength: a packing localises long before uniform strain fails.
     pub fn lateral_stress_controlled(
         &mut self,
         confinement: f64,
