@@ -9,7 +9,8 @@
 //!
 //! - [`rigs`]: one file per test behind the [`Rig`] trait;
 //! - [`platens`], [`confinement`], [`programme`]: what the rigs share;
-//! - [`sample`], [`summary`], [`analysis`]: what they report;
+//! - [`sample`], [`summary`], [`analysis`]: what they report; [`affine`]: what the law alone
+//!   gives a USC under uniform strain, to measure the packing against;
 //! - [`validate`]: the paper's tests against its reported values; [`calibrate`]: micro
 //!   parameters from a material's measured modulus, UCS and BTS.
 
