@@ -237,14 +237,19 @@ fn validate_over_seeds_reports_the_mean_and_the_range() {
     .join("\n");
     std::fs::write(specimens.join("shale-ucs.toml"), text).unwrap();
     let json = dir.join("rows.json");
-    let out = demlab()
-        .args(["validate", "--quick", "--seeds", "2", "--only", "shale-ucs"])
-        .arg("--specimens")
-        .arg(&specimens)
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
+    // `demlab validate ARGS --only shale-ucs` on the folder, the rows to `json`.
+    let validate = |args: &[&str]| {
+        demlab()
+            .arg("validate")
+            .args(args)
+            .args(["--only", "shale-ucs", "--specimens"])
+            .arg(&specimens)
+            .arg("--json")
+            .arg(&json)
+            .output()
+            .unwrap()
+    };
+    let out = validate(&["--quick", "--seeds", "2"]);
     assert_success(&out);
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(table.contains("2 seeds"), "{table}");
@@ -270,6 +275,30 @@ fn validate_over_seeds_reports_the_mean_and_the_range() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "clap refuses 0 seeds");
+
+    // A convergence study: the file's count times the scale.
+    let out = validate(&["--spheres-scale", "0.5"]);
+    assert_success(&out);
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(rows.iter().all(|r| r["spheres"] == 300), "{rows:?}");
+    // A scaled count outside the packing's range is refused before any run, the file named.
+    let out = validate(&["--spheres-scale", "0.05"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("shale-ucs.toml") && err.contains("30") && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = demlab()
+        .args(["validate", "--quick", "--spheres-scale", "2"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "clap refuses --quick with a scale"
+    );
 }
 
 #[test]

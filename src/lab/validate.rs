@@ -27,6 +27,46 @@ pub const PAPER_TESTS: &[&str] = &[
 /// Sphere count of `--quick` runs.
 pub const QUICK_SPHERES: usize = 2000;
 
+/// The sphere counts a packing may have (`packing.spheres`' range).
+pub const SPHERE_RANGE: std::ops::RangeInclusive<usize> = 50..=5_000_000;
+
+/// How many spheres each test of a validation runs with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SphereCounts {
+    /// The file's count (for the paper's files, the paper's).
+    Files,
+    /// [`QUICK_SPHERES`], or the file's count where it is smaller.
+    Quick,
+    /// The file's count times this factor, rounded: a convergence study (2 doubles every
+    /// test's count, so a row that moves is not converged at the file's count).
+    Scaled(f64),
+}
+
+impl SphereCounts {
+    /// The count to run a file of `file_count` spheres with; `None` runs the file's own.
+    /// A scaled count outside [`SPHERE_RANGE`] is an error naming the count.
+    pub fn for_file(self, file_count: usize) -> Result<Option<usize>, usize> {
+        match self {
+            SphereCounts::Files => Ok(None),
+            SphereCounts::Quick => Ok(Some(QUICK_SPHERES.min(file_count))),
+            SphereCounts::Scaled(k) => {
+                let n = (file_count as f64 * k).round();
+                // A non-finite or negative product saturates; the range check catches it.
+                let n = if n.is_finite() && n >= 0.0 {
+                    n as usize
+                } else {
+                    0
+                };
+                if SPHERE_RANGE.contains(&n) {
+                    Ok(Some(n))
+                } else {
+                    Err(n)
+                }
+            }
+        }
+    }
+}
+
 /// One row of the validation table.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Row {
@@ -60,6 +100,17 @@ pub enum ValidateError {
     Specimen(#[from] SpecimenError),
     #[error(transparent)]
     Session(#[from] SessionError),
+    #[error(
+        "{file}: {spheres} spheres times the scale {scale} is {count}, outside {lo}..={hi}",
+        lo = SPHERE_RANGE.start(),
+        hi = SPHERE_RANGE.end()
+    )]
+    SphereCount {
+        file: String,
+        spheres: usize,
+        scale: f64,
+        count: usize,
+    },
 }
 
 /// Run one specimen file to its end; returns its summary.
@@ -173,13 +224,15 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
 /// completes.
 pub fn validate(
     dir: &Path,
-    quick: bool,
+    counts: SphereCounts,
     alpha: Option<AlphaMode>,
     only: Option<&str>,
     seeds: usize,
     mut on_row: impl FnMut(&Row),
 ) -> Result<Vec<Row>, ValidateError> {
-    let mut all = Vec::new();
+    // Every file is read and every count checked before the first run, so a bad file or
+    // count is reported at once and not after an hour of the others.
+    let mut tests = Vec::new();
     for name in PAPER_TESTS
         .iter()
         .filter(|n| only.is_none_or(|o| n.contains(o)))
@@ -190,7 +243,22 @@ pub fn validate(
             continue;
         }
         let spec = Specimen::load(&path)?;
-        let spheres = quick.then(|| QUICK_SPHERES.min(spec.file.packing.spheres));
+        let file_count = spec.file.packing.spheres;
+        let spheres = counts
+            .for_file(file_count)
+            .map_err(|count| ValidateError::SphereCount {
+                file: path.display().to_string(),
+                spheres: file_count,
+                scale: match counts {
+                    SphereCounts::Scaled(k) => k,
+                    _ => 1.0,
+                },
+                count,
+            })?;
+        tests.push((spec, spheres));
+    }
+    let mut all = Vec::new();
+    for (spec, spheres) in tests {
         let first_seed = spec.file.packing.seed;
         let mut runs = Vec::with_capacity(seeds.max(1));
         for k in 0..seeds.max(1) as u64 {
@@ -242,4 +310,24 @@ pub fn table_row(r: &Row) -> String {
         r.coordination,
         r.wall_s
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_counts_follow_the_file_the_quick_cap_or_the_scale() {
+        assert_eq!(SphereCounts::Files.for_file(42_000), Ok(None));
+        assert_eq!(
+            SphereCounts::Quick.for_file(42_000),
+            Ok(Some(QUICK_SPHERES))
+        );
+        assert_eq!(SphereCounts::Quick.for_file(600), Ok(Some(600)));
+        assert_eq!(SphereCounts::Scaled(2.0).for_file(16_000), Ok(Some(32_000)));
+        assert_eq!(SphereCounts::Scaled(0.5).for_file(27_001), Ok(Some(13_501)));
+        // Out of the packing's range: the count is returned for the message.
+        assert_eq!(SphereCounts::Scaled(0.05).for_file(600), Err(30));
+        assert_eq!(SphereCounts::Scaled(200.0).for_file(42_000), Err(8_400_000));
+    }
 }

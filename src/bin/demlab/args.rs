@@ -113,6 +113,22 @@ pub struct ValidateArgs {
     /// mean and the range: the scatter of one packing against another.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub seeds: u64,
+    /// Run every test at its file's sphere count times this factor (a convergence study: 2
+    /// doubles each count; a row that moves is not converged at the file's count).
+    #[arg(long, conflicts_with = "quick", value_parser = parse_spheres_scale)]
+    pub spheres_scale: Option<f64>,
+}
+
+impl ValidateArgs {
+    /// The sphere counts the options ask for.
+    pub fn sphere_counts(&self) -> demlab::lab::validate::SphereCounts {
+        use demlab::lab::validate::SphereCounts;
+        match (self.quick, self.spheres_scale) {
+            (_, Some(k)) => SphereCounts::Scaled(k),
+            (true, None) => SphereCounts::Quick,
+            (false, None) => SphereCounts::Files,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -404,6 +420,15 @@ impl std::fmt::Display for CalibrationCount {
     }
 }
 
+fn parse_spheres_scale(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(k) if k.is_finite() && k > 0.0 && k <= 20.0 => Ok(k),
+        _ => Err(format!(
+            "{text}: a factor above 0 and at most 20 (2 doubles each test's sphere count)"
+        )),
+    }
+}
+
 fn parse_calibration_count(text: &str) -> Result<CalibrationCount, String> {
     if text == "files" {
         return Ok(CalibrationCount::Files);
@@ -419,6 +444,15 @@ fn parse_calibration_count(text: &str) -> Result<CalibrationCount, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_spheres_scale_is_a_positive_factor_up_to_20() {
+        assert_eq!(parse_spheres_scale("2"), Ok(2.0));
+        assert_eq!(parse_spheres_scale("0.5"), Ok(0.5));
+        for bad in ["0", "-1", "21", "inf", "NaN", "two"] {
+            assert!(parse_spheres_scale(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn a_calibration_count_is_a_number_from_50_or_files() {

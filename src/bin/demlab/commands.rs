@@ -150,16 +150,22 @@ pub fn validate(args: ValidateArgs) -> Result<()> {
     use demlab::lab::validate::{TABLE_HEADER, TABLE_RULE, table_row};
     let pool = crate::thread_pool(args.threads)?;
     let t0 = Instant::now();
-    println!("{TABLE_HEADER}");
-    println!("{TABLE_RULE}");
+    // The header comes with the first row, so a file or count refused before any run prints
+    // the message alone.
+    let mut header_printed = false;
     let rows = pool.install(|| {
         demlab::lab::validate::validate(
             &args.specimens,
-            args.quick,
+            args.sphere_counts(),
             args.alpha,
             args.only.as_deref(),
             args.seeds as usize,
             |r| {
+                if !header_printed {
+                    println!("{TABLE_HEADER}");
+                    println!("{TABLE_RULE}");
+                    header_printed = true;
+                }
                 println!("{}", table_row(r));
                 if let Some(why) = &r.stopped {
                     eprintln!("{}: stopped early: {why}", r.specimen);
