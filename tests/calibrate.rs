@@ -45,6 +45,7 @@ fn a_calibration_recovers_the_parameters_that_made_its_targets() {
     let setup = Setup {
         ucs: Some(ucs),
         bts: Some(bts),
+        usc: None,
         targets: vec![
             (Response::UcsMpa, ucs_target),
             (Response::BtsMpa, bts_target),
@@ -95,6 +96,7 @@ fn bad_calibrations_are_refused_with_the_reason() {
     let base = Setup {
         ucs: Some(ucs.clone()),
         bts: Some(bts),
+        usc: None,
         targets: vec![(Response::UcsMpa, 17.0), (Response::BtsMpa, 2.9)],
         parameters: vec![Parameter::CompressiveScale, Parameter::TensileStrength],
         spheres: Some(200),
@@ -119,10 +121,62 @@ fn bad_calibrations_are_refused_with_the_reason() {
     s.bts = Some(load("cement-bts"));
     s.parameters.push(Parameter::Alpha);
     refused(&s, "at most one per target");
+    // A plateau target needs the uniaxial strain file, and that option a USC file.
+    let mut s = base.clone();
+    s.bts = Some(load("cement-bts"));
+    s.targets = vec![(Response::UscPlateauMpa, 10.0)];
+    s.parameters = vec![Parameter::LcsScale];
+    refused(&s, "needs a --usc");
+    s.usc = Some(load("cement-ucs"));
+    refused(&s, "--usc needs a USC file");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-usc.toml");
+    let stiffer = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("young_modulus_gpa = 3.8", "young_modulus_gpa = 5.0");
+    s.usc = Some(Specimen::parse(&stiffer, "stiffer-usc.toml").unwrap());
+    refused(&s, "different materials");
     assert!(
         Parameter::parse("friction")
             .unwrap_err()
             .contains("tensile_strength")
     );
     assert!(Response::parse("ucs").unwrap_err().contains("ucs_mpa"));
+}
+
+#[test]
+fn a_usc_calibration_recovers_the_lcs_scale_that_made_its_plateau() {
+    // The "laboratory": the cement USC with LCS1–3 × 0.7; the calibration starts from the
+    // file's LCS (scale 1) and fits the scale to that plateau alone.
+    let usc = load("cement-usc");
+    let spheres = 200;
+    let truth = [(Parameter::LcsScale, 0.7)];
+    let target = run_to_end(apply(&usc, &truth).unwrap(), Some(spheres), None, None)
+        .unwrap()
+        .usc_plateau_mpa
+        .expect("the file compacts to 12 %, past the plateau's 5 %");
+    let setup = Setup {
+        ucs: None,
+        bts: None,
+        usc: Some(usc),
+        targets: vec![(Response::UscPlateauMpa, target)],
+        parameters: vec![Response::UscPlateauMpa.default_parameter()],
+        spheres: Some(spheres),
+        seeds: 1,
+        tolerance: 0.01,
+        max_iterations: 8,
+        cache: None,
+    };
+    let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
+    assert!(o.converged, "{}", o.reason);
+    assert_eq!(o.parameters, [Parameter::LcsScale]);
+    // At 200 spheres the plateau moves by about 0.3 % per % of the LCS (measured: 24.75 MPa
+    // at scale 1, 22.3–23.1 near 0.7; the cell's wall and the elastic bonds carry the rest),
+    // so the 1 % asked of the response is about 3 % of the scale: back within 5 %
+    // (measured 0.710).
+    assert!(
+        (o.end[0] / 0.7 - 1.0).abs() < 0.05,
+        "LCS scale {}",
+        o.end[0]
+    );
+    assert!(o.sensitivity[0][0] > 0.1, "{:?}", o.sensitivity);
 }

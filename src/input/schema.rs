@@ -403,6 +403,9 @@ pub enum Quantity {
     YoungModulusGpa,
     /// The secant Poisson ratio over the same range [-].
     PoissonRatio,
+    /// USC: the mean differential stress (axial − lateral) over 2–5 % axial strain, the
+    /// plateau of Fig. 13 [MPa].
+    UscPlateauMpa,
 }
 
 impl Quantity {
@@ -412,6 +415,7 @@ impl Quantity {
             Quantity::PeakStressMpa => "peak_stress_mpa",
             Quantity::YoungModulusGpa => "young_modulus_gpa",
             Quantity::PoissonRatio => "poisson_ratio",
+            Quantity::UscPlateauMpa => "usc_plateau_mpa",
         }
     }
 }

@@ -222,6 +222,7 @@ impl Specimen {
         let envelope = check_geometry(&c, &file)?;
         check_packing(&c, &file)?;
         let confinement = check_loading(&c, &file)?;
+        check_references(&c, &file)?;
         Ok(Specimen {
             density: file.material.density_g_cc * 1000.0,
             text,
@@ -459,6 +460,31 @@ fn check_geometry(c: &Checker, file: &SpecimenFile) -> Result<Envelope, Specimen
 }
 
 /// `[packing]`: the count, the radius ratio, the solid fraction and the overlap below β.
+/// `[[reference]]`: each quantity one the file's test measures (a BTS has no modulus, only a
+/// USC has Fig. 13's plateau), the values positive.
+fn check_references(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
+    for (k, r) in file.reference.iter().enumerate() {
+        let applies = match r.quantity {
+            Quantity::PeakStressMpa => true,
+            Quantity::YoungModulusGpa | Quantity::PoissonRatio => file.test != TestKind::Bts,
+            Quantity::UscPlateauMpa => file.test == TestKind::Usc,
+        };
+        if !applies {
+            return Err(c.bad(
+                &format!("reference[{k}].quantity"),
+                r.quantity.key().to_string(),
+                &format!("a quantity a {} test measures", file.test.label()),
+            ));
+        }
+        for (field, v) in [("experiment", r.experiment), ("paper_dem", r.paper_dem)] {
+            if let Some(v) = v {
+                c.range(&format!("reference[{k}].{field}"), v, above(0.0, 1e4))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_packing(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
     let p = &file.packing;
     if p.spheres < 50 || p.spheres > 5_000_000 {

@@ -119,6 +119,24 @@ pub fn axial_ratio(bins: &[OrientationBin], axial_stress_mpa: f64) -> Option<f64
 /// The bins the recordings, the desktop lab and `--orientation` use: nine of 10°.
 pub const ORIENTATION_BINS: usize = 9;
 
+/// The axial strains over which a USC's differential stress is averaged: Fig. 13's "flat
+/// part" after the limit stress of about 10 MPa (§10.1.1), before the hardening branch.
+pub const USC_PLATEAU_STRAINS: (f64, f64) = (0.02, 0.05);
+
+/// The USC's plateau: the mean differential stress (axial − lateral, Fig. 13) of the samples
+/// whose axial strain lies in `strains` [MPa]. The samples are equally spaced in time, and so in
+/// strain at the rig's constant rate. `None` if the run did not reach the band's end.
+pub fn differential_plateau_mpa(samples: &[Sample], strains: (f64, f64)) -> Option<f64> {
+    let (lo, hi) = strains;
+    let reached = samples.iter().any(|s| s.axial_strain >= hi);
+    let band: Vec<f64> = samples
+        .iter()
+        .filter(|s| (lo..=hi).contains(&s.axial_strain))
+        .map(Sample::differential_stress_mpa)
+        .collect();
+    (reached && !band.is_empty()).then(|| band.iter().sum::<f64>() / band.len() as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,6 +209,29 @@ mod tests {
         assert_eq!(axial_ratio(&bins, 10.0), Some(0.6));
         assert_eq!(axial_ratio(&bins, 0.0), None);
         assert_eq!(axial_ratio(&[], 10.0), None);
+    }
+    #[test]
+    fn the_usc_plateau_is_the_mean_differential_stress_over_its_strains() {
+        // σ_ax = 10 + 100·ε, σ_lat = 2 + 20·ε every 0.1 % (at 0.05 %, 0.15 %, … 5.95 %): the
+        // differential stress 8 + 80·ε averages 8 + 80·0.035 = 10.8 MPa over 2–5 %.
+        let samples: Vec<Sample> = (0..60)
+            .map(|k| {
+                let e = (k as f64 + 0.5) * 0.001;
+                Sample {
+                    axial_strain: e,
+                    axial_stress_mpa: 10.0 + 100.0 * e,
+                    lateral_stress_mpa: 2.0 + 20.0 * e,
+                    ..Sample::default()
+                }
+            })
+            .collect();
+        let p = differential_plateau_mpa(&samples, USC_PLATEAU_STRAINS).unwrap();
+        assert!((p - 10.8).abs() < 1e-9, "{p}");
+        // A run that stopped inside the band has no plateau.
+        assert_eq!(
+            differential_plateau_mpa(&samples[..40], USC_PLATEAU_STRAINS),
+            None
+        );
     }
 }
 

@@ -102,13 +102,17 @@ pub enum Response {
     UcsMpa,
     /// The Brazilian test's σ_t = 2P/(πDt) at its peak [MPa].
     BtsMpa,
+    /// The uniaxial strain test's mean differential stress over 2–5 % axial strain, Fig. 13's
+    /// plateau [MPa].
+    UscPlateauMpa,
 }
 
 impl Response {
-    pub const ALL: [Response; 3] = [
+    pub const ALL: [Response; 4] = [
         Response::YoungModulusGpa,
         Response::UcsMpa,
         Response::BtsMpa,
+        Response::UscPlateauMpa,
     ];
 
     pub fn key(self) -> &'static str {
@@ -116,6 +120,7 @@ impl Response {
             Response::YoungModulusGpa => "young_modulus_gpa",
             Response::UcsMpa => "ucs_mpa",
             Response::BtsMpa => "bts_mpa",
+            Response::UscPlateauMpa => "usc_plateau_mpa",
         }
     }
 
@@ -137,6 +142,26 @@ impl Response {
             Response::YoungModulusGpa => Parameter::Alpha,
             Response::UcsMpa => Parameter::CompressiveScale,
             Response::BtsMpa => Parameter::TensileStrength,
+            // The plateau is the bonds on Fig. 10's branches (`demlab affine`): their limits.
+            Response::UscPlateauMpa => Parameter::LcsScale,
+        }
+    }
+
+    /// The test that measures this response.
+    pub fn test(self) -> TestKind {
+        match self {
+            Response::YoungModulusGpa | Response::UcsMpa => TestKind::Ucs,
+            Response::BtsMpa => TestKind::Bts,
+            Response::UscPlateauMpa => TestKind::Usc,
+        }
+    }
+
+    /// The command-line option that names the file of its test.
+    pub fn file_option(self) -> &'static str {
+        match self.test() {
+            TestKind::Bts => "--bts",
+            TestKind::Usc => "--usc",
+            _ => "--ucs",
         }
     }
 }
@@ -144,9 +169,11 @@ impl Response {
 /// What to calibrate and how.
 #[derive(Clone, Debug)]
 pub struct Setup {
-    /// The material's UCS file (modulus and compressive strength) and BTS file.
+    /// The material's UCS file (modulus and compressive strength), BTS file and uniaxial
+    /// strain (USC) file.
     pub ucs: Option<Specimen>,
     pub bts: Option<Specimen>,
+    pub usc: Option<Specimen>,
     /// (response, target value in its unit).
     pub targets: Vec<(Response, f64)>,
     pub parameters: Vec<Parameter>,
@@ -159,6 +186,16 @@ pub struct Setup {
     pub max_iterations: usize,
     /// The cache of runs (a calibration resumes from it).
     pub cache: Option<PathBuf>,
+}
+
+impl Setup {
+    /// The file the start values are read from: the UCS's, else the BTS's, else the USC's.
+    pub fn reference(&self) -> Option<&Specimen> {
+        self.ucs
+            .as_ref()
+            .or(self.bts.as_ref())
+            .or(self.usc.as_ref())
+    }
 }
 
 /// Bad setups and runs that fail.
@@ -261,6 +298,9 @@ struct RunResult {
     peak_mpa: f64,
     young_modulus_gpa: Option<f64>,
     alpha: f64,
+    /// A cache written before USC targets existed has no such field.
+    #[serde(default)]
+    usc_plateau_mpa: Option<f64>,
 }
 
 impl From<&Summary> for RunResult {
@@ -269,6 +309,7 @@ impl From<&Summary> for RunResult {
             peak_mpa: s.peak_stress_mpa,
             young_modulus_gpa: s.young_modulus_gpa,
             alpha: s.alpha,
+            usc_plateau_mpa: s.usc_plateau_mpa,
         }
     }
 }
@@ -376,29 +417,17 @@ impl Problem<'_> {
         let s = &self.setup;
         match test {
             TestKind::Bts => s.bts.as_ref().expect("a BTS file for a BTS target"),
+            TestKind::Usc => s.usc.as_ref().expect("a USC file for a USC target"),
             _ => s.ucs.as_ref().expect("a UCS file for a UCS target"),
         }
     }
 
+    /// The tests the targets need, each once.
     fn tests(&self) -> Vec<TestKind> {
-        let mut t = Vec::new();
-        if self
-            .setup
-            .targets
-            .iter()
-            .any(|(r, _)| *r != Response::BtsMpa)
-        {
-            t.push(TestKind::Ucs);
-        }
-        if self
-            .setup
-            .targets
-            .iter()
-            .any(|(r, _)| *r == Response::BtsMpa)
-        {
-            t.push(TestKind::Bts);
-        }
-        t
+        [TestKind::Ucs, TestKind::Bts, TestKind::Usc]
+            .into_iter()
+            .filter(|&t| self.setup.targets.iter().any(|(r, _)| r.test() == t))
+            .collect()
     }
 
     /// The responses at each of several parameter points, running what the cache lacks in
@@ -491,6 +520,7 @@ impl Problem<'_> {
                         Response::YoungModulusGpa => mean(TestKind::Ucs, &|x| x.young_modulus_gpa),
                         Response::UcsMpa => mean(TestKind::Ucs, &|x| Some(x.peak_mpa)),
                         Response::BtsMpa => mean(TestKind::Bts, &|x| Some(x.peak_mpa)),
+                        Response::UscPlateauMpa => mean(TestKind::Usc, &|x| x.usc_plateau_mpa),
                     })
                     .collect()
             })
@@ -606,7 +636,7 @@ fn norm(v: &[f64]) -> f64 {
 /// The calibration's sphere count: the setup's, else the smaller file's.
 fn spheres_of(setup: &Setup) -> usize {
     setup.spheres.unwrap_or_else(|| {
-        [&setup.ucs, &setup.bts]
+        [&setup.ucs, &setup.bts, &setup.usc]
             .iter()
             .filter_map(|s| s.as_ref().map(|s| s.file.packing.spheres))
             .min()
@@ -628,9 +658,10 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
                 r.key()
             ));
         }
-        let (file, kind) = match r {
-            Response::BtsMpa => (&setup.bts, "--bts"),
-            _ => (&setup.ucs, "--ucs"),
+        let (file, kind) = match r.test() {
+            TestKind::Bts => (&setup.bts, r.file_option()),
+            TestKind::Usc => (&setup.usc, r.file_option()),
+            _ => (&setup.ucs, r.file_option()),
         };
         if file.is_none() {
             return bad(format!(
@@ -652,25 +683,29 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
     if seen.len() != setup.parameters.len() {
         return bad("a parameter is listed twice in --fit".into());
     }
-    if let (Some(u), Some(b)) = (&setup.ucs, &setup.bts) {
-        if u.test() != TestKind::Ucs {
+    let files = [
+        (&setup.ucs, TestKind::Ucs, "--ucs"),
+        (&setup.bts, TestKind::Bts, "--bts"),
+        (&setup.usc, TestKind::Usc, "--usc"),
+    ];
+    for (file, kind, option) in files {
+        if let Some(f) = file
+            && f.test() != kind
+        {
             return bad(format!(
-                "{}: --ucs needs a UCS file, this is a {}",
-                u.origin,
-                u.test().label()
+                "{}: {option} needs a {} file, this is a {}",
+                f.origin,
+                kind.label(),
+                f.test().label()
             ));
         }
-        if b.test() != TestKind::Bts {
-            return bad(format!(
-                "{}: --bts needs a BTS file, this is a {}",
-                b.origin,
-                b.test().label()
-            ));
-        }
-        if !same_material(u, b) {
+    }
+    let given: Vec<&Specimen> = files.iter().filter_map(|(f, ..)| f.as_ref()).collect();
+    for pair in given.windows(2) {
+        if !same_material(pair[0], pair[1]) {
             return bad(format!(
                 "{} and {} are of different materials (density, E0, ν, σ_t, τ_f, μ1, μ2 differ)",
-                u.origin, b.origin
+                pair[0].origin, pair[1].origin
             ));
         }
     }
@@ -717,7 +752,7 @@ pub fn calibrate(
     check(setup)?;
     let spheres = spheres_of(setup);
     // α's start on a file that takes Eq. 22: its value on the first packing at this count.
-    let packing_alpha = match setup.ucs.as_ref().or(setup.bts.as_ref()) {
+    let packing_alpha = match setup.reference() {
         Some(spec) if setup.parameters.contains(&Parameter::Alpha) => {
             let req = spec.pack_request(setup.spheres, None);
             let (packing, _) = crate::packing::pack_cached(&req)
@@ -731,7 +766,7 @@ pub fn calibrate(
         cache: Cache::open(setup.cache.as_deref())?,
         packing_alpha,
     };
-    let reference = setup.ucs.as_ref().or(setup.bts.as_ref()).expect("checked");
+    let reference = setup.reference().expect("checked");
     let start: Vec<f64> = setup
         .parameters
         .iter()

@@ -9,6 +9,9 @@ pub struct Summary {
     pub strain_at_peak: f64,
     pub young_modulus_gpa: Option<f64>,
     pub poisson_ratio: Option<f64>,
+    /// USC: the mean differential stress (axial − lateral) over 2–5 % axial strain, Fig. 13's
+    /// plateau [MPa]; `None` for the other tests or a run that stopped before 5 %.
+    pub usc_plateau_mpa: Option<f64>,
     pub broken_bonds_tension: usize,
     pub broken_bonds_shear: usize,
     pub bonds: usize,

@@ -154,6 +154,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
         Quantity::PeakStressMpa => Some(summary.peak_stress_mpa),
         Quantity::YoungModulusGpa => summary.young_modulus_gpa,
         Quantity::PoissonRatio => summary.poisson_ratio,
+        Quantity::UscPlateauMpa => summary.usc_plateau_mpa,
     };
     let row = |quantity: Quantity, experiment: Option<f64>, paper_dem: Option<f64>| {
         let demlab = measured(quantity);

@@ -11,9 +11,10 @@ pub mod live;
 
 pub use alpha::Calibration;
 
-use crate::input::{AlphaMode, Specimen, SpecimenError};
+use crate::input::{AlphaMode, Specimen, SpecimenError, TestKind};
 use crate::lab::{
-    AnyRig, OrientationBin, Rig, Sample, Summary, orientation_study, rigs, secant_elastic,
+    AnyRig, OrientationBin, Rig, Sample, Summary, USC_PLATEAU_STRAINS, differential_plateau_mpa,
+    orientation_study, rigs, secant_elastic,
 };
 use crate::output::checkpoint::Checkpoint;
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
@@ -487,6 +488,9 @@ impl Session {
             strain_at_peak: peak.axial_strain,
             young_modulus_gpa: e.map(|v| v / 1e9),
             poisson_ratio: nu,
+            usc_plateau_mpa: (kind == TestKind::Usc)
+                .then(|| differential_plateau_mpa(&self.samples, USC_PLATEAU_STRAINS))
+                .flatten(),
             broken_bonds_tension: bt,
             broken_bonds_shear: bs,
             bonds: w.bonds().len(),

@@ -28,8 +28,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw a saved frame (`demlab run --frame F.json`) as PNG, from any camera.
     Render(RenderArgs),
-    /// Fit a material's micro parameters (α, σ_t, τ_f, LCS) to its measured modulus, UCS and
-    /// BTS, and write calibrated specimen files.
+    /// Fit a material's micro parameters (α, σ_t, τ_f, LCS) to its measured modulus, UCS, BTS
+    /// and USC plateau, and write calibrated specimen files.
     Calibrate(CalibrateArgs),
     /// The uniform-strain (affine) estimate of a USC: the specimen's bond law on an isotropic
     /// fabric with its packing's bond density, no particle relaxing.
@@ -139,13 +139,17 @@ pub struct CalibrateArgs {
     /// The material's Brazilian specimen file (tensile strength).
     #[arg(long)]
     pub bts: Option<PathBuf>,
-    /// A target, RESPONSE=VALUE: young_modulus_gpa, ucs_mpa or bts_mpa (default: the
-    /// experiment values the files carry).
+    /// The material's uniaxial strain (USC) specimen file (Fig. 13's plateau).
+    #[arg(long)]
+    pub usc: Option<PathBuf>,
+    /// A target, RESPONSE=VALUE: young_modulus_gpa, ucs_mpa, bts_mpa or usc_plateau_mpa
+    /// (default: the experiment values the files carry).
     #[arg(long = "target")]
     pub targets: Vec<String>,
     /// Parameters to fit, comma-separated: alpha, young_modulus, tensile_strength,
     /// shear_strength, lcs_scale, compressive_scale (default: one per target: alpha for the
-    /// modulus, compressive_scale for the UCS, tensile_strength for the BTS).
+    /// modulus, compressive_scale for the UCS, tensile_strength for the BTS, lcs_scale for
+    /// the USC plateau).
     #[arg(long, value_delimiter = ',')]
     pub fit: Vec<String>,
     /// Spheres per run: a number (at least 50), or `files` for each test at its file's count

@@ -12,9 +12,10 @@ use std::time::Instant;
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let ucs = args.ucs.as_ref().map(|p| Specimen::load(p)).transpose()?;
     let bts = args.bts.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    let usc = args.usc.as_ref().map(|p| Specimen::load(p)).transpose()?;
     anyhow::ensure!(
-        ucs.is_some() || bts.is_some(),
-        "give the material's --ucs file, its --bts file, or both"
+        ucs.is_some() || bts.is_some() || usc.is_some(),
+        "give the material's --ucs file, its --bts file, its --usc file, or several"
     );
     let mut targets: Vec<(Response, f64)> = Vec::new();
     for t in &args.targets {
@@ -42,6 +43,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             ),
             (Response::UcsMpa, experiment(&ucs, Quantity::PeakStressMpa)),
             (Response::BtsMpa, experiment(&bts, Quantity::PeakStressMpa)),
+            (
+                Response::UscPlateauMpa,
+                experiment(&usc, Quantity::UscPlateauMpa),
+            ),
         ] {
             if let Some(v) = v {
                 targets.push((r, v));
@@ -62,6 +67,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let setup = Setup {
         ucs: ucs.clone(),
         bts: bts.clone(),
+        usc: usc.clone(),
         targets,
         parameters,
         spheres: args.spheres.spheres(),
@@ -76,7 +82,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     println!(
         "calibrating {} on {} at {}, {} seeds: targets {}",
         names.join(", "),
-        [&args.ucs, &args.bts]
+        [&args.ucs, &args.bts, &args.usc]
             .iter()
             .filter_map(|p| p.as_ref().map(|p| p.display().to_string()))
             .collect::<Vec<_>>()
@@ -125,12 +131,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         },
         runs_made(&outcome)
     );
-    write_files(
-        &args,
-        ucs.as_ref().or(bts.as_ref()).expect("one file"),
-        &outcome,
-        secs,
-    )?;
+    write_files(&args, setup.reference().expect("one file"), &outcome, secs)?;
     Ok(())
 }
 

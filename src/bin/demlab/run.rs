@@ -174,6 +174,12 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         summary.steps,
         summary.wall_s
     );
+    if let Some(plateau) = summary.usc_plateau_mpa {
+        println!(
+            "{}: differential stress over 2-5 % strain (Fig. 13's plateau) {plateau:.2} MPa",
+            summary.specimen
+        );
+    }
     for line in report {
         println!("{line}");
     }
