@@ -65,9 +65,12 @@ pub fn orientation_study(world: &World, axis: DVec3, bins: usize) -> Vec<Orienta
 }
 
 /// Secant modulus and Poisson ratio between 20 % and 50 % of the peak on the loading branch
-/// before the peak. Returns (E [Pa], ν).
+/// before the peak. Returns (E [Pa], ν). None for a BTS (no axial stress–strain curve) and a
+/// USC: its wall holds the radial strain, so the axial curve's slope is the constrained
+/// modulus, not E, and its "peak" is the stress at the final compaction, whose 20–50 % lie
+/// on the plastic branches (a cement USC at 16,000 spheres gave "E" = 1.57 GPa, ν = 0.013).
 pub fn secant_elastic(samples: &[Sample], kind: TestKind, peak: f64) -> (Option<f64>, Option<f64>) {
-    if kind == TestKind::Bts || peak <= 0.0 {
+    if matches!(kind, TestKind::Bts | TestKind::Usc) || peak <= 0.0 {
         return (None, None);
     }
     let loading: Vec<&Sample> = samples.iter().filter(|s| s.axial_strain > 0.0).collect();
@@ -173,6 +176,7 @@ mod tests {
         assert!((nu.unwrap() - 0.2).abs() < 1e-9, "{nu:?}");
         // No modulus for a Brazilian test, nor before any loading.
         assert_eq!(secant_elastic(&samples, TestKind::Bts, 17.0), (None, None));
+        assert_eq!(secant_elastic(&samples, TestKind::Usc, 17.0), (None, None));
         assert_eq!(secant_elastic(&[], TestKind::Ucs, 0.0), (None, None));
     }
 
