@@ -203,9 +203,32 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
         );
         assert!((0.85..=1.03).contains(&axial), "at {e}: {axial}");
     }
+    // Elastic: the summary's constrained modulus and K0 against the closed forms of uniform
+    // strain at this bond density (M = E(1 − ν)/((1 + ν)(1 − 2ν)), K0 = ν/(1 − ν)). Measured:
+    // M 0.93 of uniform strain's here (1,200 spheres), 0.96 at 4,000 and 0.95 at 16,000; K0
+    // 0.103, 0.126 and 0.14 against 0.152 (the packing relaxes laterally; the wall leans on
+    // the skin).
+    let sum = s.summary();
+    let (e, nu) = demlab::lab::affine::elastic_closed_form(&spec.law, c);
+    let m_uniform = demlab::lab::affine::constrained_modulus(e, nu) / 1e9;
+    let m = sum.constrained_modulus_gpa.unwrap();
+    let k0 = sum.lateral_stress_ratio.unwrap();
+    eprintln!(
+        "USC elastic: M {m:.3} GPa against {m_uniform:.3}, K0 {k0:.3} against {:.3}",
+        nu / (1.0 - nu)
+    );
+    assert!(
+        (0.85..=1.03).contains(&(m / m_uniform)),
+        "M {m} / {m_uniform}"
+    );
+    assert!((0.05..=nu / (1.0 - nu)).contains(&k0), "K0 {k0}");
+    assert_eq!(
+        sum.young_modulus_gpa, None,
+        "a USC has no Young modulus to show"
+    );
     // The hardening comes with new contacts: pores close and spheres that were never bonded
     // (farther apart than β) touch: none at 1 %, over 1 % of the bond count at 12 %.
-    let bonds = s.summary().bonds;
+    let bonds = sum.bonds;
     assert!(
         10 * a.contacts < last.contacts && 100 * last.contacts > bonds,
         "contacts {} at 1 %, {} at the end, {bonds} bonds",

@@ -268,12 +268,25 @@ pub fn elastic_closed_form(law: &LawParams, bond_density: f64) -> (f64, f64) {
     (e, (1.0 - l) / (4.0 + l))
 }
 
+/// The constrained (oedometric) modulus of an isotropic elastic solid, M = E(1 − ν)/((1 + ν)(1 − 2ν)):
+/// the slope of a USC's elastic branch (Fig. 12) [the unit of `e`].
+pub fn constrained_modulus(e: f64, nu: f64) -> f64 {
+    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn cement() -> LawParams {
         crate::input::default_specimen().law
+    }
+
+    #[test]
+    fn the_constrained_modulus_is_the_elastic_solids() {
+        // ν = 0.2: M = E·0.8/(1.2·0.6) = 10/9·E; ν = 0: M = E.
+        assert!((constrained_modulus(9.0, 0.2) - 10.0).abs() < 1e-12);
+        assert_eq!(constrained_modulus(3.0, 0.0), 3.0);
     }
 
     #[test]

@@ -122,6 +122,49 @@ pub fn axial_ratio(bins: &[OrientationBin], axial_stress_mpa: f64) -> Option<f64
 /// The bins the recordings, the desktop lab and `--orientation` use: nine of 10°.
 pub const ORIENTATION_BINS: usize = 9;
 
+/// A USC's elastic figures, measured on its loading curve (a wall that holds the radial
+/// strain has no Young modulus to show, `secant_elastic`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstrainedElastic {
+    /// The constrained (oedometric) modulus M = Δσ_ax/Δε_ax [Pa].
+    pub modulus: f64,
+    /// K0 = Δσ_lat/Δσ_ax, the lateral stress the wall carries per axial stress.
+    pub lateral_stress_ratio: f64,
+}
+
+/// The secant constrained modulus and K0 of a USC between the axial strains `strains` (values
+/// interpolated between the samples on each side). Under uniform strain no bond leaves Fig. 10's
+/// elastic line before ε_ax = LCS1/E0 (the bonds along the axis are the most compressed ones),
+/// so the summary takes ¼ to ½ of that: elastic, and past the start of the loading, whose
+/// first samples carry the platen's seating and the waves of the start. `None` if the run did
+/// not reach the window's end.
+pub fn constrained_elastic(samples: &[Sample], strains: (f64, f64)) -> Option<ConstrainedElastic> {
+    let at = |e: f64| -> Option<(f64, f64)> {
+        let k = samples.iter().position(|s| s.axial_strain >= e)?;
+        let b = &samples[k];
+        let Some(a) = k.checked_sub(1).map(|j| &samples[j]) else {
+            return Some((b.axial_stress_mpa, b.lateral_stress_mpa));
+        };
+        let span = b.axial_strain - a.axial_strain;
+        let t = if span > 0.0 {
+            (e - a.axial_strain) / span
+        } else {
+            1.0
+        };
+        let lerp = |x: f64, y: f64| x + t * (y - x);
+        Some((
+            lerp(a.axial_stress_mpa, b.axial_stress_mpa),
+            lerp(a.lateral_stress_mpa, b.lateral_stress_mpa),
+        ))
+    };
+    let (lo, hi) = strains;
+    let ((ax0, lat0), (ax1, lat1)) = (at(lo)?, at(hi)?);
+    (hi > lo && ax1 > ax0).then(|| ConstrainedElastic {
+        modulus: (ax1 - ax0) * 1e6 / (hi - lo),
+        lateral_stress_ratio: (lat1 - lat0) / (ax1 - ax0),
+    })
+}
+
 /// The axial strains over which a USC's differential stress is averaged: Fig. 13's "flat
 /// part" after the limit stress of about 10 MPa (§10.1.1), before the hardening branch.
 pub const USC_PLATEAU_STRAINS: (f64, f64) = (0.02, 0.05);
@@ -214,6 +257,27 @@ mod tests {
         assert_eq!(axial_ratio(&bins, 0.0), None);
         assert_eq!(axial_ratio(&[], 10.0), None);
     }
+    #[test]
+    fn the_constrained_modulus_and_k0_are_the_secants_of_the_elastic_window() {
+        // σ_ax = 5 GPa·ε and σ_lat = 0.25·σ_ax, sampled every 0.03 % (off the window's ends):
+        // M = 5 GPa and K0 = 0.25 by interpolation; a curve that stops inside has none.
+        let samples: Vec<Sample> = (0..20)
+            .map(|k| {
+                let e = k as f64 * 0.0003;
+                Sample {
+                    axial_strain: e,
+                    axial_stress_mpa: 5000.0 * e,
+                    lateral_stress_mpa: 1250.0 * e,
+                    ..Sample::default()
+                }
+            })
+            .collect();
+        let c = constrained_elastic(&samples, (0.0005, 0.0011)).unwrap();
+        assert!((c.modulus / 5e9 - 1.0).abs() < 1e-9, "{c:?}");
+        assert!((c.lateral_stress_ratio - 0.25).abs() < 1e-9, "{c:?}");
+        assert_eq!(constrained_elastic(&samples[..3], (0.0005, 0.0011)), None);
+    }
+
     #[test]
     fn the_usc_plateau_is_the_mean_differential_stress_over_its_strains() {
         // σ_ax = 10 + 100·ε, σ_lat = 2 + 20·ε every 0.1 % (at 0.05 %, 0.15 %, … 5.95 %): the

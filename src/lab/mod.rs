@@ -26,8 +26,9 @@ pub mod summary;
 pub mod validate;
 
 pub use analysis::{
-    BranchCensus, ORIENTATION_BINS, OrientationBin, USC_PLATEAU_STRAINS, axial_ratio,
-    branch_census, differential_plateau_mpa, orientation_study, secant_elastic,
+    BranchCensus, ConstrainedElastic, ORIENTATION_BINS, OrientationBin, USC_PLATEAU_STRAINS,
+    axial_ratio, branch_census, constrained_elastic, differential_plateau_mpa, orientation_study,
+    secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
 pub use programme::{Peak, Programme, Stage};

@@ -12,6 +12,11 @@ pub struct Summary {
     /// USC: the mean differential stress (axial − lateral) over 2–5 % axial strain, Fig. 13's
     /// plateau [MPa]; `None` for the other tests or a run that stopped before 5 %.
     pub usc_plateau_mpa: Option<f64>,
+    /// USC: the secant constrained modulus Δσ_ax/Δε_ax between ¼ and ½ of LCS1/E0 axial strain,
+    /// the elastic part of Fig. 12 [GPa] (`lab::analysis::constrained_elastic`).
+    pub constrained_modulus_gpa: Option<f64>,
+    /// USC: K0 = Δσ_lat/Δσ_ax over the same strains (ν/(1 − ν) for an elastic continuum).
+    pub lateral_stress_ratio: Option<f64>,
     pub broken_bonds_tension: usize,
     pub broken_bonds_shear: usize,
     pub bonds: usize,

@@ -13,8 +13,8 @@ pub use alpha::Calibration;
 
 use crate::input::{AlphaMode, Specimen, SpecimenError, TestKind};
 use crate::lab::{
-    AnyRig, OrientationBin, Rig, Sample, Summary, USC_PLATEAU_STRAINS, differential_plateau_mpa,
-    orientation_study, rigs, secant_elastic,
+    AnyRig, OrientationBin, Rig, Sample, Summary, USC_PLATEAU_STRAINS, constrained_elastic,
+    differential_plateau_mpa, orientation_study, rigs, secant_elastic,
 };
 use crate::output::checkpoint::Checkpoint;
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
@@ -479,6 +479,15 @@ impl Session {
         let kind = self.specimen.test();
         let peak = self.rig.peak();
         let (e, nu) = secant_elastic(&self.samples, kind, peak.stress_mpa);
+        let usc = kind == TestKind::Usc;
+        // The elastic window of a USC: ¼ to ½ of the strain at which the axial bonds reach LCS1.
+        let elastic_limit =
+            self.specimen.law.limit_compressive_stress[0] / self.specimen.law.young_modulus;
+        let constrained = usc
+            .then(|| {
+                constrained_elastic(&self.samples, (0.25 * elastic_limit, 0.5 * elastic_limit))
+            })
+            .flatten();
         let w = &self.world;
         let (bt, bs) = w.bonds().broken_counts();
         Summary {
@@ -488,9 +497,11 @@ impl Session {
             strain_at_peak: peak.axial_strain,
             young_modulus_gpa: e.map(|v| v / 1e9),
             poisson_ratio: nu,
-            usc_plateau_mpa: (kind == TestKind::Usc)
+            usc_plateau_mpa: usc
                 .then(|| differential_plateau_mpa(&self.samples, USC_PLATEAU_STRAINS))
                 .flatten(),
+            constrained_modulus_gpa: constrained.map(|c| c.modulus / 1e9),
+            lateral_stress_ratio: constrained.map(|c| c.lateral_stress_ratio),
             broken_bonds_tension: bt,
             broken_bonds_shear: bs,
             bonds: w.bonds().len(),

@@ -102,10 +102,11 @@ pub fn affine(args: AffineArgs) -> Result<()> {
     );
     println!("bond density   c = sum(A d0)/V = {c:.4}");
     println!(
-        "elastic        E = {:.3} GPa ({:.3} E0), nu = {nu:.3}, K0 = {:.3} (affine closed form)",
+        "elastic        E = {:.3} GPa ({:.3} E0), nu = {nu:.3}, K0 = {:.3}, constrained M = {:.3} GPa (affine closed form)",
         e / 1e9,
         e / law.young_modulus,
-        nu / (1.0 - nu)
+        nu / (1.0 - nu),
+        demlab::lab::affine::constrained_modulus(e, nu) / 1e9
     );
     for target in [0.002, 0.005, 0.01, 0.02, 0.05, 0.12] {
         let Some(p) = curve

@@ -174,6 +174,15 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         summary.steps,
         summary.wall_s
     );
+    if let (Some(m), Some(k0)) = (
+        summary.constrained_modulus_gpa,
+        summary.lateral_stress_ratio,
+    ) {
+        println!(
+            "{}: elastic, constrained modulus M {m:.3} GPa, K0 {k0:.3} (secants over 1/4-1/2 of LCS1/E0 axial strain)",
+            summary.specimen
+        );
+    }
     if let Some(plateau) = summary.usc_plateau_mpa {
         println!(
             "{}: differential stress over 2-5 % strain (Fig. 13's plateau) {plateau:.2} MPa",
