@@ -13,7 +13,7 @@ pub use schema::{
     MaterialSpec, ModelSpec, PackingSpec, PlatenDrive, PlatenEnds, Quantity, ReferenceSpec, Shape,
     SpecimenFile, TestKind,
 };
-pub use specimen::{AlphaMode, Specimen, SpecimenError, lcs_at_confinement};
+pub use specimen::{AlphaMode, SPHERE_RANGE, Specimen, SpecimenError, lcs_at_confinement};
 pub use units::{PSI, PressureUnit};
 
 /// The specimen `demlab` runs with no arguments, and the tests' reference material: the cement

@@ -459,7 +459,6 @@ fn check_geometry(c: &Checker, file: &SpecimenFile) -> Result<Envelope, Specimen
     })
 }
 
-/// `[packing]`: the count, the radius ratio, the solid fraction and the overlap below β.
 /// `[[reference]]`: each quantity one the file's test measures (a BTS has no modulus, only a
 /// USC has Fig. 13's plateau), the values positive.
 fn check_references(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
@@ -485,13 +484,21 @@ fn check_references(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenErro
     Ok(())
 }
 
+/// The sphere counts a packing may have (`packing.spheres`, and a validation's scaled counts).
+pub const SPHERE_RANGE: std::ops::RangeInclusive<usize> = 50..=5_000_000;
+
+/// `[packing]`: the count, the radius ratio, the solid fraction and the overlap below β.
 fn check_packing(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
     let p = &file.packing;
-    if p.spheres < 50 || p.spheres > 5_000_000 {
+    if !SPHERE_RANGE.contains(&p.spheres) {
         return Err(c.bad(
             "packing.spheres",
             p.spheres.to_string(),
-            "must be between 50 and 5000000",
+            &format!(
+                "must be between {} and {}",
+                SPHERE_RANGE.start(),
+                SPHERE_RANGE.end()
+            ),
         ));
     }
     c.section(

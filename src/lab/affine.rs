@@ -306,7 +306,7 @@ mod tests {
         let law = cement().elastic();
         let c = 4.5;
         let (e, nu) = elastic_closed_form(&law, c);
-        let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        let m = constrained_modulus(e, nu);
         let mut net = AffineNetwork::isotropic(law, c, 4000);
         let curve = net.uniaxial_strain(1e-3, 10);
         let last = curve.last().unwrap();

@@ -155,16 +155,14 @@ impl Response {
             Response::UscPlateauMpa => TestKind::Usc,
         }
     }
-
-    /// The command-line option that names the file of its test.
-    pub fn file_option(self) -> &'static str {
-        match self.test() {
-            TestKind::Bts => "--bts",
-            TestKind::Usc => "--usc",
-            _ => "--ucs",
-        }
-    }
 }
+
+/// The tests a calibration runs, each with the command-line option that names its file.
+const TESTS: [(TestKind, &str); 3] = [
+    (TestKind::Ucs, "--ucs"),
+    (TestKind::Bts, "--bts"),
+    (TestKind::Usc, "--usc"),
+];
 
 /// What to calibrate and how.
 #[derive(Clone, Debug)]
@@ -189,12 +187,18 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// The file of a test (`Ucs`, `Bts` or `Usc`).
+    pub fn file(&self, test: TestKind) -> Option<&Specimen> {
+        match test {
+            TestKind::Bts => self.bts.as_ref(),
+            TestKind::Usc => self.usc.as_ref(),
+            _ => self.ucs.as_ref(),
+        }
+    }
+
     /// The file the start values are read from: the UCS's, else the BTS's, else the USC's.
     pub fn reference(&self) -> Option<&Specimen> {
-        self.ucs
-            .as_ref()
-            .or(self.bts.as_ref())
-            .or(self.usc.as_ref())
+        TESTS.iter().find_map(|&(t, _)| self.file(t))
     }
 }
 
@@ -414,18 +418,16 @@ struct Problem<'a> {
 
 impl Problem<'_> {
     fn spec_of(&self, test: TestKind) -> &Specimen {
-        let s = &self.setup;
-        match test {
-            TestKind::Bts => s.bts.as_ref().expect("a BTS file for a BTS target"),
-            TestKind::Usc => s.usc.as_ref().expect("a USC file for a USC target"),
-            _ => s.ucs.as_ref().expect("a UCS file for a UCS target"),
-        }
+        self.setup
+            .file(test)
+            .expect("checked: a file for every target's test")
     }
 
     /// The tests the targets need, each once.
     fn tests(&self) -> Vec<TestKind> {
-        [TestKind::Ucs, TestKind::Bts, TestKind::Usc]
+        TESTS
             .into_iter()
+            .map(|(t, _)| t)
             .filter(|&t| self.setup.targets.iter().any(|(r, _)| r.test() == t))
             .collect()
     }
@@ -636,9 +638,9 @@ fn norm(v: &[f64]) -> f64 {
 /// The calibration's sphere count: the setup's, else the smaller file's.
 fn spheres_of(setup: &Setup) -> usize {
     setup.spheres.unwrap_or_else(|| {
-        [&setup.ucs, &setup.bts, &setup.usc]
+        TESTS
             .iter()
-            .filter_map(|s| s.as_ref().map(|s| s.file.packing.spheres))
+            .filter_map(|&(t, _)| setup.file(t).map(|s| s.file.packing.spheres))
             .min()
             .unwrap_or(0)
     })
@@ -658,14 +660,13 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
                 r.key()
             ));
         }
-        let (file, kind) = match r.test() {
-            TestKind::Bts => (&setup.bts, r.file_option()),
-            TestKind::Usc => (&setup.usc, r.file_option()),
-            _ => (&setup.ucs, r.file_option()),
-        };
-        if file.is_none() {
+        if setup.file(r.test()).is_none() {
+            let option = TESTS
+                .iter()
+                .find(|(t, _)| *t == r.test())
+                .map_or("", |t| t.1);
             return bad(format!(
-                "the target {} needs a {kind} specimen file",
+                "the target {} needs a {option} specimen file",
                 r.key()
             ));
         }
@@ -683,13 +684,8 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
     if seen.len() != setup.parameters.len() {
         return bad("a parameter is listed twice in --fit".into());
     }
-    let files = [
-        (&setup.ucs, TestKind::Ucs, "--ucs"),
-        (&setup.bts, TestKind::Bts, "--bts"),
-        (&setup.usc, TestKind::Usc, "--usc"),
-    ];
-    for (file, kind, option) in files {
-        if let Some(f) = file
+    for (kind, option) in TESTS {
+        if let Some(f) = setup.file(kind)
             && f.test() != kind
         {
             return bad(format!(
@@ -700,7 +696,7 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
             ));
         }
     }
-    let given: Vec<&Specimen> = files.iter().filter_map(|(f, ..)| f.as_ref()).collect();
+    let given: Vec<&Specimen> = TESTS.iter().filter_map(|&(t, _)| setup.file(t)).collect();
     for pair in given.windows(2) {
         if !same_material(pair[0], pair[1]) {
             return bad(format!(

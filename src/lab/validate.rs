@@ -1,7 +1,7 @@
 //! `demlab validate`: run the paper's tests and compare with its reported values.
 
 use super::Summary;
-use crate::input::{AlphaMode, Quantity, Specimen, SpecimenError};
+use crate::input::{AlphaMode, Quantity, SPHERE_RANGE, Specimen, SpecimenError};
 use crate::session::{Progress, RunOptions, Session, SessionError};
 use std::path::Path;
 
@@ -26,9 +26,6 @@ pub const PAPER_TESTS: &[&str] = &[
 
 /// Sphere count of `--quick` runs.
 pub const QUICK_SPHERES: usize = 2000;
-
-/// The sphere counts a packing may have (`packing.spheres`' range).
-pub const SPHERE_RANGE: std::ops::RangeInclusive<usize> = 50..=5_000_000;
 
 /// How many spheres each test of a validation runs with.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -128,7 +128,10 @@ pub fn affine(args: AffineArgs) -> Result<()> {
     }
     let band: Vec<f64> = curve
         .iter()
-        .filter(|p| (0.02..=0.05).contains(&p.axial_strain))
+        .filter(|p| {
+            let (lo, hi) = demlab::lab::USC_PLATEAU_STRAINS;
+            (lo..=hi).contains(&p.axial_strain)
+        })
         .map(|p| p.differential_stress_mpa())
         .collect();
     if !band.is_empty() {
