@@ -10,7 +10,8 @@
 //! - [`packing`]: dense sphere packings of the specimens;
 //! - [`input`]: specimen files, their checks and units;
 //! - [`lab`]: the test rigs, their measurements, the validation against the paper;
-//! - [`session`]: one run of one test, on the caller's thread or its own;
+//! - [`session`]: one run of one test, on the caller's thread or its own, and its checkpoints;
+//! - [`study`]: what runs many sessions: the validation against the paper, the calibration;
 //! - [`output`]: CSV, summaries, frames, renders, plots and recordings.
 //!
 //! The `demlab` command line (`src/bin/demlab`) and the desktop lab (`ui/`) are faces over
@@ -21,5 +22,7 @@ pub mod lab;
 pub mod model;
 pub mod output;
 pub mod packing;
+mod registry;
 pub mod session;
 pub mod solver;
+pub mod study;

@@ -2,8 +2,8 @@
 //! values, a calibration started from the files' values finds those values again.
 
 use demlab::input::Specimen;
-use demlab::lab::calibrate::{Parameter, Response, Setup, apply, calibrate};
-use demlab::lab::validate::run_to_end;
+use demlab::study::calibrate::{Parameter, Response, Setup, apply, calibrate};
+use demlab::study::validate::run_to_end;
 use std::path::Path;
 
 const SPHERES: usize = 400;

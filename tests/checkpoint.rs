@@ -5,8 +5,8 @@
 
 use demlab::input::Specimen;
 use demlab::lab::{Rig, Stage};
-use demlab::output::checkpoint;
 use demlab::output::csv::sample_row;
+use demlab::session::checkpoint;
 use demlab::session::{Progress, RunOptions, Session};
 use std::path::{Path, PathBuf};
 

@@ -5,38 +5,56 @@ use super::units::PSI;
 use crate::model::{DampingReading, FailureCriterion, HydrostaticStage, PlasticShear};
 use serde::{Deserialize, Serialize};
 
-/// The laboratory test a specimen file describes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TestKind {
-    /// Uniaxial compressive strength: platens, optional jacket pressure (§10.1.1).
-    #[serde(alias = "UCS")]
-    Ucs,
-    /// Hydrostatic confinement, then axial loading at constant confinement (§10.1.1).
-    Triaxial,
-    /// Uniaxial strain compaction: a rigid smooth wall prevents radial strain (§10.1.2).
-    #[serde(alias = "USC")]
-    Usc,
-    /// Brazilian tensile strength: a disc loaded across a diameter (§10.1.3).
-    #[serde(alias = "BTS")]
-    Bts,
-}
-
-impl TestKind {
-    pub fn label(self) -> &'static str {
-        match self {
-            TestKind::Ucs => "UCS",
-            TestKind::Triaxial => "triaxial",
-            TestKind::Usc => "USC",
-            TestKind::Bts => "BTS",
+/// Makes [`TestKind`] from the registry's list (`crate::registry`): one variant a test, its
+/// keyword and aliases in the files, its label, its shape and the quantities it measures.
+macro_rules! test_kinds {
+    ($( $rig_variant:ident($module:ident::$rig:ident) {
+        $( $(#[$doc:meta])* $kind:ident $keyword:literal [$($alias:literal),*] $label:literal
+           $shape:ident confinement: $confinable:literal [$($quantity:ident),*] ),+ $(,)?
+    } );+ $(;)?) => {
+        /// The laboratory test a specimen file describes (the registry's list,
+        /// `crate::registry`).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
+        pub enum TestKind {
+            $($( $(#[$doc])* #[serde(rename = $keyword $(, alias = $alias)*)] $kind, )+)+
         }
-    }
 
-    /// Whether the test can take a confining pressure (UCS and triaxial: a jacket or a cell).
-    pub fn takes_confinement(self) -> bool {
-        matches!(self, TestKind::Ucs | TestKind::Triaxial)
-    }
+        impl TestKind {
+            /// Every test, in the registry's order.
+            pub const ALL: &[TestKind] = &[$($(TestKind::$kind,)+)+];
+
+            /// The test's name in reports ("UCS", "BTS", …).
+            pub fn label(self) -> &'static str {
+                match self { $($(TestKind::$kind => $label,)+)+ }
+            }
+
+            /// The keyword of a specimen file's `test`.
+            pub fn keyword(self) -> &'static str {
+                match self { $($(TestKind::$kind => $keyword,)+)+ }
+            }
+
+            /// The envelope the test's specimen has.
+            pub fn shape(self) -> Shape {
+                match self { $($(TestKind::$kind => Shape::$shape,)+)+ }
+            }
+
+            /// Whether the test can take a confining pressure (UCS and triaxial: a jacket or a
+            /// cell).
+            pub fn takes_confinement(self) -> bool {
+                match self { $($(TestKind::$kind => $confinable,)+)+ }
+            }
+
+            /// Whether the test measures `quantity` (every test its peak).
+            pub fn measures(self, quantity: Quantity) -> bool {
+                let own: &[Quantity] = match self {
+                    $($(TestKind::$kind => &[$(Quantity::$quantity),*],)+)+
+                };
+                quantity == Quantity::PeakStressMpa || own.contains(&quantity)
+            }
+        }
+    };
 }
+crate::registry::lab_tests!(test_kinds);
 
 /// Material parameters (the paper's Tables 2, 5, 6 and the DEM parameters of Tables 3–6).
 #[derive(Clone, Debug, Deserialize, Serialize)]

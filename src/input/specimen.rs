@@ -446,11 +446,15 @@ fn check_geometry(c: &Checker, file: &SpecimenFile) -> Result<Envelope, Specimen
             ));
         }
     };
-    if (file.test == TestKind::Bts) != (g.shape == Shape::Disc) {
+    if g.shape != file.test.shape() {
         return Err(c.bad(
             "geometry.shape",
             format!("{:?}", g.shape).to_lowercase(),
-            "a BTS test needs a \"disc\"; UCS, triaxial and USC need a \"cylinder\"",
+            &format!(
+                "a {} test needs a \"{}\"",
+                file.test.label(),
+                format!("{:?}", file.test.shape()).to_lowercase()
+            ),
         ));
     }
     Ok(Envelope {
@@ -459,16 +463,11 @@ fn check_geometry(c: &Checker, file: &SpecimenFile) -> Result<Envelope, Specimen
     })
 }
 
-/// `[[reference]]`: each quantity one the file's test measures (a BTS has no modulus, only a
-/// USC has Fig. 13's plateau), the values positive.
+/// `[[reference]]`: each quantity one the file's test measures (the registry's list: a BTS has
+/// no modulus, only a USC has Fig. 13's plateau), the values positive.
 fn check_references(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
     for (k, r) in file.reference.iter().enumerate() {
-        let applies = match r.quantity {
-            Quantity::PeakStressMpa => true,
-            Quantity::YoungModulusGpa | Quantity::PoissonRatio => file.test != TestKind::Bts,
-            Quantity::UscPlateauMpa => file.test == TestKind::Usc,
-        };
-        if !applies {
+        if !file.test.measures(r.quantity) {
             return Err(c.bad(
                 &format!("reference[{k}].quantity"),
                 r.quantity.key().to_string(),

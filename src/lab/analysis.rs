@@ -2,7 +2,6 @@
 //! the bond orientation study of §9 (Fig. 11).
 
 use super::sample::Sample;
-use crate::input::TestKind;
 use crate::solver::World;
 use glam::DVec3;
 
@@ -65,12 +64,13 @@ pub fn orientation_study(world: &World, axis: DVec3, bins: usize) -> Vec<Orienta
 }
 
 /// Secant modulus and Poisson ratio between 20 % and 50 % of the peak on the loading branch
-/// before the peak. Returns (E [Pa], ν). None for a BTS (no axial stress–strain curve) and a
-/// USC: its wall holds the radial strain, so the axial curve's slope is the constrained
+/// before the peak. Returns (E [Pa], ν); None before any loading. The rigs whose curve has a
+/// Young modulus ask for it (`Rig::summarise`): not a BTS (no axial stress–strain curve), nor
+/// a USC: its wall holds the radial strain, so the axial curve's slope is the constrained
 /// modulus, not E, and its "peak" is the stress at the final compaction, whose 20–50 % lie
 /// on the plastic branches (a cement USC at 16,000 spheres gave "E" = 1.57 GPa, ν = 0.013).
-pub fn secant_elastic(samples: &[Sample], kind: TestKind, peak: f64) -> (Option<f64>, Option<f64>) {
-    if matches!(kind, TestKind::Bts | TestKind::Usc) || peak <= 0.0 {
+pub fn secant_elastic(samples: &[Sample], peak: f64) -> (Option<f64>, Option<f64>) {
+    if peak <= 0.0 {
         return (None, None);
     }
     let loading: Vec<&Sample> = samples.iter().filter(|s| s.axial_strain > 0.0).collect();
@@ -214,13 +214,11 @@ mod tests {
     #[test]
     fn the_secant_of_a_linear_branch_is_its_modulus_and_poisson_ratio() {
         let samples = linear(3800.0, 0.2, 17.0);
-        let (e, nu) = secant_elastic(&samples, TestKind::Ucs, 17.0);
+        let (e, nu) = secant_elastic(&samples, 17.0);
         assert!((e.unwrap() - 3.8e9).abs() < 1e-6 * 3.8e9, "{e:?}");
         assert!((nu.unwrap() - 0.2).abs() < 1e-9, "{nu:?}");
-        // No modulus for a Brazilian test, nor before any loading.
-        assert_eq!(secant_elastic(&samples, TestKind::Bts, 17.0), (None, None));
-        assert_eq!(secant_elastic(&samples, TestKind::Usc, 17.0), (None, None));
-        assert_eq!(secant_elastic(&[], TestKind::Ucs, 0.0), (None, None));
+        // No modulus before any loading.
+        assert_eq!(secant_elastic(&[], 0.0), (None, None));
     }
 
     #[test]
@@ -232,7 +230,7 @@ mod tests {
             confinement_mpa: 5.0,
             ..s
         }));
-        let (e, nu) = secant_elastic(&samples, TestKind::Triaxial, 15.0);
+        let (e, nu) = secant_elastic(&samples, 15.0);
         assert!((e.unwrap() - 2.0e9).abs() < 1e-6 * 2.0e9);
         assert!((nu.unwrap() - 0.25).abs() < 1e-9);
     }

@@ -1,5 +1,5 @@
 //! The virtual laboratory of the paper's §10: rigs around a [`World`](crate::solver::World),
-//! the samples they measure, what the results mean, and the validation against the paper.
+//! the samples they measure and what the results mean.
 //!
 //! Conventions: the cylinder axis is z; the BTS disc lies in the x–y plane (thickness along z)
 //! and is loaded along y, so the splitting opens in x (Fig. 21). Stresses and strains are
@@ -9,21 +9,22 @@
 //!
 //! - [`rigs`]: one file per test behind the [`Rig`] trait;
 //! - [`platens`], [`confinement`], [`programme`]: what the rigs share;
+//! - [`profile`]: what each test shows (its stress, axes, view, curves), given by its rig;
 //! - [`sample`], [`summary`], [`analysis`]: what they report; [`affine`]: what the law alone
 //!   gives a USC under uniform strain, to measure the packing against;
-//! - [`validate`]: the paper's tests against its reported values; [`calibrate`]: micro
-//!   parameters from a material's measured modulus, UCS and BTS.
+//!
+//! The validation against the paper and the calibration run sessions, so they sit above
+//! them, in [`crate::study`].
 
 pub mod affine;
 pub mod analysis;
-pub mod calibrate;
 pub mod confinement;
 pub mod platens;
+pub mod profile;
 pub mod programme;
 pub mod rigs;
 pub mod sample;
 pub mod summary;
-pub mod validate;
 
 pub use analysis::{
     BranchCensus, ConstrainedElastic, ORIENTATION_BINS, OrientationBin, USC_PLATEAU_STRAINS,
@@ -31,7 +32,8 @@ pub use analysis::{
     secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
+pub use profile::{Curve, CurveGroup, TestProfile};
 pub use programme::{Peak, Programme, Stage};
-pub use rigs::{AnyRig, Rig};
+pub use rigs::{AnyRig, LabTest, Rig};
 pub use sample::Sample;
 pub use summary::Summary;

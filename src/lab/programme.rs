@@ -17,10 +17,13 @@ pub enum Stage {
     Done,
 }
 
-/// The highest test stress on the loading branch so far.
+/// The highest test stress on the loading branch so far (the test's stress and strain, as its
+/// profile measures them).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Peak {
     pub stress_mpa: f64,
+    /// The test's strain at the peak (the axial strain but for a test whose profile says
+    /// otherwise) [-].
     pub axial_strain: f64,
 }
 
@@ -91,11 +94,12 @@ impl Programme {
     /// strain limit or once the stress fell below `stop_below_peak_fraction` of the peak
     /// (beyond 1.2 × its strain, tests without cycles), start and end the unloading cycles.
     pub fn observe(&mut self, s: &Sample) {
-        let stress = s.test_stress_mpa(self.kind);
+        let profile = self.kind.profile();
+        let (stress, strain) = (profile.stress_mpa(s), profile.strain_of(s));
         if matches!(self.stage, Stage::Loading) && stress > self.peak.stress_mpa {
             self.peak = Peak {
                 stress_mpa: stress,
-                axial_strain: s.axial_strain,
+                axial_strain: strain,
             };
         }
         match self.stage {
@@ -103,11 +107,11 @@ impl Programme {
                 let past_peak = self.cycles.is_empty()
                     && self.peak.stress_mpa > 0.0
                     && stress < self.stop_fraction * self.peak.stress_mpa
-                    && s.axial_strain > 1.2 * self.peak.axial_strain;
-                if s.axial_strain >= self.max_axial_strain || past_peak {
+                    && strain > 1.2 * self.peak.axial_strain;
+                if strain >= self.max_axial_strain || past_peak {
                     self.stage = Stage::Done;
                 } else if let Some(c) = self.cycles.get(self.next_cycle)
-                    && s.axial_strain >= c.unload_at_axial_strain
+                    && strain >= c.unload_at_axial_strain
                 {
                     self.stage = Stage::Unloading;
                 }

@@ -2,8 +2,6 @@
 //! MPa, positive in compression; strains dimensionless, the radial strain negative when the
 //! specimen bulges.
 
-use crate::input::TestKind;
-
 /// One row of the time series.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
@@ -32,14 +30,5 @@ impl Sample {
     /// USC: axial minus lateral stress, the "differential stress" of Fig. 13 [MPa].
     pub fn differential_stress_mpa(&self) -> f64 {
         self.axial_stress_mpa - self.lateral_stress_mpa
-    }
-
-    /// The stress the test is about: σ_t for BTS, the axial stress otherwise [MPa].
-    pub fn test_stress_mpa(&self, kind: TestKind) -> f64 {
-        if kind == TestKind::Bts {
-            self.bts_stress_mpa
-        } else {
-            self.axial_stress_mpa
-        }
     }
 }

@@ -33,4 +33,8 @@ pub struct Summary {
     pub confinement_area_factor: f64,
     pub finished: bool,
     pub stopped_reason: Option<String>,
+    /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
+    /// a direct tension test's crack plane, say); written after the common ones.
+    #[serde(flatten)]
+    pub figures: std::collections::BTreeMap<String, f64>,
 }

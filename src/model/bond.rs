@@ -1,27 +1,13 @@
 //! One bond: its constants, its history and the full law of §5–§8 (normal, then shear, then
 //! the local viscous force).
 
+use super::geom::BondGeom;
 use super::normal::{
     linear_softening_damage, normal_law, secant_factor, tangent_at_plastic_compaction,
 };
 use super::params::{LawParams, PlasticShear};
 use super::shear::{coulomb_cap, shear_strength};
 use glam::DVec3;
-
-/// Constants of one bond, fixed when the bond is created (Eqs. 17, 21, 30). `repr(C)`: the
-/// vector bond pass loads four of them as four 32-byte rows.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[repr(C)]
-pub struct BondGeom {
-    /// d0: the equilibrium centre distance, the initial distance (Eq. 17) [m].
-    pub d0: f64,
-    /// Ā = α·π·r_c², the effective interface area (Eq. 21) [m²].
-    pub area: f64,
-    /// K_n0 = Ā·E0/d0, the initial normal stiffness (Eq. 30) [N/m].
-    pub kn: f64,
-    /// C_n, the local normal damping coefficient (Eqs. 27, 30) [N·s/m].
-    pub cn: f64,
-}
 
 /// Why a bond stopped being cohesive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]

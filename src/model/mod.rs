@@ -7,6 +7,7 @@
 //! force–displacement curves of Figs. 8 and 10.
 //!
 //! - [`params`]: material constants (Tables 2–6) and the readings the paper leaves open;
+//! - [`geom`]: the constants of one bond ([`BondGeom`]), apart from the laws that read them;
 //! - [`pair`]: interface constants from two spheres (Eqs. 21, 27–30), run once per interface;
 //! - [`normal`]: tension damage (§7) and the compressive envelope of Fig. 10 (§8);
 //! - [`shear`]: shear strength (Eq. 42), Coulomb friction (Eq. 45), objective rotation;
@@ -24,6 +25,7 @@
 
 pub mod bond;
 pub mod contact;
+pub mod geom;
 pub mod normal;
 pub mod pair;
 pub mod params;
@@ -31,10 +33,11 @@ pub mod shear;
 pub mod wall;
 
 pub use bond::{
-    BondForce, BondGeom, BondKinematics, BondState, BondStatus, bond_law,
-    bond_law_with_shear_ratio, shear_degradation,
+    BondForce, BondKinematics, BondState, BondStatus, bond_law, bond_law_with_shear_ratio,
+    shear_degradation,
 };
 pub use contact::contact_law;
+pub use geom::BondGeom;
 pub use normal::{
     NormalOutcome, compression_envelope, compression_envelope_and_tangent, linear_softening_damage,
     normal_law, secant_factor, shifted_envelope_and_tangent, tangent_at_plastic_compaction,

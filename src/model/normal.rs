@@ -1,7 +1,7 @@
 //! The normal law of a bond: elasto-damage in tension (§7, Eqs. 46–49) and the elasto-plastic
 //! envelope of Fig. 10 in compression (§8, Eqs. 52–53).
 
-use super::bond::BondGeom;
+use super::geom::BondGeom;
 use super::params::LawParams;
 
 /// Damage reached at normalised displacement `x = u/u^l` for softening parameter δ (Eq. 49):

@@ -2,7 +2,7 @@
 //! once, when a bond is created within β (Eq. 16) or a frictional contact enters the list, so
 //! the law itself never mixes sphere properties.
 
-use super::bond::BondGeom;
+use super::geom::BondGeom;
 use super::params::DampingReading;
 use std::f64::consts::PI;
 

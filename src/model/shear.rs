@@ -1,7 +1,7 @@
 //! Shear at an interface: strength (Eq. 42, Fig. 7), Coulomb friction (Eq. 45) and the
 //! objective update of a stored shear spring as the pair turns.
 
-use super::bond::BondGeom;
+use super::geom::BondGeom;
 use super::params::{FailureCriterion, LawParams};
 use glam::DVec3;
 

@@ -77,15 +77,12 @@ pub fn caption(session: &Session) -> Vec<String> {
         w.particles().len()
     )];
     if let Some(s) = session.latest() {
-        let stress = if kind == TestKind::Bts {
-            format!("sigma_t {:.2} MPa", s.bts_stress_mpa)
-        } else {
-            format!("axial stress {:.2} MPa", s.axial_stress_mpa)
-        };
+        let profile = kind.profile();
         lines.push(format!(
-            "strain {:.3} %   {}   broken bonds {} tension / {} shear",
-            100.0 * s.axial_strain,
-            stress,
+            "strain {:.3} %   {} {:.2} MPa   broken bonds {} tension / {} shear",
+            100.0 * profile.strain_of(s),
+            profile.stress_name,
+            profile.stress_mpa(s),
             bt,
             bs
         ));
@@ -103,7 +100,7 @@ pub struct Frame {
     pub step: u64,
     pub time_s: f64,
     pub axial_strain: f64,
-    /// The test's stress (σ_t for BTS, axial stress otherwise) [MPa].
+    /// The test's stress (its profile's: σ_t for BTS, the axial stress of a cylinder) [MPa].
     pub stress_mpa: f64,
     /// Lines a picture puts in its caption.
     pub caption: Vec<String>,
@@ -196,8 +193,8 @@ impl Frame {
         f.specimen = session.specimen.name().to_string();
         f.test = Some(kind);
         if let Some(s) = session.latest() {
-            f.axial_strain = s.axial_strain;
-            f.stress_mpa = s.test_stress_mpa(kind);
+            f.axial_strain = kind.profile().strain_of(s);
+            f.stress_mpa = kind.profile().stress_mpa(s);
         }
         f.caption = caption(session);
         f

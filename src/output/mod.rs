@@ -9,7 +9,6 @@
 //! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`); [`vtk`]:
 //!   ParaView files (spheres, bonds, cracks, walls) and their collections.
 
-pub mod checkpoint;
 pub mod csv;
 pub mod curves;
 pub mod frame;

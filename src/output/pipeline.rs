@@ -74,7 +74,7 @@ pub enum OutputError {
     #[error(transparent)]
     Record(#[from] RecordError),
     #[error(transparent)]
-    Checkpoint(#[from] super::checkpoint::CheckpointError),
+    Checkpoint(#[from] crate::session::checkpoint::CheckpointError),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
@@ -232,7 +232,7 @@ impl Outputs {
         if let Some(c) = &self.options.checkpoint
             && step >= self.next_checkpoint
         {
-            super::checkpoint::write(&c.path, session)?;
+            crate::session::checkpoint::write(&c.path, session)?;
             self.next_checkpoint = next_due(c.every, step);
         }
         if let Some(png) = &self.options.png
@@ -267,7 +267,7 @@ impl Outputs {
             csv.flush().map_err(io_error(&path))?;
         }
         if let Some(c) = &self.options.checkpoint {
-            let bytes = super::checkpoint::write(&c.path, session)?;
+            let bytes = crate::session::checkpoint::write(&c.path, session)?;
             report.push(format!(
                 "wrote the checkpoint {} at step {} ({:.1} MB)",
                 c.path.display(),

@@ -2,7 +2,7 @@
 
 use super::curves::{CurveGroup, curves};
 use super::raster::{INK, draw_text, fill_rect, line, to_rgb};
-use crate::input::{Quantity, Specimen, TestKind};
+use crate::input::{Quantity, Specimen};
 use crate::lab::Sample;
 use image::{Rgb, RgbImage};
 
@@ -177,8 +177,12 @@ pub fn session_curve(session: &crate::session::Session, width: u32, height: u32)
 /// peak.
 pub fn curve_plot(specimen: &Specimen, samples: &[Sample], width: u32, height: u32) -> RgbImage {
     let kind = specimen.test();
-    let loading: Vec<&Sample> = samples.iter().filter(|s| s.axial_strain > 0.0).collect();
-    let pct = |s: &Sample| 100.0 * s.axial_strain;
+    let profile = kind.profile();
+    let loading: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| profile.strain_of(s) > 0.0)
+        .collect();
+    let pct = |s: &Sample| 100.0 * profile.strain_of(s);
     let series: Vec<Series> = curves(kind)
         .into_iter()
         .filter(|c| c.group == CurveGroup::Stress && c.plotted)
@@ -192,8 +196,8 @@ pub fn curve_plot(specimen: &Specimen, samples: &[Sample], width: u32, height: u
     let peak_strain = 100.0
         * samples
             .iter()
-            .max_by(|a, b| a.test_stress_mpa(kind).total_cmp(&b.test_stress_mpa(kind)))
-            .map_or(0.0, |s| s.axial_strain);
+            .max_by(|a, b| profile.stress_mpa(a).total_cmp(&profile.stress_mpa(b)))
+            .map_or(0.0, |s| profile.strain_of(s));
     if let Some(r) = specimen.reference(Quantity::PeakStressMpa) {
         if let Some(e) = r.experiment {
             refs.push(("experiment", peak_strain, e));
@@ -203,17 +207,15 @@ pub fn curve_plot(specimen: &Specimen, samples: &[Sample], width: u32, height: u
         }
     }
     let title = format!("{} ({})", specimen.name(), kind.label());
-    let y_label = if kind == TestKind::Bts {
-        "sigma_t [MPa]"
-    } else {
-        "stress [MPa]"
-    };
-    let x_label = if kind == TestKind::Bts {
-        "platen displacement / diameter [%]"
-    } else {
-        "axial strain [%]"
-    };
-    plot(width, height, &title, x_label, y_label, &series, &refs)
+    plot(
+        width,
+        height,
+        &title,
+        profile.x_label,
+        profile.y_label,
+        &series,
+        &refs,
+    )
 }
 
 #[cfg(test)]

@@ -543,9 +543,9 @@ fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
     );
 }
 
-/// The default view of a specimen: discs face-on, cylinders from the side.
+/// The default view of a specimen (its profile's): discs face-on, cylinders from the side.
 pub fn default_view(kind: crate::input::TestKind) -> View {
-    if kind == crate::input::TestKind::Bts {
+    if kind.profile().face_on {
         View::Top
     } else {
         View::Front

@@ -303,8 +303,9 @@ impl VtkSeries {
 
     fn write_frame(&mut self, session: &Session) -> std::io::Result<()> {
         let step = session.world().step_count();
+        let profile = session.specimen.test().profile();
         let (strain, stress) = session.latest().map_or((0.0, 0.0), |s| {
-            (s.axial_strain, s.test_stress_mpa(session.specimen.test()))
+            (profile.strain_of(s), profile.stress_mpa(s))
         });
         let time = session.world().time();
         let field = || {

@@ -207,7 +207,7 @@ fn solver_loop(
     };
     let prepared = match start {
         Start::Fresh(spec) => Session::new(*spec, &options).map_err(|e| e.to_string()),
-        Start::Checkpoint(path) => crate::output::checkpoint::read(&path)
+        Start::Checkpoint(path) => super::checkpoint::read(&path)
             .map_err(|e| e.to_string())
             .and_then(|ck| Session::resume(ck, &options).map_err(|e| e.to_string())),
     };
@@ -295,7 +295,7 @@ fn solver_loop(
                 continue;
             }
             Some(Command::SaveCheckpoint(path)) => {
-                notice = Some(match crate::output::checkpoint::write(&path, &session) {
+                notice = Some(match super::checkpoint::write(&path, &session) {
                     Ok(bytes) => format!(
                         "saved the checkpoint {} at step {} ({:.1} MB)",
                         path.display(),

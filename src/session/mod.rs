@@ -7,18 +7,16 @@
 //! [`Session::orientation_report`].
 
 mod alpha;
+pub mod checkpoint;
 pub mod live;
 
 pub use alpha::Calibration;
 
-use crate::input::{AlphaMode, Specimen, SpecimenError, TestKind};
-use crate::lab::{
-    AnyRig, OrientationBin, Rig, Sample, Summary, USC_PLATEAU_STRAINS, constrained_elastic,
-    differential_plateau_mpa, orientation_study, rigs, secant_elastic,
-};
-use crate::output::checkpoint::Checkpoint;
+use crate::input::{AlphaMode, Specimen, SpecimenError};
+use crate::lab::{AnyRig, OrientationBin, Rig, Sample, Summary, orientation_study, rigs};
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
 use crate::solver::{Instability, Particles, World};
+use checkpoint::Checkpoint;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -432,14 +430,14 @@ impl Session {
         let s = self.rig.measure(&self.world);
         self.samples.push(s);
         if let Some(bins) = self.orientation_bins {
-            let stress = s.test_stress_mpa(self.specimen.test());
+            let stress = self.rig.profile().stress_mpa(&s);
             if self.orientation.last().is_none_or(|o| stress > o.0) {
                 let study = orientation_study(&self.world, self.rig.axis(), bins);
                 self.orientation.push((stress, s, study));
             }
         }
         if let Some(e) = self.max_strain
-            && s.axial_strain >= e
+            && self.rig.profile().strain_of(&s) >= e
         {
             self.stop(&format!("the strain limit was reached (axial strain {e})"));
         }
@@ -478,30 +476,13 @@ impl Session {
     pub fn summary(&self) -> Summary {
         let kind = self.specimen.test();
         let peak = self.rig.peak();
-        let (e, nu) = secant_elastic(&self.samples, kind, peak.stress_mpa);
-        let usc = kind == TestKind::Usc;
-        // The elastic window of a USC: ¼ to ½ of the strain at which the axial bonds reach LCS1.
-        let elastic_limit =
-            self.specimen.law.limit_compressive_stress[0] / self.specimen.law.young_modulus;
-        let constrained = usc
-            .then(|| {
-                constrained_elastic(&self.samples, (0.25 * elastic_limit, 0.5 * elastic_limit))
-            })
-            .flatten();
         let w = &self.world;
         let (bt, bs) = w.bonds().broken_counts();
-        Summary {
+        let mut summary = Summary {
             specimen: self.specimen.name().to_string(),
             test: kind.label().to_string(),
             peak_stress_mpa: peak.stress_mpa,
             strain_at_peak: peak.axial_strain,
-            young_modulus_gpa: e.map(|v| v / 1e9),
-            poisson_ratio: nu,
-            usc_plateau_mpa: usc
-                .then(|| differential_plateau_mpa(&self.samples, USC_PLATEAU_STRAINS))
-                .flatten(),
-            constrained_modulus_gpa: constrained.map(|c| c.modulus / 1e9),
-            lateral_stress_ratio: constrained.map(|c| c.lateral_stress_ratio),
             broken_bonds_tension: bt,
             broken_bonds_shear: bs,
             bonds: w.bonds().len(),
@@ -517,7 +498,12 @@ impl Session {
             confinement_area_factor: self.rig.confinement_area_factor(),
             finished: self.rig.finished(),
             stopped_reason: self.stopped.clone(),
-        }
+            ..Summary::default()
+        };
+        // The test's own figures: a secant modulus, a plateau.
+        self.rig
+            .summarise(&self.world, &self.samples, &self.specimen, &mut summary);
+        summary
     }
 
     /// Sphere count, bonds, N_c, porosity, α and Δt of the prepared specimen, in one line.

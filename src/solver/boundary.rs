@@ -49,6 +49,34 @@ pub(crate) struct PlatenSpring {
     pub shear: DVec3,
 }
 
+/// How the rig holds a sphere.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Hold {
+    /// Free.
+    #[default]
+    Free,
+    /// Its motion across the hold axis held at zero: the end of a specimen between fully rough
+    /// platens.
+    Lateral,
+    /// Glued to the bottom platen (index 0): it moves with it and does not turn, and the
+    /// platen carries every force on it (the ends of a direct tension specimen).
+    GluedBottom,
+    /// Glued to the top platen (index 1).
+    GluedTop,
+}
+
+impl Hold {
+    /// The platen a glued sphere moves with.
+    #[inline(always)]
+    pub fn platen(self) -> Option<usize> {
+        match self {
+            Hold::GluedBottom => Some(0),
+            Hold::GluedTop => Some(1),
+            Hold::Free | Hold::Lateral => None,
+        }
+    }
+}
+
 /// Walls and confinement around the specimen.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Boundary {
@@ -64,10 +92,11 @@ pub struct Boundary {
     pub(crate) confinement_center: DVec3,
     /// Current confining pressure p_c [Pa].
     pub(crate) confining_pressure: f64,
-    /// Particles whose motion across `fixed_axis` is held at zero (fully rough platens);
-    /// empty when none is.
-    pub(crate) fixed_lateral: Vec<bool>,
-    pub(crate) fixed_axis: DVec3,
+    /// How each particle is held (fully rough platens, glued ends); empty when none is. A
+    /// checkpoint writes a `Hold` as the byte its `Vec<bool>` of laterally held spheres was.
+    pub(crate) held: Vec<Hold>,
+    /// The axis of [`Hold::Lateral`].
+    pub(crate) hold_axis: DVec3,
 }
 
 impl Boundary {
@@ -80,16 +109,16 @@ impl Boundary {
             confinement_area: vec![0.0; n],
             confinement_center: DVec3::ZERO,
             confining_pressure: 0.0,
-            fixed_lateral: Vec::new(),
-            fixed_axis: DVec3::Z,
+            held: Vec::new(),
+            hold_axis: DVec3::Z,
         }
     }
 
-    /// Hold the motion of the particles marked in `fixed` to `axis` (their lateral velocity
-    /// zero): the ends of a specimen between fully rough platens.
-    pub fn set_fixed_lateral(&mut self, fixed: Vec<bool>, axis: DVec3) {
-        self.fixed_lateral = fixed;
-        self.fixed_axis = axis;
+    /// Hold each particle as `held` says (one entry a particle), [`Hold::Lateral`] across
+    /// `axis`: the ends of a specimen between fully rough platens, or glued to them.
+    pub fn set_held(&mut self, held: Vec<Hold>, axis: DVec3) {
+        self.held = held;
+        self.hold_axis = axis;
     }
 
     /// Place the platens (at most [`MAX_PLATENS`]).

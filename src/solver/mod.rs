@@ -9,6 +9,7 @@
 
 pub mod bonds;
 pub mod boundary;
+pub mod constants;
 pub mod contacts;
 pub mod diagnostics;
 pub mod grid;
@@ -19,7 +20,7 @@ pub mod simd;
 pub mod world;
 
 pub use bonds::{Adjacency, Bonds};
-pub use boundary::{Boundary, CylinderWall, PlaneWall, WallReactions};
+pub use boundary::{Boundary, CylinderWall, Hold, PlaneWall, WallReactions};
 pub use contacts::Contacts;
 pub use particles::Particles;
 pub use settings::SolverSettings;

@@ -10,10 +10,11 @@
 //! depends on the thread count: each interaction is computed once and gathered per particle
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
-use super::bonds::{Adjacency, BondConstants, Bonds};
+use super::bonds::{Adjacency, Bonds};
 use super::boundary::{
-    Boundary, MAX_PLATENS, PARTICLE_CHUNK, PlatenSpring, WallReactions, confining_force,
+    Boundary, Hold, MAX_PLATENS, PARTICLE_CHUNK, PlatenSpring, WallReactions, confining_force,
 };
+use super::constants::BondConstants;
 use super::contacts::Contacts;
 use super::particles::Particles;
 use super::settings::SolverSettings;
@@ -441,10 +442,10 @@ impl World {
             confinement_area,
             confinement_center,
             confining_pressure,
-            fixed_lateral,
-            fixed_axis,
+            held,
+            hold_axis,
         } = boundary;
-        let (fixed_lateral, fixed_axis) = (&*fixed_lateral, *fixed_axis);
+        let (held, hold_axis) = (&*held, *hold_axis);
         let planes = &*planes;
         let cylinder = *cylinder;
         let pressure = *confining_pressure;
@@ -548,15 +549,26 @@ impl World {
                     if area > 0.0 && pressure != 0.0 {
                         f -= confining_force(x, center, pressure, area);
                     }
+                    let hold = if held.is_empty() { Hold::Free } else { held[i] };
+                    // A glued sphere's forces are the platen's: it holds it against them.
+                    let glued = hold.platen();
+                    if let Some(k) = glued {
+                        part.plane_force[k] += f;
+                    }
                     // §6, Eqs. 39–40: non-viscous global damping against the velocity.
                     f -= global_damping(f, v, alpha_t);
                     t -= global_damping(t, w, alpha_r);
                     // §3.2, Eqs. 5–10: central differences.
                     let mut v_new = v + f * (dt / mass[i]);
-                    if !fixed_lateral.is_empty() && fixed_lateral[i] {
-                        v_new = fixed_axis * v_new.dot(fixed_axis);
+                    let mut w_new = w + t * (dt / inertia[i]);
+                    match (hold, glued) {
+                        (Hold::Lateral, _) => v_new = hold_axis * v_new.dot(hold_axis),
+                        (_, Some(k)) => {
+                            v_new = planes[k].velocity;
+                            w_new = DVec3::ZERO;
+                        }
+                        _ => {}
                     }
-                    let w_new = w + t * (dt / inertia[i]);
                     let x_new = x + v_new * dt;
                     vel[k] = v_new;
                     omega[k] = w_new;

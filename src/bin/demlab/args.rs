@@ -121,8 +121,8 @@ pub struct ValidateArgs {
 
 impl ValidateArgs {
     /// The sphere counts the options ask for.
-    pub fn sphere_counts(&self) -> demlab::lab::validate::SphereCounts {
-        use demlab::lab::validate::SphereCounts;
+    pub fn sphere_counts(&self) -> demlab::study::validate::SphereCounts {
+        use demlab::study::validate::SphereCounts;
         match (self.quick, self.spheres_scale) {
             (_, Some(k)) => SphereCounts::Scaled(k),
             (true, None) => SphereCounts::Quick,

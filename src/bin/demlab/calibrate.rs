@@ -4,7 +4,7 @@
 use crate::args::CalibrateArgs;
 use anyhow::{Context, Result};
 use demlab::input::{Quantity, Specimen};
-use demlab::lab::calibrate::{
+use demlab::study::calibrate::{
     Outcome, Parameter, Response, Setup, calibrate as run, calibrated_text, material_files,
 };
 use std::time::Instant;

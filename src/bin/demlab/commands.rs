@@ -151,14 +151,14 @@ pub fn affine(args: AffineArgs) -> Result<()> {
 }
 
 pub fn validate(args: ValidateArgs) -> Result<()> {
-    use demlab::lab::validate::{TABLE_HEADER, TABLE_RULE, table_row};
+    use demlab::study::validate::{TABLE_HEADER, TABLE_RULE, table_row};
     let pool = crate::thread_pool(args.threads)?;
     let t0 = Instant::now();
     // The header comes with the first row, so a file or count refused before any run prints
     // the message alone.
     let mut header_printed = false;
     let rows = pool.install(|| {
-        demlab::lab::validate::validate(
+        demlab::study::validate::validate(
             &args.specimens,
             args.sphere_counts(),
             args.alpha,
@@ -191,7 +191,7 @@ pub fn validate(args: ValidateArgs) -> Result<()> {
 }
 
 pub fn render_frame(args: RenderArgs) -> Result<()> {
-    use demlab::output::render::{RenderOptions, View, axial_section, render};
+    use demlab::output::render::{RenderOptions, View, axial_section, default_view, render};
     let frame = demlab::output::Frame::load(&args.frame).map_err(anyhow::Error::msg)?;
     anyhow::ensure!(
         (64..=8192).contains(&args.width) && (64..=8192).contains(&args.height),
@@ -207,8 +207,7 @@ pub fn render_frame(args: RenderArgs) -> Result<()> {
             pitch_deg: args.pitch,
         },
         (None, Some(v)) => v,
-        (None, None) if frame.test == Some(TestKind::Bts) => View::Top,
-        (None, None) => View::Front,
+        (None, None) => frame.test.map_or(View::Front, default_view),
     };
     let mut caption = frame.caption.clone();
     if args.section {

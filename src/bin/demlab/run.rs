@@ -5,7 +5,8 @@ use crate::args::{CommonRun, ResumeArgs};
 use anyhow::{Context, Result};
 use demlab::input::Specimen;
 use demlab::lab::Rig;
-use demlab::output::{Outputs, checkpoint};
+use demlab::output::Outputs;
+use demlab::session::checkpoint;
 use demlab::session::{Progress, Session};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
@@ -133,13 +134,14 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         let r = session.advance(outputs.chunk(&session, 200));
         outputs.update(&session)?;
         if let Some(s) = session.latest() {
-            bar.set_position((1000.0 * (s.axial_strain / strain_goal).clamp(0.0, 1.0)) as u64);
+            let strain = kind.profile().strain_of(s);
+            bar.set_position((1000.0 * (strain / strain_goal).clamp(0.0, 1.0)) as u64);
             bar.set_message(format!(
                 "{} spheres | step {} | strain {:.4} | stress {:.2} MPa | broken {} | {:?}",
                 session.world().particles().len(),
                 s.step,
-                s.axial_strain,
-                s.test_stress_mpa(kind),
+                strain,
+                kind.profile().stress_mpa(s),
                 s.broken_tension + s.broken_shear,
                 session.rig().stage()
             ));
@@ -188,6 +190,9 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
             "{}: differential stress over 2-5 % strain (Fig. 13's plateau) {plateau:.2} MPa",
             summary.specimen
         );
+    }
+    for (name, value) in &summary.figures {
+        println!("{}: {name} {value:.4}", summary.specimen);
     }
     for line in report {
         println!("{line}");

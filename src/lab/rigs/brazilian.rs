@@ -4,8 +4,9 @@
 //! DEM), curved jaws of radius 1.5 R (ISRM suggested method) or flat platens on bearing strips
 //! (ASTM C496), as `loading.brazilian_loading` says.
 
-use super::{Rig, RigCore, base_sample};
+use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{BrazilianLoading, Specimen, TestKind};
+use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile, count};
 use crate::lab::programme::Stage;
 use crate::lab::sample::Sample;
 use crate::model::wall::PlatenShape;
@@ -23,14 +24,42 @@ pub struct BrazilianRig {
     thickness: f64,
 }
 
-impl BrazilianRig {
-    pub fn new(spec: &Specimen, world: &mut World) -> BrazilianRig {
+/// A disc: σ_t against the platen displacement over the diameter, seen face-on.
+const PROFILE: TestProfile = TestProfile {
+    stress: |s| s.bts_stress_mpa,
+    stress_name: "sigma_t",
+    stress_symbol: "σ_t",
+    x_label: "platen displacement / diameter [%]",
+    y_label: "sigma_t [MPa]",
+    x_title: "platen displacement / D [%]",
+    axial: false,
+    face_on: true,
+    curves: &[
+        Curve {
+            key: "bts_stress_mpa",
+            label: "sigma_t = 2P/(pi D t)",
+            title: "σ_t = 2P/(πDt)",
+            color: [0.8, 0.1, 0.1],
+            value: |s| s.bts_stress_mpa,
+            ..AXIAL_STRESS
+        },
+        count("bts_load_n", |s| s.bts_load_n),
+    ],
+    ..TestProfile::axial(&[])
+};
+
+impl LabTest for BrazilianRig {
+    fn new(spec: &Specimen, world: &mut World) -> BrazilianRig {
         let shape = face(spec);
         BrazilianRig {
             core: RigCore::new(spec, world, DVec3::Y, [shape; 2], Stage::Loading),
             diameter: 2.0 * spec.envelope.radius,
             thickness: spec.envelope.height,
         }
+    }
+
+    fn profile_of(_: TestKind) -> &'static TestProfile {
+        &PROFILE
     }
 }
 

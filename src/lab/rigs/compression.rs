@@ -9,11 +9,14 @@
 //! the axial strain is measured from the start of stage (b), and with the "shifted-envelope"
 //! reading so is each bond's envelope of Fig. 10.
 
-use super::{Rig, RigCore, base_sample, drive_platen, elastic_transit};
+use super::{LabTest, Rig, RigCore, base_sample, drive_platen, elastic_transit};
 use crate::input::{Specimen, TestKind};
 use crate::lab::confinement::skin_areas;
 use crate::lab::platens::RadialGauge;
+use crate::lab::analysis::secant_elastic;
+use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
 use crate::lab::programme::Stage;
+use crate::lab::summary::Summary;
 use crate::lab::sample::Sample;
 use crate::model::wall::PlatenShape;
 use crate::model::{HydrostaticStage, LawParams};
@@ -45,8 +48,39 @@ pub struct CompressionRig {
     retarget: Option<(f64, f64)>,
 }
 
-impl CompressionRig {
-    pub fn new(spec: &Specimen, world: &mut World) -> CompressionRig {
+/// The UCS: the axial stress (its jacket pressure is small).
+const UCS: TestProfile = TestProfile::axial(&[]);
+
+/// A triaxial: the axial stress with the deviatoric stress against it, and the confinement.
+const TRIAXIAL: TestProfile = TestProfile::axial(&[
+    Curve {
+        key: "deviatoric_stress_mpa",
+        label: "deviatoric stress",
+        title: "deviatoric",
+        color: [0.1, 0.6, 0.3],
+        value: |s| s.deviatoric_stress_mpa,
+        ..AXIAL_STRESS
+    },
+    Curve {
+        key: "confinement_mpa",
+        label: "confinement",
+        title: "confinement",
+        plotted: false,
+        value: |s| s.confinement_mpa,
+        ..AXIAL_STRESS
+    },
+]);
+
+impl LabTest for CompressionRig {
+    fn profile_of(kind: TestKind) -> &'static TestProfile {
+        if kind == TestKind::Triaxial {
+            &TRIAXIAL
+        } else {
+            &UCS
+        }
+    }
+
+    fn new(spec: &Specimen, world: &mut World) -> CompressionRig {
         let stage = if spec.confinement > 0.0 {
             Stage::Hydrostatic
         } else {
@@ -85,6 +119,9 @@ impl CompressionRig {
         rig
     }
 
+}
+
+impl CompressionRig {
     /// Stage (b) starts: the file's law back after an elastic stage (a), each bond's envelope
     /// shifted by its compaction if so read, strains measured from here.
     fn start_loading(&mut self, world: &mut World) {
@@ -123,6 +160,13 @@ impl Rig for CompressionRig {
 
     fn confinement_area_factor(&self) -> f64 {
         self.confinement_area_factor
+    }
+
+    /// The secant Young modulus and Poisson ratio between 20 % and 50 % of the peak.
+    fn summarise(&self, _: &World, samples: &[Sample], _: &Specimen, summary: &mut Summary) {
+        let (e, nu) = secant_elastic(samples, summary.peak_stress_mpa);
+        summary.young_modulus_gpa = e.map(|v| v / 1e9);
+        summary.poisson_ratio = nu;
     }
 
     fn drive(&mut self, world: &mut World) {

@@ -1,21 +1,17 @@
 //! The test rigs of the paper's §10, one file each behind [`Rig`]: they place their walls
 //! around a [`World`], drive them step by step through a [`Programme`] and measure a
-//! [`Sample`] after each step. A new rig is a new file here and one line in [`AnyRig`].
-
-mod brazilian;
-mod compression;
-mod uniaxial_strain;
-
-pub use brazilian::BrazilianRig;
-pub use compression::CompressionRig;
-pub use uniaxial_strain::UniaxialStrainRig;
+//! [`Sample`] after each step, and say through their tests' [`TestProfile`]s what the outputs
+//! and the window show of them. A new rig is a new file here and one line in the registry
+//! (`crate::registry`), which makes [`AnyRig`], [`build`] and [`TestKind::profile`].
 
 use super::platens::Platens;
+use super::profile::TestProfile;
 use super::programme::{Peak, Programme, Stage};
 use super::sample::Sample;
+use super::summary::Summary;
 use crate::input::{PlatenEnds, Specimen, TestKind};
 use crate::model::wall::PlatenShape;
-use crate::solver::World;
+use crate::solver::{Hold, World};
 use glam::DVec3;
 
 /// What every rig does.
@@ -32,6 +28,13 @@ pub trait Rig {
     fn confinement_area_factor(&self) -> f64 {
         0.0
     }
+    /// What the test shows: its stress, strain, axes, view and curves.
+    fn profile(&self) -> &'static TestProfile {
+        self.kind().profile()
+    }
+    /// Fill in the summary's figures that are the test's own (a secant modulus, a plateau), the
+    /// common ones (the peak among them) being there already.
+    fn summarise(&self, _: &World, _: &[Sample], _: &Specimen, _: &mut Summary) {}
     /// Take over `spec`'s loading from here (a branch of a checkpointed run): its programme
     /// (stop rules, cycles; the peak so far kept) and rate; rigs with a confinement ramp to
     /// the new one.
@@ -51,6 +54,14 @@ pub trait Rig {
     fn finished(&self) -> bool {
         self.stage() == Stage::Done
     }
+}
+
+/// A rig as the registry builds it: from a specimen around its world, with the profile of each
+/// test it runs.
+pub trait LabTest: Rig + Sized {
+    fn new(spec: &Specimen, world: &mut World) -> Self;
+    /// The profile of `kind`, one of the rig's tests.
+    fn profile_of(kind: TestKind) -> &'static TestProfile;
 }
 
 /// What every rig has: two platens driven along an axis and a loading programme.
@@ -88,13 +99,17 @@ impl RigCore {
         if loading.platen_ends == PlatenEnds::Fixed {
             let (lo, hi) = platens.positions(world);
             let p = world.particles();
-            let fixed = (0..p.len())
+            let held = (0..p.len())
                 .map(|i| {
                     let (x, r) = (p.pos[i].dot(axis), p.radius[i]);
-                    x - lo <= 3.0 * r || hi - x <= 3.0 * r
+                    if x - lo <= 3.0 * r || hi - x <= 3.0 * r {
+                        Hold::Lateral
+                    } else {
+                        Hold::Free
+                    }
                 })
                 .collect();
-            world.boundary_mut().set_fixed_lateral(fixed, axis);
+            world.boundary_mut().set_held(held, axis);
         }
         let transit = elastic_transit(spec, platens.initial_length());
         RigCore {
@@ -145,51 +160,65 @@ impl RigCore {
     }
 }
 
+/// Makes [`AnyRig`], [`build`] and [`TestKind::profile`] from the registry's list.
 macro_rules! any_rig {
-    ($($variant:ident($ty:ty)),* $(,)?) => {
+    ($( $variant:ident($module:ident::$ty:ident) {
+        $( $(#[$doc:meta])* $kind:ident $keyword:literal [$($alias:literal),*] $label:literal
+           $shape:ident confinement: $confinable:literal [$($quantity:ident),*] ),+ $(,)?
+    } );+ $(;)?) => {
+        $(pub mod $module; pub use $module::$ty;)+
+
         /// Every rig, as one value (what a session holds and a checkpoint saves).
         #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
         pub enum AnyRig {
-            $($variant($ty)),*
+            $($variant($ty)),+
         }
 
         impl Rig for AnyRig {
             fn kind(&self) -> TestKind {
-                match self { $(AnyRig::$variant(r) => r.kind()),* }
+                match self { $(AnyRig::$variant(r) => r.kind()),+ }
             }
             fn core(&self) -> &RigCore {
-                match self { $(AnyRig::$variant(r) => r.core()),* }
+                match self { $(AnyRig::$variant(r) => r.core()),+ }
             }
             fn drive(&mut self, world: &mut World) {
-                match self { $(AnyRig::$variant(r) => r.drive(world)),* }
+                match self { $(AnyRig::$variant(r) => r.drive(world)),+ }
             }
             fn measure(&mut self, world: &World) -> Sample {
-                match self { $(AnyRig::$variant(r) => r.measure(world)),* }
+                match self { $(AnyRig::$variant(r) => r.measure(world)),+ }
             }
             fn confinement_area_factor(&self) -> f64 {
-                match self { $(AnyRig::$variant(r) => r.confinement_area_factor()),* }
+                match self { $(AnyRig::$variant(r) => r.confinement_area_factor()),+ }
+            }
+            fn summarise(
+                &self, world: &World, samples: &[Sample], spec: &Specimen, summary: &mut Summary,
+            ) {
+                match self { $(AnyRig::$variant(r) => r.summarise(world, samples, spec, summary)),+ }
             }
             fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
-                match self { $(AnyRig::$variant(r) => r.reprogramme(spec, world)),* }
+                match self { $(AnyRig::$variant(r) => r.reprogramme(spec, world)),+ }
+            }
+        }
+
+        /// The rig of `spec`'s test, placed around `world`.
+        pub fn build(spec: &Specimen, world: &mut World) -> AnyRig {
+            match spec.test() {
+                $( $(TestKind::$kind)|+ => AnyRig::$variant(<$ty as LabTest>::new(spec, world)), )+
+            }
+        }
+
+        impl TestKind {
+            /// What the test shows: its rig's profile of it.
+            pub fn profile(self) -> &'static TestProfile {
+                match self {
+                    $( $(TestKind::$kind)|+ => <$ty as LabTest>::profile_of(self), )+
+                }
             }
         }
     };
 }
 
-any_rig!(
-    Compression(CompressionRig),
-    UniaxialStrain(UniaxialStrainRig),
-    Brazilian(BrazilianRig),
-);
-
-/// The rig of `spec`'s test, placed around `world`.
-pub fn build(spec: &Specimen, world: &mut World) -> AnyRig {
-    match spec.test() {
-        TestKind::Ucs | TestKind::Triaxial => AnyRig::Compression(CompressionRig::new(spec, world)),
-        TestKind::Usc => AnyRig::UniaxialStrain(UniaxialStrainRig::new(spec, world)),
-        TestKind::Bts => AnyRig::Brazilian(BrazilianRig::new(spec, world)),
-    }
-}
+crate::registry::lab_tests!(any_rig);
 
 /// The time an elastic wave takes to cross `length` of the specimen [s]: the rigs ramp their
 /// loads over multiples of it, so that the loading stays quasi-static.

@@ -3,10 +3,15 @@
 //! its contact area is the lateral stress (Fig. 14); axial minus lateral stress is Fig. 13's
 //! differential stress.
 
-use super::{Rig, RigCore, base_sample};
+use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{Specimen, TestKind};
 use crate::lab::platens::RadialGauge;
+use crate::lab::analysis::{
+    USC_PLATEAU_STRAINS, constrained_elastic, differential_plateau_mpa,
+};
+use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
 use crate::lab::programme::Stage;
+use crate::lab::summary::Summary;
 use crate::lab::sample::Sample;
 use crate::model::wall::PlatenShape;
 use crate::solver::{CylinderWall, World};
@@ -24,8 +29,33 @@ pub struct UniaxialStrainRig {
     section: f64,
 }
 
-impl UniaxialStrainRig {
-    pub fn new(spec: &Specimen, world: &mut World) -> UniaxialStrainRig {
+/// The axial stress with the wall's lateral stress (Fig. 14) and Fig. 13's differential
+/// stress, whose plateau and recovery show the compaction.
+const PROFILE: TestProfile = TestProfile::axial(&[
+    Curve {
+        key: "lateral_stress_mpa",
+        label: "lateral stress (wall)",
+        title: "lateral (wall)",
+        color: [0.85, 0.45, 0.05],
+        value: |s| s.lateral_stress_mpa,
+        ..AXIAL_STRESS
+    },
+    Curve {
+        key: "differential_stress_mpa",
+        label: "differential (axial - lateral)",
+        title: "differential",
+        color: [0.1, 0.6, 0.3],
+        value: |s| s.differential_stress_mpa(),
+        ..AXIAL_STRESS
+    },
+]);
+
+impl LabTest for UniaxialStrainRig {
+    fn profile_of(_: TestKind) -> &'static TestProfile {
+        &PROFILE
+    }
+
+    fn new(spec: &Specimen, world: &mut World) -> UniaxialStrainRig {
         let core = RigCore::new(
             spec,
             world,
@@ -62,6 +92,18 @@ impl Rig for UniaxialStrainRig {
 
     fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
         self.core.reprogramme(spec, world);
+    }
+
+    /// Fig. 13's plateau, and the elastic part of Fig. 12 as the constrained modulus and K0:
+    /// secants between ¼ and ½ of the strain at which the axial bonds reach LCS1 (no Young
+    /// modulus: the wall holds the radial strain).
+    fn summarise(&self, _: &World, samples: &[Sample], spec: &Specimen, summary: &mut Summary) {
+        let elastic_limit = spec.law.limit_compressive_stress[0] / spec.law.young_modulus;
+        let constrained =
+            constrained_elastic(samples, (0.25 * elastic_limit, 0.5 * elastic_limit));
+        summary.usc_plateau_mpa = differential_plateau_mpa(samples, USC_PLATEAU_STRAINS);
+        summary.constrained_modulus_gpa = constrained.map(|c| c.modulus / 1e9);
+        summary.lateral_stress_ratio = constrained.map(|c| c.lateral_stress_ratio);
     }
 
     fn measure(&mut self, world: &World) -> Sample {

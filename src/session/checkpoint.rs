@@ -10,7 +10,7 @@
 //! for bit the one that was interrupted. A checkpoint is written aside and renamed into place,
 //! so a crash mid-write never leaves a broken one.
 
-use crate::session::{Session, SessionState, SessionStateRef};
+use super::{Session, SessionState, SessionStateRef};
 use std::io::{Read, Write};
 use std::path::Path;
 

@@ -19,6 +19,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+mod plots;
+mod screenshot;
+mod sweep;
+
+use plots::strain_grid;
+
 /// How the window starts (the command line of `demlab-ui`).
 #[derive(Clone, Debug, Default)]
 pub struct LaunchOptions {
@@ -159,7 +165,7 @@ impl LabApp {
             strain_rate_per_s: base.file.loading.axial_strain_rate_per_s,
             run_spec: base.clone(),
             run_spheres: spheres,
-            view: ViewSettings::facing(base.test() == TestKind::Bts),
+            view: ViewSettings::facing(base.test().profile().face_on),
             sweep_text: default_sweep(&base),
             sweep_spheres: 1000,
             record_path: format!("demlab-out/{}.rrd", base.name()),
@@ -249,7 +255,7 @@ impl LabApp {
                     .launch
                     .spheres
                     .unwrap_or(s.file.packing.spheres.min(DEFAULT_SPHERES));
-                self.view = ViewSettings::facing(s.test() == TestKind::Bts);
+                self.view = ViewSettings::facing(s.test().profile().face_on);
                 self.sweep_text = default_sweep(&s);
                 self.record_path = format!("demlab-out/{}.rrd", s.name());
                 self.path_text = path.display().to_string();
@@ -263,7 +269,7 @@ impl LabApp {
 
     /// Continue the run a checkpoint saved (paused): its specimen becomes the window's.
     pub fn open_checkpoint(&mut self, path: &Path) {
-        let ck = match demlab::output::checkpoint::read(path) {
+        let ck = match demlab::session::checkpoint::read(path) {
             Ok(ck) => ck,
             Err(e) => return self.message = e.to_string(),
         };
@@ -275,7 +281,7 @@ impl LabApp {
         self.confinement = c;
         self.confinement_unit = unit;
         self.strain_rate_per_s = spec.file.loading.axial_strain_rate_per_s;
-        self.view = ViewSettings::facing(spec.test() == TestKind::Bts);
+        self.view = ViewSettings::facing(spec.test().profile().face_on);
         self.record_path = format!("demlab-out/{}.rrd", spec.name());
         self.path_text = path.display().to_string();
         self.message = format!("continuing {} from step {}", spec.name(), ck.state.step());
@@ -336,76 +342,6 @@ impl LabApp {
         }
     }
 
-    /// Start the confinement sweep: one run per value of `sweep_text`, all at once.
-    pub fn start_sweep(&mut self) {
-        if matches!(self.base.test(), TestKind::Bts | TestKind::Usc) {
-            self.message = format!(
-                "{} is a {} test: it takes no confinement; open a UCS or triaxial specimen for the sweep",
-                self.base.name(),
-                self.base.test().label()
-            );
-            return;
-        }
-        let values: Result<Vec<f64>, _> = self
-            .sweep_text
-            .split(',')
-            .map(|s| s.trim().parse::<f64>())
-            .collect();
-        let values = match values {
-            Ok(v) if !v.is_empty() && v.iter().all(|x| x.is_finite() && *x >= 0.0) => v,
-            _ => {
-                self.message = format!(
-                    "sweep confinements: \"{}\" must be non-negative numbers in {} separated by commas",
-                    self.sweep_text,
-                    self.confinement_unit.label()
-                );
-                return;
-            }
-        };
-        for old in self.sweep.drain(..) {
-            retire(old.run);
-        }
-        for v in values {
-            let mpa = self.to_mpa(v);
-            match self.base.with_loading(Some(mpa), None) {
-                Ok(spec) => self.sweep.push(SweepRun {
-                    label: format!("{v} {}", self.confinement_unit.label()),
-                    confinement_mpa: mpa,
-                    run: LiveRun::spawn(
-                        spec,
-                        RunOptions {
-                            spheres: Some(self.sweep_spheres),
-                            sample_every: Some(50),
-                            ..RunOptions::default()
-                        },
-                        false,
-                    ),
-                    snapshot: None,
-                    thumb: View3d::default(),
-                }),
-                Err(e) => {
-                    self.message = e.to_string();
-                    return;
-                }
-            }
-        }
-        self.tab = Tab::Sweep;
-    }
-
-    /// Runs of the sweep: (label, state, step).
-    pub fn sweep_status(&self) -> Vec<(String, RunState, u64)> {
-        self.sweep
-            .iter()
-            .map(|s| {
-                (
-                    s.label.clone(),
-                    s.run.state(),
-                    s.snapshot.as_ref().map_or(0, |x| x.step()),
-                )
-            })
-            .collect()
-    }
-
     fn poll(&mut self) {
         if let Some(r) = &self.run
             && let Some(s) = r.latest()
@@ -435,87 +371,6 @@ impl LabApp {
         let live = |s: RunState| matches!(s, RunState::Preparing | RunState::Running);
         self.run.as_ref().is_some_and(|r| live(r.state()))
             || self.sweep.iter().any(|s| live(s.run.state()))
-    }
-
-    /// Whether the `--screenshot` moment has come.
-    fn ready_for_screenshot(&self) -> bool {
-        let k = self.launch.run_steps.unwrap_or(u64::MAX);
-        let done = |state: &RunState, step: u64| {
-            matches!(state, RunState::Finished | RunState::Failed(_)) || step >= k
-        };
-        match self.tab {
-            Tab::Test => match (&self.run, &self.snapshot) {
-                (Some(r), Some(s)) => {
-                    let st = r.state();
-                    (st != RunState::Running && done(&st, s.step()))
-                        || matches!(st, RunState::Failed(_))
-                }
-                (Some(r), None) => matches!(r.state(), RunState::Failed(_)),
-                _ => true,
-            },
-            Tab::Sweep => {
-                !self.sweep.is_empty()
-                    && self
-                        .sweep
-                        .iter()
-                        .all(|s| done(&s.run.state(), s.snapshot.as_ref().map_or(0, |x| x.step())))
-            }
-        }
-    }
-
-    fn handle_screenshot(&mut self, ctx: &egui::Context) {
-        let Some(path) = self.launch.screenshot.clone() else {
-            return;
-        };
-        match self.shot {
-            Shot::Settling(u32::MAX) if self.ready_for_screenshot() => {
-                // The sweep runs stop on their own; hold the finished ones still.
-                for s in &self.sweep {
-                    s.run.send(Command::Pause);
-                }
-                self.shot = Shot::Settling(5);
-            }
-            Shot::Settling(n) if n != u32::MAX => {
-                self.shot = if n == 0 {
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
-                        egui::UserData::default(),
-                    ));
-                    Shot::Requested
-                } else {
-                    Shot::Settling(n - 1)
-                };
-            }
-            Shot::Requested => {
-                let image = ctx.input(|i| {
-                    i.raw.events.iter().find_map(|e| match e {
-                        egui::Event::Screenshot { image, .. } => Some(image.clone()),
-                        _ => None,
-                    })
-                });
-                if let Some(image) = image {
-                    let [w, h] = image.size;
-                    let saved =
-                        image::RgbaImage::from_raw(w as u32, h as u32, image.as_raw().to_vec())
-                            .map(|img| img.save(&path));
-                    let (n, secs) = self.running_frames;
-                    if n > 0 {
-                        eprintln!(
-                            "{n} frames in {secs:.1} s while the solver ran: {:.1} frames per second, last render {:.1} ms",
-                            n as f64 / secs,
-                            self.view3d.last_render_ms
-                        );
-                    }
-                    match saved {
-                        Some(Ok(())) => eprintln!("saved the screenshot to {}", path.display()),
-                        Some(Err(e)) => eprintln!("cannot write {}: {e}", path.display()),
-                        None => eprintln!("the screenshot had no pixels"),
-                    }
-                    self.shot = Shot::Done;
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-            }
-            _ => {}
-        }
     }
 
     fn controls(&mut self, ui: &mut egui::Ui) {
@@ -565,7 +420,7 @@ impl LabApp {
             );
             ui.end_row();
             ui.label(format!("confinement [{}]", self.confinement_unit.label()));
-            let confinable = !matches!(self.base.test(), TestKind::Bts | TestKind::Usc);
+            let confinable = self.base.test().takes_confinement();
             ui.add_enabled(
                 confinable,
                 egui::DragValue::new(&mut self.confinement)
@@ -705,283 +560,6 @@ impl LabApp {
             ui.separator();
             ui.colored_label(egui::Color32::from_rgb(170, 30, 30), &self.message);
         }
-    }
-
-    fn export_view(&mut self) {
-        let Some(s) = &self.snapshot else { return };
-        let path = PathBuf::from(format!(
-            "demlab-out/{}-view-{:08}.png",
-            self.run_spec.name(),
-            s.step()
-        ));
-        let img = render(&s.frame, &self.view.render_options(&s.frame, [1200, 1200]));
-        self.message = save_png(&path, &img);
-    }
-
-    fn export_plot(&mut self) {
-        let Some(s) = &self.snapshot else { return };
-        let path = PathBuf::from(format!(
-            "demlab-out/{}-curve-{:08}.png",
-            self.run_spec.name(),
-            s.step()
-        ));
-        let img = curve_plot(&self.run_spec, &s.samples, 900, 600);
-        self.message = save_png(&path, &img);
-    }
-
-    fn status_bar(&self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            let state = match self.state() {
-                Some(RunState::Preparing) => "packing and creating bonds…".to_string(),
-                Some(RunState::Failed(m)) => format!("failed: {m}"),
-                Some(s) => format!("{s:?}").to_lowercase(),
-                None => "no run".into(),
-            };
-            ui.strong(format!("{} · {state}", self.run_spec.name()));
-            if let Some(s) = &self.snapshot {
-                let kind = self.run_spec.test();
-                let (bt, bs) = s.frame.broken_counts();
-                if let Some(last) = s.samples.last() {
-                    ui.label(format!(
-                        "step {} · strain {:.3} % · {} {:.2} MPa · broken {bt} tension / {bs} shear",
-                        s.step(),
-                        100.0 * last.axial_strain,
-                        if kind == TestKind::Bts {
-                            "σ_t"
-                        } else {
-                            "σ_axial"
-                        },
-                        last.test_stress_mpa(kind),
-                    ));
-                } else {
-                    ui.label(format!("step {}", s.step()));
-                }
-                ui.label(&s.setup);
-                if let Some(n) = &s.notice {
-                    ui.label(n);
-                }
-            }
-            ui.label(format!(
-                "{:.0} fps · render {:.0} ms",
-                self.fps, self.view3d.last_render_ms
-            ));
-        });
-    }
-
-    fn curve_plot(&self, ui: &mut egui::Ui) {
-        let kind = self.run_spec.test();
-        let samples: &[Sample] = self.snapshot.as_ref().map_or(&[], |s| &s.samples);
-        let pct = |s: &Sample| 100.0 * s.axial_strain;
-        let stress = |s: &Sample| s.test_stress_mpa(kind);
-        let height = ui.available_height();
-        ui.label(egui::RichText::new("stress–strain").strong());
-        Plot::new("stress-strain")
-            .legend(Legend::default())
-            .x_grid_spacer(strain_grid())
-            .height(0.5 * height)
-            .x_axis_label(if kind == TestKind::Bts {
-                "platen displacement / D [%]"
-            } else {
-                "axial strain [%]"
-            })
-            .y_axis_label("stress [MPa]")
-            .show(ui, |p| {
-                let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
-                    samples.iter().map(|s| [pct(s), f(s)]).collect()
-                };
-                for (k, c) in plotted(kind, CurveGroup::Stress).into_iter().enumerate() {
-                    let line = Line::new(c.title, pts(&c.value));
-                    // The test's own stress first, drawn heavier.
-                    p.line(if k == 0 { line.width(2.0) } else { line });
-                }
-                if let Some(peak) = samples
-                    .iter()
-                    .max_by(|a, b| stress(a).total_cmp(&stress(b)))
-                    && stress(peak) > 0.0
-                {
-                    p.points(
-                        Points::new(
-                            format!("peak {:.2} MPa", stress(peak)),
-                            vec![[pct(peak), stress(peak)]],
-                        )
-                        .radius(5.0),
-                    );
-                }
-                if let Some(r) = self.run_spec.reference(Quantity::PeakStressMpa) {
-                    if let Some(e) = r.experiment {
-                        p.hline(HLine::new(format!("experiment {e} MPa"), e));
-                    }
-                    if let Some(d) = r.paper_dem {
-                        p.hline(HLine::new(format!("paper's DEM {d} MPa"), d));
-                    }
-                }
-            });
-        if kind != TestKind::Bts {
-            ui.label(egui::RichText::new("radial and volumetric strain").strong());
-            Plot::new("strains")
-                .legend(Legend::default())
-                .height(0.22 * height)
-                .x_grid_spacer(strain_grid())
-                .x_axis_label("axial strain [%]")
-                .y_axis_label("strain [%]")
-                .show(ui, |p| {
-                    let pts = |f: &dyn Fn(&Sample) -> f64| -> PlotPoints<'static> {
-                        samples.iter().map(|s| [pct(s), 100.0 * f(s)]).collect()
-                    };
-                    for c in plotted(kind, CurveGroup::Strain) {
-                        p.line(Line::new(c.title, pts(&c.value)));
-                    }
-                });
-        }
-        self.orientation_plot(ui, kind);
-    }
-
-    /// Fig. 11 live: the mean normal and shear interface stress of the bonds in 10° bins of
-    /// inclination to the loading axis (90° = along it), and the paper's r for the bin nearest
-    /// the axis.
-    fn orientation_plot(&self, ui: &mut egui::Ui, kind: TestKind) {
-        let Some(s) = self.snapshot.as_ref() else {
-            return;
-        };
-        let bins = &s.orientation;
-        let axial = s.samples.last().map_or(0.0, |x| x.test_stress_mpa(kind));
-        let mut title =
-            "bond stresses by inclination (Fig. 11): normal red, shear blue".to_string();
-        if let Some(r) = axial_ratio(bins, axial)
-            && kind != TestKind::Bts
-        {
-            title += &format!(" · r = {r:.2} at 80–90° (paper 0.55–0.65)");
-        }
-        ui.label(egui::RichText::new(title).strong());
-        let bar = |f: fn(&demlab::lab::OrientationBin) -> f64, offset: f64| -> Vec<Bar> {
-            bins.iter()
-                .map(|b| Bar::new(b.inclination_deg + offset, f(b)).width(4.0))
-                .collect()
-        };
-        // No legend box (it would hide bars in this small plot): the title names the colours.
-        Plot::new("orientation")
-            .x_axis_label("inclination of the bond normal to the load [°] (90 = along it)")
-            .y_axis_label("stress [MPa]")
-            .include_x(-5.0)
-            .include_x(95.0)
-            .show(ui, |p| {
-                p.bar_chart(
-                    BarChart::new("normal (compression +)", bar(|b| b.normal_stress_mpa, -2.0))
-                        .color(egui::Color32::from_rgb(220, 80, 70)),
-                );
-                p.bar_chart(
-                    BarChart::new("shear", bar(|b| b.shear_stress_mpa, 2.0))
-                        .color(egui::Color32::from_rgb(80, 130, 230)),
-                );
-            });
-    }
-
-    fn sweep_panel(&mut self, ui: &mut egui::Ui) {
-        if self.sweep.is_empty() {
-            ui.label("Set the confinements on the left and press Run sweep.");
-            return;
-        }
-        let kind = self.base.test();
-        ui.label(
-            egui::RichText::new(format!(
-                "{}: deviatoric stress against axial strain at growing confinement",
-                self.base.name()
-            ))
-            .strong(),
-        );
-        let height = ui.available_height();
-        Plot::new("sweep")
-            // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
-            .legend(Legend::default().follow_insertion_order(true))
-            .x_grid_spacer(strain_grid())
-            .height(0.5 * height)
-            .x_axis_label("axial strain [%]")
-            .y_axis_label("deviatoric stress [MPa]")
-            .show(ui, |p| {
-                for s in &self.sweep {
-                    let pts: PlotPoints = s
-                        .snapshot
-                        .as_ref()
-                        .map(|x| {
-                            x.samples
-                                .iter()
-                                .filter(|v| v.axial_strain > 0.0)
-                                .map(|v| {
-                                    [
-                                        100.0 * v.axial_strain,
-                                        if kind == TestKind::Bts {
-                                            v.bts_stress_mpa
-                                        } else {
-                                            v.axial_stress_mpa - s.confinement_mpa
-                                        },
-                                    ]
-                                })
-                                .collect()
-                        })
-                        .unwrap_or_default();
-                    p.line(Line::new(s.label.clone(), pts).width(2.0));
-                }
-            });
-        ui.small(
-            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
-        );
-        let n = self.sweep.len().max(1) as f32;
-        let w = (ui.available_width() / n - 8.0).max(60.0);
-        let h = ui.available_height().max(60.0);
-        ui.horizontal(|ui| {
-            for s in &mut self.sweep {
-                ui.vertical(|ui| {
-                    let peak = s.snapshot.as_ref().and_then(|x| {
-                        x.samples
-                            .iter()
-                            .map(|v| v.axial_stress_mpa - s.confinement_mpa)
-                            .max_by(f64::total_cmp)
-                    });
-                    ui.label(format!(
-                        "{} · peak {} · {}",
-                        s.label,
-                        peak.map_or("-".into(), |p| format!("{p:.1} MPa")),
-                        match s.run.state() {
-                            RunState::Failed(_) => "failed".to_string(),
-                            st => format!("{st:?}").to_lowercase(),
-                        }
-                    ));
-                    if let Some(snap) = &s.snapshot {
-                        let mut settings = ViewSettings {
-                            yaw_deg: 0.0,
-                            pitch_deg: 0.0,
-                            field: ColorField::Damage,
-                            show_broken: true,
-                            section: true,
-                            // The orbit camera fits the bounding sphere; a tall thumbnail
-                            // of a 1:2 cylinder can show it larger.
-                            zoom: ((h - 24.0) / w).clamp(1.0, 2.0) as f64,
-                            annotate: false,
-                            ..ViewSettings::default()
-                        };
-                        ui.allocate_ui(egui::vec2(w, h - 24.0), |ui| {
-                            s.thumb.show(ui, snap, &mut settings);
-                        });
-                    }
-                });
-            }
-        });
-    }
-}
-
-/// Grid of the strain axes, in steps of 0.04, 0.2, 1 %: egui_plot's default decades leave
-/// strains below 1 % unlabelled.
-fn strain_grid() -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
-    log_grid_spacer(5)
-}
-
-fn save_png(path: &Path, img: &image::RgbImage) -> String {
-    if let Some(dir) = path.parent() {
-        let _ = std::fs::create_dir_all(dir);
-    }
-    match img.save(path) {
-        Ok(()) => format!("wrote {}", path.display()),
-        Err(e) => format!("cannot write {}: {e}", path.display()),
     }
 }
 

@@ -1,7 +1,7 @@
 //! `demlab validate`: run the paper's tests and compare with its reported values.
 
-use super::Summary;
 use crate::input::{AlphaMode, Quantity, SPHERE_RANGE, Specimen, SpecimenError};
+use crate::lab::Summary;
 use crate::session::{Progress, RunOptions, Session, SessionError};
 use std::path::Path;
 

@@ -1,0 +1,238 @@
+//! The iteration: damped Newton with Broyden updates in log space, over cached runs.
+
+use super::*;
+
+/// The calibration's machinery over one setup.
+pub(super) struct Problem<'a> {
+    pub(super) setup: &'a Setup,
+    pub(super) cache: Cache,
+    pub(super) packing_alpha: f64,
+}
+
+impl Problem<'_> {
+    pub(super) fn spec_of(&self, test: TestKind) -> &Specimen {
+        self.setup
+            .file(test)
+            .expect("checked: a file for every target's test")
+    }
+
+    /// The tests the targets need, each once.
+    pub(super) fn tests(&self) -> Vec<TestKind> {
+        TESTS
+            .into_iter()
+            .map(|(t, _)| t)
+            .filter(|&t| self.setup.targets.iter().any(|(r, _)| r.test() == t))
+            .collect()
+    }
+
+    /// The responses at each of several parameter points, running what the cache lacks in
+    /// parallel (one thread per run).
+    pub(super) fn evaluate(&self, points: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, CalibrateError> {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let s = self.setup;
+        let mut jobs = Vec::new();
+        for (k, p) in points.iter().enumerate() {
+            for test in self.tests() {
+                let values: Vec<(Parameter, f64)> = s
+                    .parameters
+                    .iter()
+                    .copied()
+                    .zip(p.iter().copied())
+                    .collect();
+                let spec = apply(self.spec_of(test), &values)?;
+                for seed in 0..s.seeds as u64 {
+                    let seed = spec.file.packing.seed + seed;
+                    jobs.push((k, test, spec.clone(), seed));
+                }
+            }
+        }
+        // Workers of our own, each with a pool of one thread for its runs' parallel loops: a
+        // rayon worker that calls `install` on another pool keeps taking work of its own while
+        // it waits, so runs started from a parallel iterator all ran at once (twelve on two
+        // cores for a difference Jacobian), and none finished — none was cached — until all did.
+        let workers = rayon::current_num_threads().clamp(1, jobs.len().max(1));
+        let next = AtomicUsize::new(0);
+        type Slot = Mutex<Option<Result<(usize, TestKind, RunResult), CalibrateError>>>;
+        let slots: Vec<Slot> = (0..jobs.len()).map(|_| Mutex::new(None)).collect();
+        let run_one = |pool: &rayon::ThreadPool, job: &(usize, TestKind, Specimen, u64)| {
+            let (k, test, spec, seed) = job;
+            let key = Cache::key(spec, s.spheres, *seed);
+            if let Some(r) = self.cache.get(&key) {
+                return Ok((*k, *test, r));
+            }
+            let summary =
+                pool.install(|| run_to_end(spec.clone(), s.spheres, Some(*seed), None))?;
+            let r = RunResult::from(&summary);
+            self.cache.put(key, r)?;
+            Ok((*k, *test, r))
+        };
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .build()
+                        .map_err(|e| CalibrateError::Setup(e.to_string()));
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(job) = jobs.get(i) else { break };
+                        let result = match &pool {
+                            Ok(pool) => run_one(pool, job),
+                            Err(e) => Err(CalibrateError::Setup(e.to_string())),
+                        };
+                        *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                    }
+                });
+            }
+        });
+        let results = slots.into_iter().map(|slot| {
+            slot.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| Err(CalibrateError::Setup("a run was not made".into())))
+        });
+        let mut sums = vec![HashMap::<TestKind, Vec<RunResult>>::new(); points.len()];
+        for r in results {
+            let (k, test, run) = r?;
+            sums[k].entry(test).or_default().push(run);
+        }
+        Ok(sums
+            .into_iter()
+            .map(|by_test| {
+                let mean = |test: TestKind, f: &dyn Fn(&RunResult) -> Option<f64>| {
+                    let v: Vec<f64> = by_test
+                        .get(&test)
+                        .map(|runs| runs.iter().filter_map(f).collect())
+                        .unwrap_or_default();
+                    if v.is_empty() {
+                        f64::NAN
+                    } else {
+                        v.iter().sum::<f64>() / v.len() as f64
+                    }
+                };
+                s.targets
+                    .iter()
+                    .map(|(r, _)| match r {
+                        Response::YoungModulusGpa => mean(TestKind::Ucs, &|x| x.young_modulus_gpa),
+                        Response::UcsMpa => mean(TestKind::Ucs, &|x| Some(x.peak_mpa)),
+                        Response::BtsMpa => mean(TestKind::Bts, &|x| Some(x.peak_mpa)),
+                        Response::UscPlateauMpa => mean(TestKind::Usc, &|x| x.usc_plateau_mpa),
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// ln(response/target) for each target.
+    pub(super) fn residual(&self, responses: &[f64]) -> Vec<f64> {
+        responses
+            .iter()
+            .zip(&self.setup.targets)
+            .map(|(r, (_, t))| (r / t).ln())
+            .collect()
+    }
+
+    /// A Jacobian d ln R/d ln p by forward differences around `x` (log parameters) whose
+    /// residual is `r0`.
+    pub(super) fn difference_jacobian(
+        &self,
+        x: &[f64],
+        r0: &[f64],
+    ) -> Result<Vec<Vec<f64>>, CalibrateError> {
+        let h = 1.1f64.ln();
+        let points: Vec<Vec<f64>> = (0..x.len())
+            .map(|j| {
+                let mut p: Vec<f64> = x.iter().map(|v| v.exp()).collect();
+                p[j] = (x[j] + h).exp();
+                p
+            })
+            .collect();
+        let responses = self.evaluate(&points)?;
+        let m = r0.len();
+        let mut jac = vec![vec![0.0; x.len()]; m];
+        for (j, resp) in responses.iter().enumerate() {
+            let r = self.residual(resp);
+            for i in 0..m {
+                jac[i][j] = (r[i] - r0[i]) / h;
+            }
+        }
+        Ok(jac)
+    }
+}
+
+/// The columns (parameters) of a sensitivity table that move no response: every entry below
+/// `below` in magnitude.
+pub(super) fn inert_parameters(sensitivity: &[Vec<f64>], below: f64) -> Vec<usize> {
+    let n = sensitivity.first().map_or(0, Vec::len);
+    (0..n)
+        .filter(|&j| sensitivity.iter().all(|row| row[j].abs() < below))
+        .collect()
+}
+
+/// The steps tried from one point, in order, as (Levenberg–Marquardt λ, fraction of the
+/// step): the Gauss–Newton step and its half, then more and more damped ones, which turn
+/// from the Newton direction towards the steepest descent of each parameter's own scale.
+/// Halving alone keeps the direction, which fails where two responses move almost alike
+/// (an ill-conditioned Jacobian asks for large opposite moves of two parameters).
+pub(super) const TRIAL_STEPS: &[(f64, f64)] = &[
+    (1e-3, 1.0),
+    (1e-3, 0.5),
+    (0.1, 1.0),
+    (1.0, 1.0),
+    (10.0, 1.0),
+];
+
+/// The damped step of [`damped_step`] times `fraction`, scaled down so that no parameter
+/// changes by more than a factor 2.
+pub(super) fn capped_step(
+    jac: &[Vec<f64>],
+    r: &[f64],
+    lambda: f64,
+    fraction: f64,
+) -> Option<Vec<f64>> {
+    let mut step = damped_step(jac, r, lambda)?;
+    let biggest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    let cap = 2f64.ln();
+    let scale = fraction * if biggest > cap { cap / biggest } else { 1.0 };
+    step.iter_mut().for_each(|s| *s *= scale);
+    Some(step)
+}
+
+/// Solve (JᵀJ + λ·diag(JᵀJ)) Δ = −Jᵀr by Gaussian elimination with partial pivoting.
+pub(super) fn damped_step(jac: &[Vec<f64>], r: &[f64], lambda: f64) -> Option<Vec<f64>> {
+    let n = jac.first()?.len();
+    let mut a = vec![vec![0.0; n + 1]; n];
+    for (i, row) in a.iter_mut().enumerate() {
+        for (j, cell) in row.iter_mut().enumerate().take(n) {
+            *cell = jac.iter().map(|jr| jr[i] * jr[j]).sum();
+        }
+        row[n] = -jac.iter().zip(r).map(|(jr, ri)| jr[i] * ri).sum::<f64>();
+    }
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] += lambda * row[i].abs().max(1e-12);
+    }
+    for c in 0..n {
+        let pivot = (c..n).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))?;
+        if a[pivot][c].abs() < 1e-14 {
+            return None;
+        }
+        a.swap(c, pivot);
+        let (top, below) = a.split_at_mut(c + 1);
+        let pivot_row = &top[c];
+        for row in below.iter_mut() {
+            let f = row[c] / pivot_row[c];
+            for (cell, p) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                *cell -= f * p;
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|k| a[i][k] * x[k]).sum();
+        x[i] = (a[i][n] - s) / a[i][i];
+    }
+    Some(x)
+}
+
+pub(super) fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}

@@ -1,0 +1,164 @@
+//! The sweep tab: one run per confinement, side by side, and their deviatoric curves (the
+//! brittle–ductile transition).
+
+use super::*;
+
+impl LabApp {
+    /// Start the confinement sweep: one run per value of `sweep_text`, all at once.
+    pub fn start_sweep(&mut self) {
+        if !self.base.test().takes_confinement() {
+            self.message = format!(
+                "{} is a {} test: it takes no confinement; open a UCS or triaxial specimen for the sweep",
+                self.base.name(),
+                self.base.test().label()
+            );
+            return;
+        }
+        let values: Result<Vec<f64>, _> = self
+            .sweep_text
+            .split(',')
+            .map(|s| s.trim().parse::<f64>())
+            .collect();
+        let values = match values {
+            Ok(v) if !v.is_empty() && v.iter().all(|x| x.is_finite() && *x >= 0.0) => v,
+            _ => {
+                self.message = format!(
+                    "sweep confinements: \"{}\" must be non-negative numbers in {} separated by commas",
+                    self.sweep_text,
+                    self.confinement_unit.label()
+                );
+                return;
+            }
+        };
+        for old in self.sweep.drain(..) {
+            retire(old.run);
+        }
+        for v in values {
+            let mpa = self.to_mpa(v);
+            match self.base.with_loading(Some(mpa), None) {
+                Ok(spec) => self.sweep.push(SweepRun {
+                    label: format!("{v} {}", self.confinement_unit.label()),
+                    confinement_mpa: mpa,
+                    run: LiveRun::spawn(
+                        spec,
+                        RunOptions {
+                            spheres: Some(self.sweep_spheres),
+                            sample_every: Some(50),
+                            ..RunOptions::default()
+                        },
+                        false,
+                    ),
+                    snapshot: None,
+                    thumb: View3d::default(),
+                }),
+                Err(e) => {
+                    self.message = e.to_string();
+                    return;
+                }
+            }
+        }
+        self.tab = Tab::Sweep;
+    }
+
+    /// Runs of the sweep: (label, state, step).
+    pub fn sweep_status(&self) -> Vec<(String, RunState, u64)> {
+        self.sweep
+            .iter()
+            .map(|s| {
+                (
+                    s.label.clone(),
+                    s.run.state(),
+                    s.snapshot.as_ref().map_or(0, |x| x.step()),
+                )
+            })
+            .collect()
+    }
+
+    pub(super) fn sweep_panel(&mut self, ui: &mut egui::Ui) {
+        if self.sweep.is_empty() {
+            ui.label("Set the confinements on the left and press Run sweep.");
+            return;
+        }
+        let kind = self.base.test();
+        ui.label(
+            egui::RichText::new(format!(
+                "{}: deviatoric stress against axial strain at growing confinement",
+                self.base.name()
+            ))
+            .strong(),
+        );
+        let height = ui.available_height();
+        Plot::new("sweep")
+            // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
+            .legend(Legend::default().follow_insertion_order(true))
+            .x_grid_spacer(strain_grid())
+            .height(0.5 * height)
+            .x_axis_label("axial strain [%]")
+            .y_axis_label("deviatoric stress [MPa]")
+            .show(ui, |p| {
+                for s in &self.sweep {
+                    let pts: PlotPoints = s
+                        .snapshot
+                        .as_ref()
+                        .map(|x| {
+                            x.samples
+                                .iter()
+                                .filter(|v| v.axial_strain > 0.0)
+                                .map(|v| {
+                                    [
+                                        100.0 * v.axial_strain,
+                                        kind.profile().stress_mpa(v) - s.confinement_mpa,
+                                    ]
+                                })
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    p.line(Line::new(s.label.clone(), pts).width(2.0));
+                }
+            });
+        ui.small(
+            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
+        );
+        let n = self.sweep.len().max(1) as f32;
+        let w = (ui.available_width() / n - 8.0).max(60.0);
+        let h = ui.available_height().max(60.0);
+        ui.horizontal(|ui| {
+            for s in &mut self.sweep {
+                ui.vertical(|ui| {
+                    let peak = s.snapshot.as_ref().and_then(|x| {
+                        x.samples
+                            .iter()
+                            .map(|v| v.axial_stress_mpa - s.confinement_mpa)
+                            .max_by(f64::total_cmp)
+                    });
+                    ui.label(format!(
+                        "{} · peak {} · {}",
+                        s.label,
+                        peak.map_or("-".into(), |p| format!("{p:.1} MPa")),
+                        match s.run.state() {
+                            RunState::Failed(_) => "failed".to_string(),
+                            st => format!("{st:?}").to_lowercase(),
+                        }
+                    ));
+                    if let Some(snap) = &s.snapshot {
+                        let mut settings = ViewSettings {
+                            yaw_deg: 0.0,
+                            pitch_deg: 0.0,
+                            field: ColorField::Damage,
+                            show_broken: true,
+                            section: true,
+                            // The orbit camera fits the bounding sphere; a tall thumbnail
+                            // of a 1:2 cylinder can show it larger.
+                            zoom: ((h - 24.0) / w).clamp(1.0, 2.0) as f64,
+                            annotate: false,
+                            ..ViewSettings::default()
+                        };
+                        ui.allocate_ui(egui::vec2(w, h - 24.0), |ui| {
+                            s.thumb.show(ui, snap, &mut settings);
+                        });
+                    }
+                });
+            }
+        });
+    }
+}
