@@ -28,6 +28,10 @@ macro_rules! lab_tests {
                 /// Brazilian tensile strength: a disc loaded across a diameter (§10.1.3).
                 Bts "bts" ["BTS"] "BTS" Disc confinement: false [],
             };
+            DirectTension(direct_tension::DirectTensionRig) {
+                /// Direct tension: a cylinder pulled apart by platens glued to its ends (ISRM).
+                DirectTension "direct-tension" ["dtt"] "direct tension" Cylinder confinement: false [YoungModulusGpa, PoissonRatio],
+            };
         }
     };
 }

@@ -1,0 +1,392 @@
+//! The direct tension test (ISRM suggested method for the tensile strength of rock, 1978;
+//! ASTM D2936): a cylinder whose end faces are glued to two platens, pulled apart along its
+//! axis at a quasi-static rate. The direct tensile strength is the peak of P/(π·R²), P the
+//! pull on the platens; the modulus and Poisson ratio in tension are secants between 20 % and
+//! 50 % of it on an extensometer over the middle half of the length (as a lab clips one on:
+//! the glued ends are rigid, and the platens' displacement over the length gave a modulus
+//! 1.27 × as high at 1,200 spheres).
+//!
+//! The glue: the spheres whose centres lie within [`GLUE_RADII`] of their own radii of a
+//! platen's face move with that platen and do not turn ([`Hold::GluedBottom`],
+//! [`Hold::GluedTop`]); the platen carries every force on them, so its reaction is the pull.
+//! The paper has no direct tension test; §7.1 takes σ_t^f as 1.6 × the BTS, and this test
+//! measures what a bond strength σ_t^f gives a specimen in pure tension.
+//!
+//! Signs: the sample keeps the lab's convention (compression positive), so the axial stress
+//! and strain are negative; the profile's stress and strain are the tension and the extension.
+
+use super::{LabTest, Rig, RigCore, base_sample};
+use crate::input::{Specimen, TestKind};
+use crate::lab::analysis::secant_elastic;
+use crate::lab::platens::RadialGauge;
+use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
+use crate::lab::programme::Stage;
+use crate::lab::sample::Sample;
+use crate::lab::summary::Summary;
+use crate::model::wall::PlatenShape;
+use crate::solver::{Hold, World};
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// Spheres whose centre is within this many of their radii of a platen's face are glued to
+/// it: the layer touching the face (centres one radius off) and the spheres nested in it.
+pub const GLUE_RADII: f64 = 2.0;
+
+/// A direct tension rig.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct DirectTensionRig {
+    core: RigCore,
+    gauge: RadialGauge,
+    extensometer: Extensometer,
+    /// (extensometer strain, radial strain, tensile stress [MPa]) at every sample, for the
+    /// secants of the summary.
+    readings: Vec<[f64; 3]>,
+    /// Loaded section π·R² [m²].
+    section: f64,
+}
+
+/// Two rings of spheres about a quarter and three quarters of the length, whose mean axial
+/// positions give the extension of the middle half.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+struct Extensometer {
+    lower: Vec<usize>,
+    upper: Vec<usize>,
+    /// The rings' distance at the start [m].
+    length: f64,
+}
+
+impl Extensometer {
+    /// The spheres within 5 % of the length of either ring's height.
+    fn at(world: &World, height: f64) -> Extensometer {
+        let p = world.particles();
+        let ring = |z: f64| -> Vec<usize> {
+            (0..p.len())
+                .filter(|&i| (p.pos[i].z - z).abs() < 0.05 * height)
+                .collect()
+        };
+        let mut e = Extensometer {
+            lower: ring(0.25 * height),
+            upper: ring(0.75 * height),
+            length: 0.0,
+        };
+        e.length = e.distance(world);
+        e
+    }
+
+    fn distance(&self, world: &World) -> f64 {
+        let p = world.particles();
+        let mean = |set: &[usize]| {
+            set.iter().map(|&i| p.pos[i].z).sum::<f64>() / set.len().max(1) as f64
+        };
+        mean(&self.upper) - mean(&self.lower)
+    }
+
+    /// The extension of the middle half since the start over its length [-].
+    fn strain(&self, world: &World) -> f64 {
+        if self.length > 0.0 {
+            self.distance(world) / self.length - 1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The tension against the extension, from the side.
+const PROFILE: TestProfile = TestProfile {
+    stress: |s| -s.axial_stress_mpa,
+    strain: |s| -s.axial_strain,
+    stress_name: "tensile stress",
+    stress_symbol: "σ_t",
+    x_label: "axial extension [%]",
+    y_label: "tensile stress [MPa]",
+    x_title: "axial extension [%]",
+    // The compressive axial stress and the Fig. 11 ratio do not describe it.
+    axial: false,
+    curves: &[Curve {
+        key: "tensile_stress_mpa",
+        label: "tensile stress P/(pi R^2)",
+        title: "σ_t = P/(πR²)",
+        color: [0.8, 0.1, 0.1],
+        value: |s| -s.axial_stress_mpa,
+        ..AXIAL_STRESS
+    }],
+    ..TestProfile::axial(&[])
+};
+
+impl LabTest for DirectTensionRig {
+    fn new(spec: &Specimen, world: &mut World) -> DirectTensionRig {
+        let core = RigCore::new(
+            spec,
+            world,
+            DVec3::Z,
+            [PlatenShape::Flat; 2],
+            Stage::Loading,
+        );
+        let (lo, hi) = core.platens.positions(world);
+        let p = world.particles();
+        let held = (0..p.len())
+            .map(|i| {
+                let (z, r) = (p.pos[i].z, p.radius[i]);
+                if z - lo <= GLUE_RADII * r {
+                    Hold::GluedBottom
+                } else if hi - z <= GLUE_RADII * r {
+                    Hold::GluedTop
+                } else {
+                    Hold::Free
+                }
+            })
+            .collect();
+        world.boundary_mut().set_held(held, DVec3::Z);
+        let env = spec.envelope;
+        DirectTensionRig {
+            gauge: RadialGauge::at_mid_height(world, env.height),
+            extensometer: Extensometer::at(world, env.height),
+            readings: Vec::new(),
+            core,
+            section: PI * env.radius * env.radius,
+        }
+    }
+
+    fn profile_of(_: TestKind) -> &'static TestProfile {
+        &PROFILE
+    }
+}
+
+impl Rig for DirectTensionRig {
+    fn kind(&self) -> TestKind {
+        TestKind::DirectTension
+    }
+
+    fn core(&self) -> &RigCore {
+        &self.core
+    }
+
+    /// Pull: the platens part at the file's strain rate (reached over five transits), and
+    /// stand still when the test is done.
+    fn drive(&mut self, world: &mut World) {
+        let core = &self.core;
+        world.boundary_mut().set_confining_pressure(0.0);
+        match core.programme.stage() {
+            Stage::Done => core.platens.stop(world),
+            _ => {
+                let ramp = (core.stage_time(world) / core.accel_time).min(1.0);
+                core.platens.drive(world, -core.platens.speed() * ramp);
+            }
+        }
+    }
+
+    fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
+        self.core.reprogramme(spec, world);
+    }
+
+    fn measure(&mut self, world: &World) -> Sample {
+        let platens = &self.core.platens;
+        let s = base_sample(
+            world,
+            platens.axial_strain(world),
+            self.gauge.strain(world),
+            platens.load(world) / self.section,
+        );
+        self.readings.push([
+            self.extensometer.strain(world),
+            s.radial_strain,
+            -s.axial_stress_mpa,
+        ]);
+        self.core.programme.observe(&s);
+        s
+    }
+
+    /// The modulus and Poisson ratio in tension (secants between 20 % and 50 % of the
+    /// strength on the extensometer), the strength over the bonds' σ_t^f, and the crack plane
+    /// of the broken bonds.
+    fn summarise(&self, world: &World, _: &[Sample], spec: &Specimen, summary: &mut Summary) {
+        // The secant of the mirrored curve: tension and extension as the positive branch (a
+        // radial contraction as a negative radial strain, as a bulge is in compression).
+        let mirrored: Vec<Sample> = self
+            .readings
+            .iter()
+            .map(|&[extension, radial, tension]| Sample {
+                axial_strain: extension,
+                radial_strain: -radial,
+                deviatoric_stress_mpa: tension,
+                ..Sample::default()
+            })
+            .collect();
+        let (e, nu) = secant_elastic(&mirrored, summary.peak_stress_mpa);
+        summary.young_modulus_gpa = e.map(|v| v / 1e9);
+        summary.poisson_ratio = nu;
+        let figures = &mut summary.figures;
+        figures.insert(
+            "strength_over_bond_tensile_strength".into(),
+            summary.peak_stress_mpa * 1e6 / spec.law.tensile_strength,
+        );
+        if let Some(c) = self.crack(world) {
+            figures.insert("crack_height_fraction".into(), c.height_fraction);
+            figures.insert("crack_tilt_deg".into(), c.tilt_deg);
+            figures.insert("crack_spread_fraction".into(), c.spread_fraction);
+        }
+    }
+}
+
+impl DirectTensionRig {
+    /// The crack of the bonds broken so far in `world`, between the platens.
+    pub fn crack(&self, world: &World) -> Option<Crack> {
+        let (lo, hi) = self.core.platens.positions(world);
+        let (p, b) = (world.particles(), world.bonds());
+        let broken: Vec<(DVec3, DVec3)> = b
+            .pairs
+            .iter()
+            .zip(&b.state)
+            .filter(|(_, st)| st.status.is_broken())
+            .map(|(&[i, j], _)| {
+                let (xi, xj) = (p.pos[i as usize], p.pos[j as usize]);
+                (0.5 * (xi + xj), (xj - xi).normalize_or_zero())
+            })
+            .collect();
+        crack_of(&broken, DVec3::Z, lo, hi - lo)
+    }
+}
+
+/// Where a crack lies and how it is oriented, from its broken bonds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crack {
+    /// The median height of the broken bonds above the bottom platen over the length [-].
+    pub height_fraction: f64,
+    /// The angle between the loading axis and the broken bonds' principal direction (the
+    /// eigenvector of Σ n⊗n with the largest eigenvalue, n a broken bond's direction) [°]: a
+    /// crack opened by pure tension breaks the bonds along the axis, 0°.
+    pub tilt_deg: f64,
+    /// The interquartile range of the broken bonds' heights over the length [-]: a clean crack
+    /// is thin, distributed damage is not.
+    pub spread_fraction: f64,
+    /// The broken bonds.
+    pub bonds: usize,
+}
+
+/// The crack of `broken` bonds (midpoint, unit direction; at least three), heights along
+/// `axis` from `base` over `length`.
+pub fn crack_of(broken: &[(DVec3, DVec3)], axis: DVec3, base: f64, length: f64) -> Option<Crack> {
+    if broken.len() < 3 || length <= 0.0 {
+        return None;
+    }
+    let mut fabric = [[0.0; 3]; 3];
+    for (_, n) in broken {
+        let n = n.to_array();
+        for (r, row) in fabric.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += n[r] * n[c];
+            }
+        }
+    }
+    let (values, vectors) = symmetric_eigen(fabric);
+    let k = (0..3).max_by(|&a, &b| values[a].total_cmp(&values[b]))?;
+    let direction = DVec3::from_array(vectors[k]).normalize();
+    let mut heights: Vec<f64> = broken
+        .iter()
+        .map(|(m, _)| (m.dot(axis) - base) / length)
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    let quantile = |q: f64| heights[((heights.len() - 1) as f64 * q).round() as usize];
+    Some(Crack {
+        height_fraction: quantile(0.5),
+        tilt_deg: direction.dot(axis).abs().clamp(0.0, 1.0).acos().to_degrees(),
+        spread_fraction: quantile(0.75) - quantile(0.25),
+        bonds: broken.len(),
+    })
+}
+
+/// Eigenvalues and unit eigenvectors (`vectors[k]` belongs to `values[k]`) of a symmetric 3×3
+/// matrix, by cyclic Jacobi rotations.
+fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..50 {
+        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
+        let scale = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
+        if off <= 1e-30 * scale.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // The rotation that zeroes a[p][q] (the smaller of the two angles).
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            // A ← Jᵀ A J for the rotation J in the (p, q) plane; V ← V J.
+            for row in &mut a {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
+            for row in &mut v {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+        }
+    }
+    let values = [a[0][0], a[1][1], a[2][2]];
+    // The columns of V are the eigenvectors.
+    let vectors = [0, 1, 2].map(|k| [v[0][k], v[1][k], v[2][k]]);
+    (values, vectors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_eigenvectors_diagonalise_a_symmetric_matrix() {
+        let a = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 1.0]];
+        let (values, vectors) = symmetric_eigen(a);
+        for k in 0..3 {
+            let x = DVec3::from_array(vectors[k]);
+            let ax = DVec3::new(
+                a[0][0] * x.x + a[0][1] * x.y + a[0][2] * x.z,
+                a[1][0] * x.x + a[1][1] * x.y + a[1][2] * x.z,
+                a[2][0] * x.x + a[2][1] * x.y + a[2][2] * x.z,
+            );
+            assert!((ax - values[k] * x).length() < 1e-10, "{k}: {ax} {x}");
+            assert!((x.length() - 1.0).abs() < 1e-12);
+        }
+        // The trace is kept.
+        assert!((values.iter().sum::<f64>() - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bonds_broken_along_the_axis_make_a_crack_across_it() {
+        // 101 bonds along z at heights 0.2–0.4 of a unit specimen, and two strays.
+        let mut broken: Vec<(DVec3, DVec3)> = (0..=100)
+            .map(|k| {
+                let x = k as f64 * 0.01;
+                (DVec3::new(x, 0.0, 0.2 + 0.002 * k as f64), DVec3::Z)
+            })
+            .collect();
+        broken.push((DVec3::new(0.0, 0.0, 0.9), DVec3::X));
+        broken.push((DVec3::new(0.0, 0.0, 0.95), DVec3::Y));
+        let c = crack_of(&broken, DVec3::Z, 0.0, 1.0).unwrap();
+        assert!(c.tilt_deg < 1e-6, "{c:?}");
+        assert!((c.height_fraction - 0.302).abs() < 1e-12, "{c:?}");
+        assert!((c.spread_fraction - 0.102).abs() < 1e-9, "{c:?}");
+        assert_eq!(c.bonds, 103);
+    }
+
+    #[test]
+    fn bonds_broken_at_an_angle_give_the_tilt() {
+        // Bonds 30° off the axis in the x–z plane, either sense.
+        let t = 30f64.to_radians();
+        let n = DVec3::new(t.sin(), 0.0, t.cos());
+        let broken: Vec<(DVec3, DVec3)> = (0..10)
+            .map(|k| (DVec3::new(0.0, 0.0, 0.5), if k % 2 == 0 { n } else { -n }))
+            .collect();
+        let c = crack_of(&broken, DVec3::Z, 0.0, 1.0).unwrap();
+        assert!((c.tilt_deg - 30.0).abs() < 1e-6, "{c:?}");
+        assert!((c.height_fraction - 0.5).abs() < 1e-12);
+        assert!(crack_of(&broken[..2], DVec3::Z, 0.0, 1.0).is_none());
+    }
+}
