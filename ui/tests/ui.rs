@@ -191,3 +191,32 @@ fn a_checkpoint_saved_from_the_window_opens_and_runs_on() {
     });
     std::fs::remove_file(path).ok();
 }
+
+#[test]
+fn a_direct_tension_test_runs_in_the_window_through_its_profile() {
+    let launch = LaunchOptions {
+        specimens_dir: specimens(),
+        specimen: Some(specimens().join("cement-direct-tension.toml")),
+        spheres: Some(300),
+        ..LaunchOptions::default()
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1300.0, 820.0))
+        .build_eframe(move |_cc| LabApp::new(launch));
+    wait(&mut h, "prepared", |a| a.state() == Some(RunState::Paused));
+    h.get_by_label("Start").click();
+    wait(&mut h, "the pull to its end", |a| {
+        a.state() == Some(RunState::Finished)
+    });
+    // The status line names the test's stress.
+    h.get_by_label_contains("· σ_t ");
+    let last = *h.state().snapshot().unwrap().samples.last().unwrap();
+    assert!(
+        last.axial_stress_mpa < 0.0 && last.axial_strain < 0.0,
+        "{last:?}"
+    );
+    // It takes no confinement: the sweep says so.
+    h.state_mut().start_sweep();
+    h.step();
+    h.get_by_label_contains("takes no confinement");
+}

@@ -23,7 +23,7 @@ mod plots;
 mod screenshot;
 mod sweep;
 
-use plots::strain_grid;
+use plots::{strain_grid, strain_label};
 
 /// How the window starts (the command line of `demlab-ui`).
 #[derive(Clone, Debug, Default)]

@@ -20,7 +20,7 @@ impl LabApp {
                     ui.label(format!(
                         "step {} · strain {:.3} % · {} {:.2} MPa · broken {bt} tension / {bs} shear",
                         s.step(),
-                        100.0 * last.axial_strain,
+                        100.0 * kind.profile().strain_of(last),
                         kind.profile().stress_symbol,
                         kind.profile().stress_mpa(last),
                     ));
@@ -50,6 +50,7 @@ impl LabApp {
         Plot::new("stress-strain")
             .legend(Legend::default())
             .x_grid_spacer(strain_grid())
+            .x_axis_formatter(strain_label)
             .height(0.5 * height)
             .x_axis_label(profile.x_title)
             .y_axis_label("stress [MPa]")
@@ -90,6 +91,8 @@ impl LabApp {
                 .legend(Legend::default())
                 .height(0.22 * height)
                 .x_grid_spacer(strain_grid())
+                .x_axis_formatter(strain_label)
+                .x_axis_formatter(strain_label)
                 .x_axis_label("axial strain [%]")
                 .y_axis_label("strain [%]")
                 .show(ui, |p| {
@@ -152,4 +155,14 @@ impl LabApp {
 /// strains below 1 % unlabelled.
 pub(super) fn strain_grid() -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
     log_grid_spacer(5)
+}
+
+/// A strain tick with the decimals its grid step needs (egui_plot's default gives "0.0, 0.0,
+/// 0.1, 0.1" for a tension test's 0.12 %).
+pub(super) fn strain_label(
+    mark: egui_plot::GridMark,
+    _range: &std::ops::RangeInclusive<f64>,
+) -> String {
+    let decimals = (-mark.step_size.log10()).ceil().max(0.0) as usize;
+    format!("{:.decimals$}", mark.value)
 }

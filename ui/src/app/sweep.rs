@@ -92,6 +92,7 @@ impl LabApp {
             // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
             .legend(Legend::default().follow_insertion_order(true))
             .x_grid_spacer(strain_grid())
+            .x_axis_formatter(strain_label)
             .height(0.5 * height)
             .x_axis_label("axial strain [%]")
             .y_axis_label("deviatoric stress [MPa]")
