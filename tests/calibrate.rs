@@ -56,6 +56,8 @@ fn a_calibration_recovers_the_parameters_that_made_its_targets() {
         tolerance: 0.01,
         max_iterations: 10,
         cache: Some(dir.join("cache.jsonl")),
+        // The targets come from the file's own packing: the packings' noise is not in them.
+        check_noise: false,
     };
     let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
     eprintln!(
@@ -104,6 +106,8 @@ fn bad_calibrations_are_refused_with_the_reason() {
         tolerance: 0.02,
         max_iterations: 3,
         cache: None,
+        // Refused before any run.
+        check_noise: false,
     };
     let refused = |s: &Setup, needle: &str| {
         let e = calibrate(s, |_| {}).map(|_| ()).unwrap_err().to_string();
@@ -165,6 +169,8 @@ fn a_usc_calibration_recovers_the_lcs_scale_that_made_its_plateau() {
         tolerance: 0.01,
         max_iterations: 8,
         cache: None,
+        // The target comes from the file's own packing: the packings' noise is not in it.
+        check_noise: false,
     };
     let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
     assert!(o.converged, "{}", o.reason);

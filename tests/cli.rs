@@ -370,3 +370,38 @@ fn bench_names_the_bond_kernel_it_ran() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("bond kernel        scalar"), "{text}");
 }
+
+#[test]
+fn a_calibration_inside_the_packings_noise_exits_non_zero_and_leaves_drafts() {
+    // The case at a tenth of its count: one seed, a 2 % tolerance, where one packing
+    // scatters a BTS by far more.
+    let dir = scratch("calibrate-noise");
+    let out = demlab()
+        .args([
+            "calibrate",
+            "--ucs",
+            "specimens/concrete-ucs.toml",
+            "--bts",
+            "specimens/concrete-bts.toml",
+            "--spheres",
+            "300",
+            "--seeds",
+            "1",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("inside the packings' noise"), "{stdout}");
+    assert!(
+        stdout.contains("or more spheres would resolve it"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("are drafts"), "{stderr}");
+    let draft = std::fs::read_to_string(dir.join("concrete-ucs.toml")).unwrap();
+    assert!(draft.contains("NOT converged"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -75,6 +75,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
         cache: Some(args.out.join("runs.jsonl")),
+        check_noise: true,
     };
     let pool = crate::thread_pool(args.threads)?;
     let t0 = Instant::now();
@@ -131,7 +132,14 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         },
         runs_made(&outcome)
     );
-    write_files(&args, setup.reference().expect("one file"), &outcome, secs)?;
+    let written = write_files(&args, setup.reference().expect("one file"), &outcome, secs)?;
+    // A script must not take a draft for a calibration.
+    anyhow::ensure!(
+        outcome.converged,
+        "the calibration did not converge: the {written} files written to {} are drafts (their \
+         header says NOT converged), not calibrated files",
+        args.out.display()
+    );
     Ok(())
 }
 
@@ -145,9 +153,25 @@ fn print_tables(o: &Outcome) {
             u = p.unit()
         );
     }
-    println!("\n| response | target | reached | error |\n|---|---|---|---|");
-    for (((r, t), v), e) in o.targets.iter().zip(&o.responses).zip(&o.errors) {
-        println!("| {} | {t:.3} | {v:.3} | {:+.1} % |", r.key(), 100.0 * e);
+    println!(
+        "\n| response | target | reached | error | one packing's spread |\n|---|---|---|---|---|"
+    );
+    for ((((r, t), v), e), s) in o
+        .targets
+        .iter()
+        .zip(&o.responses)
+        .zip(&o.errors)
+        .zip(&o.spread)
+    {
+        println!(
+            "| {} | {t:.3} | {v:.3} | {:+.1} % | {:.1} % |",
+            r.key(),
+            100.0 * e,
+            100.0 * s
+        );
+    }
+    if o.sensitivity.is_empty() {
+        return;
     }
     println!(
         "\nsensitivity at the solution: % change of each response per % change of each parameter"
@@ -170,8 +194,9 @@ fn print_tables(o: &Outcome) {
     }
 }
 
-/// The calibrated files of every test of the material in the files' folder, and the report.
-fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64) -> Result<()> {
+/// The calibrated files of every test of the material in the files' folder, and the report;
+/// how many files.
+fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64) -> Result<usize> {
     let dir = std::path::Path::new(&material.origin)
         .parent()
         .map(|d| d.to_path_buf())
@@ -220,12 +245,13 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
     let report = args.out.join("calibration.json");
     std::fs::write(&report, serde_json::to_string_pretty(o)?)?;
     println!(
-        "wrote {} calibrated specimen files ({}) and {}",
+        "wrote {} {} specimen files ({}) and {}",
         written.len(),
+        if o.converged { "calibrated" } else { "draft" },
         written.join(", "),
         report.display()
     );
-    Ok(())
+    Ok(written.len())
 }
 
 /// "N runs", and how many more came from the cache of an earlier invocation.

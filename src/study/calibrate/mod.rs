@@ -3,7 +3,7 @@
 //!
 //! The paper calibrates by rules (§7.1: σ_t = 1.6 × BTS; §10.1: τ_f = ½ UCS; §9: LCS = 0.6 ×
 //! the UCS yield stress) and its tables come from them; on another packing than the authors'
-//! the same rules miss (the README's validation). This finds the parameters that make the
+//! the same rules miss (docs/validation.md). This finds the parameters that make the
 //! virtual specimens hit the targets instead.
 //!
 //! Method: a damped Newton iteration with Broyden updates on the logarithms of the parameters,
@@ -192,6 +192,11 @@ pub struct Setup {
     pub max_iterations: usize,
     /// The cache of runs (a calibration resumes from it).
     pub cache: Option<PathBuf>,
+    /// Measure one packing's spread of each response at the start (on at least three
+    /// packings) and iterate on no target whose tolerance lies inside the mean's scatter. Off
+    /// only where the targets were made on the calibration's own packings (its tests), whose
+    /// noise they share.
+    pub check_noise: bool,
 }
 
 impl Setup {
@@ -246,6 +251,10 @@ pub struct Outcome {
     pub targets: Vec<(Response, f64)>,
     pub responses: Vec<f64>,
     pub errors: Vec<f64>,
+    /// One packing's relative standard deviation of each response at the start, measured on
+    /// at least three packings: the noise the tolerance must stand above (empty when the
+    /// setup did not check it).
+    pub spread: Vec<f64>,
     pub converged: bool,
     /// Why it stopped.
     pub reason: String,
@@ -470,33 +479,74 @@ pub fn calibrate(
             "the start point gives no response (a test measured no peak or modulus)".into(),
         ));
     }
+    // The noise first: a target whose tolerance lies inside the scatter of the mean over the
+    // seeds cannot be iterated on (a step would chase the packings, not the parameters).
+    let spread = if setup.check_noise {
+        problem.spread(&start, setup.seeds.max(NOISE_SEEDS))?
+    } else {
+        Vec::new()
+    };
+    let noisy = noisy_targets(setup, &spread, spheres);
+    let outcome =
+        |converged, reason, it, history, sensitivity, x: &[f64], resp: Vec<f64>| Outcome {
+            parameters: setup.parameters.clone(),
+            start: start.clone(),
+            end: x.iter().map(|v| v.exp()).collect(),
+            targets: setup.targets.clone(),
+            errors: errors(&resp),
+            responses: resp,
+            spread: spread.clone(),
+            converged,
+            reason,
+            iterations: it,
+            history,
+            sensitivity,
+            runs: runs(),
+            cached_runs: *problem
+                .cache
+                .reused
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()),
+            spheres: setup.spheres,
+            seeds: setup.seeds,
+        };
+    if !noisy.is_empty() && !within(&resp) {
+        return Ok(outcome(false, noisy, 0, history, Vec::new(), &x, resp));
+    }
     let mut r = problem.residual(&resp);
     let mut jac = problem.difference_jacobian(&x, &r)?;
     let mut fresh_jacobian = true;
     let mut reason = String::new();
     let mut converged = within(&resp);
     let mut it = 0;
+    // Parameters that moved no target: held where they were, the others fitted on.
+    let mut frozen = vec![false; x.len()];
+    let mut frozen_notes = Vec::new();
     while !converged && it < setup.max_iterations {
         it += 1;
-        // A parameter that moves no response cannot be fitted.
         for j in inert_parameters(&jac, UNFITTABLE_SENSITIVITY) {
-            reason = format!(
-                "{} moves no target (every sensitivity below {UNFITTABLE_SENSITIVITY} %/%): fit \
-                 another parameter",
-                setup.parameters[j].key()
-            );
+            if !frozen[j] {
+                frozen[j] = true;
+                frozen_notes.push(format!(
+                    "{} frozen at {:.4} in iteration {it}: it moves no target (every sensitivity \
+                     below {UNFITTABLE_SENSITIVITY} %/%; it may have saturated)",
+                    setup.parameters[j].key(),
+                    x[j].exp()
+                ));
+            }
         }
-        if !reason.is_empty() {
+        if frozen.iter().all(|&f| f) {
+            reason = "no parameter moves a target any more: fit other parameters (--fit)".into();
             break;
         }
-        if damped_step(&jac, &r, TRIAL_STEPS[0].0).is_none() {
+        if free_step(&jac, &r, TRIAL_STEPS[0].0, &frozen).is_none() {
             reason =
                 "the sensitivities are singular: two parameters move the responses alike".into();
             break;
         }
         let mut accepted = None;
         for &(lambda, fraction) in TRIAL_STEPS {
-            let Some(step) = capped_step(&jac, &r, lambda, fraction) else {
+            let Some(step) = capped_step(&jac, &r, lambda, fraction, &frozen) else {
                 continue;
             };
             let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
@@ -605,28 +655,58 @@ pub fn calibrate(
             start[j]
         ));
     }
-    Ok(Outcome {
-        parameters: setup.parameters.clone(),
-        start,
-        end: x.iter().map(|v| v.exp()).collect(),
-        targets: setup.targets.clone(),
-        errors: errors(&resp),
-        responses: resp,
+    for note in frozen_notes {
+        reason.push_str("; ");
+        reason.push_str(&note);
+    }
+    Ok(outcome(
         converged,
         reason,
-        iterations: it,
+        it,
         history,
         sensitivity,
-        runs: runs(),
-        cached_runs: *problem
-            .cache
-            .reused
-            .lock()
-            .unwrap_or_else(|e| e.into_inner()),
-        spheres: setup.spheres,
-        seeds: setup.seeds,
-    })
+        &x,
+        resp,
+    ))
 }
+
+/// Packings the noise of the responses is measured on at the start, at least.
+const NOISE_SEEDS: usize = 3;
+
+/// The targets whose tolerance lies within twice the standard error of the mean over the
+/// setup's seeds (`spread`: one packing's relative standard deviation), said with the seeds that
+/// would resolve each; empty when none does.
+fn noisy_targets(setup: &Setup, spread: &[f64], spheres: usize) -> String {
+    let seeds = setup.seeds as f64;
+    let noisy: Vec<String> = setup
+        .targets
+        .iter()
+        .zip(spread)
+        .filter(|&(_, s)| 2.0 * s / seeds.sqrt() > setup.tolerance)
+        .map(|((r, _), s)| {
+            let needed = (2.0 * s / setup.tolerance).powi(2).ceil();
+            format!(
+                "{}: one packing scatters by {:.1} % at {spheres} spheres, a mean over {} by \
+                 ±{:.1} % (two standard errors), more than the tolerance {:.1} %: --seeds \
+                 {needed} or more spheres would resolve it",
+                r.key(),
+                100.0 * s,
+                setup.seeds,
+                200.0 * s / seeds.sqrt(),
+                100.0 * setup.tolerance
+            )
+        })
+        .collect();
+    if noisy.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "the targets lie inside the packings' noise, so no iteration was tried ({})",
+            noisy.join("; ")
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -675,7 +755,7 @@ mod tests {
         };
         let mut last_norm = f64::INFINITY;
         for &(lambda, fraction) in TRIAL_STEPS {
-            let step = capped_step(&jac, &r, lambda, fraction).unwrap();
+            let step = capped_step(&jac, &r, lambda, fraction, &[false, false]).unwrap();
             assert!(
                 step.iter().all(|s| s.abs() <= 2f64.ln() + 1e-12),
                 "{step:?}"
@@ -689,10 +769,56 @@ mod tests {
             last_norm = size;
         }
         // The most damped step points down each parameter's own gradient.
-        let damped = capped_step(&jac, &r, 10.0, 1.0).unwrap();
+        let damped = capped_step(&jac, &r, 10.0, 1.0, &[false, false]).unwrap();
         for (s, g) in damped.iter().zip(&grad) {
             assert!(s * g < 0.0, "{damped:?} against the gradient {grad:?}");
         }
+    }
+
+    #[test]
+    fn a_frozen_parameter_does_not_move_and_the_others_still_step() {
+        // Two targets, two parameters, the second moving nothing (saturated).
+        let jac = vec![vec![0.5, 0.0], vec![0.8, 1e-6]];
+        let r = vec![0.1, 0.2];
+        let step = capped_step(&jac, &r, 1e-3, 1.0, &[false, true]).unwrap();
+        assert_eq!(step[1], 0.0);
+        assert!(step[0] < 0.0, "{step:?}");
+        // The least-squares step of the free one: −(Jᵀr)/(JᵀJ), damped by 1e-3.
+        let expected = -(0.5 * 0.1 + 0.8 * 0.2) / ((0.5f64 * 0.5 + 0.8 * 0.8) * (1.0 + 1e-3));
+        assert!((step[0] - expected).abs() < 1e-12, "{step:?} {expected}");
+        assert!(capped_step(&jac, &r, 1e-3, 1.0, &[true, true]).is_none());
+    }
+
+    #[test]
+    fn a_tolerance_inside_the_packings_noise_is_said_with_the_seeds_that_resolve_it() {
+        let spec = Specimen::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml"),
+        )
+        .unwrap();
+        let setup = Setup {
+            ucs: Some(spec),
+            bts: None,
+            usc: None,
+            targets: vec![(Response::UcsMpa, 17.0), (Response::YoungModulusGpa, 3.8)],
+            parameters: vec![Parameter::CompressiveScale, Parameter::Alpha],
+            spheres: Some(1500),
+            seeds: 1,
+            tolerance: 0.02,
+            max_iterations: 12,
+            cache: None,
+            check_noise: true,
+        };
+        // One packing scatters the UCS by 3 % (the mean of one seed by ±6 %: out), the modulus
+        // by 0.5 % (±1 %: in).
+        let text = noisy_targets(&setup, &[0.03, 0.005], 1500);
+        assert!(
+            text.contains("ucs_mpa: one packing scatters by 3.0 % at 1500 spheres"),
+            "{text}"
+        );
+        assert!(text.contains("a mean over 1 by ±6.0 %"), "{text}");
+        assert!(text.contains("--seeds 9 or more spheres"), "{text}");
+        assert!(!text.contains("young_modulus_gpa"), "{text}");
+        assert_eq!(noisy_targets(&setup, &[0.005, 0.005], 1500), "");
     }
 
     /// A converged outcome that ended at `values` (what `calibrated_text` reads of it).
@@ -704,6 +830,7 @@ mod tests {
             targets: vec![],
             responses: vec![],
             errors: vec![],
+            spread: vec![],
             converged: true,
             reason: String::new(),
             iterations: 1,

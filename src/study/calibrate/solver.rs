@@ -25,9 +25,37 @@ impl Problem<'_> {
             .collect()
     }
 
-    /// The responses at each of several parameter points, running what the cache lacks in
-    /// parallel (one thread per run).
+    /// The responses at each of several parameter points (the mean over the setup's seeds),
+    /// running what the cache lacks in parallel (one thread per run).
     pub(super) fn evaluate(&self, points: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, CalibrateError> {
+        Ok(self
+            .responses_by_seed(points, self.setup.seeds)?
+            .into_iter()
+            .map(|by_target| by_target.iter().map(|v| mean(v)).collect())
+            .collect())
+    }
+
+    /// One packing's spread of each target's response at `point`: the sample standard
+    /// deviation over `seeds` packings (the file's seed and the next ones) over the mean.
+    pub(super) fn spread(&self, point: &[f64], seeds: usize) -> Result<Vec<f64>, CalibrateError> {
+        let by_target = self.responses_by_seed(std::slice::from_ref(&point.to_vec()), seeds)?;
+        Ok(by_target[0]
+            .iter()
+            .map(|v| {
+                let m = mean(v);
+                let n = v.len() as f64;
+                let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+                var.sqrt() / m
+            })
+            .collect())
+    }
+
+    /// Each target's response on each of `seeds` packings, at each point.
+    fn responses_by_seed(
+        &self,
+        points: &[Vec<f64>],
+        seeds: usize,
+    ) -> Result<Vec<Vec<Vec<f64>>>, CalibrateError> {
         use std::sync::atomic::{AtomicUsize, Ordering};
         let s = self.setup;
         let mut jobs = Vec::new();
@@ -40,7 +68,7 @@ impl Problem<'_> {
                     .zip(p.iter().copied())
                     .collect();
                 let spec = apply(self.spec_of(test), &values)?;
-                for seed in 0..s.seeds as u64 {
+                for seed in 0..seeds as u64 {
                     let seed = spec.file.packing.seed + seed;
                     jobs.push((k, test, spec.clone(), seed));
                 }
@@ -98,24 +126,18 @@ impl Problem<'_> {
         Ok(sums
             .into_iter()
             .map(|by_test| {
-                let mean = |test: TestKind, f: &dyn Fn(&RunResult) -> Option<f64>| {
-                    let v: Vec<f64> = by_test
-                        .get(&test)
-                        .map(|runs| runs.iter().filter_map(f).collect())
-                        .unwrap_or_default();
-                    if v.is_empty() {
-                        f64::NAN
-                    } else {
-                        v.iter().sum::<f64>() / v.len() as f64
-                    }
-                };
                 s.targets
                     .iter()
-                    .map(|(r, _)| match r {
-                        Response::YoungModulusGpa => mean(TestKind::Ucs, &|x| x.young_modulus_gpa),
-                        Response::UcsMpa => mean(TestKind::Ucs, &|x| Some(x.peak_mpa)),
-                        Response::BtsMpa => mean(TestKind::Bts, &|x| Some(x.peak_mpa)),
-                        Response::UscPlateauMpa => mean(TestKind::Usc, &|x| x.usc_plateau_mpa),
+                    .map(|(r, _)| {
+                        let value: fn(&RunResult) -> Option<f64> = match r {
+                            Response::YoungModulusGpa => |x| x.young_modulus_gpa,
+                            Response::UcsMpa | Response::BtsMpa => |x| Some(x.peak_mpa),
+                            Response::UscPlateauMpa => |x| x.usc_plateau_mpa,
+                        };
+                        by_test
+                            .get(&r.test())
+                            .map(|runs| runs.iter().filter_map(value).collect())
+                            .unwrap_or_default()
                     })
                     .collect()
             })
@@ -159,6 +181,15 @@ impl Problem<'_> {
     }
 }
 
+/// The mean of `v`; NaN for none.
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
 /// The columns (parameters) of a sensitivity table that move no response: every entry below
 /// `below` in magnitude.
 pub(super) fn inert_parameters(sensitivity: &[Vec<f64>], below: f64) -> Vec<usize> {
@@ -188,13 +219,38 @@ pub(super) fn capped_step(
     r: &[f64],
     lambda: f64,
     fraction: f64,
+    frozen: &[bool],
 ) -> Option<Vec<f64>> {
-    let mut step = damped_step(jac, r, lambda)?;
+    let mut step = free_step(jac, r, lambda, frozen)?;
     let biggest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
     let cap = 2f64.ln();
     let scale = fraction * if biggest > cap { cap / biggest } else { 1.0 };
     step.iter_mut().for_each(|s| *s *= scale);
     Some(step)
+}
+
+/// The damped step of the parameters not `frozen` (theirs zero): the columns of the frozen
+/// ones left out of the system. None with no parameter free, or a singular system.
+pub(super) fn free_step(
+    jac: &[Vec<f64>],
+    r: &[f64],
+    lambda: f64,
+    frozen: &[bool],
+) -> Option<Vec<f64>> {
+    let free: Vec<usize> = (0..frozen.len()).filter(|&j| !frozen[j]).collect();
+    if free.is_empty() {
+        return None;
+    }
+    let reduced: Vec<Vec<f64>> = jac
+        .iter()
+        .map(|row| free.iter().map(|&j| row[j]).collect())
+        .collect();
+    let step = damped_step(&reduced, r, lambda)?;
+    let mut full = vec![0.0; frozen.len()];
+    for (&j, v) in free.iter().zip(step) {
+        full[j] = v;
+    }
+    Some(full)
 }
 
 /// Solve (JᵀJ + λ·diag(JᵀJ)) Δ = −Jᵀr by Gaussian elimination with partial pivoting.
