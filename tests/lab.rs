@@ -2,7 +2,7 @@
 //!
 //! Bands: the paper's values are for 13,000–42,000 spheres and the authors' meshes. At 1,200
 //! spheres with α from Eq. 22 on demlab's packing (P ≈ 0.28, N_c ≈ 8.9, α ≈ 1.27: the flat
-//! ends and the skin weigh more than at the paper's counts, see the README's validation), the
+//! ends and the skin weigh more than at the paper's counts, see docs/validation.md), the
 //! cement peaks come out about 30 % above the experiment and the moduli about 13 % above E0,
 //! so the absolute bands are wide (peak in [0.8, 1.6] × 17 MPa, E in [0.8, 1.3] × E0): wide
 //! enough for that known bias, narrow enough that a law that loses its strength, its

@@ -189,7 +189,7 @@ const BOND_CHUNK: usize = 512;
 
 /// How many bonds ahead the vector pass asks for a pair's second sphere.
 /// A hint only: the partners' rows are read at random in a Morton-ordered array, and a
-/// million-sphere packing does not fit the cache (measured in the README's speed section).
+/// million-sphere packing does not fit the cache (measured in docs/speed.md).
 const PREFETCH_BONDS: usize = 32;
 
 /// One bond's step by the scalar law: its pair's motion, the stored spring turned onto the

@@ -73,9 +73,9 @@ impl BondKernel {
     }
 
     /// The kernel a world uses unless told otherwise: AVX2 where the CPU has it, else the
-    /// scalar pass. Not AVX-512 even where it exists: on the Xeon guest the README's speed
+    /// scalar pass. Not AVX-512 even where it exists: on the Xeon guest docs/speed.md's
     /// table was measured on, eight lanes were within 3 % of four (the pass is not bound by
-    /// its arithmetic: see the README), and older Xeons lower their clock for 512-bit
+    /// its arithmetic: docs/speed.md), and older Xeons lower their clock for 512-bit
     /// instructions. `DEMLAB_BOND_KERNEL=avx512` chooses it where it helps.
     pub fn preferred() -> BondKernel {
         if BondKernel::Avx2.available() {
