@@ -329,7 +329,7 @@ fn elastic_calibration_of_alpha_makes_the_measured_modulus_e0() {
         t.replace("alpha = \"from-packing\"", "alpha = \"calibrate-elastic\"")
     });
     let sum = s.summary();
-    let cal = s.calibration.as_ref().expect("calibration ran");
+    let cal = s.calibration().expect("calibration ran");
     eprintln!("calibration {cal:?}, UCS E {:?}", sum.young_modulus_gpa);
     assert_eq!(sum.alpha_mode, "calibrated on E0");
     assert!((1.0..1.8).contains(&sum.alpha), "alpha {}", sum.alpha);
@@ -369,8 +369,8 @@ fn orientation_study_bins_interface_stresses_by_inclination() {
     // lateral one pulled by 0.5 MPa.
     let axial = w.bonds().pairs.iter().position(|&[i, _]| i == 0).unwrap();
     let lateral = 1 - axial;
-    w.bonds_mut().force[axial] = DVec3::new(1e6 * area, 0.0, -3e6 * area);
-    w.bonds_mut().force[lateral] = DVec3::new(0.5e6 * area, 0.0, 0.0);
+    w.bond_forces_mut()[axial] = DVec3::new(1e6 * area, 0.0, -3e6 * area);
+    w.bond_forces_mut()[lateral] = DVec3::new(0.5e6 * area, 0.0, 0.0);
     let bins = orientation_study(&w, DVec3::Z, 9);
     assert_eq!(bins.len(), 9);
     assert_eq!(

@@ -209,7 +209,7 @@ fn a_rigidly_rotating_cluster_creates_no_force_and_carries_its_shear() {
     let [i0, j0] = w.bonds().pairs[0];
     let n0 = (w.particles().pos[j0 as usize] - w.particles().pos[i0 as usize]).normalize();
     let s0 = n0.any_orthonormal_vector() * 1e-8;
-    w.bonds_mut().state[0].shear_disp = s0;
+    w.bond_states_mut()[0].shear_disp = s0;
     let axis = DVec3::new(0.3, -0.5, 0.8).normalize();
     let rate = 50.0; // rad/s
     let dt = w.dt();

@@ -188,7 +188,7 @@ impl Frame {
     /// A frame of a session, with its caption (test, spheres, step, strain, stress, bonds).
     pub fn of(session: &Session) -> Frame {
         let w = session.world();
-        let mut f = Frame::of_world(w, 1.0 - session.packing.porosity);
+        let mut f = Frame::of_world(w, 1.0 - session.packing().porosity);
         let kind = session.specimen.test();
         f.specimen = session.specimen.name().to_string();
         f.test = Some(kind);

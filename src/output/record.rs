@@ -206,7 +206,7 @@ impl Recorder {
                 .with_media_type(MediaType::markdown()),
             )
             .map_err(e)?;
-        let p = &session.packing;
+        let p = session.packing();
         let w = session.world();
         let run = format!(
             "# Run\n\n| quantity | value |\n|---|---|\n| test | {} |\n| spheres | {} |\n\
@@ -218,8 +218,8 @@ impl Recorder {
             w.bonds().len(),
             p.porosity,
             p.coordination,
-            session.alpha,
-            session.alpha_mode.label(),
+            session.alpha().0,
+            session.alpha().1.label(),
             p.alpha,
             w.dt(),
             spec.confinement * 1e-6,

@@ -381,7 +381,7 @@ fn spheres(session: &Session) -> PolyData {
             Array::vectors("velocity", p.vel.iter().copied()),
             Array::f32s(
                 "axial_stress_mpa",
-                w.particle_axial_stress(1.0 - session.packing.porosity)
+                w.particle_axial_stress(1.0 - session.packing().porosity)
                     .iter()
                     .map(|s| (s * 1e-6) as f32),
             ),

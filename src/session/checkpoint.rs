@@ -10,7 +10,7 @@
 //! for bit the one that was interrupted. A checkpoint is written aside and renamed into place,
 //! so a crash mid-write never leaves a broken one.
 
-use super::{Session, SessionState, SessionStateRef};
+use super::{Session, SessionState};
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -66,7 +66,7 @@ struct CheckpointRef<'a> {
     demlab_version: &'a str,
     specimen_origin: &'a str,
     specimen_text: &'a str,
-    state: SessionStateRef<'a>,
+    state: &'a SessionState,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {

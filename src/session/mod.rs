@@ -123,27 +123,9 @@ pub enum SessionError {
     },
 }
 
-/// A session's state, as a checkpoint saves it (by reference).
-#[derive(serde::Serialize)]
-pub struct SessionStateRef<'a> {
-    world: &'a World,
-    rig: &'a AnyRig,
-    samples: &'a [Sample],
-    packing: &'a PackingStats,
-    packing_from_cache: bool,
-    packing_seconds: f64,
-    alpha: f64,
-    alpha_mode: AlphaMode,
-    calibration: &'a Option<Calibration>,
-    sample_every: u64,
-    run_seconds: f64,
-    stopped: &'a Option<String>,
-    orientation_bins: Option<usize>,
-    orientation: &'a [(f64, Sample, Vec<OrientationBin>)],
-}
-
-/// A session's state, read back from a checkpoint ([`SessionStateRef`]'s fields in order).
-#[derive(serde::Deserialize)]
+/// A session's state: what a checkpoint saves and reads back, written once (the session holds
+/// it, and the run's limits and timers beside it).
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct SessionState {
     world: World,
     rig: AnyRig,
@@ -153,11 +135,13 @@ pub struct SessionState {
     packing_seconds: f64,
     alpha: f64,
     alpha_mode: AlphaMode,
+    /// The elastic probes of `alpha = "calibrate-elastic"`.
     calibration: Option<Calibration>,
     sample_every: u64,
     run_seconds: f64,
     stopped: Option<String>,
     orientation_bins: Option<usize>,
+    /// (test stress, sample, study) at every sample that raised the peak.
     orientation: Vec<(f64, Sample, Vec<OrientationBin>)>,
 }
 
@@ -182,26 +166,12 @@ pub enum Progress {
 
 pub struct Session {
     pub specimen: Specimen,
-    world: World,
-    rig: AnyRig,
-    samples: Vec<Sample>,
-    pub packing: PackingStats,
-    pub packing_from_cache: bool,
-    pub packing_seconds: f64,
-    pub alpha: f64,
-    pub alpha_mode: AlphaMode,
-    /// The elastic probes of `alpha = "calibrate-elastic"`.
-    pub calibration: Option<Calibration>,
-    sample_every: u64,
+    /// Everything a checkpoint saves.
+    state: SessionState,
     max_steps: Option<u64>,
     max_strain: Option<f64>,
-    run_seconds: f64,
-    /// Of which in the rig (drive and measure) [s].
+    /// Of the run's time, in the rig (drive and measure) [s].
     rig_seconds: f64,
-    stopped: Option<String>,
-    orientation_bins: Option<usize>,
-    /// (test stress, sample, study) at every sample that raised the peak.
-    orientation: Vec<(f64, Sample, Vec<OrientationBin>)>,
 }
 
 impl Session {
@@ -249,44 +219,51 @@ impl Session {
         report("ready", 1.0);
         Ok(Session {
             specimen,
-            world,
-            rig,
-            samples: Vec::new(),
-            packing: pstats,
-            packing_from_cache: from_cache,
-            packing_seconds,
-            alpha,
-            alpha_mode,
-            calibration,
-            sample_every: options.sample_every.unwrap_or(50).max(1),
+            state: SessionState {
+                world,
+                rig,
+                samples: Vec::new(),
+                packing: pstats,
+                packing_from_cache: from_cache,
+                packing_seconds,
+                alpha,
+                alpha_mode,
+                calibration,
+                sample_every: options.sample_every.unwrap_or(50).max(1),
+                run_seconds: 0.0,
+                stopped: None,
+                orientation_bins: options.orientation_bins,
+                orientation: Vec::new(),
+            },
             max_steps: options.max_steps,
             max_strain: options.max_strain,
-            run_seconds: 0.0,
             rig_seconds: 0.0,
-            stopped: None,
-            orientation_bins: options.orientation_bins,
-            orientation: Vec::new(),
         })
     }
 
     /// The state a checkpoint saves.
-    pub fn state(&self) -> SessionStateRef<'_> {
-        SessionStateRef {
-            world: &self.world,
-            rig: &self.rig,
-            samples: &self.samples,
-            packing: &self.packing,
-            packing_from_cache: self.packing_from_cache,
-            packing_seconds: self.packing_seconds,
-            alpha: self.alpha,
-            alpha_mode: self.alpha_mode,
-            calibration: &self.calibration,
-            sample_every: self.sample_every,
-            run_seconds: self.run_seconds,
-            stopped: &self.stopped,
-            orientation_bins: self.orientation_bins,
-            orientation: &self.orientation,
-        }
+    pub fn state(&self) -> &SessionState {
+        &self.state
+    }
+
+    /// The packing's figures (porosity, N_c, α of Eq. 22, overlaps).
+    pub fn packing(&self) -> &PackingStats {
+        &self.state.packing
+    }
+
+    /// Whether the packing came from the cache, and the seconds it took.
+    pub fn packing_source(&self) -> (bool, f64) {
+        (self.state.packing_from_cache, self.state.packing_seconds)
+    }
+
+    /// α of Eq. 21 the bonds were made with, and how it was set.
+    pub fn alpha(&self) -> (f64, AlphaMode) {
+        (self.state.alpha, self.state.alpha_mode)
+    }
+
+    /// The elastic probes of `alpha = "calibrate-elastic"`.
+    pub fn calibration(&self) -> Option<&Calibration> {
+        self.state.calibration.as_ref()
     }
 
     /// Continue the run a checkpoint saved, as it would have gone on: the same specimen (its
@@ -338,55 +315,47 @@ impl Session {
             return Err(differs("α, β, ξ or the damping reading of [model]"));
         }
         let mut session = Session::from_state(saved, checkpoint.state, options);
-        session.world.set_law(specimen.law);
-        session.rig.reprogramme(&specimen, &mut session.world);
+        session.state.world.set_law(specimen.law);
+        session
+            .state
+            .rig
+            .reprogramme(&specimen, &mut session.state.world);
         session.specimen = specimen;
         Ok(session)
     }
 
-    fn from_state(specimen: Specimen, s: SessionState, options: &RunOptions) -> Session {
+    fn from_state(specimen: Specimen, mut state: SessionState, options: &RunOptions) -> Session {
+        // A resumed run goes on whatever stopped it.
+        state.stopped = None;
         Session {
             specimen,
-            world: s.world,
-            rig: s.rig,
-            samples: s.samples,
-            packing: s.packing,
-            packing_from_cache: s.packing_from_cache,
-            packing_seconds: s.packing_seconds,
-            alpha: s.alpha,
-            alpha_mode: s.alpha_mode,
-            calibration: s.calibration,
-            sample_every: s.sample_every,
+            state,
             max_steps: options.max_steps,
             max_strain: options.max_strain,
-            run_seconds: s.run_seconds,
             rig_seconds: 0.0,
-            stopped: None,
-            orientation_bins: s.orientation_bins,
-            orientation: s.orientation,
         }
     }
 
     pub fn world(&self) -> &World {
-        &self.world
+        &self.state.world
     }
 
     pub fn rig(&self) -> &AnyRig {
-        &self.rig
+        &self.state.rig
     }
 
     pub fn samples(&self) -> &[Sample] {
-        &self.samples
+        &self.state.samples
     }
 
     /// The test ended (its programme, a stop rule, an instability or [`Session::stop`]).
     pub fn finished(&self) -> bool {
-        self.rig.finished() || self.stopped.is_some()
+        self.state.rig.finished() || self.state.stopped.is_some()
     }
 
     /// Why the run stopped before its programme ended, if it did.
     pub fn stopped_reason(&self) -> Option<&str> {
-        self.stopped.as_deref()
+        self.state.stopped.as_deref()
     }
 
     /// Run up to `steps` steps (fewer if the test ends or a stop rule of the run options
@@ -400,15 +369,15 @@ impl Session {
                 break;
             }
             let t = Instant::now();
-            self.rig.drive(&mut self.world);
+            self.state.rig.drive(&mut self.state.world);
             self.rig_seconds += t.elapsed().as_secs_f64();
-            if let Err(e) = self.world.step() {
-                self.stopped = Some(e.to_string());
+            if let Err(e) = self.state.world.step() {
+                self.state.stopped = Some(e.to_string());
                 result = Err(e);
                 break;
             }
-            let step = self.world.step_count();
-            if step.is_multiple_of(self.sample_every) || self.rig.finished() {
+            let step = self.state.world.step_count();
+            if step.is_multiple_of(self.state.sample_every) || self.state.rig.finished() {
                 let t = Instant::now();
                 self.take_sample();
                 self.rig_seconds += t.elapsed().as_secs_f64();
@@ -422,22 +391,22 @@ impl Session {
         if matches!(result, Ok(Progress::Running)) && self.finished() {
             result = Ok(Progress::Finished);
         }
-        self.run_seconds += t0.elapsed().as_secs_f64();
+        self.state.run_seconds += t0.elapsed().as_secs_f64();
         result
     }
 
     fn take_sample(&mut self) {
-        let s = self.rig.measure(&self.world);
-        self.samples.push(s);
-        if let Some(bins) = self.orientation_bins {
-            let stress = self.rig.profile().stress_mpa(&s);
-            if self.orientation.last().is_none_or(|o| stress > o.0) {
-                let study = orientation_study(&self.world, self.rig.axis(), bins);
-                self.orientation.push((stress, s, study));
+        let s = self.state.rig.measure(&self.state.world);
+        self.state.samples.push(s);
+        if let Some(bins) = self.state.orientation_bins {
+            let stress = self.state.rig.profile().stress_mpa(&s);
+            if self.state.orientation.last().is_none_or(|o| stress > o.0) {
+                let study = orientation_study(&self.state.world, self.state.rig.axis(), bins);
+                self.state.orientation.push((stress, s, study));
             }
         }
         if let Some(e) = self.max_strain
-            && self.rig.profile().strain_of(&s) >= e
+            && self.state.rig.profile().strain_of(&s) >= e
         {
             self.stop(&format!("the strain limit was reached (axial strain {e})"));
         }
@@ -450,17 +419,17 @@ impl Session {
 
     /// Stop the run here (a limit of the caller, an interruption).
     pub fn stop(&mut self, reason: &str) {
-        if self.stopped.is_none() && !self.rig.finished() {
-            self.stopped = Some(reason.to_string());
+        if self.state.stopped.is_none() && !self.state.rig.finished() {
+            self.state.stopped = Some(reason.to_string());
         }
     }
 
     /// The orientation study at half the peak and at the peak (with
     /// `RunOptions::orientation_bins`; `None` without, or before any loading).
     pub fn orientation_report(&self) -> Option<OrientationReport> {
-        let (peak, ..) = self.orientation.last()?;
-        let half = self.orientation.iter().find(|o| o.0 >= 0.5 * peak)?;
-        let last = self.orientation.last()?;
+        let (peak, ..) = self.state.orientation.last()?;
+        let half = self.state.orientation.iter().find(|o| o.0 >= 0.5 * peak)?;
+        let last = self.state.orientation.last()?;
         Some(OrientationReport {
             stages: [("half_peak", half), ("peak", last)]
                 .into_iter()
@@ -470,13 +439,13 @@ impl Session {
     }
 
     pub fn latest(&self) -> Option<&Sample> {
-        self.samples.last()
+        self.state.samples.last()
     }
 
     pub fn summary(&self) -> Summary {
         let kind = self.specimen.test();
-        let peak = self.rig.peak();
-        let w = &self.world;
+        let peak = self.state.rig.peak();
+        let w = &self.state.world;
         let (bt, bs) = w.bonds().broken_counts();
         let mut summary = Summary {
             specimen: self.specimen.name().to_string(),
@@ -489,34 +458,38 @@ impl Session {
             spheres: w.particles().len(),
             steps: w.step_count(),
             dt_s: w.dt(),
-            wall_s: self.run_seconds,
-            alpha: self.alpha,
-            alpha_mode: self.alpha_mode.label(),
-            porosity: self.packing.porosity,
-            coordination: self.packing.coordination,
+            wall_s: self.state.run_seconds,
+            alpha: self.state.alpha,
+            alpha_mode: self.state.alpha_mode.label(),
+            porosity: self.state.packing.porosity,
+            coordination: self.state.packing.coordination,
             confinement_mpa: self.specimen.confinement / 1e6,
-            confinement_area_factor: self.rig.confinement_area_factor(),
-            finished: self.rig.finished(),
-            stopped_reason: self.stopped.clone(),
+            confinement_area_factor: self.state.rig.confinement_area_factor(),
+            finished: self.state.rig.finished(),
+            stopped_reason: self.state.stopped.clone(),
             ..Summary::default()
         };
         // The test's own figures: a secant modulus, a plateau.
-        self.rig
-            .summarise(&self.world, &self.samples, &self.specimen, &mut summary);
+        self.state.rig.summarise(
+            &self.state.world,
+            &self.state.samples,
+            &self.specimen,
+            &mut summary,
+        );
         summary
     }
 
     /// Sphere count, bonds, N_c, porosity, α and Δt of the prepared specimen, in one line.
     pub fn setup_line(&self) -> String {
-        let w = &self.world;
+        let w = &self.state.world;
         format!(
             "{} spheres, {} bonds, N_c {:.2}, porosity {:.3}, alpha {:.3} ({}), dt {:.2e} s",
             w.particles().len(),
             w.bonds().len(),
-            self.packing.coordination,
-            self.packing.porosity,
-            self.alpha,
-            self.alpha_mode.label(),
+            self.state.packing.coordination,
+            self.state.packing.porosity,
+            self.state.alpha,
+            self.state.alpha_mode.label(),
             w.dt()
         )
     }

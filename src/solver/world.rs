@@ -168,9 +168,17 @@ impl World {
         &self.bonds
     }
 
-    /// The bonds' history, to set a state between steps (tests, restarts).
-    pub fn bonds_mut(&mut self) -> &mut Bonds {
-        &mut self.bonds
+    /// The bonds' histories, to set a state between steps (tests). Slices: the pairs, which
+    /// the vector bond pass reads unchecked (every pair indexes a sphere), and the count stay
+    /// as the bonds were created.
+    pub fn bond_states_mut(&mut self) -> &mut [crate::model::BondState] {
+        &mut self.bonds.state
+    }
+
+    /// The bonds' force buffers of the last step, to set between steps (tests of the
+    /// measurements that read them).
+    pub fn bond_forces_mut(&mut self) -> &mut [DVec3] {
+        &mut self.bonds.force
     }
 
     /// The frictional contacts between spheres that were never bonded.

@@ -55,7 +55,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         );
         println!(
             "setup s            {setup:.2}{}",
-            if session.packing_from_cache {
+            if session.packing_source().0 {
                 " (cached packing)"
             } else {
                 ""

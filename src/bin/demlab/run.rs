@@ -92,19 +92,20 @@ fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
     eprintln!("packing {spheres} spheres for {} ...", spec.name());
     let t0 = Instant::now();
     let session = Session::new(spec, &opts.run_options())?;
-    let p = &session.packing;
+    let p = session.packing();
+    let (alpha, alpha_mode) = session.alpha();
     eprintln!(
         "packed in {:.1} s{}: porosity {:.3}, N_c {:.2}, alpha {:.3} ({}), {} bonds, dt {:.3e} s",
         t0.elapsed().as_secs_f64(),
-        if session.packing_from_cache {
+        if session.packing_source().0 {
             " (cache)"
         } else {
             ""
         },
         p.porosity,
         p.coordination,
-        session.alpha,
-        session.alpha_mode.label(),
+        alpha,
+        alpha_mode.label(),
         session.world().bonds().len(),
         session.world().dt()
     );
