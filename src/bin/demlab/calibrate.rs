@@ -234,9 +234,9 @@ fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64
     );
     let mut written = Vec::new();
     for path in material_files(&dir, material) {
-        let text = std::fs::read_to_string(&path)?;
+        let spec = Specimen::load(&path)?;
         let out = args.out.join(path.file_name().expect("a file name"));
-        let new = calibrated_text(&text, o, &header);
+        let new = calibrated_text(&spec, o, &header)?;
         // What is written must read back as a valid specimen.
         Specimen::parse(&new, &out.display().to_string())?;
         std::fs::write(&out, new).with_context(|| format!("cannot write {}", out.display()))?;

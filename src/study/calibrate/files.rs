@@ -16,134 +16,102 @@ pub fn material_files(dir: &Path, material: &Specimen) -> Vec<PathBuf> {
     v
 }
 
-/// `text` (a specimen file) with the calibrated values written in place and a header saying
-/// how they were found. Keys keep their comments; the old value is noted beside the new.
-pub fn calibrated_text(text: &str, outcome: &Outcome, header: &str) -> String {
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let value_of = |p: Parameter| {
-        outcome
-            .parameters
-            .iter()
-            .position(|q| *q == p)
-            .map(|k| outcome.end[k])
-    };
-    // The values exactly as `apply` makes them, the same products in the same order, and
-    // written in full: a DEM run's peak moves by a few per cent when a strength changes in
-    // its fifth digit (the shale's BTS at 8,000 spheres: 4.95 against 5.09 MPa with the
-    // values rounded to four decimals), so a rounded file would not reproduce the
-    // calibration's responses.
-    let fitted = || {
-        outcome
-            .parameters
-            .iter()
-            .copied()
-            .zip(outcome.end.iter().copied())
-    };
-    let tau_of = |old: f64| {
-        fitted().fold(old, |tau, (p, v)| match p {
-            Parameter::ShearStrength => v,
-            Parameter::CompressiveScale => tau * v,
-            _ => tau,
-        })
-    };
-    let lcs_of = |old: f64| {
-        fitted().fold(old, |lcs, (p, v)| match p {
-            Parameter::LcsScale | Parameter::CompressiveScale => lcs * v,
-            _ => lcs,
-        })
-    };
-    let moves_tau =
-        fitted().any(|(p, _)| matches!(p, Parameter::ShearStrength | Parameter::CompressiveScale));
-    let moves_lcs =
-        fitted().any(|(p, _)| matches!(p, Parameter::LcsScale | Parameter::CompressiveScale));
-    let mut section = String::new();
-    for line in &mut lines {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with('[') {
-            section = trimmed
-                .split('#')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .trim_matches(['[', ']'])
-                .to_string();
-            continue;
-        }
-        let key = trimmed.split('=').next().unwrap_or("").trim().to_string();
-        let key = key.as_str();
-        let set = |line: &mut String, new: String| {
-            let comment = line.split_once('#').map(|(_, c)| c.trim().to_string());
-            let old = line
-                .split('=')
-                .nth(1)
-                .unwrap_or("")
-                .split('#')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string();
-            *line = format!(
-                "{key} = {new}  # calibrated (was {old}){}",
-                comment.map(|c| format!("; {c}")).unwrap_or_default()
-            );
-        };
-        match (section.as_str(), key) {
-            ("model", "alpha") => {
-                if let Some(a) = value_of(Parameter::Alpha) {
-                    set(line, format!("{a}"));
-                }
+/// The text of `spec`'s file with the calibrated values written in place and a header saying
+/// how they were found. The values are those of [`apply`] (the same products in the same order,
+/// from the one table of [`Parameter::effects`]), written in full: a DEM run's peak moves by a
+/// few per cent when a strength changes in its fifth digit (the shale's BTS at 8,000 spheres:
+/// 4.95 against 5.09 MPa with the values rounded to four decimals), so a rounded file would
+/// not reproduce the calibration's responses. The file's layout and comments stay (toml_edit);
+/// a changed scalar notes its old value beside the new one.
+pub fn calibrated_text(
+    spec: &Specimen,
+    outcome: &Outcome,
+    header: &str,
+) -> Result<String, CalibrateError> {
+    let values: Vec<(Parameter, f64)> = outcome
+        .parameters
+        .iter()
+        .copied()
+        .zip(outcome.end.iter().copied())
+        .collect();
+    let calibrated = apply(spec, &values)?.file;
+    let bad = |e: String| CalibrateError::Setup(format!("{}: {e}", spec.origin));
+    let mut doc: toml_edit::DocumentMut = spec.text.parse().map_err(|e| bad(format!("{e}")))?;
+    let mut fields: Vec<Field> = Vec::new();
+    for (p, _) in &values {
+        for (f, _) in p.effects() {
+            if !fields.contains(f) {
+                fields.push(*f);
             }
-            ("material", "young_modulus_gpa") => {
-                if let Some(e) = value_of(Parameter::YoungModulus) {
-                    set(line, format!("{e}"));
-                }
-            }
-            ("material", "tensile_strength_mpa") => {
-                if let Some(v) = value_of(Parameter::TensileStrength) {
-                    set(line, format!("{v}"));
-                }
-            }
-            ("material", "shear_strength_mpa") if moves_tau => {
-                let old: f64 = line
-                    .split('=')
-                    .nth(1)
-                    .and_then(|v| v.split('#').next())
-                    .and_then(|v| v.trim().parse().ok())
-                    .unwrap_or(0.0);
-                set(line, format!("{}", tau_of(old)));
-            }
-            _ => {}
-        }
-        // LCS arrays: the file's own row and the rows of the table, wherever they stand.
-        if moves_lcs && line.contains("limit_compressive_stress_mpa") && section == "material" {
-            *line = scale_arrays(line, &lcs_of);
         }
     }
-    format!("{header}{}\n", lines.join("\n"))
+    let m = &calibrated.material;
+    for field in fields {
+        let (section, key, new) = match field {
+            Field::Alpha => ("model", "alpha", calibrated_alpha(&calibrated)),
+            Field::YoungModulus => ("material", "young_modulus_gpa", m.young_modulus_gpa),
+            Field::TensileStrength => ("material", "tensile_strength_mpa", m.tensile_strength_mpa),
+            Field::ShearStrength => ("material", "shear_strength_mpa", m.shear_strength_mpa),
+            Field::Lcs => {
+                let table = &mut doc["material"];
+                set_array(
+                    &mut table["limit_compressive_stress_mpa"],
+                    &m.limit_compressive_stress_mpa,
+                );
+                if let Some(rows) = table["limit_compressive_stress_by_confinement"].as_array_mut()
+                {
+                    for (row, new) in rows
+                        .iter_mut()
+                        .zip(&m.limit_compressive_stress_by_confinement)
+                    {
+                        if let Some(t) = row.as_inline_table_mut()
+                            && let Some(v) = t.get_mut("limit_compressive_stress_mpa")
+                        {
+                            set_array_value(v, &new.limit_compressive_stress_mpa);
+                        }
+                    }
+                }
+                continue;
+            }
+        };
+        let item = &mut doc[section][key];
+        let Some(value) = item.as_value_mut() else {
+            return Err(bad(format!(
+                "`{section}.{key}` is not a value to calibrate"
+            )));
+        };
+        let old = value.clone().decorated("", "").to_string();
+        let comment = value
+            .decor()
+            .suffix()
+            .and_then(|s| s.as_str())
+            .and_then(|s| s.split_once('#'))
+            .map(|(_, c)| format!("; {}", c.trim()))
+            .unwrap_or_default();
+        *value = toml_edit::Value::from(new)
+            .decorated(" ", format!("  # calibrated (was {old}){comment}"));
+    }
+    Ok(format!("{header}{doc}"))
 }
 
-/// Every `limit_compressive_stress_mpa = [a, b, c]` in `line` with its values mapped by `f`.
-pub(super) fn scale_arrays(line: &str, f: &dyn Fn(f64) -> f64) -> String {
-    let key = "limit_compressive_stress_mpa";
-    let mut out = String::new();
-    let mut rest = line;
-    while let Some(k) = rest.find(key) {
-        out += &rest[..k + key.len()];
-        rest = &rest[k + key.len()..];
-        if let (Some(a), Some(b)) = (rest.find('['), rest.find(']')) {
-            let values: Vec<String> = rest[a + 1..b]
-                .split(',')
-                .map(|v| {
-                    v.trim()
-                        .parse::<f64>()
-                        .map(|x| format!("{}", f(x)))
-                        .unwrap_or_else(|_| v.trim().to_string())
-                })
-                .collect();
-            out += &rest[..a];
-            out += &format!("[{}]", values.join(", "));
-            rest = &rest[b + 1..];
-        }
+/// The α a calibrated file holds (a fitted α is a value).
+fn calibrated_alpha(file: &crate::input::SpecimenFile) -> f64 {
+    match file.model.alpha {
+        AlphaSpec::Value(a) => a,
+        _ => f64::NAN,
     }
-    out + rest
+}
+
+/// `item`'s array values replaced by `values`, its decor (the comment after it) kept.
+fn set_array(item: &mut toml_edit::Item, values: &[f64]) {
+    if let Some(v) = item.as_value_mut() {
+        set_array_value(v, values);
+    }
+}
+
+fn set_array_value(value: &mut toml_edit::Value, values: &[f64]) {
+    let decor = value.decor().clone();
+    let mut array: toml_edit::Array = values.iter().copied().collect();
+    *array.decor_mut() = decor;
+    *value = toml_edit::Value::Array(array);
 }
