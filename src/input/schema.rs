@@ -129,6 +129,9 @@ impl Default for AlphaSpec {
     }
 }
 
+fn d_one() -> f64 {
+    1.0
+}
 fn d_beta() -> f64 {
     0.10
 }
@@ -152,6 +155,12 @@ pub struct ModelSpec {
     /// α as the paper's table lists it, for the record.
     #[serde(default)]
     pub paper_alpha: Option<f64>,
+    /// A factor on α however `alpha` sets it (Eq. 22 on the packing, a number, the elastic
+    /// calibration), 0.1 to 10; 1 by default. `demlab calibrate --fit alpha_factor` fits it, so
+    /// that a fit made at one sphere count carries to another with Eq. 22's own dependence on
+    /// the packing (a fixed α fitted at 4,000 spheres gave the modulus +8 % at 42,000).
+    #[serde(default = "d_one")]
+    pub alpha_factor: f64,
     /// β, interaction range (Eq. 16), 0 to 0.5.
     #[serde(default = "d_beta")]
     pub interaction_range: f64,
@@ -192,6 +201,7 @@ impl Default for ModelSpec {
         ModelSpec {
             alpha: AlphaSpec::default(),
             paper_alpha: None,
+            alpha_factor: d_one(),
             interaction_range: d_beta(),
             local_damping: d_xi(),
             local_damping_reading: DampingReading::default(),

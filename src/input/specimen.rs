@@ -393,6 +393,7 @@ fn check_model(
     c.section(
         "model",
         &[
+            ("alpha_factor", md.alpha_factor, within(0.1, 10.0)),
             ("interaction_range", md.interaction_range, within(0.0, 0.5)),
             ("local_damping", md.local_damping, within(0.0, 1.0)),
             (

@@ -199,7 +199,7 @@ impl Session {
         }
         let alpha_mode = options.alpha.unwrap_or(specimen.alpha);
         let mut calibration = None;
-        let alpha = match alpha_mode {
+        let alpha_of_mode = match alpha_mode {
             AlphaMode::Value(a) => a,
             AlphaMode::FromPacking => pstats.alpha,
             AlphaMode::CalibrateElastic => {
@@ -210,6 +210,8 @@ impl Session {
                 a
             }
         };
+        // `model.alpha_factor` on top (1 unless a calibration fitted it: the same bits then).
+        let alpha = alpha_of_mode * specimen.file.model.alpha_factor;
         report("creating bonds", 0.95);
         let mut settings = specimen.settings;
         settings.alpha = alpha;

@@ -146,8 +146,9 @@ pub struct CalibrateArgs {
     /// (default: the experiment values the files carry).
     #[arg(long = "target")]
     pub targets: Vec<String>,
-    /// Parameters to fit, comma-separated: alpha, young_modulus, tensile_strength,
-    /// shear_strength, lcs_scale, compressive_scale (default: one per target: alpha for the
+    /// Parameters to fit, comma-separated: alpha, alpha_factor (a factor on Eq. 22's α, which
+    /// carries to other sphere counts), young_modulus, tensile_strength, shear_strength,
+    /// lcs_scale, compressive_scale (default: one per target: alpha for the
     /// modulus, compressive_scale for the UCS, tensile_strength for the BTS, lcs_scale for
     /// the USC plateau).
     #[arg(long, value_delimiter = ',')]

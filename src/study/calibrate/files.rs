@@ -49,6 +49,7 @@ pub fn calibrated_text(
     for field in fields {
         let (section, key, new) = match field {
             Field::Alpha => ("model", "alpha", calibrated_alpha(&calibrated)),
+            Field::AlphaFactor => ("model", "alpha_factor", calibrated.model.alpha_factor),
             Field::YoungModulus => ("material", "young_modulus_gpa", m.young_modulus_gpa),
             Field::TensileStrength => ("material", "tensile_strength_mpa", m.tensile_strength_mpa),
             Field::ShearStrength => ("material", "shear_strength_mpa", m.shear_strength_mpa),
@@ -75,6 +76,13 @@ pub fn calibrated_text(
             }
         };
         let item = &mut doc[section][key];
+        if item.is_none() {
+            // A key the file leaves at its default (`alpha_factor`): added, with its note.
+            *item = toml_edit::value(
+                toml_edit::Value::from(new).decorated(" ", "  # calibrated (the default was 1)"),
+            );
+            continue;
+        }
         let Some(value) = item.as_value_mut() else {
             return Err(bad(format!(
                 "`{section}.{key}` is not a value to calibrate"

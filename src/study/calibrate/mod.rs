@@ -46,6 +46,9 @@ const INERT_SENSITIVITY: f64 = 0.05;
 pub enum Parameter {
     /// α of Eq. 21 (a number in the calibrated files): scales every bond's stiffness.
     Alpha,
+    /// `model.alpha_factor`, a factor on α as the file sets it (Eq. 22 on each packing): the
+    /// fit carries to other sphere counts.
+    AlphaFactor,
     /// E0 [GPa].
     YoungModulus,
     /// σ_t^f [MPa].
@@ -63,6 +66,8 @@ pub enum Parameter {
 pub enum Field {
     /// `model.alpha`.
     Alpha,
+    /// `model.alpha_factor`.
+    AlphaFactor,
     /// `material.young_modulus_gpa`.
     YoungModulus,
     /// `material.tensile_strength_mpa`.
@@ -87,6 +92,7 @@ impl Parameter {
     pub fn effects(self) -> &'static [(Field, Action)] {
         match self {
             Parameter::Alpha => &[(Field::Alpha, Action::Set)],
+            Parameter::AlphaFactor => &[(Field::AlphaFactor, Action::Set)],
             Parameter::YoungModulus => &[(Field::YoungModulus, Action::Set)],
             Parameter::TensileStrength => &[(Field::TensileStrength, Action::Set)],
             Parameter::ShearStrength => &[(Field::ShearStrength, Action::Set)],
@@ -98,8 +104,9 @@ impl Parameter {
         }
     }
 
-    pub const ALL: [Parameter; 6] = [
+    pub const ALL: [Parameter; 7] = [
         Parameter::Alpha,
+        Parameter::AlphaFactor,
         Parameter::YoungModulus,
         Parameter::TensileStrength,
         Parameter::ShearStrength,
@@ -110,6 +117,7 @@ impl Parameter {
     pub fn key(self) -> &'static str {
         match self {
             Parameter::Alpha => "alpha",
+            Parameter::AlphaFactor => "alpha_factor",
             Parameter::YoungModulus => "young_modulus",
             Parameter::TensileStrength => "tensile_strength",
             Parameter::ShearStrength => "shear_strength",
@@ -133,7 +141,10 @@ impl Parameter {
     /// The unit the value is shown in.
     pub fn unit(self) -> &'static str {
         match self {
-            Parameter::Alpha | Parameter::LcsScale | Parameter::CompressiveScale => "",
+            Parameter::Alpha
+            | Parameter::AlphaFactor
+            | Parameter::LcsScale
+            | Parameter::CompressiveScale => "",
             Parameter::YoungModulus => "GPa",
             Parameter::TensileStrength | Parameter::ShearStrength => "MPa",
         }
@@ -318,6 +329,7 @@ fn file_value(spec: &Specimen, p: Parameter, packing_alpha: f64) -> f64 {
             AlphaMode::Value(a) => a,
             _ => packing_alpha,
         },
+        Parameter::AlphaFactor => spec.file.model.alpha_factor,
         Parameter::YoungModulus => m.young_modulus_gpa,
         Parameter::TensileStrength => m.tensile_strength_mpa,
         Parameter::ShearStrength => m.shear_strength_mpa,
@@ -337,6 +349,7 @@ pub fn apply(spec: &Specimen, values: &[(Parameter, f64)]) -> Result<Specimen, S
             };
             match field {
                 Field::Alpha => file.model.alpha = AlphaSpec::Value(v),
+                Field::AlphaFactor => file.model.alpha_factor = f(file.model.alpha_factor),
                 Field::YoungModulus => m.young_modulus_gpa = f(m.young_modulus_gpa),
                 Field::TensileStrength => m.tensile_strength_mpa = f(m.tensile_strength_mpa),
                 Field::ShearStrength => m.shear_strength_mpa = f(m.shear_strength_mpa),

@@ -149,6 +149,7 @@ fn a_calibrated_file_holds_exactly_the_values_the_calibration_ran() {
             (Parameter::YoungModulus, 29.111_111_111_11),
         ],
         vec![(Parameter::ShearStrength, 13.510_101_010_1)],
+        vec![(Parameter::AlphaFactor, 0.912_345_678_901_234_5)],
     ];
     for values in awkward {
         let ran = apply(&spec, &values).unwrap();
@@ -199,4 +200,20 @@ fn calibrated_files_keep_their_comments_and_scale_every_lcs_row() {
         t.contains("tensile_strength_mpa = 4.8      # sigma_t^f = 1.6 x BTS"),
         "{t}"
     );
+}
+
+#[test]
+fn an_alpha_factor_is_added_to_a_file_that_leaves_it_at_its_default() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml");
+    let spec = Specimen::load(&path).unwrap();
+    assert_eq!(spec.file.model.alpha_factor, 1.0);
+    let t = calibrated_text(&spec, &ended_at(&[(Parameter::AlphaFactor, 0.9)]), "").unwrap();
+    assert!(
+        t.contains("alpha_factor = 0.9  # calibrated (the default was 1)"),
+        "{t}"
+    );
+    // α itself stays Eq. 22's on each packing.
+    assert!(t.contains("alpha = \"from-packing\""), "{t}");
+    let read = Specimen::parse(&t, "calibrated.toml").unwrap();
+    assert_eq!(read.file.model.alpha_factor, 0.9);
 }
