@@ -8,7 +8,7 @@
 //! bond broken in shear but one.
 
 use demlab::input::{Specimen, TestKind};
-use demlab::session::{Progress, RunOptions, Session};
+use demlab::session::{RunOptions, Session};
 use std::path::Path;
 
 const SPHERES: usize = 1200;
@@ -26,18 +26,14 @@ fn run(spec: Specimen) -> Session {
         &RunOptions {
             spheres: Some(SPHERES),
             sample_every: Some(25),
+            // A test that does not end fails on its `finished` check, not by hanging.
+            max_steps: Some(2_000_000),
             ..RunOptions::default()
         },
     )
     .unwrap();
-    loop {
-        match s.advance(2000) {
-            Ok(Progress::Finished) => break,
-            Ok(Progress::Running) => {}
-            Err(e) => panic!("{e}"),
-        }
-        assert!(s.world().step_count() < 2_000_000, "the test does not end");
-    }
+    s.run_to_end().unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.summary().finished, "the test does not end");
     s
 }
 

@@ -12,7 +12,7 @@
 
 use demlab::input::Specimen;
 use demlab::lab::Sample;
-use demlab::session::{Progress, RunOptions, Session};
+use demlab::session::{RunOptions, Session};
 use std::path::Path;
 
 const SPHERES: usize = 1200;
@@ -28,18 +28,14 @@ fn run(name: &str, edit: impl Fn(&str) -> String) -> Session {
         &RunOptions {
             spheres: Some(SPHERES),
             sample_every: Some(25),
+            // A test that does not end fails on its `finished` check, not by hanging.
+            max_steps: Some(2_000_000),
             ..RunOptions::default()
         },
     )
     .unwrap();
-    loop {
-        match s.advance(2000) {
-            Ok(Progress::Finished) => break,
-            Ok(Progress::Running) => {}
-            Err(e) => panic!("{name}: {e}"),
-        }
-        assert!(s.world().step_count() < 2_000_000, "{name} does not end");
-    }
+    s.run_to_end().unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(s.summary().finished, "{name} does not end");
     s
 }
 

@@ -360,6 +360,14 @@ impl Session {
         self.state.stopped.as_deref()
     }
 
+    /// Run until the test ends: its loading programme, or a stop rule of the run options
+    /// (`max_steps`, `max_strain`). On instability the session stops, keeps its samples and
+    /// returns the error.
+    pub fn run_to_end(&mut self) -> Result<(), Instability> {
+        while self.advance(1000)? == Progress::Running {}
+        Ok(())
+    }
+
     /// Run up to `steps` steps (fewer if the test ends or a stop rule of the run options
     /// applies). On instability the session stops, keeps its samples and returns the error.
     pub fn advance(&mut self, steps: u64) -> Result<Progress, Instability> {

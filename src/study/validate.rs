@@ -2,7 +2,7 @@
 
 use crate::input::{AlphaMode, Quantity, SPHERE_RANGE, Specimen, SpecimenError};
 use crate::lab::Summary;
-use crate::session::{Progress, RunOptions, Session, SessionError};
+use crate::session::{RunOptions, Session, SessionError};
 use std::path::Path;
 
 /// The paper's tests, in the order of its §10.
@@ -127,12 +127,8 @@ pub fn run_to_end(
             ..RunOptions::default()
         },
     )?;
-    loop {
-        match session.advance(1000) {
-            Ok(Progress::Finished) | Err(_) => break,
-            Ok(Progress::Running) => {}
-        }
-    }
+    // An unstable run's row holds what it measured up to there (its summary says why).
+    let _ = session.run_to_end();
     Ok(session.summary())
 }
 
