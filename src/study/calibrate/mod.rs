@@ -577,16 +577,13 @@ pub fn calibrate(
     let mut frozen_notes = Vec::new();
     while !converged && it < setup.max_iterations {
         it += 1;
-        for j in inert_parameters(&jac, UNFITTABLE_SENSITIVITY) {
-            if !frozen[j] {
-                frozen[j] = true;
-                frozen_notes.push(format!(
-                    "{} frozen at {:.4} in iteration {it}: it moves no target (every sensitivity \
-                     below {UNFITTABLE_SENSITIVITY} %/%; it may have saturated)",
-                    setup.parameters[j].key(),
-                    x[j].exp()
-                ));
-            }
+        for j in freeze_inert(&jac, &mut frozen) {
+            frozen_notes.push(format!(
+                "{} frozen at {:.4} in iteration {it}: it moves no target (every sensitivity \
+                 below {UNFITTABLE_SENSITIVITY} %/%; it may have saturated)",
+                setup.parameters[j].key(),
+                x[j].exp()
+            ));
         }
         if frozen.iter().all(|&f| f) {
             reason = "no parameter moves a target any more: fit other parameters (--fit)".into();
@@ -597,55 +594,17 @@ pub fn calibrate(
                 "the sensitivities are singular: two parameters move the responses alike".into();
             break;
         }
-        let mut accepted = None;
-        for &(lambda, fraction) in TRIAL_STEPS {
-            let Some(step) = capped_step(&jac, &r, lambda, fraction, &frozen) else {
-                continue;
-            };
-            let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            let p: Vec<f64> = trial.iter().map(|v| v.exp()).collect();
-            match apply(
-                reference,
-                &setup
-                    .parameters
-                    .iter()
-                    .copied()
-                    .zip(p.iter().copied())
-                    .collect::<Vec<_>>(),
-            ) {
-                Ok(_) => {}
-                Err(e) => {
-                    reason = format!("the step leaves the allowed range: {e}");
-                    break;
-                }
+        let accepted = match problem.trial_step(reference, &x, &r, &jac, &frozen)? {
+            Trial::OutOfRange(e) => {
+                reason = format!("the step leaves the allowed range: {e}");
+                break;
             }
-            let resp_t = problem.evaluate(&[p])?.remove(0);
-            if !nan(&resp_t) {
-                let r_t = problem.residual(&resp_t);
-                if norm(&r_t) < norm(&r) {
-                    accepted = Some((trial, resp_t, r_t));
-                    break;
-                }
-            }
-        }
-        if !reason.is_empty() {
-            break;
-        }
+            Trial::Accepted(t) => Some(t),
+            Trial::NoneLower => None,
+        };
         match accepted {
             Some((trial, resp_t, r_t)) => {
-                // Broyden's update: J += (Δr − JΔx) Δxᵀ / (Δxᵀ Δx).
-                let dx: Vec<f64> = trial.iter().zip(&x).map(|(a, b)| a - b).collect();
-                let dr: Vec<f64> = r_t.iter().zip(&r).map(|(a, b)| a - b).collect();
-                let dd: f64 = dx.iter().map(|v| v * v).sum();
-                if dd > 0.0 {
-                    for (i, row) in jac.iter_mut().enumerate() {
-                        let jdx: f64 = row.iter().zip(&dx).map(|(a, b)| a * b).sum();
-                        let u = (dr[i] - jdx) / dd;
-                        for (cell, d) in row.iter_mut().zip(&dx) {
-                            *cell += u * d;
-                        }
-                    }
-                }
+                broyden_update(&mut jac, &trial, &x, &r_t, &r);
                 fresh_jacobian = false;
                 x = trial;
                 resp = resp_t;
@@ -662,11 +621,7 @@ pub fn calibrate(
                     "no step lowers the error any more (best errors {}): a target may lie outside \
                      what the model reaches with these parameters, or the responses are too noisy \
                      at {spheres} spheres (more --seeds or --spheres)",
-                    errors(&resp)
-                        .iter()
-                        .map(|e| format!("{:+.1} %", 100.0 * e))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    percentages(&errors(&resp))
                 );
                 break;
             }
@@ -681,11 +636,7 @@ pub fn calibrate(
         reason = format!(
             "the iteration budget ({}) is spent with errors {}",
             setup.max_iterations,
-            errors(&resp)
-                .iter()
-                .map(|e| format!("{:+.1} %", 100.0 * e))
-                .collect::<Vec<_>>()
-                .join(", ")
+            percentages(&errors(&resp))
         );
     }
     let sensitivity = if fresh_jacobian {
@@ -721,6 +672,15 @@ pub fn calibrate(
         &x,
         resp,
     ))
+}
+
+/// Relative errors as "+1.2 %, −0.4 %".
+fn percentages(errors: &[f64]) -> String {
+    errors
+        .iter()
+        .map(|e| format!("{:+.1} %", 100.0 * e))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Packings the noise of the responses is measured on at the start, at least.

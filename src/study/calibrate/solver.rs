@@ -144,6 +144,43 @@ impl Problem<'_> {
             .collect())
     }
 
+    /// The first of [`TRIAL_STEPS`] from `x` (log parameters, residual `r`) that lowers the
+    /// residual, the frozen parameters held.
+    pub(super) fn trial_step(
+        &self,
+        reference: &Specimen,
+        x: &[f64],
+        r: &[f64],
+        jac: &[Vec<f64>],
+        frozen: &[bool],
+    ) -> Result<Trial, CalibrateError> {
+        for &(lambda, fraction) in TRIAL_STEPS {
+            let Some(step) = capped_step(jac, r, lambda, fraction, frozen) else {
+                continue;
+            };
+            let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            let p: Vec<f64> = trial.iter().map(|v| v.exp()).collect();
+            let values: Vec<(Parameter, f64)> = self
+                .setup
+                .parameters
+                .iter()
+                .copied()
+                .zip(p.iter().copied())
+                .collect();
+            if let Err(e) = apply(reference, &values) {
+                return Ok(Trial::OutOfRange(e.to_string()));
+            }
+            let resp = self.evaluate(&[p])?.remove(0);
+            if resp.iter().all(|v| v.is_finite() && *v > 0.0) {
+                let r_t = self.residual(&resp);
+                if norm(&r_t) < norm(r) {
+                    return Ok(Trial::Accepted((trial, resp, r_t)));
+                }
+            }
+        }
+        Ok(Trial::NoneLower)
+    }
+
     /// ln(response/target) for each target.
     pub(super) fn residual(&self, responses: &[f64]) -> Vec<f64> {
         responses
@@ -179,6 +216,52 @@ impl Problem<'_> {
         }
         Ok(jac)
     }
+}
+
+/// What the trial steps from a point came to.
+pub(super) enum Trial {
+    /// (log parameters, responses, residual) of the first step that lowered the residual.
+    Accepted((Vec<f64>, Vec<f64>, Vec<f64>)),
+    /// No trial step lowered it.
+    NoneLower,
+    /// A step left a parameter's allowed range (the message).
+    OutOfRange(String),
+}
+
+/// Broyden's rank-one update of the Jacobian after the step from `x` to `trial` moved the
+/// residual from `r` to `r_t`: J += (Δr − JΔx) Δxᵀ / (Δxᵀ Δx).
+pub(super) fn broyden_update(
+    jac: &mut [Vec<f64>],
+    trial: &[f64],
+    x: &[f64],
+    r_t: &[f64],
+    r: &[f64],
+) {
+    let dx: Vec<f64> = trial.iter().zip(x).map(|(a, b)| a - b).collect();
+    let dr: Vec<f64> = r_t.iter().zip(r).map(|(a, b)| a - b).collect();
+    let dd: f64 = dx.iter().map(|v| v * v).sum();
+    if dd > 0.0 {
+        for (i, row) in jac.iter_mut().enumerate() {
+            let jdx: f64 = row.iter().zip(&dx).map(|(a, b)| a * b).sum();
+            let u = (dr[i] - jdx) / dd;
+            for (cell, d) in row.iter_mut().zip(&dx) {
+                *cell += u * d;
+            }
+        }
+    }
+}
+
+/// Freeze the parameters that move no target (every sensitivity below
+/// `UNFITTABLE_SENSITIVITY`) and are not frozen yet; the ones frozen now.
+pub(super) fn freeze_inert(jac: &[Vec<f64>], frozen: &mut [bool]) -> Vec<usize> {
+    let newly: Vec<usize> = inert_parameters(jac, UNFITTABLE_SENSITIVITY)
+        .into_iter()
+        .filter(|&j| !frozen[j])
+        .collect();
+    for &j in &newly {
+        frozen[j] = true;
+    }
+    newly
 }
 
 /// The mean of `v`; NaN for none.
