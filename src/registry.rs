@@ -1,8 +1,8 @@
-//! The lab tests demlab knows, one line a rig, as a LAMMPS style registers itself with one
-//! macro line: the rig (its file in `lab::rigs` and its type) and, for each test it runs, the keyword a
-//! specimen file's `test` takes with its aliases, the label reports use, the envelope the
-//! packer fills, whether it takes a confining pressure, and the reference quantities (besides
-//! the peak) it measures.
+//! The lab tests demlab knows, one entry a rig, as a LAMMPS style registers itself with one
+//! macro line: the rig (its file in `lab::rigs` and its type) and, for each test it runs, the
+//! keyword a specimen file's `test` takes with its aliases, the label reports use, the
+//! envelope the packer fills, whether it takes a confining pressure, and the reference
+//! quantities (besides the peak) it measures.
 //!
 //! [`lab_tests!`] hands the list to a macro of the caller's (an X-macro), so each layer makes
 //! what it needs of it without naming the other: `input::schema` makes `TestKind` (the
