@@ -559,9 +559,9 @@ impl World {
                     }
                     let hold = if held.is_empty() { Hold::Free } else { held[i] };
                     // A glued sphere's forces are the platen's: it holds it against them.
-                    let glued = hold.platen();
-                    if let Some(k) = glued {
-                        part.plane_force[k] += f;
+                    let glued_to = hold.platen();
+                    if let Some(platen) = glued_to {
+                        part.plane_force[platen] += f;
                     }
                     // §6, Eqs. 39–40: non-viscous global damping against the velocity.
                     f -= global_damping(f, v, alpha_t);
@@ -569,13 +569,11 @@ impl World {
                     // §3.2, Eqs. 5–10: central differences.
                     let mut v_new = v + f * (dt / mass[i]);
                     let mut w_new = w + t * (dt / inertia[i]);
-                    match (hold, glued) {
-                        (Hold::Lateral, _) => v_new = hold_axis * v_new.dot(hold_axis),
-                        (_, Some(k)) => {
-                            v_new = planes[k].velocity;
-                            w_new = DVec3::ZERO;
-                        }
-                        _ => {}
+                    if hold == Hold::Lateral {
+                        v_new = hold_axis * v_new.dot(hold_axis);
+                    } else if let Some(platen) = glued_to {
+                        v_new = planes[platen].velocity;
+                        w_new = DVec3::ZERO;
                     }
                     let x_new = x + v_new * dt;
                     vel[k] = v_new;
