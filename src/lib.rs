@@ -14,8 +14,8 @@
 //! - [`study`]: what runs many sessions: the validation against the paper, the calibration;
 //! - [`output`]: CSV, summaries, frames, renders, plots and recordings.
 //!
-//! The `demlab` command line (`src/bin/demlab`) and the desktop lab (`ui/`) are faces over
-//! [`session::Session`].
+//! The `demlab` command line (`src/bin/demlab`), the desktop lab (`ui/`) and the Python package
+//! (`python/`, `import demlab`) are faces over [`session::Session`].
 
 pub mod input;
 pub mod lab;

@@ -2,8 +2,10 @@
 //!
 //! [`schema`] is the file as written (serde, unknown fields rejected, keywords as enums);
 //! [`specimen`] checks every value against its range with a message naming the file and the
-//! field, and converts to SI; [`units`] holds the conversions at the edges.
+//! field, and converts to SI; [`edit`] changes fields in a file's own text (a script's
+//! overrides); [`units`] holds the conversions at the edges.
 
+pub mod edit;
 pub mod schema;
 pub mod specimen;
 pub mod units;

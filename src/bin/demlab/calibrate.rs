@@ -3,9 +3,10 @@
 
 use crate::args::CalibrateArgs;
 use anyhow::{Context, Result};
-use demlab::input::{Quantity, Specimen};
+use demlab::input::Specimen;
 use demlab::study::calibrate::{
-    Outcome, Parameter, Response, Setup, calibrate as run, calibrated_text, material_files,
+    Outcome, Parameter, Response, Setup, calibrate as run, calibrated_text, default_targets,
+    material_files,
 };
 use std::time::Instant;
 
@@ -31,27 +32,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         targets.push((r, v));
     }
     if args.targets.is_empty() {
-        let experiment = |s: &Option<Specimen>, q: Quantity| {
-            s.as_ref()
-                .and_then(|s| s.reference(q))
-                .and_then(|r| r.experiment)
-        };
-        for (r, v) in [
-            (
-                Response::YoungModulusGpa,
-                experiment(&ucs, Quantity::YoungModulusGpa),
-            ),
-            (Response::UcsMpa, experiment(&ucs, Quantity::PeakStressMpa)),
-            (Response::BtsMpa, experiment(&bts, Quantity::PeakStressMpa)),
-            (
-                Response::UscPlateauMpa,
-                experiment(&usc, Quantity::UscPlateauMpa),
-            ),
-        ] {
-            if let Some(v) = v {
-                targets.push((r, v));
-            }
-        }
+        targets = default_targets(ucs.as_ref(), bts.as_ref(), usc.as_ref());
     }
     let parameters: Vec<Parameter> = if args.fit.is_empty() {
         targets.iter().map(|(r, _)| r.default_parameter()).collect()

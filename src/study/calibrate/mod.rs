@@ -21,7 +21,7 @@
 //! as sensitivities (% change of each response per % change of each parameter).
 
 use super::validate::{ValidateError, run_to_end};
-use crate::input::{AlphaMode, AlphaSpec, Specimen, SpecimenError, TestKind};
+use crate::input::{AlphaMode, AlphaSpec, Quantity, Specimen, SpecimenError, TestKind};
 use crate::lab::Summary;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -469,6 +469,34 @@ pub fn same_material(a: &Specimen, b: &Specimen) -> bool {
         y.static_friction,
         y.dynamic_friction,
     )
+}
+
+/// The targets a calibration takes when none is given: the experiment values the files'
+/// references hold (E and the UCS of the UCS file, the BTS of the BTS file, the plateau of
+/// the USC file).
+pub fn default_targets(
+    ucs: Option<&Specimen>,
+    bts: Option<&Specimen>,
+    usc: Option<&Specimen>,
+) -> Vec<(Response, f64)> {
+    let experiment = |s: Option<&Specimen>, q: Quantity| {
+        s.and_then(|s| s.reference(q)).and_then(|r| r.experiment)
+    };
+    [
+        (
+            Response::YoungModulusGpa,
+            experiment(ucs, Quantity::YoungModulusGpa),
+        ),
+        (Response::UcsMpa, experiment(ucs, Quantity::PeakStressMpa)),
+        (Response::BtsMpa, experiment(bts, Quantity::PeakStressMpa)),
+        (
+            Response::UscPlateauMpa,
+            experiment(usc, Quantity::UscPlateauMpa),
+        ),
+    ]
+    .into_iter()
+    .filter_map(|(r, v)| v.map(|v| (r, v)))
+    .collect()
 }
 
 /// Run the calibration; `progress` hears of every iteration.
