@@ -405,3 +405,63 @@ fn a_calibration_inside_the_packings_noise_exits_non_zero_and_leaves_drafts() {
     assert!(draft.contains("NOT converged"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn sweep_writes_each_runs_files_the_table_and_the_picture() {
+    let dir = scratch("sweep");
+    let out = demlab()
+        .args([
+            "sweep",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/specimens/cement-triaxial-500psi.toml"
+            ),
+            "--confinement-psi",
+            "0,2000",
+            "--spheres",
+            "400",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    for stem in [
+        "cement-triaxial-500psi-0psi",
+        "cement-triaxial-500psi-2000psi",
+    ] {
+        for end in [".csv", ".json", "_section.png"] {
+            assert!(dir.join(format!("{stem}{end}")).exists(), "{stem}{end}");
+        }
+    }
+    let table = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    // The confinement raises the strength; each run says where it broke.
+    let peak = |r: &Vec<&str>| r[2].parse::<f64>().unwrap();
+    assert!(peak(&rows[1]) > peak(&rows[0]), "{table}");
+    for r in &rows {
+        let local: f64 = r[4].parse().unwrap();
+        assert!((1.0 / 3.0 - 1e-9..=1.0).contains(&local), "{table}");
+    }
+    let png = image::open(dir.join("sweep.png")).unwrap();
+    assert!(png.width() >= 600 && png.height() > 520);
+    // A disc takes no confinement: refused by name, no panic.
+    let bts = demlab()
+        .args([
+            "sweep",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-bts.toml"),
+            "--confinement-psi",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    assert!(!bts.status.success());
+    assert!(String::from_utf8_lossy(&bts.stderr).contains("takes no confinement"));
+}

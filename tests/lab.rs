@@ -76,6 +76,21 @@ fn ucs_on_cement_is_brittle_with_paper_like_strength_and_modulus() {
     assert!(sum.broken_bonds_tension + sum.broken_bonds_shear > sum.bonds / 50);
     // The jacket pressure acted: 70 psi = 0.483 MPa.
     assert!((last.confinement_mpa - 0.4826).abs() < 1e-3);
+    // Where it broke: a share of the broken bonds in the densest third, and the tenths' shares.
+    let local = sum.damage_localisation.expect("a cylinder that broke");
+    assert!((1.0 / 3.0..=1.0).contains(&local), "{local}");
+    let tenths = sum.damage_by_tenth.expect("with its profile");
+    assert!((tenths.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+    // The window's frame (f32 positions) tells the same.
+    let frame = demlab::output::frame::Frame::of(&s);
+    let from_frame = frame
+        .damage_profile()
+        .expect("a cylinder's frame")
+        .localisation;
+    assert!(
+        (from_frame - local).abs() < 0.01,
+        "{from_frame} against {local}"
+    );
 }
 
 #[test]
@@ -238,6 +253,8 @@ fn bts_on_cement_splits_in_tension_near_the_measured_strength() {
     let s = run("cement-bts", same);
     let sum = s.summary();
     eprintln!("cement BTS at {SPHERES}: {sum:?}");
+    // A disc has no height to localise along.
+    assert_eq!(sum.damage_localisation, None);
     assert!(
         (0.6 * 2.9..1.7 * 2.9).contains(&sum.peak_stress_mpa),
         "sigma_t {}",

@@ -10,6 +10,7 @@
 //! - [`rigs`]: one file per test behind the [`Rig`] trait;
 //! - [`platens`], [`confinement`], [`programme`]: what the rigs share;
 //! - [`profile`]: what each test shows (its stress, axes, view, curves), given by its rig;
+//! - [`localisation`]: where along the axis a specimen broke (the fracture pattern's measure);
 //! - [`sample`], [`summary`], [`analysis`]: what they report; [`affine`]: what the law alone
 //!   gives a USC under uniform strain, to measure the packing against;
 //!
@@ -19,6 +20,7 @@
 pub mod affine;
 pub mod analysis;
 pub mod confinement;
+pub mod localisation;
 pub mod platens;
 pub mod profile;
 pub mod programme;
@@ -32,6 +34,7 @@ pub use analysis::{
     secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
+pub use localisation::{DamageProfile, broken_heights, damage_profile};
 pub use profile::{Curve, CurveGroup, TestProfile};
 pub use programme::{Peak, Programme, Stage};
 pub use rigs::{AnyRig, LabTest, Rig};

@@ -33,6 +33,15 @@ pub struct Summary {
     pub confinement_area_factor: f64,
     pub finished: bool,
     pub stopped_reason: Option<String>,
+    /// The share of the broken bonds inside the densest slab a third of the specimen's height
+    /// thick, 1/3 (damage spread over the height) to 1 (all in one slab): how localised the
+    /// fracture is along the axis (`lab::localisation`); `None` for a disc or under ten broken
+    /// bonds.
+    pub damage_localisation: Option<f64>,
+    /// The centre of that slab, as a fraction of the height from the bottom.
+    pub damage_band_centre: Option<f64>,
+    /// The share of the broken bonds in each tenth of the height, bottom to top.
+    pub damage_by_tenth: Option<Vec<f64>>,
     /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
     /// a direct tension test's crack plane, say); written after the common ones.
     #[serde(flatten)]

@@ -230,6 +230,30 @@ impl Frame {
         n
     }
 
+    /// Where along the axis the specimen broke ([`crate::lab::damage_profile`], on the broken
+    /// bonds' midpoints in the specimen as made); `None` for a disc, a bare world, or under ten
+    /// broken bonds. The frame's f32 positions give it to about 1e-7 of the height.
+    pub fn damage_profile(&self) -> Option<crate::lab::DamageProfile> {
+        if !self.test?.profile().axial {
+            return None;
+        }
+        let (lo, hi) = (
+            self.initial_bounds[0][2] as f64,
+            self.initial_bounds[1][2] as f64,
+        );
+        let initial_z = |i: u32| -> Option<f64> {
+            let k = i as usize;
+            Some(*self.positions.get(k)?.get(2)? as f64 - *self.displacement.get(k)?.get(2)? as f64)
+        };
+        let heights: Vec<f64> = self
+            .broken
+            .iter()
+            .filter_map(|b| Some(0.5 * (initial_z(b.pair[0])? + initial_z(b.pair[1])?)))
+            .map(|z| (z - lo) / (hi - lo))
+            .collect();
+        crate::lab::damage_profile(&heights)
+    }
+
     /// (broken in tension, broken in shear).
     pub fn broken_counts(&self) -> (usize, usize) {
         let t = self

@@ -8,6 +8,7 @@
 //! - [`render`], [`plot`], [`raster`]: the CPU renderer, line plots and their primitives;
 //! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`); [`vtk`]:
 //!   ParaView files (spheres, bonds, cracks, walls) and their collections.
+//! - [`sweep`]: the picture of a confinement sweep (sections, strength, localisation).
 
 pub mod csv;
 pub mod curves;
@@ -18,6 +19,7 @@ pub mod raster;
 #[cfg(feature = "record")]
 pub mod record;
 pub mod render;
+pub mod sweep;
 pub mod vtk;
 
 pub use frame::Frame;

@@ -368,26 +368,47 @@ pub fn write_render(
     field: ColorField,
     section: bool,
 ) -> Result<(), OutputError> {
-    let view = default_view(session.specimen.test());
-    let frame = Frame::of(session);
-    let mut caption = frame.caption.clone();
-    if section {
-        caption.push("section through the axis".into());
-    }
-    let opts = RenderOptions {
-        view,
-        section: section.then(|| axial_section(view)),
-        field,
-        show_broken: true,
-        caption,
-        ..RenderOptions::default()
-    };
-    render(&frame, &opts)
+    render_now(session, field, section, None, true)
         .save(path)
         .map_err(|e| OutputError::Encode {
             path: path.display().to_string(),
             message: e.to_string(),
         })
+}
+
+/// A render of the session's specimen now, from its test's default view (`section`: cut
+/// through the axis), 1024 pixels square or `size` (width, height), with the frame's caption
+/// or none (a picture that labels it itself).
+pub fn render_now(
+    session: &Session,
+    field: ColorField,
+    section: bool,
+    size: Option<(u32, u32)>,
+    captioned: bool,
+) -> image::RgbImage {
+    let view = default_view(session.specimen.test());
+    let frame = Frame::of(session);
+    let mut caption = if captioned {
+        frame.caption.clone()
+    } else {
+        Vec::new()
+    };
+    if section && captioned {
+        caption.push("section through the axis".into());
+    }
+    let defaults = RenderOptions::default();
+    let (width, height) = size.unwrap_or((defaults.width, defaults.height));
+    let opts = RenderOptions {
+        width,
+        height,
+        view,
+        section: section.then(|| axial_section(view)),
+        field,
+        show_broken: true,
+        caption,
+        ..defaults
+    };
+    render(&frame, &opts)
 }
 
 /// The orientation study as CSV; returns lines with the ratio r of the bonds nearest the

@@ -479,6 +479,15 @@ impl Session {
             stopped_reason: self.state.stopped.clone(),
             ..Summary::default()
         };
+        // Where along the axis the specimen broke (a cylinder's tests).
+        if kind.profile().axial
+            && let Some(d) =
+                crate::lab::damage_profile(&crate::lab::broken_heights(w, self.state.rig.axis()))
+        {
+            summary.damage_localisation = Some(d.localisation);
+            summary.damage_band_centre = Some(d.band_centre);
+            summary.damage_by_tenth = Some(d.tenths.to_vec());
+        }
         // The test's own figures: a secant modulus, a plateau.
         self.state.rig.summarise(
             &self.state.world,

@@ -84,6 +84,9 @@ pub struct Row {
     pub alpha_mode: String,
     pub porosity: f64,
     pub coordination: f64,
+    /// The share of the broken bonds in the densest third of the height (the summary's
+    /// `damage_localisation`); with several seeds, their mean. `None` for a disc.
+    pub damage_localisation: Option<f64>,
     /// Total run time over the seeds.
     pub wall_s: f64,
     /// Why a run stopped before the end of its loading programme (numerical instability), if
@@ -166,6 +169,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
             alpha_mode: summary.alpha_mode.clone(),
             porosity: summary.porosity,
             coordination: summary.coordination,
+            damage_localisation: summary.damage_localisation,
             wall_s: summary.wall_s,
             stopped: summary.stopped_reason.clone(),
         }
@@ -205,6 +209,12 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
             row.alpha = mean(&|r| r.alpha, i);
             row.porosity = mean(&|r| r.porosity, i);
             row.coordination = mean(&|r| r.coordination, i);
+            let local: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| r[i].damage_localisation)
+                .collect();
+            row.damage_localisation =
+                (local.len() == runs.len()).then(|| local.iter().sum::<f64>() / k);
             row.wall_s = runs.iter().map(|r| r[i].wall_s).sum();
             row.stopped = runs.iter().find_map(|r| r[i].stopped.clone());
             row
@@ -271,8 +281,8 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
-pub const TABLE_HEADER: &str = "| specimen | quantity | experiment | paper DEM | demlab | spheres | error vs experiment | α | P | N_c | run time |";
-pub const TABLE_RULE: &str = "|---|---|---|---|---|---|---|---|---|---|---|";
+pub const TABLE_HEADER: &str = "| specimen | quantity | experiment | paper DEM | demlab | spheres | error vs experiment | α | P | N_c | broken in densest third | run time |";
+pub const TABLE_RULE: &str = "|---|---|---|---|---|---|---|---|---|---|---|---|";
 
 /// demlab's value; with several seeds "mean (min–max, K seeds)"; marked when a run stopped early.
 fn demlab_cell(r: &Row) -> String {
@@ -291,7 +301,7 @@ fn demlab_cell(r: &Row) -> String {
 /// A Markdown row of the validation table.
 pub fn table_row(r: &Row) -> String {
     format!(
-        "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.2} | {:.0} s |",
+        "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.2} | {} | {:.0} s |",
         r.specimen,
         r.quantity,
         opt(r.experiment, 2),
@@ -302,6 +312,8 @@ pub fn table_row(r: &Row) -> String {
         r.alpha,
         r.porosity,
         r.coordination,
+        r.damage_localisation
+            .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
         r.wall_s
     )
 }

@@ -37,6 +37,36 @@ pub enum Command {
     /// Continue a run from its checkpoint (`demlab run --checkpoint`), as it would have gone
     /// on: the same rows, bit for bit.
     Resume(Box<ResumeArgs>),
+    /// Run a UCS or triaxial file at several confinements: each run's CSV, summary and section,
+    /// and one picture of the brittle–ductile transition.
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// A UCS or triaxial specimen file.
+    pub specimen: PathBuf,
+    /// The confinements in psi, comma-separated (the LCS follow the file's table).
+    #[arg(long, value_delimiter = ',', conflicts_with = "confinement_mpa")]
+    pub confinement_psi: Vec<f64>,
+    /// The confinements in MPa, comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub confinement_mpa: Vec<f64>,
+    /// Sphere count of every run (default: the file's).
+    #[arg(long)]
+    pub spheres: Option<usize>,
+    /// Packing seed (default: the file's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Colour field of the sections: damage, broken-mode, displacement-x, -y, -z, ….
+    #[arg(long, default_value = "damage", value_parser = demlab::output::render::ColorField::parse)]
+    pub field: demlab::output::render::ColorField,
+    /// Folder of the outputs: <name>-<confinement>.csv/.json/_section.png, sweep.csv, sweep.png.
+    #[arg(long, default_value = "demlab-out/sweep")]
+    pub out: PathBuf,
 }
 
 #[derive(clap::Args)]

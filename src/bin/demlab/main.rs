@@ -5,6 +5,7 @@ mod bench;
 mod calibrate;
 mod commands;
 mod run;
+mod sweep;
 
 use anyhow::Result;
 use args::{Cli, Command, CommonRun};
@@ -51,6 +52,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Render(args)) => commands::render_frame(args),
         Some(Command::Resume(args)) => run::resume(&args),
         Some(Command::Calibrate(args)) => calibrate::calibrate(args),
+        Some(Command::Sweep(args)) => sweep::sweep(args),
     }
 }
 

@@ -132,8 +132,15 @@ impl LabApp {
                             .map(|v| v.axial_stress_mpa - s.confinement_mpa)
                             .max_by(f64::total_cmp)
                     });
+                    let local = s
+                        .snapshot
+                        .as_ref()
+                        .and_then(|x| x.frame.damage_profile())
+                        .map_or(String::new(), |d| {
+                            format!(" · densest third {:.0} %", 100.0 * d.localisation)
+                        });
                     ui.label(format!(
-                        "{} · peak {} · {}",
+                        "{} · peak {}{local} · {}",
                         s.label,
                         peak.map_or("-".into(), |p| format!("{p:.1} MPa")),
                         match s.run.state() {

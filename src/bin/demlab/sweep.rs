@@ -1,0 +1,131 @@
+//! `demlab sweep`: one specimen file at several confinements, headless — each run's CSV,
+//! summary and section, a table of the runs and one picture of the brittle–ductile transition
+//! (what the desktop lab's sweep tab shows, for a lecture prepared without the window).
+
+use crate::args::SweepArgs;
+use anyhow::{Context, Result};
+use demlab::input::{PressureUnit, Specimen};
+use demlab::output::pipeline::render_now;
+use demlab::output::sweep::{SweepPanel, sweep_picture};
+use demlab::output::{OutputOptions, Outputs};
+use demlab::session::{Progress, RunOptions, Session};
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// The size of each run's section in the picture [px].
+const SECTION_SIZE: (u32, u32) = (300, 520);
+
+pub fn sweep(args: SweepArgs) -> Result<()> {
+    let base = Specimen::load(&args.specimen)?;
+    anyhow::ensure!(
+        base.test().takes_confinement(),
+        "{}: a {} test takes no confinement; sweep a UCS or triaxial file",
+        args.specimen.display(),
+        base.test().label()
+    );
+    let (values, unit) = match (
+        args.confinement_psi.is_empty(),
+        args.confinement_mpa.is_empty(),
+    ) {
+        (false, _) => (args.confinement_psi.clone(), PressureUnit::Psi),
+        (true, false) => (args.confinement_mpa.clone(), PressureUnit::Mpa),
+        (true, true) => anyhow::bail!(
+            "give the confinements: --confinement-psi 0,500,1000,2000,4000 or --confinement-mpa …"
+        ),
+    };
+    if let Some(bad) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        anyhow::bail!("confinement {bad}: each must be a number >= 0");
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let pool = crate::thread_pool(args.threads)?;
+    let mut panels = Vec::new();
+    let mut table = String::from(
+        "confinement,unit,peak_stress_mpa,strain_at_peak,damage_localisation,damage_band_centre,\
+         broken_bonds_tension,broken_bonds_shear,steps,stopped_reason\n",
+    );
+    for &v in &values {
+        let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
+        let label = format!("{v} {}", unit.label());
+        let stem = format!("{}-{v}{}", spec.name(), unit.label());
+        let t0 = Instant::now();
+        eprintln!("{label}: packing and running {} ...", spec.name());
+        let options = OutputOptions {
+            csv: Some(args.out.join(format!("{stem}.csv"))),
+            summary: Some(args.out.join(format!("{stem}.json"))),
+            ..OutputOptions::default()
+        };
+        let run = RunOptions {
+            spheres: args.spheres,
+            seed: args.seed,
+            sample_every: Some(50),
+            ..RunOptions::default()
+        };
+        let session = pool.install(|| -> Result<Session> {
+            let mut session = Session::new(spec, &run)?;
+            let mut outputs = Outputs::create(options, &session)?;
+            // An unstable run keeps its rows and says why in its summary.
+            while let Ok(Progress::Running) = session.advance(outputs.chunk(&session, 1000)) {
+                outputs.update(&session)?;
+            }
+            outputs.finish(&session)?;
+            Ok(session)
+        })?;
+        let section =
+            pool.install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false));
+        let path = args.out.join(format!("{stem}_section.png"));
+        section
+            .save(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        let s = session.summary();
+        eprintln!(
+            "{label}: peak {:.2} MPa at strain {:.4}, broken bonds {} / {}, densest third {}, {:.0} s",
+            s.peak_stress_mpa,
+            s.strain_at_peak,
+            s.broken_bonds_tension,
+            s.broken_bonds_shear,
+            s.damage_localisation
+                .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
+            t0.elapsed().as_secs_f64()
+        );
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+        writeln!(
+            table,
+            "{v},{},{:.4},{:.6},{},{},{},{},{},{}",
+            unit.label(),
+            s.peak_stress_mpa,
+            s.strain_at_peak,
+            opt(s.damage_localisation),
+            opt(s.damage_band_centre),
+            s.broken_bonds_tension,
+            s.broken_bonds_shear,
+            s.steps,
+            s.stopped_reason.unwrap_or_default()
+        )?;
+        panels.push(SweepPanel {
+            label,
+            section,
+            confinement: v,
+            peak_stress_mpa: s.peak_stress_mpa,
+            localisation: s.damage_localisation,
+        });
+    }
+    let csv = args.out.join("sweep.csv");
+    std::fs::write(&csv, table).with_context(|| format!("cannot write {}", csv.display()))?;
+    let title = format!(
+        "{}: {} spheres, sections through the axis, {}",
+        base.name(),
+        args.spheres.unwrap_or(base.file.packing.spheres),
+        format!("{:?}", args.field).to_lowercase()
+    );
+    let png = args.out.join("sweep.png");
+    sweep_picture(&title, unit.label(), &panels)
+        .save(&png)
+        .with_context(|| format!("cannot write {}", png.display()))?;
+    println!(
+        "wrote {}, {} and each run's CSV, summary and section",
+        csv.display(),
+        png.display()
+    );
+    Ok(())
+}
