@@ -465,3 +465,53 @@ fn sweep_writes_each_runs_files_the_table_and_the_picture() {
     assert!(!bts.status.success());
     assert!(String::from_utf8_lossy(&bts.stderr).contains("takes no confinement"));
 }
+
+#[test]
+fn a_sequence_of_sections_lands_at_its_strains_in_one_picture() {
+    let dir = scratch("sequence");
+    let out = demlab()
+        .args([
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-ucs.toml"),
+            "--spheres",
+            "400",
+            "--threads",
+            "1",
+            "--max-strain",
+            "0.004",
+            "--sequence-strains",
+            "0.3,0.1,0.2",
+        ])
+        .arg("--csv")
+        .arg(dir.join("r.csv"))
+        .arg("--summary")
+        .arg(dir.join("r.json"))
+        .arg("--png")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("(3 of the 3 sections asked for)"),
+        "{stdout}"
+    );
+    let img = image::open(dir.join("cement-ucs_sequence.png")).unwrap();
+    // Three sections side by side (300 px each), in rising strain whatever the order asked.
+    assert_eq!(img.width(), 900);
+    // A strain out of range is refused by name.
+    let bad = demlab()
+        .args([
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-ucs.toml"),
+            "--sequence-strains",
+            "0",
+            "--png",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("in per cent"));
+    std::fs::remove_dir_all(&dir).ok();
+}

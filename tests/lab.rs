@@ -180,6 +180,19 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
             (l.min(v), h.max(v))
         });
     assert!(hi - lo < 0.1 * hi, "plateau 2-5 %: {plateau:?}");
+    // The summary reads the band both ways: Fig. 12's axial stress minus Fig. 14's lateral
+    // stress is Fig. 13's differential plateau.
+    let sum = s.summary();
+    let (axial, lateral) = (
+        sum.figures["usc_axial_plateau_mpa"],
+        sum.figures["usc_lateral_plateau_mpa"],
+    );
+    let differential = sum.usc_plateau_mpa.expect("the run passed 5 %");
+    assert!(
+        (axial - lateral - differential).abs() < 1e-9 * axial,
+        "{sum:?}"
+    );
+    assert!(lateral > 0.0);
     assert!(
         dev(&last) > 1.25 * hi,
         "hardening after the plateau: {}",

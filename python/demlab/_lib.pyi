@@ -61,6 +61,7 @@ class Outputs(TypedDict, total=False):
     vtk_every: int
     png: _Path
     png_every: int
+    png_sequence: list[float]
     field: _Field
     frame: _Path
     census: _Path

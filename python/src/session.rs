@@ -65,6 +65,7 @@ const OUTPUT_KEYWORDS: &[&str] = &[
     "vtk_every",
     "png",
     "png_every",
+    "png_sequence",
     "field",
     "frame",
     "census",
@@ -119,10 +120,22 @@ fn output_options(outputs: Option<&Bound<'_, PyDict>>) -> PyResult<OutputOptions
             .transpose()?,
         png: path("png")?
             .map(|dir| -> PyResult<_> {
+                let mut sequence: Vec<f64> = match get("png_sequence") {
+                    Some(v) => v.extract::<Vec<f64>>()?,
+                    None => Vec::new(),
+                };
+                if let Some(bad) = sequence.iter().find(|p| !(**p > 0.0 && **p <= 100.0)) {
+                    return Err(bad_argument(
+                        "png_sequence",
+                        format!("{bad}: strains in per cent, above 0 and at most 100"),
+                    ));
+                }
+                sequence.sort_by(f64::total_cmp);
                 Ok(PngOptions {
                     dir,
                     every: every("png_every")?,
                     field,
+                    sequence: sequence.iter().map(|p| p / 100.0).collect(),
                 })
             })
             .transpose()?,

@@ -127,6 +127,8 @@ def test_bad_arguments_raise(small_ucs):
         demlab.Session(small_ucs, cvs="typo.csv")
     with pytest.raises(ValueError, match="vtk_every"):
         demlab.Session(small_ucs, vtk="v", vtk_every=0)
+    with pytest.raises(ValueError, match="png_sequence"):
+        demlab.Session(small_ucs, png="p", png_sequence=[0.0])
     s = demlab.Session(small_ucs, threads=1)
     with pytest.raises(ValueError, match="until"):
         s.run("forever")

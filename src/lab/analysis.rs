@@ -173,12 +173,24 @@ pub const USC_PLATEAU_STRAINS: (f64, f64) = (0.02, 0.05);
 /// whose axial strain lies in `strains` [MPa]. The samples are equally spaced in time, and so in
 /// strain at the rig's constant rate. `None` if the run did not reach the band's end.
 pub fn differential_plateau_mpa(samples: &[Sample], strains: (f64, f64)) -> Option<f64> {
+    band_mean_mpa(samples, strains, Sample::differential_stress_mpa)
+}
+
+/// The mean of `stress` over the samples whose axial strain lies in `strains` [MPa]: the USC
+/// read both ways, the axial stress of Fig. 12 (what the authors' material-test driver
+/// records) and the differential stress of Fig. 13. `None` if the run did not reach the band's
+/// end.
+pub fn band_mean_mpa(
+    samples: &[Sample],
+    strains: (f64, f64),
+    stress: fn(&Sample) -> f64,
+) -> Option<f64> {
     let (lo, hi) = strains;
     let reached = samples.iter().any(|s| s.axial_strain >= hi);
     let band: Vec<f64> = samples
         .iter()
         .filter(|s| (lo..=hi).contains(&s.axial_strain))
-        .map(Sample::differential_stress_mpa)
+        .map(stress)
         .collect();
     (reached && !band.is_empty()).then(|| band.iter().sum::<f64>() / band.len() as f64)
 }

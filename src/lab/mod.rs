@@ -30,8 +30,8 @@ pub mod summary;
 
 pub use analysis::{
     BranchCensus, ConstrainedElastic, ORIENTATION_BINS, OrientationBin, USC_PLATEAU_STRAINS,
-    axial_ratio, branch_census, constrained_elastic, differential_plateau_mpa, orientation_study,
-    secant_elastic,
+    axial_ratio, band_mean_mpa, branch_census, constrained_elastic, differential_plateau_mpa,
+    orientation_study, secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
 pub use localisation::{DamageProfile, broken_heights, damage_profile};

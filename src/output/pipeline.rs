@@ -7,6 +7,7 @@ use super::csv::CsvWriter;
 use super::frame::Frame;
 use super::plot::session_curve;
 use super::render::{ColorField, RenderOptions, axial_section, default_view, render};
+use super::sweep::{Cell, image_row};
 use super::vtk::{VtkOptions, VtkSeries};
 use crate::lab::{axial_ratio, branch_census};
 
@@ -28,7 +29,13 @@ pub struct PngOptions {
     pub every: Option<u64>,
     /// The colour field of the renders.
     pub field: ColorField,
+    /// Sections at these strains of the test (fractions, rising), drawn side by side into
+    /// `<name>_sequence.png` at the end (Fig. 18's sequence); empty for none.
+    pub sequence: Vec<f64>,
 }
+
+/// The size of each section of a sequence [px].
+const SEQUENCE_SECTION: (u32, u32) = (300, 520);
 
 /// What a run writes.
 #[derive(Clone, Debug, Default)]
@@ -94,6 +101,8 @@ pub struct Outputs {
     #[cfg(feature = "record")]
     recorder: Option<Recorder>,
     next_png: u64,
+    /// The sequence's sections so far: (label, line under it, section).
+    sequence: Vec<(String, String, image::RgbImage)>,
 }
 
 impl Outputs {
@@ -165,6 +174,7 @@ impl Outputs {
             #[cfg(feature = "record")]
             recorder,
             next_png,
+            sequence: Vec::new(),
         })
     }
 
@@ -243,6 +253,26 @@ impl Outputs {
                 .join(format!("{}_{:08}.png", session.specimen.name(), step));
             write_render(session, &path, png.field, false)?;
             self.next_png += png.every.unwrap_or(u64::MAX);
+        }
+        if let Some(png) = &self.options.png
+            && let Some(&target) = png.sequence.get(self.sequence.len())
+            && let Some(s) = session.latest()
+        {
+            let profile = session.specimen.test().profile();
+            let strain = profile.strain_of(s);
+            if strain >= target {
+                let section = render_now(session, png.field, true, Some(SEQUENCE_SECTION), false);
+                self.sequence.push((
+                    format!("{:.2} %", 100.0 * strain),
+                    format!(
+                        "{} {:.1} MPa, broken {}",
+                        profile.stress_name,
+                        profile.stress_mpa(s),
+                        s.broken_tension + s.broken_shear
+                    ),
+                    section,
+                ));
+            }
         }
         Ok(())
     }
@@ -348,6 +378,27 @@ impl Outputs {
                 section.display(),
                 curve.display()
             ));
+            if !self.sequence.is_empty() {
+                let path = png.dir.join(format!("{name}_sequence.png"));
+                let cells: Vec<Cell> = self
+                    .sequence
+                    .iter()
+                    .map(|(label, line, image)| Cell { label, line, image })
+                    .collect();
+                let title = format!("{name}: sections through the axis at growing strain");
+                image_row(&title, &cells, 0)
+                    .save(&path)
+                    .map_err(|e| OutputError::Encode {
+                        path: path.display().to_string(),
+                        message: e.to_string(),
+                    })?;
+                report.push(format!(
+                    "wrote {} ({} of the {} sections asked for)",
+                    path.display(),
+                    self.sequence.len(),
+                    png.sequence.len()
+                ));
+            }
         }
         Ok(report)
     }

@@ -1,6 +1,6 @@
-//! The picture of a confinement sweep: each run's section side by side, and below them the
-//! strength and the fracture's localisation against the confinement (the brittle–ductile
-//! transition in one PNG, for `demlab sweep`).
+//! Rows of pictures: a confinement sweep's sections side by side over the strength and the
+//! fracture's localisation against the confinement (the brittle–ductile transition in one PNG,
+//! for `demlab sweep`), and a run's sections at chosen strains (Fig. 18's sequence).
 
 use super::plot::{Series, plot};
 use super::raster::{INK, draw_text};
@@ -19,30 +19,64 @@ pub struct SweepPanel {
     pub localisation: Option<f64>,
 }
 
+/// One picture of a row: its label (large) and a line under it (small).
+pub struct Cell<'a> {
+    pub label: &'a str,
+    pub line: &'a str,
+    pub image: &'a RgbImage,
+}
+
+/// Height of a row's labels under its pictures [px].
+const LABEL_H: u32 = 40;
+/// Height of the title over a row [px].
+const TITLE_H: u32 = 34;
+
+/// Pictures side by side under a title, each labelled: a sweep's sections, Fig. 18's sequence.
+/// At least `min_width` wide (centred).
+pub fn image_row(title: &str, cells: &[Cell], min_width: u32) -> RgbImage {
+    let (cell_w, cell_h) = cells.iter().fold((1, 1), |(w, h), c| {
+        (w.max(c.image.width()), h.max(c.image.height()))
+    });
+    let n = cells.len().max(1) as u32;
+    let width = (cell_w * n).max(min_width);
+    let mut img = RgbImage::from_pixel(width, TITLE_H + cell_h + LABEL_H, Rgb([255, 255, 255]));
+    draw_text(&mut img, 12, 10, title, INK, 2);
+    let x0 = (width - cell_w * n) / 2;
+    for (k, c) in cells.iter().enumerate() {
+        let x = x0 + k as u32 * cell_w;
+        image::imageops::overlay(&mut img, c.image, x as i64, TITLE_H as i64);
+        let y = TITLE_H + cell_h + 6;
+        draw_text(&mut img, x + 8, y, c.label, INK, 2);
+        draw_text(&mut img, x + 8, y + 20, c.line, INK, 1);
+    }
+    img
+}
+
 /// The sections in a row over two plots (peak stress, localisation against confinement).
 /// `unit` names the confinement's unit on the plots' axes.
 pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage {
-    let (cell_w, cell_h) = panels.iter().fold((1, 1), |(w, h), p| {
-        (w.max(p.section.width()), h.max(p.section.height()))
-    });
-    let n = panels.len().max(1) as u32;
-    let width = (cell_w * n).max(1000);
-    let (title_h, label_h, plot_h) = (34, 40, 380);
-    let height = title_h + cell_h + label_h + plot_h;
-    let mut img = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
-    draw_text(&mut img, 12, 10, title, INK, 2);
-    let x0 = (width - cell_w * n) / 2;
-    for (k, p) in panels.iter().enumerate() {
-        let x = x0 + k as u32 * cell_w;
-        image::imageops::overlay(&mut img, &p.section, x as i64, title_h as i64);
-        let y = title_h + cell_h + 6;
-        draw_text(&mut img, x + 8, y, &p.label, INK, 2);
-        let local = p
-            .localisation
-            .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v));
-        let line = format!("peak {:.1} MPa, densest third {local}", p.peak_stress_mpa);
-        draw_text(&mut img, x + 8, y + 20, &line, INK, 1);
-    }
+    let lines: Vec<String> = panels
+        .iter()
+        .map(|p| {
+            let local = p
+                .localisation
+                .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v));
+            format!("peak {:.1} MPa, densest third {local}", p.peak_stress_mpa)
+        })
+        .collect();
+    let cells: Vec<Cell> = panels
+        .iter()
+        .zip(&lines)
+        .map(|(p, line)| Cell {
+            label: &p.label,
+            line,
+            image: &p.section,
+        })
+        .collect();
+    let row = image_row(title, &cells, 1000);
+    let (width, plot_h) = (row.width(), 380);
+    let mut img = RgbImage::from_pixel(width, row.height() + plot_h, Rgb([255, 255, 255]));
+    image::imageops::overlay(&mut img, &row, 0, 0);
     let half = width / 2;
     let strength = [Series {
         label: "peak axial stress",
@@ -79,7 +113,7 @@ pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage
         &local,
         &[],
     );
-    let y = (title_h + cell_h + label_h) as i64;
+    let y = row.height() as i64;
     image::imageops::overlay(&mut img, &left, 0, y);
     image::imageops::overlay(&mut img, &right, half as i64, y);
     img

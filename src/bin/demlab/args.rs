@@ -264,6 +264,10 @@ pub struct CommonRun {
     /// Also render a frame every K steps (with --png).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub png_every: Option<u64>,
+    /// With --png: sections at these axial strains [%], rising and comma-separated, side by
+    /// side in <name>_sequence.png (Fig. 18: 1.28,1.55,1.80,2.0).
+    #[arg(long, value_delimiter = ',', requires = "png", value_parser = parse_strain_pct)]
+    pub sequence_strains: Vec<f64>,
     /// Colour field of the renders and the recording: damage, displacement-x, -y, -z,
     /// displacement, broken-mode, axial-stress.
     #[arg(long, default_value = "damage", value_parser = demlab::output::render::ColorField::parse)]
@@ -405,6 +409,11 @@ impl CommonRun {
                 dir,
                 every: self.png_every,
                 field: self.png_field,
+                sequence: {
+                    let mut v: Vec<f64> = self.sequence_strains.iter().map(|p| p / 100.0).collect();
+                    v.sort_by(f64::total_cmp);
+                    v
+                },
             }),
             frame: self.frame.clone(),
             orientation: self.orientation.clone(),
@@ -426,6 +435,16 @@ impl CommonRun {
                 },
             }),
         }
+    }
+}
+
+/// A strain in per cent of a sequence: a number above 0 and at most 100.
+fn parse_strain_pct(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 100.0 => Ok(v),
+        _ => Err(format!(
+            "{s}: a strain in per cent, above 0 and at most 100"
+        )),
     }
 }
 

@@ -7,7 +7,7 @@ use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{Specimen, TestKind};
 use crate::lab::platens::RadialGauge;
 use crate::lab::analysis::{
-    USC_PLATEAU_STRAINS, constrained_elastic, differential_plateau_mpa,
+    USC_PLATEAU_STRAINS, constrained_elastic, band_mean_mpa, differential_plateau_mpa,
 };
 use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
 use crate::lab::programme::Stage;
@@ -102,6 +102,14 @@ impl Rig for UniaxialStrainRig {
         let constrained =
             constrained_elastic(samples, (0.25 * elastic_limit, 0.5 * elastic_limit));
         summary.usc_plateau_mpa = differential_plateau_mpa(samples, USC_PLATEAU_STRAINS);
+        // The same band read as Fig. 12 plots it (the total axial stress) and as Fig. 14 (the
+        // lateral stress the wall holds): Fig. 13 is the first minus the second.
+        let axial = band_mean_mpa(samples, USC_PLATEAU_STRAINS, |s| s.axial_stress_mpa);
+        let lateral = band_mean_mpa(samples, USC_PLATEAU_STRAINS, |s| s.lateral_stress_mpa);
+        if let (Some(a), Some(l)) = (axial, lateral) {
+            summary.figures.insert("usc_axial_plateau_mpa".into(), a);
+            summary.figures.insert("usc_lateral_plateau_mpa".into(), l);
+        }
         summary.constrained_modulus_gpa = constrained.map(|c| c.modulus / 1e9);
         summary.lateral_stress_ratio = constrained.map(|c| c.lateral_stress_ratio);
     }
