@@ -74,6 +74,53 @@ impl LabApp {
             .collect()
     }
 
+    /// The peak deviatoric stress and the fracture's localisation (the share of the broken
+    /// bonds in the densest third of the height) against the confinement, as the runs go.
+    fn sweep_measures(&self, ui: &mut egui::Ui, width: f32, height: f32) {
+        let unit = self.confinement_unit;
+        let mut peak = Vec::new();
+        let mut local = Vec::new();
+        for s in &self.sweep {
+            let Some(snap) = &s.snapshot else { continue };
+            let p = unit.from_pa(s.confinement_mpa * 1e6);
+            if let Some(d) = snap
+                .samples
+                .iter()
+                .map(|v| v.axial_stress_mpa - s.confinement_mpa)
+                .max_by(f64::total_cmp)
+            {
+                peak.push([p, d]);
+            }
+            if let Some(d) = snap.frame.damage_profile() {
+                local.push([p, 100.0 * d.localisation]);
+            }
+        }
+        Plot::new("sweep_measures")
+            .legend(Legend::default().follow_insertion_order(true))
+            .height(height)
+            .width(width)
+            .x_axis_label(format!("confinement [{}]", unit.label()))
+            .y_axis_label("MPa, %")
+            .show(ui, |p| {
+                for (name, pts, colour) in [
+                    (
+                        "peak deviatoric [MPa]",
+                        peak,
+                        egui::Color32::from_rgb(80, 140, 230),
+                    ),
+                    (
+                        "broken in densest third [%]",
+                        local,
+                        egui::Color32::from_rgb(230, 110, 70),
+                    ),
+                ] {
+                    let (a, b) = (PlotPoints::from(pts.clone()), PlotPoints::from(pts));
+                    p.line(Line::new(name, a).width(2.0).color(colour));
+                    p.points(Points::new("", b).radius(3.5).color(colour));
+                }
+            });
+    }
+
     pub(super) fn sweep_panel(&mut self, ui: &mut egui::Ui) {
         if self.sweep.is_empty() {
             ui.label("Set the confinements on the left and press Run sweep.");
@@ -88,35 +135,40 @@ impl LabApp {
             .strong(),
         );
         let height = ui.available_height();
-        Plot::new("sweep")
-            // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
-            .legend(Legend::default().follow_insertion_order(true))
-            .x_grid_spacer(strain_grid())
-            .x_axis_formatter(strain_label)
-            .height(0.5 * height)
-            .x_axis_label("axial strain [%]")
-            .y_axis_label("deviatoric stress [MPa]")
-            .show(ui, |p| {
-                for s in &self.sweep {
-                    let pts: PlotPoints = s
-                        .snapshot
-                        .as_ref()
-                        .map(|x| {
-                            x.samples
-                                .iter()
-                                .filter(|v| v.axial_strain > 0.0)
-                                .map(|v| {
-                                    [
-                                        100.0 * v.axial_strain,
-                                        kind.profile().stress_mpa(v) - s.confinement_mpa,
-                                    ]
-                                })
-                                .collect()
-                        })
-                        .unwrap_or_default();
-                    p.line(Line::new(s.label.clone(), pts).width(2.0));
-                }
-            });
+        let width = ui.available_width();
+        ui.horizontal(|ui| {
+            Plot::new("sweep")
+                // Confinements in the order of the sweep, not sorted as text ("500" after "4000").
+                .legend(Legend::default().follow_insertion_order(true))
+                .x_grid_spacer(strain_grid())
+                .x_axis_formatter(strain_label)
+                .height(0.5 * height)
+                .width(0.62 * width)
+                .x_axis_label("axial strain [%]")
+                .y_axis_label("deviatoric stress [MPa]")
+                .show(ui, |p| {
+                    for s in &self.sweep {
+                        let pts: PlotPoints = s
+                            .snapshot
+                            .as_ref()
+                            .map(|x| {
+                                x.samples
+                                    .iter()
+                                    .filter(|v| v.axial_strain > 0.0)
+                                    .map(|v| {
+                                        [
+                                            100.0 * v.axial_strain,
+                                            kind.profile().stress_mpa(v) - s.confinement_mpa,
+                                        ]
+                                    })
+                                    .collect()
+                            })
+                            .unwrap_or_default();
+                        p.line(Line::new(s.label.clone(), pts).width(2.0));
+                    }
+                });
+            self.sweep_measures(ui, 0.36 * width, 0.5 * height);
+        });
         ui.small(
             "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
         );
