@@ -32,6 +32,16 @@ def test_set_fields_are_written_into_the_text_and_checked():
     assert spec.seed != 7
 
 
+def test_an_array_field_and_a_table_of_rows_can_be_replaced():
+    spec = demlab.Specimen.load(SPECIMENS / "cement-ucs.toml")
+    # The LCS must agree with the confinement table at the file's pressure: drop the table first.
+    spec["material.limit_compressive_stress_by_confinement"] = []
+    spec["material.limit_compressive_stress_mpa"] = [85.0, 90.0, 110.0]
+    again = demlab.Specimen.parse(spec.text, "again")
+    assert again["material.limit_compressive_stress_mpa"] == [85.0, 90.0, 110.0]
+    assert again["material.limit_compressive_stress_by_confinement"] == []
+
+
 def test_confinement_takes_the_tables_lcs():
     spec = demlab.Specimen.load(SPECIMENS / "cement-triaxial-500psi.toml")
     lcs_500 = spec["material.limit_compressive_stress_mpa"]

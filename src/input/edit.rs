@@ -15,6 +15,22 @@ fn split(field: &str) -> Vec<&str> {
     field.split('.').map(str::trim).collect()
 }
 
+/// A value as one short line for the comment beside its replacement: a multi-line array
+/// (the LCS table) folded, its comments dropped, and cut at 60 characters.
+fn one_line(value: &toml_edit::Value) -> String {
+    let text = value.clone().decorated("", "").to_string();
+    let folded: Vec<&str> = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty())
+        .collect();
+    let line = folded.join(" ");
+    match line.char_indices().nth(60) {
+        Some((k, _)) => format!("{}…", &line[..k]),
+        None => line,
+    }
+}
+
 impl Specimen {
     /// A field's value as the file holds it (with the defaults of the keys it leaves out), as
     /// JSON; `None` for a field the schema does not have.
@@ -78,10 +94,7 @@ impl Specimen {
                 })?;
             }
             let note = match table.get(last).and_then(|i| i.as_value()) {
-                Some(old) => format!(
-                    "  # set by a script (was {})",
-                    old.clone().decorated("", "")
-                ),
+                Some(old) => format!("  # set by a script (was {})", one_line(old)),
                 None => "  # set by a script".to_string(),
             };
             table.insert(
@@ -146,6 +159,34 @@ mod tests {
         assert_eq!(again.file.material.tensile_strength_mpa, 4.5);
         assert!(e.text.contains("# set by a script (was"));
         assert_eq!(e.field("packing.spheres"), s.field("packing.spheres"));
+    }
+
+    #[test]
+    fn a_multi_line_array_is_replaced_and_noted_on_one_line() {
+        let s = default_specimen();
+        let e = s
+            .with_fields(&[(
+                "material.limit_compressive_stress_by_confinement",
+                toml_edit::Array::new().into(),
+            )])
+            .unwrap();
+        assert!(
+            e.file
+                .material
+                .limit_compressive_stress_by_confinement
+                .is_empty()
+        );
+        let e = e
+            .with_fields(&[(
+                "material.limit_compressive_stress_mpa",
+                [85.0, 90.0, 110.0]
+                    .into_iter()
+                    .collect::<toml_edit::Array>()
+                    .into(),
+            )])
+            .unwrap();
+        assert_eq!(e.law.limit_compressive_stress, [85e6, 90e6, 110e6]);
+        assert!(Specimen::parse(&e.text, "again").is_ok());
     }
 
     #[test]
