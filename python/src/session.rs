@@ -213,14 +213,6 @@ impl PySession {
         Ok(())
     }
 
-    fn finish_outputs(&mut self) -> PyResult<Vec<String>> {
-        let mut report = Vec::new();
-        for o in &mut self.outputs {
-            report.extend(o.finish(&self.session).map_err(output_error)?);
-        }
-        Ok(report)
-    }
-
     /// Step until `until` or the test's end, in chunks: after each the outputs are updated,
     /// the progress callback hears of it and Ctrl-C is looked for (the run then stops, its
     /// outputs are finished and `KeyboardInterrupt` is raised).
@@ -247,12 +239,12 @@ impl PySession {
             }
             if let Err(e) = py.check_signals() {
                 self.session.stop("interrupted (Ctrl-C)");
-                self.finish_outputs()?;
+                self.finish()?;
                 return Err(e);
             }
             match result {
                 Err(e) => {
-                    self.finish_outputs()?;
+                    self.finish()?;
                     return Err(InstabilityError::new_err(e.to_string()));
                 }
                 Ok(Progress::Finished) => break,
@@ -597,8 +589,10 @@ impl PySession {
     /// Finish every output (the last CSV rows, the summary, the recording, the end frame and
     /// renders). Returns a line for each file written. Outputs opened later start afresh.
     fn finish(&mut self) -> PyResult<Vec<String>> {
-        let report = self.finish_outputs()?;
-        self.outputs.clear();
+        let mut report = Vec::new();
+        for mut o in std::mem::take(&mut self.outputs) {
+            report.extend(o.finish(&self.session).map_err(output_error)?);
+        }
         Ok(report)
     }
 

@@ -71,7 +71,8 @@ impl Specimen {
             let Some((last, tables)) = keys.split_last() else {
                 return Err(bad(field, String::new(), "name a field".into()));
             };
-            if self.field(field).is_none() && !self.is_optional_field(field) {
+            // Optional fields the file leaves out read as null, so they are found too.
+            if self.field(field).is_none() {
                 return Err(bad(
                     field,
                     value.to_string().trim().to_string(),
@@ -103,18 +104,6 @@ impl Specimen {
             );
         }
         Specimen::parse(&doc.to_string(), &self.origin)
-    }
-
-    /// Fields the file may leave out that have no default to read back (`None` when absent).
-    fn is_optional_field(&self, field: &str) -> bool {
-        matches!(
-            field,
-            "loading.confinement_psi"
-                | "loading.confinement_mpa"
-                | "model.paper_alpha"
-                | "geometry.height_mm"
-                | "geometry.thickness_mm"
-        )
     }
 
     /// The specimen at another confining pressure [MPa], written in the file's own unit (psi

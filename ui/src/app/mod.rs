@@ -52,6 +52,10 @@ struct SweepRun {
     confinement_mpa: f64,
     run: LiveRun,
     snapshot: Option<Arc<Snapshot>>,
+    /// Of the snapshot, worked out once when it arrives: the peak deviatoric stress [MPa] and
+    /// the share of the broken bonds in the densest third of the height.
+    peak_mpa: Option<f64>,
+    localisation: Option<f64>,
     thumb: View3d,
 }
 
@@ -353,7 +357,15 @@ impl LabApp {
             self.snapshot = Some(s);
         }
         for s in &mut self.sweep {
-            if let Some(x) = s.run.latest() {
+            if let Some(x) = s.run.latest()
+                && !s.snapshot.as_ref().is_some_and(|old| Arc::ptr_eq(old, &x))
+            {
+                s.peak_mpa = x
+                    .samples
+                    .iter()
+                    .map(|v| v.axial_stress_mpa - s.confinement_mpa)
+                    .max_by(f64::total_cmp);
+                s.localisation = x.frame.damage_profile().map(|d| d.localisation);
                 s.snapshot = Some(x);
             }
         }

@@ -49,6 +49,8 @@ impl LabApp {
                         false,
                     ),
                     snapshot: None,
+                    peak_mpa: None,
+                    localisation: None,
                     thumb: View3d::default(),
                 }),
                 Err(e) => {
@@ -81,18 +83,12 @@ impl LabApp {
         let mut peak = Vec::new();
         let mut local = Vec::new();
         for s in &self.sweep {
-            let Some(snap) = &s.snapshot else { continue };
             let p = unit.from_pa(s.confinement_mpa * 1e6);
-            if let Some(d) = snap
-                .samples
-                .iter()
-                .map(|v| v.axial_stress_mpa - s.confinement_mpa)
-                .max_by(f64::total_cmp)
-            {
+            if let Some(d) = s.peak_mpa {
                 peak.push([p, d]);
             }
-            if let Some(d) = snap.frame.damage_profile() {
-                local.push([p, 100.0 * d.localisation]);
+            if let Some(d) = s.localisation {
+                local.push([p, 100.0 * d]);
             }
         }
         Plot::new("sweep_measures")
@@ -178,19 +174,10 @@ impl LabApp {
         ui.horizontal(|ui| {
             for s in &mut self.sweep {
                 ui.vertical(|ui| {
-                    let peak = s.snapshot.as_ref().and_then(|x| {
-                        x.samples
-                            .iter()
-                            .map(|v| v.axial_stress_mpa - s.confinement_mpa)
-                            .max_by(f64::total_cmp)
+                    let peak = s.peak_mpa;
+                    let local = s.localisation.map_or(String::new(), |d| {
+                        format!(" · densest third {:.0} %", 100.0 * d)
                     });
-                    let local = s
-                        .snapshot
-                        .as_ref()
-                        .and_then(|x| x.frame.damage_profile())
-                        .map_or(String::new(), |d| {
-                            format!(" · densest third {:.0} %", 100.0 * d.localisation)
-                        });
                     ui.label(format!(
                         "{} · peak {}{local} · {}",
                         s.label,
