@@ -79,21 +79,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
 /// Write `session`'s state to `path` (through a temporary file renamed into place); returns
 /// the file's size in bytes.
 pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
-    let file = CheckpointRef {
-        demlab_version: env!("CARGO_PKG_VERSION"),
-        specimen_origin: &session.specimen.origin,
-        specimen_text: &session.specimen.text,
-        state: session.state(),
-    };
-    let payload = postcard::to_stdvec(&file).map_err(|e| CheckpointError::Decode {
+    let bytes = to_bytes(session).map_err(|message| CheckpointError::Decode {
         path: path.display().to_string(),
-        message: e.to_string(),
+        message,
     })?;
-    let mut header = Vec::with_capacity(HEADER);
-    header.extend_from_slice(MAGIC);
-    header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    header.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    header.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
     {
@@ -102,8 +91,7 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
-        f.write_all(&header).map_err(io(&tmp))?;
-        f.write_all(&payload).map_err(io(&tmp))?;
+        f.write_all(&bytes).map_err(io(&tmp))?;
         let f = f.into_inner().map_err(|e| CheckpointError::Io {
             path: tmp.display().to_string(),
             source: e.into_error(),
@@ -111,16 +99,40 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
         f.sync_all().map_err(io(&tmp))?;
     }
     std::fs::rename(&tmp, path).map_err(io(path))?;
-    Ok((HEADER + payload.len()) as u64)
+    Ok(bytes.len() as u64)
+}
+
+/// A checkpoint of `session` as the bytes [`write`] puts in its file (what a distributed
+/// run's rank 0 sends the others).
+pub fn to_bytes(session: &Session) -> Result<Vec<u8>, String> {
+    let file = CheckpointRef {
+        demlab_version: env!("CARGO_PKG_VERSION"),
+        specimen_origin: &session.specimen.origin,
+        specimen_text: &session.specimen.text,
+        state: session.state(),
+    };
+    let payload = postcard::to_stdvec(&file).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::with_capacity(HEADER + payload.len());
+    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    bytes.extend_from_slice(&payload);
+    Ok(bytes)
 }
 
 /// Read and check a checkpoint: magic, version, length and checksum before decoding.
 pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
-    let name = || path.display().to_string();
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
         .map_err(io(path))?;
+    from_bytes(&bytes, &path.display().to_string())
+}
+
+/// Check and decode a checkpoint's bytes (`name` says where they came from in errors).
+pub fn from_bytes(bytes: &[u8], name: &str) -> Result<Checkpoint, CheckpointError> {
+    let name = || name.to_string();
     if bytes.len() < 8 || &bytes[..8] != MAGIC {
         return Err(CheckpointError::NotACheckpoint { path: name() });
     }

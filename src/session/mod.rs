@@ -342,6 +342,14 @@ impl Session {
         &self.state.world
     }
 
+    /// Run this session as rank `exchange.rank()` of a distributed run: every rank must hold
+    /// the same session (one built it and sent it, [`checkpoint::to_bytes`]) and advance it by
+    /// the same steps. Samples, summaries and the world read between `advance` calls are the
+    /// single process's, bit for bit, on every rank.
+    pub fn distribute(&mut self, exchange: std::sync::Arc<dyn crate::solver::Exchange>) {
+        self.state.world.distribute(exchange);
+    }
+
     pub fn rig(&self) -> &AnyRig {
         &self.state.rig
     }
@@ -389,6 +397,8 @@ impl Session {
             let step = self.state.world.step_count();
             if step.is_multiple_of(self.state.sample_every) || self.state.rig.finished() {
                 let t = Instant::now();
+                // A distributed world's histories to every rank before the rig reads them.
+                self.state.world.synchronise();
                 self.take_sample();
                 self.rig_seconds += t.elapsed().as_secs_f64();
             }
@@ -401,6 +411,8 @@ impl Session {
         if matches!(result, Ok(Progress::Running)) && self.finished() {
             result = Ok(Progress::Finished);
         }
+        // Whoever reads the session next (outputs, a summary) sees the whole world.
+        self.state.world.synchronise();
         self.state.run_seconds += t0.elapsed().as_secs_f64();
         result
     }

@@ -82,6 +82,7 @@ impl Bonds {
     /// the step being taken (the breaking step of the bonds that break in it). Four or eight
     /// bonds at a time in vector lanes with `kernel` ([`super::simd`]), the same bits as the
     /// scalar law; `kernel` must be one the CPU has ([`BondKernel::available`]).
+    #[cfg(test)]
     pub(crate) fn evaluate(
         &mut self,
         p: &Particles,
@@ -89,6 +90,23 @@ impl Bonds {
         dt: f64,
         step: u64,
         kernel: BondKernel,
+    ) {
+        let all = 0..self.len();
+        self.evaluate_part(p, law, dt, step, kernel, all, &[]);
+    }
+
+    /// [`Bonds::evaluate`] for the bonds `range` and `extras` only (a rank's of a distributed
+    /// world): each bond's result does not depend on which others are evaluated beside it.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn evaluate_part(
+        &mut self,
+        p: &Particles,
+        law: &LawParams,
+        dt: f64,
+        step: u64,
+        kernel: BondKernel,
+        range: std::ops::Range<usize>,
+        extras: &[u32],
     ) {
         let step = u32::try_from(step).unwrap_or(u32::MAX);
         let shear_ratio = law.shear_ratio();
@@ -116,7 +134,8 @@ impl Bonds {
                 let four = |b: usize, s: &mut [_], f: &mut [_], t: &mut [_]| unsafe {
                     avx2::bonds(p, &pairs[b..], &constants[b..], s, f, t, &lanes, dt)
                 };
-                lanes_pass::<4>(p, pairs, state, force, tq, four, scalar);
+                lanes_pass::<4>(p, pairs, range, state, force, tq, four, &scalar);
+                extra_pass(extras, state, force, tq, scalar);
                 return;
             }
             BondKernel::Avx512 => {
@@ -126,17 +145,34 @@ impl Bonds {
                 let eight = |b: usize, s: &mut [_], f: &mut [_], t: &mut [_]| unsafe {
                     avx512::bonds(p, &pairs[b..], &constants[b..], s, f, t, &lanes, dt)
                 };
-                lanes_pass::<8>(p, pairs, state, force, tq, eight, scalar);
+                lanes_pass::<8>(p, pairs, range, state, force, tq, eight, &scalar);
+                extra_pass(extras, state, force, tq, scalar);
                 return;
             }
             BondKernel::Scalar => {}
         }
-        state
+        let base = range.start;
+        state[range.clone()]
             .par_iter_mut()
-            .zip(force.par_iter_mut())
-            .zip(tq.par_iter_mut())
+            .zip(force[range.clone()].par_iter_mut())
+            .zip(tq[range].par_iter_mut())
             .enumerate()
-            .for_each(|(b, ((s, f), t))| scalar(b, s, f, t));
+            .for_each(|(k, ((s, f), t))| scalar(base + k, s, f, t));
+        extra_pass(extras, state, force, tq, scalar);
+    }
+}
+
+/// The bonds `extras` by the scalar law (a rank's bonds to lower ranks' spheres: few).
+fn extra_pass(
+    extras: &[u32],
+    state: &mut [BondState],
+    force: &mut [DVec3],
+    tq: &mut [DVec3],
+    scalar: impl Fn(usize, &mut BondState, &mut DVec3, &mut DVec3),
+) {
+    for &b in extras {
+        let b = b as usize;
+        scalar(b, &mut state[b], &mut force[b], &mut tq[b]);
     }
 }
 
@@ -145,23 +181,26 @@ impl Bonds {
 /// scalar law must redo), the rest of a chunk by `scalar`. Chunks are fixed, so the result
 /// does not depend on the thread count.
 #[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
 fn lanes_pass<const N: usize>(
     p: &Particles,
     pairs: &[[u32; 2]],
+    range: std::ops::Range<usize>,
     state: &mut [BondState],
     force: &mut [DVec3],
     tq: &mut [DVec3],
     lanes: impl Fn(usize, &mut [BondState], &mut [DVec3], &mut [DVec3]) -> u32 + Sync,
-    scalar: impl Fn(usize, &mut BondState, &mut DVec3, &mut DVec3) + Sync,
+    scalar: &(impl Fn(usize, &mut BondState, &mut DVec3, &mut DVec3) + Sync),
 ) {
     const { assert!(BOND_CHUNK.is_multiple_of(N)) };
-    state
+    let first = range.start;
+    state[range.clone()]
         .par_chunks_mut(BOND_CHUNK)
-        .zip(force.par_chunks_mut(BOND_CHUNK))
-        .zip(tq.par_chunks_mut(BOND_CHUNK))
+        .zip(force[range.clone()].par_chunks_mut(BOND_CHUNK))
+        .zip(tq[range].par_chunks_mut(BOND_CHUNK))
         .enumerate()
         .for_each(|(c, ((s, f), t))| {
-            let base = c * BOND_CHUNK;
+            let base = first + c * BOND_CHUNK;
             let mut k = 0;
             while k + N <= s.len() {
                 let b = base + k;

@@ -85,41 +85,60 @@ impl Contacts {
         };
     }
 
-    /// Evaluate every candidate once: those in touch get the contact law, the others a zero
+    /// Evaluate the candidates `range` and `extras` (all of them in one process; a rank's in
+    /// a distributed world) once: those in touch get the contact law, the others a zero
     /// force and a reset spring.
-    pub(crate) fn evaluate(&mut self, p: &Particles, law: &LawParams, dt: f64) {
+    pub(crate) fn evaluate(
+        &mut self,
+        p: &Particles,
+        law: &LawParams,
+        dt: f64,
+        range: std::ops::Range<usize>,
+        extras: &[u32],
+    ) {
         let (pairs, kn, cn) = (&self.pairs, &self.kn, &self.cn);
-        self.shear
+        let one = |k: usize, us: &mut DVec3, f: &mut DVec3, t: &mut DVec3| {
+            let [i, j] = pairs[k];
+            let (i, j) = (i as usize, j as usize);
+            let m = pair_motion(p, i, j, dt);
+            let overlap = p.radius[i] + p.radius[j] - m.d;
+            if overlap <= 0.0 {
+                *us = DVec3::ZERO;
+                *f = DVec3::ZERO;
+                *t = DVec3::ZERO;
+                return;
+            }
+            let rotated = rotate_onto_plane(*us, m.n, m.twist);
+            let (out, next): (BondForce, DVec3) = contact_law(
+                law,
+                kn[k],
+                cn[k],
+                overlap,
+                m.normal_vel,
+                rotated,
+                m.shear_increment,
+            );
+            *us = next;
+            let total = out.normal_total() * m.n + out.shear;
+            *f = total;
+            *t = torque_unit(&m, total);
+        };
+        let base = range.start;
+        self.shear[range.clone()]
             .par_iter_mut()
-            .zip(self.force.par_iter_mut())
-            .zip(self.torque_unit.par_iter_mut())
+            .zip(self.force[range.clone()].par_iter_mut())
+            .zip(self.torque_unit[range].par_iter_mut())
             .enumerate()
-            .for_each(|(k, ((us, f), t))| {
-                let [i, j] = pairs[k];
-                let (i, j) = (i as usize, j as usize);
-                let m = pair_motion(p, i, j, dt);
-                let overlap = p.radius[i] + p.radius[j] - m.d;
-                if overlap <= 0.0 {
-                    *us = DVec3::ZERO;
-                    *f = DVec3::ZERO;
-                    *t = DVec3::ZERO;
-                    return;
-                }
-                let rotated = rotate_onto_plane(*us, m.n, m.twist);
-                let (out, next): (BondForce, DVec3) = contact_law(
-                    law,
-                    kn[k],
-                    cn[k],
-                    overlap,
-                    m.normal_vel,
-                    rotated,
-                    m.shear_increment,
-                );
-                *us = next;
-                let total = out.normal_total() * m.n + out.shear;
-                *f = total;
-                *t = torque_unit(&m, total);
-            });
+            .for_each(|(k, ((us, f), t))| one(base + k, us, f, t));
+        for &k in extras {
+            let k = k as usize;
+            one(
+                k,
+                &mut self.shear[k],
+                &mut self.force[k],
+                &mut self.torque_unit[k],
+            );
+        }
     }
 
     /// Contacts in touch at the last evaluation.

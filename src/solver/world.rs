@@ -10,6 +10,10 @@
 //! depends on the thread count: each interaction is computed once and gathered per particle
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
+mod distributed;
+
+pub use distributed::Traffic;
+
 use super::bonds::{Adjacency, Bonds};
 use super::boundary::{
     Boundary, Hold, MAX_PLATENS, PARTICLE_CHUNK, PlatenSpring, WallReactions, confining_force,
@@ -44,6 +48,8 @@ pub struct StageTimes {
     pub particles: f64,
     /// Refreshes of the contact list (§4.3).
     pub refresh: f64,
+    /// Exchanges with the other ranks of a distributed run.
+    pub exchange: f64,
 }
 
 /// The run stopped because it went numerically unstable.
@@ -95,6 +101,13 @@ pub struct World {
     #[serde(skip)]
     bond_kernel: Option<BondKernel>,
     r_min: f64,
+    /// This rank's part of a distributed run ([`World::distribute`]); none in one process.
+    #[serde(skip)]
+    partition: Option<Box<distributed::Partition>>,
+    /// Scratch of the particle pass: the reaction terms of a chunk this rank shares with
+    /// another, in order (no state; kept per chunk with their capacity).
+    #[serde(skip)]
+    tapes: Vec<Vec<distributed::Term>>,
 }
 
 impl World {
@@ -148,6 +161,8 @@ impl World {
             times: StageTimes::default(),
             bond_kernel: None,
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
+            partition: None,
+            tapes: Vec::new(),
             particles,
         };
         world.refresh_contacts();
@@ -289,17 +304,27 @@ impl World {
             &model,
             skin,
         );
+        if let Some(part) = self.partition.as_deref_mut() {
+            part.contacts_changed(&self.contacts.pairs);
+        }
     }
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
         let kernel = self.bond_kernel();
-        self.bonds.evaluate(
+        let all = 0..self.bonds.len();
+        let (range, extras) = self
+            .partition
+            .as_deref()
+            .map_or((all, &[][..]), |p| p.bonds());
+        self.bonds.evaluate_part(
             &self.particles,
             &self.law,
             self.dt,
             self.step_count + 1,
             kernel,
+            range,
+            extras,
         );
     }
 
@@ -359,14 +384,24 @@ impl World {
         let t0 = std::time::Instant::now();
         self.evaluate_bonds();
         let t1 = std::time::Instant::now();
-        self.contacts.evaluate(&self.particles, &self.law, self.dt);
+        let all = 0..self.contacts.pairs.len();
+        let (range, extras) = self
+            .partition
+            .as_deref()
+            .map_or((all, &[][..]), |p| p.contacts());
+        self.contacts
+            .evaluate(&self.particles, &self.law, self.dt, range, extras);
         let t2 = std::time::Instant::now();
         // (4) §3.2, §6: gather, walls, confinement, damping, integration.
         self.integrate_particles();
         let t3 = std::time::Instant::now();
+        // A distributed run's spheres and reaction sums to every rank.
+        self.exchange_step();
+        let t4 = std::time::Instant::now();
         self.times.bonds += (t1 - t0).as_secs_f64();
         self.times.contacts += (t2 - t1).as_secs_f64();
         self.times.particles += (t3 - t2).as_secs_f64();
+        self.times.exchange += (t4 - t3).as_secs_f64();
         // (5) platens move after the forces at time n were taken.
         self.boundary.advance(self.dt);
         self.time += self.dt;
@@ -431,6 +466,8 @@ impl World {
             boundary,
             partials,
             platen_springs_next,
+            partition,
+            tapes,
             ..
         } = self;
         let Particles {
@@ -464,13 +501,41 @@ impl World {
             // The first step (or the first after a checkpoint is read): size the scratch.
             platen_springs_next.resize(platen_springs.len(), Vec::new());
         }
-        pos.par_chunks_mut(CHUNK)
-            .zip(vel.par_chunks_mut(CHUNK))
-            .zip(omega.par_chunks_mut(CHUNK))
-            .zip(platen_springs.par_iter())
-            .zip(platen_springs_next.par_iter_mut())
+        if tapes.len() != platen_springs.len() {
+            tapes.resize(platen_springs.len(), Vec::new());
+        }
+        // This rank's spheres (all in one process) in pieces: the chunks of CHUNK spheres,
+        // the first cut where the range starts inside one.
+        let n = radius.len();
+        let own = partition.as_deref().map_or(0..n, |p| p.owned());
+        let (first_chunk, end_chunk) = (own.start / CHUNK, own.end.div_ceil(CHUNK));
+        let head = if own.start.is_multiple_of(CHUNK) {
+            0
+        } else {
+            ((first_chunk + 1) * CHUNK).min(own.end) - own.start
+        };
+        let (pos_head, pos_rest) = pos[own.clone()].split_at_mut(head);
+        let (vel_head, vel_rest) = vel[own.clone()].split_at_mut(head);
+        let (omega_head, omega_rest) = omega[own.clone()].split_at_mut(head);
+        let start = own.start;
+        let head_piece = (head > 0).then_some((start, pos_head, vel_head, omega_head));
+        let rest = pos_rest
+            .par_chunks_mut(CHUNK)
+            .zip(vel_rest.par_chunks_mut(CHUNK))
+            .zip(omega_rest.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((((pos, vel), omega), springs), next))| {
+            .map(move |(k, ((x, v), w))| (start + head + k * CHUNK, x, v, w));
+        head_piece
+            .into_par_iter()
+            .chain(rest)
+            .zip(platen_springs[first_chunk..end_chunk].par_iter())
+            .zip(platen_springs_next[first_chunk..end_chunk].par_iter_mut())
+            .zip(tapes[first_chunk..end_chunk].par_iter_mut())
+            .map(|((((first, pos, vel, omega), springs), next), tape)| {
+                let chunk_start = first / CHUNK * CHUNK;
+                // A piece of a chunk another rank shares keeps its reaction terms in order.
+                let record = pos.len() != CHUNK.min(n - chunk_start);
+                tape.clear();
                 let mut part = Partial::default();
                 next.clear();
                 // Two sweeps over the chunk: the gathers first, then the walls, damping and
@@ -480,7 +545,7 @@ impl World {
                 // the same order: the same bits.
                 let mut gathered = [const { MaybeUninit::<(DVec3, DVec3)>::uninit() }; CHUNK];
                 for (k, slot) in gathered[..pos.len()].iter_mut().enumerate() {
-                    let i = c * CHUNK + k;
+                    let i = first + k;
                     let r = radius[i];
                     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
                     bond_adjacency.gather(i, r, &bonds.force, &bonds.torque_unit, &mut f, &mut t);
@@ -497,7 +562,7 @@ impl World {
                 // The chunk's springs are sorted as the loop visits them: one cursor.
                 let mut old = springs.iter().peekable();
                 for (k, slot) in gathered[..pos.len()].iter().enumerate() {
-                    let i = c * CHUNK + k;
+                    let i = first + k;
                     let r = radius[i];
                     // SAFETY: the sweep above wrote every slot below `pos.len()`.
                     let (mut f, mut t) = unsafe { slot.assume_init_read() };
@@ -513,7 +578,7 @@ impl World {
                     };
                     let wall_spring = WallSpring::of_sphere(young, r, xi, shear_ratio);
                     for (wi, wall) in planes.iter().enumerate() {
-                        let key = (k as u32, wi as u32);
+                        let key = ((i - chunk_start) as u32, wi as u32);
                         // Skip springs of platens no longer placed, then take this one's.
                         while old.next_if(|o| (o.index, o.platen) < key).is_some() {}
                         let spring = match old.next_if(|o| (o.index, o.platen) == key) {
@@ -543,6 +608,12 @@ impl World {
                             f += contact.force;
                             t += contact.torque;
                             part.plane_force[wi] -= contact.force;
+                            if record {
+                                tape.push(distributed::Term {
+                                    slot: wi as u8,
+                                    v: contact.force,
+                                });
+                            }
                         }
                     }
                     if let Some(cyl) = cylinder
@@ -551,6 +622,12 @@ impl World {
                     {
                         f -= fn_ * e;
                         part.cylinder_radial += fn_;
+                        if record {
+                            tape.push(distributed::Term {
+                                slot: 4,
+                                v: DVec3::new(fn_, 0.0, 0.0),
+                            });
+                        }
                     }
                     // Confining pressure on the skin: radially inward, p·A_i.
                     let area = confinement_area[i];
@@ -562,6 +639,12 @@ impl World {
                     let glued_to = hold.platen();
                     if let Some(platen) = glued_to {
                         part.plane_force[platen] += f;
+                        if record {
+                            tape.push(distributed::Term {
+                                slot: 2 + platen as u8,
+                                v: f,
+                            });
+                        }
                     }
                     // §6, Eqs. 39–40: non-viscous global damping against the velocity.
                     f -= global_damping(f, v, alpha_t);

@@ -1,0 +1,141 @@
+//! What the ranks of a distributed run say to each other ([`Exchange`]), and the ranks of one
+//! process in threads ([`ThreadRanks`]) that the tests drive it with.
+//!
+//! The solver needs only a handful of collectives: every rank's count, every rank's values
+//! concatenated in rank order, a maximum and a broadcast. MPI gives them over a cluster
+//! (`demlab::parallel`, feature `mpi`); [`ThreadRanks`] gives them between threads, so the
+//! decomposition's bits are tested by `cargo test` without MPI installed.
+
+use std::sync::{Arc, Barrier, Mutex};
+
+/// The collectives a distributed world uses. Every rank calls each in the same order; every
+/// call returns the same values on every rank.
+pub trait Exchange: Send + Sync + std::fmt::Debug {
+    /// This rank (0-based).
+    fn rank(&self) -> usize;
+    /// How many ranks run.
+    fn ranks(&self) -> usize;
+    /// Every rank's `mine` into `counts` (one entry a rank).
+    fn all_gather_count(&self, mine: usize, counts: &mut [usize]);
+    /// Every rank's `mine` concatenated in rank order into `all`; `counts` are the lengths
+    /// (as [`Exchange::all_gather_count`] gave them), `all` their sum long.
+    fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]);
+    /// The largest of the ranks' `mine`.
+    fn max(&self, mine: u64) -> u64;
+    /// Rank 0's `bytes` on every rank.
+    fn broadcast(&self, bytes: &mut Vec<u8>);
+    /// End every rank's process now with `code` (an error on one rank would leave the others
+    /// waiting in the next collective).
+    fn abort(&self, code: i32) -> !;
+}
+
+/// One rank of a process whose ranks are threads: the same collectives as MPI's, between
+/// threads of this process, for tests and for measuring the decomposition on one machine.
+#[derive(Clone, Debug)]
+pub struct ThreadRanks {
+    rank: usize,
+    shared: Arc<Shared>,
+}
+
+#[derive(Debug)]
+struct Shared {
+    barrier: Barrier,
+    values: Vec<Mutex<Vec<f64>>>,
+    numbers: Mutex<Vec<u64>>,
+    bytes: Mutex<Vec<u8>>,
+}
+
+impl ThreadRanks {
+    /// `ranks` ranks, one for each thread that steps a world.
+    pub fn new(ranks: usize) -> Vec<ThreadRanks> {
+        assert!(ranks >= 1, "at least one rank");
+        let shared = Arc::new(Shared {
+            barrier: Barrier::new(ranks),
+            values: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
+            numbers: Mutex::new(vec![0; ranks]),
+            bytes: Mutex::new(Vec::new()),
+        });
+        (0..ranks)
+            .map(|rank| ThreadRanks {
+                rank,
+                shared: shared.clone(),
+            })
+            .collect()
+    }
+
+    fn numbers(&self, mine: u64) -> Vec<u64> {
+        self.shared
+            .numbers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())[self.rank] = mine;
+        self.shared.barrier.wait();
+        let all = self
+            .shared
+            .numbers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        self.shared.barrier.wait();
+        all
+    }
+}
+
+impl Exchange for ThreadRanks {
+    fn rank(&self) -> usize {
+        self.rank
+    }
+
+    fn ranks(&self) -> usize {
+        self.shared.values.len()
+    }
+
+    fn all_gather_count(&self, mine: usize, counts: &mut [usize]) {
+        for (c, n) in counts.iter_mut().zip(self.numbers(mine as u64)) {
+            *c = n as usize;
+        }
+    }
+
+    fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
+        {
+            let mut slot = self.shared.values[self.rank]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            slot.clear();
+            slot.extend_from_slice(mine);
+        }
+        self.shared.barrier.wait();
+        let mut at = 0;
+        for (r, &n) in counts.iter().enumerate() {
+            let slot = self.shared.values[r]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            all[at..at + n].copy_from_slice(&slot[..n]);
+            at += n;
+        }
+        self.shared.barrier.wait();
+    }
+
+    fn max(&self, mine: u64) -> u64 {
+        self.numbers(mine).into_iter().max().unwrap_or(mine)
+    }
+
+    fn broadcast(&self, bytes: &mut Vec<u8>) {
+        if self.rank == 0 {
+            *self.shared.bytes.lock().unwrap_or_else(|e| e.into_inner()) = bytes.clone();
+        }
+        self.shared.barrier.wait();
+        if self.rank != 0 {
+            *bytes = self
+                .shared
+                .bytes
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .clone();
+        }
+        self.shared.barrier.wait();
+    }
+
+    fn abort(&self, code: i32) -> ! {
+        std::process::exit(code)
+    }
+}

@@ -1,0 +1,386 @@
+//! A world stepped by several ranks with the single process's bits (issue 29).
+//!
+//! **Decomposition.** Rank r owns the spheres `bounds[r]..bounds[r + 1]` of the packing's
+//! order. The packer writes the spheres in Morton order, so a range of it is a compact piece
+//! of space (a space-filling-curve decomposition, as Kratos' and many MD codes' partitioners
+//! give): its bonds and contacts reach few spheres of other ranks. A rank evaluates every bond
+//! and contact with at least one sphere of its own — those between two ranks on both, with the
+//! same inputs and so the same bits — gathers its spheres' forces in the single process's
+//! partner order and integrates them. Ownership is by the index, not the place, so no sphere
+//! migrates and no history moves between ranks; the price is a subdomain that follows its
+//! material (a piece of a specimen that flows far keeps its rank).
+//!
+//! **Exchange.** After the particle pass every rank sends the states (x, u̇, ω) of its spheres
+//! to all ([`Exchange::all_gather_values`]): every rank holds the whole specimen's positions,
+//! which the rigs (gauges, platens) and the contact search read, and the contact refresh
+//! happens on every rank alike. The bonds' and contacts' histories stay with the ranks that
+//! compute them and are gathered only when something outside the step reads them
+//! ([`World::synchronise`]: samples, outputs, checkpoints).
+//!
+//! **Reductions.** The walls' reactions are summed per chunk of [`CHUNK`] spheres and then over
+//! the chunks in order, as the single process does. A chunk a rank owns whole sends its
+//! partial sum; a chunk two ranks share sends its terms in order (a tape), and every rank
+//! replays the tapes from zero: the same additions in the same order, on any number of ranks.
+
+use super::{CHUNK, Partial, World};
+use crate::model::BondStatus;
+use crate::solver::boundary::PlatenSpring;
+use crate::solver::exchange::Exchange;
+use glam::DVec3;
+use std::ops::Range;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// One term of a shared chunk's reaction sums, in the order the particle pass adds it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Term {
+    /// 0, 1: `plane_force[k] -= v`; 2, 3: `plane_force[k − 2] += v`; 4: `cylinder_radial += v.x`.
+    pub slot: u8,
+    pub v: DVec3,
+}
+
+impl Term {
+    fn apply(self, part: &mut Partial) {
+        match self.slot {
+            0 | 1 => part.plane_force[self.slot as usize] -= self.v,
+            2 | 3 => part.plane_force[self.slot as usize - 2] += self.v,
+            _ => part.cylinder_radial += self.v.x,
+        }
+    }
+}
+
+/// What crossed between the ranks so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Traffic {
+    /// Values this rank sent (8 bytes each) in the steps' exchanges.
+    pub step_bytes_sent: u64,
+    /// Bytes sent in the synchronisations for samples and outputs.
+    pub sync_bytes_sent: u64,
+    /// Wall-clock time in the exchanges (waiting for the slowest rank included) [s].
+    pub exchange_s: f64,
+    /// Steps exchanged.
+    pub steps: u64,
+}
+
+/// This rank's part of a distributed world.
+#[derive(Clone, Debug)]
+pub(crate) struct Partition {
+    exchange: Arc<dyn Exchange>,
+    rank: usize,
+    /// The first sphere of each rank, and the count: ranks + 1 entries.
+    bounds: Vec<usize>,
+    /// The first bond of each rank (the bonds whose first sphere it owns), and the count.
+    bond_bounds: Vec<usize>,
+    /// Bonds whose second sphere is this rank's and whose first is a lower rank's.
+    bond_extras: Vec<u32>,
+    contact_bounds: Vec<usize>,
+    contact_extras: Vec<u32>,
+    /// The bonds' and contacts' histories of other ranks are out of date.
+    stale: bool,
+    counts: Vec<usize>,
+    send: Vec<f64>,
+    recv: Vec<f64>,
+    /// The chunks' reaction sums, whole, in chunk order.
+    chunk_partials: Vec<Partial>,
+    traffic: Traffic,
+}
+
+/// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
+pub(super) fn pieces(range: Range<usize>) -> impl Iterator<Item = (usize, Range<usize>)> {
+    let first = range.start / CHUNK;
+    let end = range.end.div_ceil(CHUNK);
+    (first..end).filter_map(move |c| {
+        let lo = (c * CHUNK).max(range.start);
+        let hi = ((c + 1) * CHUNK).min(range.end);
+        (lo < hi).then_some((c, lo..hi))
+    })
+}
+
+/// Values a rank sends per sphere (x, u̇, ω), per piece (the partial sums) and per tape term.
+const SPHERE_VALUES: usize = 9;
+const PIECE_VALUES: usize = 11;
+const TERM_VALUES: usize = 4;
+/// Per bond (state, force, torque unit), contact (spring, force, torque unit), platen spring.
+const BOND_VALUES: usize = 15;
+const CONTACT_VALUES: usize = 9;
+const SPRING_VALUES: usize = 5;
+
+fn first_index_at_or_above(pairs: &[[u32; 2]], bounds: &[usize]) -> Vec<usize> {
+    bounds
+        .iter()
+        .map(|&b| pairs.partition_point(|p| (p[0] as usize) < b))
+        .collect()
+}
+
+/// The pairs whose second sphere lies in `own` and whose first lies below it.
+fn extras(pairs: &[[u32; 2]], own: &Range<usize>) -> Vec<u32> {
+    let below = pairs.partition_point(|p| (p[0] as usize) < own.start);
+    (0..below)
+        .filter(|&k| own.contains(&(pairs[k][1] as usize)))
+        .map(|k| k as u32)
+        .collect()
+}
+
+impl Partition {
+    pub(super) fn owned(&self) -> Range<usize> {
+        self.bounds[self.rank]..self.bounds[self.rank + 1]
+    }
+
+    pub(super) fn bonds(&self) -> (Range<usize>, &[u32]) {
+        (
+            self.bond_bounds[self.rank]..self.bond_bounds[self.rank + 1],
+            &self.bond_extras,
+        )
+    }
+
+    pub(super) fn contacts(&self) -> (Range<usize>, &[u32]) {
+        (
+            self.contact_bounds[self.rank]..self.contact_bounds[self.rank + 1],
+            &self.contact_extras,
+        )
+    }
+
+    pub(super) fn contacts_changed(&mut self, pairs: &[[u32; 2]]) {
+        self.contact_bounds = first_index_at_or_above(pairs, &self.bounds);
+        self.contact_extras = extras(pairs, &self.owned());
+    }
+}
+
+impl World {
+    /// Step this world as rank `exchange.rank()` of `exchange.ranks()`: from now on [`World::step`]
+    /// computes this rank's spheres and exchanges with the others, which must hold the same
+    /// world and call the same steps. The results are the single process's bits.
+    pub fn distribute(&mut self, exchange: Arc<dyn Exchange>) {
+        let n = self.particles.len();
+        let ranks = exchange.ranks();
+        let rank = exchange.rank();
+        assert!(rank < ranks, "rank {rank} of {ranks}");
+        let bounds: Vec<usize> = (0..=ranks).map(|r| n * r / ranks).collect();
+        let own = bounds[rank]..bounds[rank + 1];
+        let mut partition = Partition {
+            bond_bounds: first_index_at_or_above(&self.bonds.pairs, &bounds),
+            bond_extras: extras(&self.bonds.pairs, &own),
+            contact_bounds: Vec::new(),
+            contact_extras: Vec::new(),
+            exchange,
+            rank,
+            bounds,
+            stale: false,
+            counts: vec![0; ranks],
+            send: Vec::new(),
+            recv: Vec::new(),
+            chunk_partials: Vec::new(),
+            traffic: Traffic::default(),
+        };
+        partition.contacts_changed(&self.contacts.pairs);
+        self.partition = Some(Box::new(partition));
+    }
+
+    /// (rank, ranks) of a distributed world; (0, 1) in one process.
+    pub fn rank(&self) -> (usize, usize) {
+        self.partition
+            .as_ref()
+            .map_or((0, 1), |p| (p.rank, p.bounds.len() - 1))
+    }
+
+    /// What this rank sent to the others so far (`None` in one process).
+    pub fn traffic(&self) -> Option<Traffic> {
+        self.partition.as_ref().map(|p| p.traffic)
+    }
+
+    /// After this rank's particle pass: every rank's sphere states to all, and the chunks'
+    /// reaction sums into `self.partials` in chunk order, as one process has them.
+    pub(super) fn exchange_step(&mut self) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        let t0 = Instant::now();
+        let own = part.owned();
+        let p = &mut self.particles;
+        part.send.clear();
+        for i in own.clone() {
+            for v in [p.pos[i], p.vel[i], p.omega[i]] {
+                part.send.extend_from_slice(&v.to_array());
+            }
+        }
+        for ((chunk, _), partial) in pieces(own).zip(&self.partials) {
+            let tape = &self.tapes[chunk];
+            let [a, b] = partial.plane_force;
+            part.send.extend_from_slice(&a.to_array());
+            part.send.extend_from_slice(&b.to_array());
+            part.send.extend_from_slice(&[
+                partial.cylinder_radial,
+                partial.max_move2,
+                partial.max_speed,
+                f64::from(u8::from(partial.non_finite)),
+                tape.len() as f64,
+            ]);
+            for t in tape {
+                part.send.push(f64::from(t.slot));
+                part.send.extend_from_slice(&t.v.to_array());
+            }
+        }
+        gather(part);
+        part.traffic.step_bytes_sent += 8 * part.send.len() as u64;
+        part.traffic.steps += 1;
+        // Decode in rank order: the spheres, then the chunks' sums.
+        let n = p.len();
+        part.chunk_partials.clear();
+        part.chunk_partials
+            .resize(n.div_ceil(CHUNK), Partial::default());
+        let mut at = 0;
+        let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+        for r in 0..part.bounds.len() - 1 {
+            let range = part.bounds[r]..part.bounds[r + 1];
+            if r == part.rank {
+                at += SPHERE_VALUES * range.len();
+            } else {
+                for i in range.clone() {
+                    let v = &part.recv[at..at + SPHERE_VALUES];
+                    p.pos[i] = vec3(&v[0..3]);
+                    p.vel[i] = vec3(&v[3..6]);
+                    p.omega[i] = vec3(&v[6..9]);
+                    at += SPHERE_VALUES;
+                }
+            }
+            for (c, piece) in pieces(range) {
+                let v = &part.recv[at..at + PIECE_VALUES];
+                let full = CHUNK.min(n - c * CHUNK);
+                let sum = &mut part.chunk_partials[c];
+                let terms = v[10] as usize;
+                if piece.len() == full {
+                    *sum = Partial {
+                        plane_force: [vec3(&v[0..3]), vec3(&v[3..6])],
+                        cylinder_radial: v[6],
+                        max_move2: v[7],
+                        max_speed: v[8],
+                        non_finite: v[9] != 0.0,
+                    };
+                } else {
+                    // A shared chunk: its terms replayed in order from zero (the parts come
+                    // in rank order, which is sphere order).
+                    sum.max_move2 = sum.max_move2.max(v[7]);
+                    sum.max_speed = sum.max_speed.max(v[8]);
+                    sum.non_finite |= v[9] != 0.0;
+                    let tape =
+                        &part.recv[at + PIECE_VALUES..at + PIECE_VALUES + TERM_VALUES * terms];
+                    for t in tape.chunks_exact(TERM_VALUES) {
+                        Term {
+                            slot: t[0] as u8,
+                            v: vec3(&t[1..4]),
+                        }
+                        .apply(sum);
+                    }
+                }
+                at += PIECE_VALUES + TERM_VALUES * terms;
+            }
+        }
+        std::mem::swap(&mut self.partials, &mut part.chunk_partials);
+        part.stale = true;
+        part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Bring the bonds', contacts' and platen springs' histories of every rank to every rank:
+    /// the world is then the single process's, for whatever reads it between steps (samples,
+    /// summaries, outputs, checkpoints). Cheap when nothing stepped since the last call.
+    pub fn synchronise(&mut self) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        if !part.stale {
+            return;
+        }
+        let t0 = Instant::now();
+        let own = part.owned();
+        let (b, c) = (&mut self.bonds, &mut self.contacts);
+        part.send.clear();
+        for k in part.bond_bounds[part.rank]..part.bond_bounds[part.rank + 1] {
+            let s = &b.state[k];
+            part.send.extend_from_slice(&s.shear_disp.to_array());
+            part.send.extend_from_slice(&[
+                s.plastic_compaction,
+                s.damage_normal,
+                s.damage_shear,
+                s.envelope_shift,
+                f64::from(s.broken_step),
+                f64::from(s.status as u8),
+            ]);
+            part.send.extend_from_slice(&b.force[k].to_array());
+            part.send.extend_from_slice(&b.torque_unit[k].to_array());
+        }
+        for k in part.contact_bounds[part.rank]..part.contact_bounds[part.rank + 1] {
+            for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
+                part.send.extend_from_slice(&v.to_array());
+            }
+        }
+        let springs = &mut self.boundary.platen_springs;
+        for (chunk, _) in pieces(own) {
+            part.send.push(springs[chunk].len() as f64);
+            for s in &springs[chunk] {
+                part.send
+                    .extend_from_slice(&[f64::from(s.index), f64::from(s.platen)]);
+                part.send.extend_from_slice(&s.shear.to_array());
+            }
+        }
+        gather(part);
+        part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+        let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+        let mut at = 0;
+        for r in 0..part.bounds.len() - 1 {
+            for k in part.bond_bounds[r]..part.bond_bounds[r + 1] {
+                let v = &part.recv[at..at + BOND_VALUES];
+                let s = &mut b.state[k];
+                s.shear_disp = vec3(&v[0..3]);
+                s.plastic_compaction = v[3];
+                s.damage_normal = v[4];
+                s.damage_shear = v[5];
+                s.envelope_shift = v[6];
+                s.broken_step = v[7] as u32;
+                s.status = match v[8] as u8 {
+                    1 => BondStatus::BrokenTension,
+                    2 => BondStatus::BrokenShear,
+                    _ => BondStatus::Intact,
+                };
+                b.force[k] = vec3(&v[9..12]);
+                b.torque_unit[k] = vec3(&v[12..15]);
+                at += BOND_VALUES;
+            }
+            for k in part.contact_bounds[r]..part.contact_bounds[r + 1] {
+                let v = &part.recv[at..at + CONTACT_VALUES];
+                c.shear[k] = vec3(&v[0..3]);
+                c.force[k] = vec3(&v[3..6]);
+                c.torque_unit[k] = vec3(&v[6..9]);
+                at += CONTACT_VALUES;
+            }
+            for (chunk, piece) in pieces(part.bounds[r]..part.bounds[r + 1]) {
+                let count = part.recv[at] as usize;
+                at += 1;
+                let list = &mut springs[chunk];
+                // A chunk's parts come in sphere order: the first part starts the list.
+                if piece.start == chunk * CHUNK {
+                    list.clear();
+                }
+                for s in part.recv[at..at + SPRING_VALUES * count].chunks_exact(SPRING_VALUES) {
+                    list.push(PlatenSpring {
+                        index: s[0] as u32,
+                        platen: s[1] as u32,
+                        shear: vec3(&s[2..5]),
+                    });
+                }
+                at += SPRING_VALUES * count;
+            }
+        }
+        part.stale = false;
+        part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+}
+
+/// Every rank's `send` into `recv`, in rank order.
+fn gather(part: &mut Partition) {
+    part.exchange
+        .all_gather_count(part.send.len(), &mut part.counts);
+    let total: usize = part.counts.iter().sum();
+    part.recv.resize(total, 0.0);
+    part.exchange
+        .all_gather_values(&part.send, &part.counts, &mut part.recv);
+}

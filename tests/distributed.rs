@@ -1,0 +1,127 @@
+//! A world stepped by several ranks gives the single process's bits (issue 29): ranks as
+//! threads of this process ([`ThreadRanks`], the same collectives MPI gives), so `cargo test`
+//! checks the decomposition without MPI. `tests/mpi.rs` runs the same under `mpirun`.
+
+use demlab::input::Specimen;
+use demlab::output::csv::sample_row;
+use demlab::session::checkpoint;
+use demlab::session::{Progress, RunOptions, Session};
+use demlab::solver::{Exchange, ThreadRanks};
+use std::path::Path;
+use std::sync::Arc;
+
+fn specimen(name: &str) -> Specimen {
+    Specimen::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("specimens/{name}.toml")))
+        .unwrap()
+}
+
+/// What a run ends with: its CSV rows and the end state's bits.
+#[derive(Debug, PartialEq)]
+struct Outcome {
+    rows: Vec<String>,
+    positions: Vec<[u64; 3]>,
+    bonds: Vec<(u8, u64, u64, u32)>,
+    contacts_in_touch: usize,
+    summary: String,
+}
+
+fn outcome(s: &Session) -> Outcome {
+    let w = s.world();
+    let mut summary = s.summary();
+    summary.wall_s = 0.0;
+    Outcome {
+        rows: s.samples().iter().map(sample_row).collect(),
+        positions: w
+            .particles()
+            .pos
+            .iter()
+            .map(|x| x.to_array().map(f64::to_bits))
+            .collect(),
+        bonds: w
+            .bonds()
+            .state
+            .iter()
+            .map(|b| {
+                (
+                    b.status as u8,
+                    b.damage_normal.to_bits(),
+                    b.shear_disp.x.to_bits(),
+                    b.broken_step,
+                )
+            })
+            .collect(),
+        contacts_in_touch: w.contacts().in_touch(),
+        summary: serde_json::to_string(&summary).unwrap(),
+    }
+}
+
+fn options(spheres: usize, steps: u64) -> RunOptions {
+    RunOptions {
+        spheres: Some(spheres),
+        sample_every: Some(25),
+        max_steps: Some(steps),
+        ..RunOptions::default()
+    }
+}
+
+fn run(s: &mut Session) {
+    // Uneven chunks, as the command line's outputs make them.
+    let mut k = 0;
+    while s.advance([97, 300, 41][k % 3]).unwrap() == Progress::Running {
+        k += 1;
+    }
+}
+
+/// `name` in one process, then as `ranks` threads from the same start: the same bits.
+fn ranks_give_the_single_process_bits(name: &str, spheres: usize, steps: u64, ranks: &[usize]) {
+    let mut single = Session::new(specimen(name), &options(spheres, steps)).unwrap();
+    let start = checkpoint::to_bytes(&single).unwrap();
+    run(&mut single);
+    let expected = outcome(&single);
+    let broken = single.world().bonds().broken_counts();
+    assert!(
+        broken.0 + broken.1 > 20,
+        "{name}: too few broken bonds {broken:?}"
+    );
+    for &r in ranks {
+        let outcomes: Vec<Outcome> = std::thread::scope(|scope| {
+            let handles: Vec<_> = ThreadRanks::new(r)
+                .into_iter()
+                .map(|rank| {
+                    let start = &start;
+                    scope.spawn(move || {
+                        let ck = checkpoint::from_bytes(start, "rank 0").unwrap();
+                        let mut s = Session::resume(ck, &options(spheres, steps)).unwrap();
+                        s.distribute(Arc::new(rank) as Arc<dyn Exchange>);
+                        run(&mut s);
+                        let traffic = s.world().traffic().unwrap();
+                        assert!(traffic.steps > 0 && traffic.step_bytes_sent > 0);
+                        outcome(&s)
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (rank, o) in outcomes.iter().enumerate() {
+            assert_eq!(
+                o.rows, expected.rows,
+                "{name}: rank {rank} of {r}: CSV rows"
+            );
+            assert!(o == &expected, "{name}: rank {rank} of {r}: end state");
+        }
+    }
+}
+
+#[test]
+fn a_breaking_ucs_on_one_to_four_ranks_is_the_single_process_run() {
+    // 2,000 spheres: two chunks of 1,024, so three and four ranks share chunks (the reaction
+    // sums' tapes) and every rank has bonds to two others.
+    ranks_give_the_single_process_bits("cement-ucs", 2000, 16_000, &[1, 2, 3, 4]);
+}
+
+#[test]
+fn a_triaxial_and_a_brazilian_test_on_three_ranks_are_the_single_process_runs() {
+    // The confining pressure on the skin and a hydrostatic stage; curved jaws.
+    ranks_give_the_single_process_bits("cement-triaxial-500psi", 800, 13_000, &[3]);
+    ranks_give_the_single_process_bits("cement-bts", 800, 31_000, &[3]);
+}
