@@ -12,7 +12,8 @@
 //! - [`lab`]: the test rigs, their measurements, the validation against the paper;
 //! - [`session`]: one run of one test, on the caller's thread or its own, and its checkpoints;
 //! - [`study`]: what runs many sessions: the validation against the paper, the calibration;
-//! - [`output`]: CSV, summaries, frames, renders, plots and recordings.
+//! - [`output`]: CSV, summaries, frames, renders, plots and recordings;
+//! - [`parallel`]: the MPI ranks of a run across machines (feature `mpi`).
 //!
 //! The `demlab` command line (`src/bin/demlab`), the desktop lab (`ui/`) and the Python package
 //! (`python/`, `import demlab`) are faces over [`session::Session`].
@@ -22,6 +23,7 @@ pub mod lab;
 pub mod model;
 pub mod output;
 pub mod packing;
+pub mod parallel;
 mod registry;
 pub mod session;
 pub mod solver;

@@ -515,3 +515,63 @@ fn a_sequence_of_sections_lands_at_its_strains_in_one_picture() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("in per cent"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn resume_writes_a_checkpoint_of_its_own() {
+    // `demlab resume A --checkpoint B`: the resumed run's checkpoint is an argument of the
+    // same name as the one it resumes (clap once took them for one and refused the line).
+    let dir = scratch("resume-ck");
+    let (a, b) = (dir.join("a.ck"), dir.join("b.ck"));
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-ucs.toml");
+    let out = demlab()
+        .args([
+            "run",
+            spec,
+            "--spheres",
+            "300",
+            "--max-steps",
+            "200",
+            "--threads",
+            "1",
+        ])
+        .arg("--csv")
+        .arg(dir.join("a.csv"))
+        .arg("--summary")
+        .arg(dir.join("a.json"))
+        .arg("--checkpoint")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let out = demlab()
+        .arg("resume")
+        .arg(&a)
+        .args(["--max-steps", "400", "--threads", "1"])
+        .arg("--csv")
+        .arg(dir.join("b.csv"))
+        .arg("--summary")
+        .arg(dir.join("b.json"))
+        .arg("--checkpoint")
+        .arg(&b)
+        .output()
+        .unwrap();
+    assert_success(&out);
+    assert!(b.exists(), "the resumed run wrote no checkpoint");
+}
+
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn a_build_without_mpi_started_by_mpirun_says_how_to_get_mpi() {
+    // What `mpirun` sets for each rank; a build without the feature would otherwise run the
+    // same test once per rank.
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/specimens/cement-ucs.toml");
+    let out = demlab()
+        .args(["run", spec, "--spheres", "300"])
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--features mpi"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -20,8 +20,21 @@ pub trait Exchange: Send + Sync + std::fmt::Debug {
     /// Every rank's `mine` concatenated in rank order into `all`; `counts` are the lengths
     /// (as [`Exchange::all_gather_count`] gave them), `all` their sum long.
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]);
+    /// Personal messages: `send` holds, in rank order, `send_counts[r]` values for rank r;
+    /// `recv` receives, in rank order, `recv_counts[r]` values from rank r (both sides know
+    /// the counts).
+    fn all_to_all_values(
+        &self,
+        send: &[f64],
+        send_counts: &[usize],
+        recv: &mut [f64],
+        recv_counts: &[usize],
+    );
     /// The largest of the ranks' `mine`.
     fn max(&self, mine: u64) -> u64;
+    /// Each entry of `values` the largest of the ranks' entries there (every rank the same
+    /// length).
+    fn max_each(&self, values: &mut [u64]);
     /// Rank 0's `bytes` on every rank.
     fn broadcast(&self, bytes: &mut Vec<u8>);
     /// End every rank's process now with `code` (an error on one rank would leave the others
@@ -41,7 +54,11 @@ pub struct ThreadRanks {
 struct Shared {
     barrier: Barrier,
     values: Vec<Mutex<Vec<f64>>>,
+    /// Rank a's message to rank b at `a * ranks + b`.
+    mail: Vec<Mutex<Vec<f64>>>,
     numbers: Mutex<Vec<u64>>,
+    /// Each rank's entries of `max_each`.
+    lists: Vec<Mutex<Vec<u64>>>,
     bytes: Mutex<Vec<u8>>,
 }
 
@@ -52,7 +69,9 @@ impl ThreadRanks {
         let shared = Arc::new(Shared {
             barrier: Barrier::new(ranks),
             values: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
+            mail: (0..ranks * ranks).map(|_| Mutex::new(Vec::new())).collect(),
             numbers: Mutex::new(vec![0; ranks]),
+            lists: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
             bytes: Mutex::new(Vec::new()),
         });
         (0..ranks)
@@ -115,8 +134,55 @@ impl Exchange for ThreadRanks {
         self.shared.barrier.wait();
     }
 
+    fn all_to_all_values(
+        &self,
+        send: &[f64],
+        send_counts: &[usize],
+        recv: &mut [f64],
+        recv_counts: &[usize],
+    ) {
+        let ranks = self.ranks();
+        let mut at = 0;
+        for (to, &n) in send_counts.iter().enumerate() {
+            let mut slot = self.shared.mail[self.rank * ranks + to]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            slot.clear();
+            slot.extend_from_slice(&send[at..at + n]);
+            at += n;
+        }
+        self.shared.barrier.wait();
+        let mut at = 0;
+        for (from, &n) in recv_counts.iter().enumerate() {
+            let slot = self.shared.mail[from * ranks + self.rank]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            recv[at..at + n].copy_from_slice(&slot[..n]);
+            at += n;
+        }
+        self.shared.barrier.wait();
+    }
+
     fn max(&self, mine: u64) -> u64 {
         self.numbers(mine).into_iter().max().unwrap_or(mine)
+    }
+
+    fn max_each(&self, values: &mut [u64]) {
+        {
+            let mut slot = self.shared.lists[self.rank]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            slot.clear();
+            slot.extend_from_slice(values);
+        }
+        self.shared.barrier.wait();
+        for list in &self.shared.lists {
+            let list = list.lock().unwrap_or_else(|e| e.into_inner());
+            for (v, &o) in values.iter_mut().zip(list.iter()) {
+                *v = (*v).max(o);
+            }
+        }
+        self.shared.barrier.wait();
     }
 
     fn broadcast(&self, bytes: &mut Vec<u8>) {

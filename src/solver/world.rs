@@ -171,6 +171,7 @@ impl World {
     }
 
     pub fn particles(&self) -> &Particles {
+        self.check_whole("spheres");
         &self.particles
     }
 
@@ -180,6 +181,7 @@ impl World {
     }
 
     pub fn bonds(&self) -> &Bonds {
+        self.check_whole("bonds");
         &self.bonds
     }
 
@@ -198,6 +200,7 @@ impl World {
 
     /// The frictional contacts between spheres that were never bonded.
     pub fn contacts(&self) -> &Contacts {
+        self.check_whole("contacts");
         &self.contacts
     }
 
@@ -305,7 +308,7 @@ impl World {
             skin,
         );
         if let Some(part) = self.partition.as_deref_mut() {
-            part.contacts_changed(&self.contacts.pairs);
+            part.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         }
     }
 
@@ -434,6 +437,8 @@ impl World {
         let skin = self.settings.contact_skin * self.r_min;
         if 4.0 * acc.max_move2 > skin * skin {
             let t = std::time::Instant::now();
+            // A distributed world's search reads every sphere.
+            self.gather_spheres();
             self.refresh_contacts();
             self.times.refresh += t.elapsed().as_secs_f64();
         }

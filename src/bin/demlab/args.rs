@@ -205,7 +205,9 @@ pub struct CalibrateArgs {
 
 #[derive(clap::Args)]
 pub struct ResumeArgs {
-    /// A checkpoint written by `demlab run --checkpoint`.
+    /// A checkpoint written by `demlab run --checkpoint`. (Its own id: `--checkpoint`, the
+    /// resumed run's own checkpoint, is another argument of the same name.)
+    #[arg(id = "checkpoint_file", value_name = "CHECKPOINT")]
     pub checkpoint: PathBuf,
     /// Refuse the checkpoint unless it was made from this specimen file.
     #[arg(long)]

@@ -2,6 +2,7 @@
 //! memory per sphere and per bond.
 
 use crate::args::BenchArgs;
+use crate::ranks;
 use anyhow::Result;
 use demlab::session::{RunOptions, Session, peak_resident_memory};
 use std::time::Instant;
@@ -12,25 +13,34 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     if args.bandwidth {
         return bandwidth();
     }
-    let pool = crate::thread_pool(args.threads)?;
+    let pool = crate::thread_pool(ranks::default_threads(args.threads))?;
     let threads = pool.current_num_threads();
     pool.install(|| -> Result<()> {
         let spec = demlab::input::default_specimen();
         let t0 = Instant::now();
-        let mut session = Session::new(
-            spec,
-            &RunOptions {
-                spheres: Some(args.spheres),
-                sample_every: Some(u64::MAX),
-                ..RunOptions::default()
-            },
-        )?;
+        let options = RunOptions {
+            spheres: Some(args.spheres),
+            sample_every: Some(u64::MAX),
+            ..RunOptions::default()
+        };
+        // Under MPI rank 0 packs and sends the session; every rank steps its part.
+        let prepared = if ranks::is_root() {
+            Some(Session::new(spec, &options)?)
+        } else {
+            None
+        };
+        let mut session = ranks::share(prepared, &options)?;
         let setup = t0.elapsed().as_secs_f64();
         let before = session.world().stage_times();
         let rig_before = session.rig_seconds();
         let t1 = Instant::now();
         session.advance(args.steps)?;
         let wall = t1.elapsed().as_secs_f64();
+        // The largest subdomain surface: the ghosts of the rank that reads the most.
+        let ghosts = ranks::max(session.world().traffic().map_or(0, |t| t.ghosts as u64));
+        if !ranks::is_root() {
+            return Ok(());
+        }
         let w = session.world();
         let n = w.particles().len();
         let nb = w.bonds().len();
@@ -79,6 +89,24 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "  rig              {}",
             stage(session.rig_seconds(), rig_before)
         );
+        if let Some(traffic) = w.traffic() {
+            let (_, ranks) = w.rank();
+            println!(
+                "  exchange         {}",
+                stage(times.exchange, before.exchange)
+            );
+            println!(
+                "ranks              {ranks} (rank 0 steps {} spheres with {threads} thread(s))",
+                n.div_ceil(ranks)
+            );
+            println!(
+                "exchange per step  {:.1} kB sent by rank 0 ({} values of 8 bytes); ghosts {} on \
+                 rank 0, {ghosts} on the rank with the most",
+                traffic.step_bytes_sent as f64 / traffic.steps.max(1) as f64 / 1e3,
+                traffic.step_bytes_sent / 8 / traffic.steps.max(1),
+                traffic.ghosts
+            );
+        }
         println!("particle-steps/s   {rate:.3e}");
         println!(
             "bond-steps/s       {:.3e}",

@@ -4,6 +4,7 @@ mod args;
 mod bench;
 mod calibrate;
 mod commands;
+mod ranks;
 mod run;
 mod sweep;
 
@@ -17,10 +18,17 @@ const DEFAULT_SPHERES: usize = 4000;
 
 fn main() {
     let cli = Cli::parse();
-    if let Err(e) = dispatch(cli) {
-        eprintln!("error: {e:#}");
+    if let Err(e) = ranks::launch().and_then(|()| dispatch(cli)) {
+        let (rank, ranks) = ranks::rank();
+        if ranks > 1 {
+            eprintln!("error (rank {rank} of {ranks}): {e:#}");
+        } else {
+            eprintln!("error: {e:#}");
+        }
+        ranks::abort_all(1);
         std::process::exit(1);
     }
+    ranks::finish();
 }
 
 fn dispatch(cli: Cli) -> Result<()> {

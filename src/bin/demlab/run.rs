@@ -2,17 +2,18 @@
 //! library's pipeline.
 
 use crate::args::{CommonRun, ResumeArgs};
+use crate::ranks;
 use anyhow::{Context, Result};
 use demlab::input::Specimen;
 use demlab::lab::Rig;
-use demlab::output::Outputs;
+use demlab::output::{OutputOptions, Outputs};
 use demlab::session::checkpoint;
 use demlab::session::{Progress, Session};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
 
 pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
-    let pool = crate::thread_pool(opts.threads)?;
+    let pool = crate::thread_pool(ranks::default_threads(opts.threads))?;
     pool.install(|| {
         let spec = match opts.confinement_mpa() {
             Some(mpa) => spec.with_loading(Some(mpa), None)?,
@@ -26,15 +27,25 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
                      checkpoint's"
                 );
                 let ck = checkpoint::read(path)?;
-                eprintln!(
-                    "starting {} from {} (step {})",
-                    spec.name(),
-                    path.display(),
-                    ck.state.step()
-                );
-                Session::branch(ck, spec, &opts.run_options())?
+                if ranks::is_root() {
+                    eprintln!(
+                        "starting {} from {} (step {})",
+                        spec.name(),
+                        path.display(),
+                        ck.state.step()
+                    );
+                }
+                ranks::distribute(Session::branch(ck, spec, &opts.run_options())?)
             }
-            None => prepare(spec, opts)?,
+            // Under MPI rank 0 packs (or reads the cache) and sends the session to the others.
+            None => {
+                let prepared = if ranks::is_root() {
+                    Some(prepare(spec, opts)?)
+                } else {
+                    None
+                };
+                ranks::share(prepared, &opts.run_options())?
+            }
         };
         drive(session, opts)
     })
@@ -58,7 +69,7 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
              (use `demlab run --from` for a new loading)"
         );
     }
-    let pool = crate::thread_pool(opts.threads)?;
+    let pool = crate::thread_pool(ranks::default_threads(opts.threads))?;
     pool.install(|| {
         let ck = checkpoint::read(&args.checkpoint)?;
         if let Some(path) = &args.specimen {
@@ -72,17 +83,20 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
                 ck.specimen_origin
             );
         }
-        eprintln!(
-            "resuming {} at step {}{}",
-            args.checkpoint.display(),
-            ck.state.step(),
-            ck.state
-                .stopped_reason()
-                .map_or(String::new(), |r| format!(" (it had stopped: {r})"))
-        );
+        if ranks::is_root() {
+            eprintln!(
+                "resuming {} at step {}{}",
+                args.checkpoint.display(),
+                ck.state.step(),
+                ck.state
+                    .stopped_reason()
+                    .map_or(String::new(), |r| format!(" (it had stopped: {r})"))
+            );
+        }
+        // Every rank reads the same file: the same session, stepped in parts under MPI.
         let session = Session::resume(ck, &opts.run_options())
             .with_context(|| format!("cannot resume {}", args.checkpoint.display()))?;
-        drive(session, opts)
+        drive(ranks::distribute(session), opts)
     })
 }
 
@@ -114,11 +128,21 @@ fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
 
 /// Run the session to its end (or a stop rule, an instability, Ctrl-C) with its outputs.
 fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
-    let options = opts.output_options(session.specimen.name());
+    // Under MPI rank 0 writes every output (the world is whole on every rank between
+    // advances, so the files are the single process's); the others write nothing.
+    let options = if ranks::is_root() {
+        opts.output_options(session.specimen.name())
+    } else {
+        OutputOptions::default()
+    };
     let csv_path = options.csv.clone().unwrap_or_default();
     let mut outputs = Outputs::create(options, &session)?;
     outputs.update(&session)?;
-    let bar = ProgressBar::new(1000);
+    let bar = if ranks::is_root() {
+        ProgressBar::new(1000)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise} | left {eta}] {bar:30} {msg}")
             .unwrap(),
@@ -132,7 +156,8 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         .min(opts.max_strain.unwrap_or(f64::INFINITY));
     let interrupted = interrupt_flag();
     let outcome = loop {
-        let r = session.advance(outputs.chunk(&session, 200));
+        // Every rank steps as far as rank 0's outputs ask.
+        let r = session.advance(ranks::from_root(outputs.chunk(&session, 200)));
         outputs.update(&session)?;
         if let Some(s) = session.latest() {
             let strain = kind.profile().strain_of(s);
@@ -152,13 +177,17 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
             Ok(Progress::Finished) => break Ok(()),
             Ok(Progress::Running) => {}
         }
-        if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
+        if ranks::any(interrupted.load(std::sync::atomic::Ordering::Relaxed)) {
             session.stop("interrupted (Ctrl-C)");
             break Err("interrupted (Ctrl-C)".to_string());
         }
     };
     bar.finish_and_clear();
     let report = outputs.finish(&session)?;
+    if !ranks::is_root() {
+        // Rank 0 reports how the run ended (an instability stops every rank alike).
+        return Ok(());
+    }
     let summary = session.summary();
     println!(
         "{}: peak {:.2} MPa at strain {:.4}, E {} GPa, nu {}, broken bonds {} tension / {} shear of {}, {} steps in {:.1} s",

@@ -125,6 +125,8 @@ impl CompressionRig {
     /// Stage (b) starts: the file's law back after an elastic stage (a), each bond's envelope
     /// shifted by its compaction if so read, strains measured from here.
     fn start_loading(&mut self, world: &mut World) {
+        // The gauge and the envelopes read every sphere (on every rank of a distributed run).
+        world.synchronise();
         match self.hydrostatic {
             HydrostaticStage::Plastic => {}
             HydrostaticStage::Elastic => world.set_law(self.law),

@@ -20,7 +20,9 @@ pub trait Rig {
     fn kind(&self) -> TestKind;
     /// The platens and the loading programme.
     fn core(&self) -> &RigCore;
-    /// Set the walls and the confinement for the next step.
+    /// Set the walls and the confinement for the next step. It reads the boundary, the
+    /// reactions and the time; a stage that reads the spheres or the bonds calls
+    /// `world.synchronise()` first (in a distributed run every rank takes the same branch).
     fn drive(&mut self, world: &mut World);
     /// Measure the state after a step and move the programme on.
     fn measure(&mut self, world: &World) -> Sample;

@@ -10,17 +10,24 @@
 //! migrates and no history moves between ranks; the price is a subdomain that follows its
 //! material (a piece of a specimen that flows far keeps its rank).
 //!
-//! **Exchange.** After the particle pass every rank sends the states (x, u̇, ω) of its spheres
-//! to all ([`Exchange::all_gather_values`]): every rank holds the whole specimen's positions,
-//! which the rigs (gauges, platens) and the contact search read, and the contact refresh
-//! happens on every rank alike. The bonds' and contacts' histories stay with the ranks that
-//! compute them and are gathered only when something outside the step reads them
-//! ([`World::synchronise`]: samples, outputs, checkpoints).
+//! **Exchange.** After the particle pass every rank sends the states (x, u̇, ω) of the spheres
+//! of its own that another rank's bonds or contact candidates reach — that rank's ghosts — to
+//! that rank alone ([`Exchange::all_to_all_values`]): the traffic of a step is the
+//! subdomains' surface, not the specimen. The ghost lists follow the bonds (fixed) and the
+//! contact candidates (at each refresh, before which every rank gathers every sphere, as the
+//! search reads them all). Everything else — the other spheres, the bonds' and contacts'
+//! histories, the platen springs — is brought to every rank only when something outside the
+//! step reads it ([`World::synchronise`]: samples, outputs, checkpoints, a rig's stage that
+//! measures the spheres); reading a stale world panics rather than giving wrong numbers.
 //!
 //! **Reductions.** The walls' reactions are summed per chunk of [`CHUNK`] spheres and then over
 //! the chunks in order, as the single process does. A chunk a rank owns whole sends its
 //! partial sum; a chunk two ranks share sends its terms in order (a tape), and every rank
 //! replays the tapes from zero: the same additions in the same order, on any number of ranks.
+//! Only the chunks that touch a wall send anything: a chunk's sum is +0.0 without a term, and
+//! adding +0.0 to a sum that started at +0.0 changes no bit (no sum of such additions is −0.0),
+//! so the traffic is the ends' chunks, not the specimen's. The largest move and speed (for the
+//! contact refresh and the stability check) are maxima, exact in any order: one reduction.
 
 use super::{CHUNK, Partial, World};
 use crate::model::BondStatus;
@@ -60,6 +67,8 @@ pub struct Traffic {
     pub exchange_s: f64,
     /// Steps exchanged.
     pub steps: u64,
+    /// Spheres of other ranks this rank reads now (its ghosts).
+    pub ghosts: usize,
 }
 
 /// This rank's part of a distributed world.
@@ -75,8 +84,16 @@ pub(crate) struct Partition {
     bond_extras: Vec<u32>,
     contact_bounds: Vec<usize>,
     contact_extras: Vec<u32>,
-    /// The bonds' and contacts' histories of other ranks are out of date.
+    /// Other ranks' spheres (but the ghosts) and histories are out of date here.
     stale: bool,
+    /// For each rank, the spheres of this rank it reads (its ghosts of ours), sorted.
+    send_lists: Vec<Vec<u32>>,
+    /// For each rank, the spheres of that rank this rank reads (our ghosts), sorted.
+    recv_lists: Vec<Vec<u32>>,
+    send_counts: Vec<usize>,
+    recv_counts: Vec<usize>,
+    ghost_send: Vec<f64>,
+    ghost_recv: Vec<f64>,
     counts: Vec<usize>,
     send: Vec<f64>,
     recv: Vec<f64>,
@@ -96,9 +113,10 @@ pub(super) fn pieces(range: Range<usize>) -> impl Iterator<Item = (usize, Range<
     })
 }
 
-/// Values a rank sends per sphere (x, u̇, ω), per piece (the partial sums) and per tape term.
+/// Values a rank sends per sphere (x, u̇, ω), per chunk touching a wall (its index, the sums,
+/// the tape's length) and per tape term.
 const SPHERE_VALUES: usize = 9;
-const PIECE_VALUES: usize = 11;
+const PIECE_VALUES: usize = 9;
 const TERM_VALUES: usize = 4;
 /// Per bond (state, force, torque unit), contact (spring, force, torque unit), platen spring.
 const BOND_VALUES: usize = 15;
@@ -140,10 +158,74 @@ impl Partition {
         )
     }
 
-    pub(super) fn contacts_changed(&mut self, pairs: &[[u32; 2]]) {
+    /// After a contact refresh: the contacts' split and the ghost lists anew.
+    pub(super) fn contacts_changed(&mut self, bond_pairs: &[[u32; 2]], pairs: &[[u32; 2]]) {
         self.contact_bounds = first_index_at_or_above(pairs, &self.bounds);
         self.contact_extras = extras(pairs, &self.owned());
+        self.ghosts(bond_pairs, pairs);
     }
+
+    fn owner(&self, i: u32) -> usize {
+        self.bounds[1..].partition_point(|&b| b <= i as usize)
+    }
+
+    /// The spheres each rank reads of another's: the partners across ranks of the bonds and
+    /// the contact candidates.
+    fn ghosts(&mut self, bond_pairs: &[[u32; 2]], contact_pairs: &[[u32; 2]]) {
+        let me = self.rank;
+        let ranks = self.bounds.len() - 1;
+        self.send_lists.resize(ranks, Vec::new());
+        self.recv_lists.resize(ranks, Vec::new());
+        for l in self.send_lists.iter_mut().chain(self.recv_lists.iter_mut()) {
+            l.clear();
+        }
+        for &[i, j] in bond_pairs.iter().chain(contact_pairs) {
+            let (oi, oj) = (self.owner(i), self.owner(j));
+            if oi == oj {
+                continue;
+            }
+            if oi == me {
+                self.send_lists[oj].push(i);
+                self.recv_lists[oj].push(j);
+            } else if oj == me {
+                self.send_lists[oi].push(j);
+                self.recv_lists[oi].push(i);
+            }
+        }
+        for l in self.send_lists.iter_mut().chain(self.recv_lists.iter_mut()) {
+            l.sort_unstable();
+            l.dedup();
+        }
+        self.send_counts = self
+            .send_lists
+            .iter()
+            .map(|l| SPHERE_VALUES * l.len())
+            .collect();
+        self.recv_counts = self
+            .recv_lists
+            .iter()
+            .map(|l| SPHERE_VALUES * l.len())
+            .collect();
+    }
+
+    /// Spheres read here that other ranks own (the ghosts).
+    pub(super) fn ghost_count(&self) -> usize {
+        self.recv_lists.iter().map(Vec::len).sum()
+    }
+}
+
+/// x, u̇, ω of sphere `i` onto `out`.
+fn push_sphere(out: &mut Vec<f64>, p: &crate::solver::Particles, i: usize) {
+    for v in [p.pos[i], p.vel[i], p.omega[i]] {
+        out.extend_from_slice(&v.to_array());
+    }
+}
+
+/// Sphere `i`'s x, u̇, ω from `v` (nine values).
+fn read_sphere(v: &[f64], p: &mut crate::solver::Particles, i: usize) {
+    p.pos[i] = DVec3::new(v[0], v[1], v[2]);
+    p.vel[i] = DVec3::new(v[3], v[4], v[5]);
+    p.omega[i] = DVec3::new(v[6], v[7], v[8]);
 }
 
 impl World {
@@ -166,13 +248,19 @@ impl World {
             rank,
             bounds,
             stale: false,
+            send_lists: Vec::new(),
+            recv_lists: Vec::new(),
+            send_counts: Vec::new(),
+            recv_counts: Vec::new(),
+            ghost_send: Vec::new(),
+            ghost_recv: Vec::new(),
             counts: vec![0; ranks],
             send: Vec::new(),
             recv: Vec::new(),
             chunk_partials: Vec::new(),
             traffic: Traffic::default(),
         };
-        partition.contacts_changed(&self.contacts.pairs);
+        partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
     }
 
@@ -185,11 +273,14 @@ impl World {
 
     /// What this rank sent to the others so far (`None` in one process).
     pub fn traffic(&self) -> Option<Traffic> {
-        self.partition.as_ref().map(|p| p.traffic)
+        self.partition.as_ref().map(|p| Traffic {
+            ghosts: p.ghost_count(),
+            ..p.traffic
+        })
     }
 
-    /// After this rank's particle pass: every rank's sphere states to all, and the chunks'
-    /// reaction sums into `self.partials` in chunk order, as one process has them.
+    /// After this rank's particle pass: the ghosts' states to the ranks that read them, and
+    /// the chunks' reaction sums into `self.partials` in chunk order, as one process has them.
     pub(super) fn exchange_step(&mut self) {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
@@ -197,87 +288,133 @@ impl World {
         let t0 = Instant::now();
         let own = part.owned();
         let p = &mut self.particles;
-        part.send.clear();
-        for i in own.clone() {
-            for v in [p.pos[i], p.vel[i], p.omega[i]] {
-                part.send.extend_from_slice(&v.to_array());
+        part.ghost_send.clear();
+        for list in &part.send_lists {
+            for &i in list {
+                push_sphere(&mut part.ghost_send, p, i as usize);
             }
         }
+        let wanted: usize = part.recv_counts.iter().sum();
+        part.ghost_recv.resize(wanted, 0.0);
+        part.exchange.all_to_all_values(
+            &part.ghost_send,
+            &part.send_counts,
+            &mut part.ghost_recv,
+            &part.recv_counts,
+        );
+        let mut at = 0;
+        for list in &part.recv_lists {
+            for &i in list {
+                read_sphere(&part.ghost_recv[at..at + SPHERE_VALUES], p, i as usize);
+                at += SPHERE_VALUES;
+            }
+        }
+        // The maxima: non-negative floats order as their bits.
+        let mut maxima = [0u64; 3];
+        part.send.clear();
         for ((chunk, _), partial) in pieces(own).zip(&self.partials) {
+            maxima[0] = maxima[0].max(partial.max_move2.to_bits());
+            maxima[1] = maxima[1].max(partial.max_speed.to_bits());
+            maxima[2] |= u64::from(partial.non_finite);
             let tape = &self.tapes[chunk];
             let [a, b] = partial.plane_force;
+            let zero = [a, b]
+                .iter()
+                .all(|v| v.to_array().iter().all(|x| x.to_bits() == 0))
+                && partial.cylinder_radial.to_bits() == 0;
+            if zero && tape.is_empty() {
+                continue;
+            }
+            part.send.extend_from_slice(&[chunk as f64]);
             part.send.extend_from_slice(&a.to_array());
             part.send.extend_from_slice(&b.to_array());
-            part.send.extend_from_slice(&[
-                partial.cylinder_radial,
-                partial.max_move2,
-                partial.max_speed,
-                f64::from(u8::from(partial.non_finite)),
-                tape.len() as f64,
-            ]);
+            part.send
+                .extend_from_slice(&[partial.cylinder_radial, tape.len() as f64]);
             for t in tape {
                 part.send.push(f64::from(t.slot));
                 part.send.extend_from_slice(&t.v.to_array());
             }
         }
+        part.exchange.max_each(&mut maxima);
         gather(part);
-        part.traffic.step_bytes_sent += 8 * part.send.len() as u64;
+        part.traffic.step_bytes_sent += 8 * (part.send.len() + part.ghost_send.len()) as u64;
         part.traffic.steps += 1;
-        // Decode in rank order: the spheres, then the chunks' sums.
+        // The chunks' sums in rank order, which is chunk order; the others' +0.0.
         let n = p.len();
         part.chunk_partials.clear();
         part.chunk_partials
             .resize(n.div_ceil(CHUNK), Partial::default());
-        let mut at = 0;
         let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
-        for r in 0..part.bounds.len() - 1 {
-            let range = part.bounds[r]..part.bounds[r + 1];
-            if r == part.rank {
-                at += SPHERE_VALUES * range.len();
+        let mut at = 0;
+        while at < part.recv.len() {
+            let v = &part.recv[at..at + PIECE_VALUES];
+            let c = v[0] as usize;
+            let terms = v[8] as usize;
+            let tape = &part.recv[at + PIECE_VALUES..at + PIECE_VALUES + TERM_VALUES * terms];
+            let sum = &mut part.chunk_partials[c];
+            if tape.is_empty() {
+                sum.plane_force = [vec3(&v[1..4]), vec3(&v[4..7])];
+                sum.cylinder_radial = v[7];
             } else {
-                for i in range.clone() {
-                    let v = &part.recv[at..at + SPHERE_VALUES];
-                    p.pos[i] = vec3(&v[0..3]);
-                    p.vel[i] = vec3(&v[3..6]);
-                    p.omega[i] = vec3(&v[6..9]);
-                    at += SPHERE_VALUES;
-                }
-            }
-            for (c, piece) in pieces(range) {
-                let v = &part.recv[at..at + PIECE_VALUES];
-                let full = CHUNK.min(n - c * CHUNK);
-                let sum = &mut part.chunk_partials[c];
-                let terms = v[10] as usize;
-                if piece.len() == full {
-                    *sum = Partial {
-                        plane_force: [vec3(&v[0..3]), vec3(&v[3..6])],
-                        cylinder_radial: v[6],
-                        max_move2: v[7],
-                        max_speed: v[8],
-                        non_finite: v[9] != 0.0,
-                    };
-                } else {
-                    // A shared chunk: its terms replayed in order from zero (the parts come
-                    // in rank order, which is sphere order).
-                    sum.max_move2 = sum.max_move2.max(v[7]);
-                    sum.max_speed = sum.max_speed.max(v[8]);
-                    sum.non_finite |= v[9] != 0.0;
-                    let tape =
-                        &part.recv[at + PIECE_VALUES..at + PIECE_VALUES + TERM_VALUES * terms];
-                    for t in tape.chunks_exact(TERM_VALUES) {
-                        Term {
-                            slot: t[0] as u8,
-                            v: vec3(&t[1..4]),
-                        }
-                        .apply(sum);
+                // A shared chunk: its terms replayed in order from zero (the parts come in
+                // rank order, which is sphere order).
+                for t in tape.chunks_exact(TERM_VALUES) {
+                    Term {
+                        slot: t[0] as u8,
+                        v: vec3(&t[1..4]),
                     }
+                    .apply(sum);
                 }
-                at += PIECE_VALUES + TERM_VALUES * terms;
             }
+            at += PIECE_VALUES + TERM_VALUES * terms;
+        }
+        if let Some(first) = part.chunk_partials.first_mut() {
+            first.max_move2 = f64::from_bits(maxima[0]);
+            first.max_speed = f64::from_bits(maxima[1]);
+            first.non_finite = maxima[2] != 0;
         }
         std::mem::swap(&mut self.partials, &mut part.chunk_partials);
         part.stale = true;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Every rank's spheres to every rank (before a contact refresh, whose search reads them
+    /// all). The histories stay as they are.
+    pub(super) fn gather_spheres(&mut self) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        let t0 = Instant::now();
+        let p = &mut self.particles;
+        part.send.clear();
+        for i in part.owned() {
+            push_sphere(&mut part.send, p, i);
+        }
+        gather(part);
+        part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+        let mut at = 0;
+        for r in 0..part.bounds.len() - 1 {
+            for i in part.bounds[r]..part.bounds[r + 1] {
+                if r != part.rank {
+                    read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
+                }
+                at += SPHERE_VALUES;
+            }
+        }
+        part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Panic if a distributed world is read between steps without [`World::synchronise`]:
+    /// its other ranks' spheres and histories are out of date (a programming error: a rig's
+    /// `drive` that reads them must synchronise first, as every rank takes the same branch).
+    pub(super) fn check_whole(&self, what: &str) {
+        if let Some(p) = &self.partition {
+            assert!(
+                !p.stale,
+                "the {what} of a distributed world were read between steps without \
+                 World::synchronise"
+            );
+        }
     }
 
     /// Bring the bonds', contacts' and platen springs' histories of every rank to every rank:
@@ -293,7 +430,11 @@ impl World {
         let t0 = Instant::now();
         let own = part.owned();
         let (b, c) = (&mut self.bonds, &mut self.contacts);
+        let p = &mut self.particles;
         part.send.clear();
+        for i in own.clone() {
+            push_sphere(&mut part.send, p, i);
+        }
         for k in part.bond_bounds[part.rank]..part.bond_bounds[part.rank + 1] {
             let s = &b.state[k];
             part.send.extend_from_slice(&s.shear_disp.to_array());
@@ -327,6 +468,12 @@ impl World {
         let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
         let mut at = 0;
         for r in 0..part.bounds.len() - 1 {
+            for i in part.bounds[r]..part.bounds[r + 1] {
+                if r != part.rank {
+                    read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
+                }
+                at += SPHERE_VALUES;
+            }
             for k in part.bond_bounds[r]..part.bond_bounds[r + 1] {
                 let v = &part.recv[at..at + BOND_VALUES];
                 let s = &mut b.state[k];

@@ -1,0 +1,102 @@
+//! The command line under `mpirun`: which rank this process is, what only rank 0 does (pack,
+//! print, write), and the few decisions every rank must take alike (how far to step, whether
+//! Ctrl-C came).
+
+use anyhow::Result;
+use demlab::session::{RunOptions, Session, checkpoint};
+use demlab::solver::Exchange;
+use std::sync::{Arc, Mutex};
+
+/// This process's ranks, set by [`launch`] and dropped by [`finish`] (none in a plain
+/// process).
+static RANKS: Mutex<Option<Arc<dyn Exchange>>> = Mutex::new(None);
+
+/// Start MPI if `mpirun` started this process (an error if this build has no MPI).
+pub fn launch() -> Result<()> {
+    let ranks = demlab::parallel::launch().map_err(anyhow::Error::msg)?;
+    *RANKS.lock().unwrap_or_else(|e| e.into_inner()) = ranks;
+    Ok(())
+}
+
+/// Let MPI go (`MPI_Finalize`, once the sessions holding it are dropped): before a rank exits.
+pub fn finish() {
+    RANKS.lock().unwrap_or_else(|e| e.into_inner()).take();
+}
+
+fn exchange() -> Option<Arc<dyn Exchange>> {
+    RANKS.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// Whether this process prints and writes: rank 0, or the only process.
+pub fn is_root() -> bool {
+    exchange().is_none_or(|e| e.rank() == 0)
+}
+
+/// (rank, ranks).
+pub fn rank() -> (usize, usize) {
+    exchange().map_or((0, 1), |e| (e.rank(), e.ranks()))
+}
+
+/// Worker threads of a rank when `--threads` is not given: one under MPI (`mpirun` places
+/// a rank a core), all cores in one process.
+pub fn default_threads(threads: Option<usize>) -> Option<usize> {
+    threads.or(exchange().map(|_| 1))
+}
+
+/// Rank 0's `value` on every rank.
+pub fn from_root(value: u64) -> u64 {
+    match exchange() {
+        Some(e) => e.max(if e.rank() == 0 { value } else { 0 }),
+        None => value,
+    }
+}
+
+/// The largest of the ranks' `value`.
+pub fn max(value: u64) -> u64 {
+    exchange().map_or(value, |e| e.max(value))
+}
+
+/// Whether `flag` is raised on any rank.
+pub fn any(flag: bool) -> bool {
+    match exchange() {
+        Some(e) => e.max(u64::from(flag)) != 0,
+        None => flag,
+    }
+}
+
+/// The session rank 0 prepared (`prepared`: `Some` there, `None` elsewhere) on every rank, each
+/// stepping its part of it. In one process, `prepared` itself.
+pub fn share(prepared: Option<Session>, options: &RunOptions) -> Result<Session> {
+    let Some(e) = exchange() else {
+        return prepared.ok_or_else(|| anyhow::anyhow!("no session was prepared"));
+    };
+    let mut bytes = match &prepared {
+        Some(s) => checkpoint::to_bytes(s).map_err(anyhow::Error::msg)?,
+        None => Vec::new(),
+    };
+    e.broadcast(&mut bytes);
+    let mut session = match prepared {
+        Some(s) => s,
+        None => Session::resume(checkpoint::from_bytes(&bytes, "rank 0")?, options)?,
+    };
+    session.distribute(e);
+    Ok(session)
+}
+
+/// A session every rank built alike (from the same checkpoint file), stepped in parts.
+pub fn distribute(mut session: Session) -> Session {
+    if let Some(e) = exchange() {
+        session.distribute(e);
+    }
+    session
+}
+
+/// After an error on one rank: end every rank (the others would wait in the next
+/// collective). In one process, nothing.
+pub fn abort_all(code: i32) {
+    if let Some(e) = exchange()
+        && e.ranks() > 1
+    {
+        e.abort(code);
+    }
+}

@@ -1,0 +1,127 @@
+//! `mpirun -np 1|2|3|4 demlab run …` gives the single process's CSV, summary and end state byte
+//! for byte, and a checkpoint written on two ranks resumed on three gives the uninterrupted
+//! run (issue 29). Built only with the `mpi` feature (`cargo test --release --features mpi
+//! --test mpi`, which `.ci/run` runs); it needs `mpirun` (Open MPI) on the PATH.
+#![cfg(feature = "mpi")]
+
+use demlab::session::{RunOptions, Session, checkpoint};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const DEMLAB: &str = env!("CARGO_BIN_EXE_demlab");
+
+fn specimen() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml")
+}
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("demlab-mpi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `demlab args` in one process (`ranks` 0) or under `mpirun -np ranks`.
+fn demlab(ranks: usize, args: &[&str]) {
+    let mut cmd = if ranks == 0 {
+        Command::new(DEMLAB)
+    } else {
+        let mut c = Command::new("mpirun");
+        c.args(["--oversubscribe", "-np", &ranks.to_string(), DEMLAB]);
+        c
+    };
+    // CI runs as root, which Open MPI refuses unless told.
+    cmd.args(args)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {cmd:?} (is Open MPI installed?): {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// What a run left: its CSV, its summary without the wall time, and the end state's bytes.
+fn outcome(dir: &Path, name: &str) -> (String, String, Vec<u8>) {
+    let csv = std::fs::read_to_string(dir.join(format!("{name}.csv"))).unwrap();
+    let summary = std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap();
+    let summary: String = summary
+        .lines()
+        .filter(|l| !l.contains("\"wall_s\""))
+        .collect();
+    let ck = checkpoint::read(&dir.join(format!("{name}.ck"))).unwrap();
+    let session = Session::resume(ck, &RunOptions::default()).unwrap();
+    let world = postcard::to_stdvec(session.world()).unwrap();
+    (csv, summary, world)
+}
+
+fn run_args<'a>(dir: &'a Path, name: &str, extra: &[&'a str]) -> Vec<String> {
+    let mut v: Vec<String> = vec![
+        "run".into(),
+        specimen().display().to_string(),
+        "--spheres".into(),
+        "2000".into(),
+        "--threads".into(),
+        "1".into(),
+    ];
+    for (flag, ext) in [
+        ("--csv", "csv"),
+        ("--summary", "json"),
+        ("--checkpoint", "ck"),
+    ] {
+        v.push(flag.into());
+        v.push(dir.join(format!("{name}.{ext}")).display().to_string());
+    }
+    v.extend(extra.iter().map(|s| s.to_string()));
+    v
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+#[test]
+fn one_to_four_ranks_give_the_single_process_bytes() {
+    let dir = scratch();
+    demlab(0, &strs(&run_args(&dir, "single", &[])));
+    let expected = outcome(&dir, "single");
+    assert!(expected.0.lines().count() > 100, "a whole UCS curve");
+    for ranks in 1..=4 {
+        let name = format!("ranks{ranks}");
+        demlab(ranks, &strs(&run_args(&dir, &name, &[])));
+        let got = outcome(&dir, &name);
+        assert!(got.0 == expected.0, "{ranks} rank(s): the CSV differs");
+        assert_eq!(got.1, expected.1, "{ranks} rank(s): the summary differs");
+        assert!(
+            got.2 == expected.2,
+            "{ranks} rank(s): the end state differs"
+        );
+    }
+}
+
+#[test]
+fn a_checkpoint_written_on_two_ranks_resumed_on_three_is_the_uninterrupted_run() {
+    let dir = scratch().join("resume");
+    std::fs::create_dir_all(&dir).unwrap();
+    demlab(0, &strs(&run_args(&dir, "whole", &[])));
+    // Stopped after 8,000 steps (bonds breaking: the peak comes near 11,000).
+    demlab(2, &strs(&run_args(&dir, "first", &["--max-steps", "8000"])));
+    let ck = dir.join("first.ck").display().to_string();
+    let mut resume: Vec<String> = vec!["resume".into(), ck, "--threads".into(), "1".into()];
+    for (flag, ext) in [
+        ("--csv", "csv"),
+        ("--summary", "json"),
+        ("--checkpoint", "ck"),
+    ] {
+        resume.push(flag.into());
+        resume.push(dir.join(format!("second.{ext}")).display().to_string());
+    }
+    demlab(3, &strs(&resume));
+    let (whole, second) = (outcome(&dir, "whole"), outcome(&dir, "second"));
+    assert!(second.0 == whole.0, "the resumed CSV differs");
+    assert!(second.2 == whole.2, "the resumed end state differs");
+}
