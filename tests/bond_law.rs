@@ -308,6 +308,38 @@ fn a_broken_bond_carries_no_tension_but_compression_and_friction() {
     assert!((f.shear.length() - p.dynamic_friction * g.kn * (-u)).abs() < 1e-9 * g.kn * (-u));
 }
 
+#[test]
+fn the_authors_frozen_reading_keeps_a_broken_bonds_shear_force_uncapped() {
+    // `post_failure_shear = "frozen"` (KRATOS DEM_Dempack as stored): the spring the failing
+    // step left, neither loaded by the new increment nor capped by Coulomb, open or closed.
+    let mut p = cement();
+    p.post_failure_shear = PostFailureShear::Frozen;
+    let g = geom(&p);
+    let left = DVec3::new(2e-7, -1e-7, 0.0);
+    let s = BondState {
+        status: BondStatus::BrokenShear,
+        damage_shear: 1.0,
+        shear_disp: left,
+        ..BondState::default()
+    };
+    let ks = g.kn * p.shear_ratio();
+    for normal_disp in [1e-6, -1e-9] {
+        let kin = BondKinematics {
+            normal_disp,
+            normal_vel: 0.0,
+            shear_increment: DVec3::new(1e-3, 0.0, 0.0),
+        };
+        let (f, next) = bond_law(&p, &g, &s, &kin);
+        assert_eq!(next.shear_disp, left);
+        assert_eq!(f.shear, ks * left);
+        // The paper's reading caps it (nothing when open, μ2·|F_n| when closed).
+        p.post_failure_shear = PostFailureShear::Coulomb;
+        let (c, _) = bond_law(&p, &g, &s, &kin);
+        assert!(c.shear.length() <= p.dynamic_friction * (-f.normal_elastic).max(0.0) * 1.000001);
+        p.post_failure_shear = PostFailureShear::Frozen;
+    }
+}
+
 /// Compress a bond along the envelope to `delta` (on its plastic branch), then one more step
 /// that both compresses further and shears by `du`; returns the shear force of that step and
 /// of a second step that shears by `du` while unloading elastically.

@@ -413,3 +413,46 @@ fn orientation_study_bins_interface_stresses_by_inclination() {
     );
     assert!(bins[0].shear_stress_mpa.abs() < 1e-9);
 }
+
+#[test]
+fn the_authors_skin_shell_cell_holds_the_usc_as_the_smooth_wall_does_in_the_elastic_range() {
+    // `usc_cell = "skin-shell"`: the spheres within three radii of the lateral surface held
+    // laterally (the authors' oedometric driver) instead of a smooth wall. Elastic only (to
+    // 0.4 %, past the secants at 1/4-1/2 of LCS1/E0), where both should hold the radius alike.
+    let elastic = |t: &str| {
+        t.lines()
+            .map(|l| {
+                if l.starts_with("max_axial_strain") {
+                    "max_axial_strain = 0.004".to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let wall = run("cement-usc", elastic).summary();
+    let shell = run("cement-usc", |t| {
+        elastic(t).replace("[loading]", "[loading]\nusc_cell = \"skin-shell\"")
+    })
+    .summary();
+    let (m_wall, m_shell) = (
+        wall.constrained_modulus_gpa.unwrap(),
+        shell.constrained_modulus_gpa.unwrap(),
+    );
+    let (k_wall, k_shell) = (
+        wall.lateral_stress_ratio.unwrap(),
+        shell.lateral_stress_ratio.unwrap(),
+    );
+    eprintln!(
+        "USC elastic: wall M {m_wall:.3} GPa K0 {k_wall:.3}; shell M {m_shell:.3} K0 {k_shell:.3}"
+    );
+    assert!(
+        (m_shell / m_wall - 1.0).abs() < 0.15,
+        "M {m_wall} against {m_shell}"
+    );
+    assert!(
+        k_shell > 0.5 * k_wall && k_shell < 2.0 * k_wall,
+        "K0 {k_wall} against {k_shell}"
+    );
+}

@@ -13,7 +13,7 @@ pub mod units;
 pub use schema::{
     AlphaSpec, BrazilianLoading, ConfinementTransfer, CycleSpec, GeometrySpec, LcsRow, LoadingSpec,
     MaterialSpec, ModelSpec, PackingSpec, PlatenDrive, PlatenEnds, Quantity, ReferenceSpec, Shape,
-    SpecimenFile, TestKind,
+    SpecimenFile, TestKind, UscCell,
 };
 pub use specimen::{AlphaMode, SPHERE_RANGE, Specimen, SpecimenError, lcs_at_confinement};
 pub use units::{PSI, PressureUnit};

@@ -2,7 +2,9 @@
 //! keywords as enums (a misspelt keyword is refused by the parser, naming the allowed ones).
 
 use super::units::PSI;
-use crate::model::{DampingReading, FailureCriterion, HydrostaticStage, PlasticShear};
+use crate::model::{
+    DampingReading, FailureCriterion, HydrostaticStage, PlasticShear, PostFailureShear,
+};
 use serde::{Deserialize, Serialize};
 
 /// Makes [`TestKind`] from the registry's list (`crate::registry`): one variant a test, its
@@ -188,6 +190,11 @@ pub struct ModelSpec {
     /// largest compaction, kept).
     #[serde(default)]
     pub plastic_shear: PlasticShear,
+    /// The shear of a bond after it failed (Eq. 45): "coulomb" (the default: the paper's
+    /// text, friction μ2 against the compressive force) or "frozen" (the authors' code as
+    /// stored: the failing step's shear force kept, never capped).
+    #[serde(default)]
+    pub post_failure_shear: PostFailureShear,
     /// How a triaxial's hydrostatic stage is modelled (§10.1.1): "shifted-envelope" (the
     /// default: stage (a) elastic, Fig. 10 measured from the state at the start of stage
     /// (b)), "elastic" (stage (a) elastic, Fig. 10 from d0) or "plastic" (Fig. 10 from d0
@@ -210,6 +217,7 @@ impl Default for ModelSpec {
             failure_criterion: FailureCriterion::default(),
             time_step_safety: d_safety(),
             plastic_shear: PlasticShear::default(),
+            post_failure_shear: PostFailureShear::default(),
             hydrostatic_stage: HydrostaticStage::default(),
         }
     }
@@ -337,6 +345,21 @@ pub enum PlatenEnds {
     Fixed,
 }
 
+/// What holds a uniaxial strain (USC) specimen's radius (§10.1.2: "the lateral displacement
+/// of the sample is prevented").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UscCell {
+    /// A rigid, smooth cylindrical wall at the specimen's radius, touched by the skin spheres.
+    #[default]
+    SmoothWall,
+    /// The authors' oedometric test driver (KRATOS `DEM_material_test_script`): every sphere
+    /// within three radii of the lateral surface has its lateral velocity fixed at zero; no
+    /// wall. The lateral stress is the held spheres' outward radial force over the lateral
+    /// area.
+    SkinShell,
+}
+
 /// How a Brazilian disc is loaded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -399,6 +422,11 @@ pub struct LoadingSpec {
     /// "friction" (`platen_friction`) or "fixed" (the end spheres held laterally).
     #[serde(default)]
     pub platen_ends: PlatenEnds,
+    /// USC only: "smooth-wall" (a rigid frictionless cell) or "skin-shell" (the authors'
+    /// oedometric driver: the spheres within three radii of the lateral surface held
+    /// laterally).
+    #[serde(default)]
+    pub usc_cell: UscCell,
     /// BTS only: "flat", "curved-jaws" (ISRM) or "bearing-strips" (ASTM C496).
     #[serde(default)]
     pub brazilian_loading: BrazilianLoading,

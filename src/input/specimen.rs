@@ -371,6 +371,7 @@ fn check_material(c: &Checker, file: &SpecimenFile) -> Result<LawParams, Specime
         softening_shear: m.softening_shear,
         failure_criterion: md.failure_criterion,
         plastic_shear: md.plastic_shear,
+        post_failure_shear: md.post_failure_shear,
     })
 }
 

@@ -6,6 +6,9 @@
 //! it. [`damage_profile`] says how much: the share of the broken bonds inside the densest slab
 //! a third of the height thick (`damage_localisation`, 1/3 for damage spread evenly, near 1 for
 //! a crushed slab or a crack across the axis), and the share in each tenth of the height.
+//! [`damage_plane`] says which way the damage lies: the tilt of the plane fitted through the
+//! broken bonds as a height over the cross-section, 0° for a slab across the axis, an inclined
+//! shear band's angle; with the share of the heights it explains.
 
 use crate::solver::World;
 use glam::DVec3;
@@ -86,6 +89,115 @@ pub fn broken_heights(world: &World, axis: DVec3) -> Vec<f64> {
         .collect()
 }
 
+/// The plane the broken bonds lie in, as a height over the cross-section.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DamagePlane {
+    /// The plane's angle from the cross-section [°]: the height h = a + b·x + c·y (x, y across
+    /// the axis) fitted to the broken bonds' midpoints by least squares, atan |(b, c)|. 0° a
+    /// slab, cone pair or barrel (symmetric about the axis), an inclined shear band's angle
+    /// (Fig. 17). An axial split reads as damage spread over the height (`localisation` near
+    /// 1/3), not as a tilt: a height fitted over a vertical plane is undetermined.
+    pub tilt_deg: f64,
+    /// The share of the heights' variance the plane explains, 0 to 1: near 1 for a thin
+    /// inclined band, near 0 for a slab across the axis or symmetric damage.
+    pub fit: f64,
+}
+
+/// The plane of the damage at `points` (the broken bonds' midpoints) against `axis`; `None`
+/// below [`MIN_BROKEN`] points or when they span no cross-section.
+pub fn damage_plane(points: &[DVec3], axis: DVec3) -> Option<DamagePlane> {
+    if points.len() < MIN_BROKEN {
+        return None;
+    }
+    let axis = axis.normalize();
+    // Two directions across the axis.
+    let e1 = axis.any_orthonormal_vector();
+    let e2 = axis.cross(e1);
+    let n = points.len() as f64;
+    let coords: Vec<[f64; 3]> = points
+        .iter()
+        .map(|p| [p.dot(e1), p.dot(e2), p.dot(axis)])
+        .collect();
+    let mean = coords.iter().fold([0.0; 3], |m, c| {
+        [m[0] + c[0] / n, m[1] + c[1] / n, m[2] + c[2] / n]
+    });
+    let (mut sxx, mut sxy, mut syy, mut sxh, mut syh, mut shh) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for c in &coords {
+        let (x, y, h) = (c[0] - mean[0], c[1] - mean[1], c[2] - mean[2]);
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+        sxh += x * h;
+        syh += y * h;
+        shh += h * h;
+    }
+    let det = sxx * syy - sxy * sxy;
+    if det <= 0.0 || shh <= 0.0 {
+        return None;
+    }
+    // The normal equations of h = a + b·x + c·y.
+    let b = (syy * sxh - sxy * syh) / det;
+    let c = (sxx * syh - sxy * sxh) / det;
+    let explained = b * sxh + c * syh;
+    Some(DamagePlane {
+        tilt_deg: b.hypot(c).atan().to_degrees(),
+        fit: (explained / shh).clamp(0.0, 1.0),
+    })
+}
+
+/// The broken bonds' midpoints in `world`, on the spheres' initial positions.
+pub fn broken_midpoints(world: &World) -> Vec<DVec3> {
+    let p = world.particles();
+    let b = world.bonds();
+    b.pairs
+        .iter()
+        .zip(&b.state)
+        .filter(|(_, s)| s.status.is_broken())
+        .map(|(&[i, j], _)| 0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize]))
+        .collect()
+}
+
+/// Eigenvalues and unit eigenvectors (`vectors[k]` belongs to `values[k]`) of a symmetric 3×3
+/// matrix, by cyclic Jacobi rotations.
+pub(crate) fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..50 {
+        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
+        let scale = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
+        if off <= 1e-30 * scale.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // The rotation that zeroes a[p][q] (the smaller of the two angles).
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            // A ← Jᵀ A J for the rotation J in the (p, q) plane; V ← V J.
+            for row in &mut a {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
+            for row in &mut v {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+        }
+    }
+    let values = [a[0][0], a[1][1], a[2][2]];
+    // The columns of V are the eigenvectors.
+    let vectors = [0, 1, 2].map(|k| [v[0][k], v[1][k], v[2][k]]);
+    (values, vectors)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,5 +236,22 @@ mod tests {
         two.extend((0..100).map(|k| 0.4 + 0.6 * k as f64 / 99.0));
         let p = damage_profile(&two).unwrap();
         assert!((p.localisation - 0.7).abs() < 0.05, "{}", p.localisation);
+    }
+
+    #[test]
+    fn a_slab_is_flat_across_the_axis_and_a_band_tilts() {
+        // Points on a grid in a thin layer: across the axis, then turned by 30° about x.
+        let layer: Vec<DVec3> = (0..20)
+            .flat_map(|a| (0..20).flat_map(move |b| (0..2).map(move |c| (a, b, c))))
+            .map(|(a, b, c)| DVec3::new(a as f64, b as f64, 0.1 * c as f64))
+            .collect();
+        let flat = damage_plane(&layer, DVec3::Z).unwrap();
+        assert!(flat.tilt_deg < 1e-6 && flat.fit < 1e-9, "{flat:?}");
+        let turn = glam::DQuat::from_rotation_x(30f64.to_radians());
+        let band: Vec<DVec3> = layer.iter().map(|&p| turn * p).collect();
+        let tilted = damage_plane(&band, DVec3::Z).unwrap();
+        // A layer 0.1 thick over 19 wide: the plane explains nearly all of the heights.
+        assert!((tilted.tilt_deg - 30.0).abs() < 0.1, "{tilted:?}");
+        assert!(tilted.fit > 0.99, "{tilted:?}");
     }
 }

@@ -34,7 +34,9 @@ pub use analysis::{
     orientation_study, secant_elastic,
 };
 pub use confinement::{skin_areas, tributary_areas};
-pub use localisation::{DamageProfile, broken_heights, damage_profile};
+pub use localisation::{
+    DamagePlane, DamageProfile, broken_heights, broken_midpoints, damage_plane, damage_profile,
+};
 pub use profile::{Curve, CurveGroup, TestProfile};
 pub use programme::{Peak, Programme, Stage};
 pub use rigs::{AnyRig, LabTest, Rig};

@@ -42,6 +42,12 @@ pub struct Summary {
     pub damage_band_centre: Option<f64>,
     /// The share of the broken bonds in each tenth of the height, bottom to top.
     pub damage_by_tenth: Option<Vec<f64>>,
+    /// The angle from the cross-section of the plane fitted through the broken bonds as a
+    /// height over it [°]: 0 a slab across the axis, an inclined band's angle
+    /// (`lab::damage_plane`).
+    pub damage_plane_tilt_deg: Option<f64>,
+    /// The share of the broken bonds' heights that plane explains, 0 to 1.
+    pub damage_plane_fit: Option<f64>,
     /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
     /// a direct tension test's crack plane, say); written after the common ones.
     #[serde(flatten)]

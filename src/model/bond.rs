@@ -5,7 +5,7 @@ use super::geom::BondGeom;
 use super::normal::{
     linear_softening_damage, normal_law, secant_factor, tangent_at_plastic_compaction,
 };
-use super::params::{LawParams, PlasticShear};
+use super::params::{LawParams, PlasticShear, PostFailureShear};
 use super::shear::{coulomb_cap, shear_strength};
 use glam::DVec3;
 
@@ -173,7 +173,13 @@ pub fn bond_law_with_shear_ratio(
     let compressive = (-normal.force).max(0.0);
     let shear;
     if next.status.is_broken() {
-        next.shear_disp = coulomb_cap(shear_disp, ks, p.dynamic_friction, compressive);
+        next.shear_disp = if !cohesive && p.post_failure_shear == PostFailureShear::Frozen {
+            // Broken in an earlier step, the authors' code: the spring as it was left,
+            // turned onto this step's plane by the caller, neither loaded nor capped.
+            state.shear_disp
+        } else {
+            coulomb_cap(shear_disp, ks, p.dynamic_friction, compressive)
+        };
         shear = ks * next.shear_disp;
     } else {
         let strength = shear_strength(p, g, normal.force);

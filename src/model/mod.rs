@@ -43,5 +43,7 @@ pub use normal::{
     normal_law, secant_factor, shifted_envelope_and_tangent, tangent_at_plastic_compaction,
 };
 pub use pair::{InterfaceModel, normal_stiffness, reduced_mass};
-pub use params::{DampingReading, FailureCriterion, HydrostaticStage, LawParams, PlasticShear};
+pub use params::{
+    DampingReading, FailureCriterion, HydrostaticStage, LawParams, PlasticShear, PostFailureShear,
+};
 pub use shear::{coulomb_cap, rotate_onto_plane, shear_strength};

@@ -41,6 +41,29 @@ pub struct LawParams {
     /// How compressive plasticity acts on the shear spring (§8: "plasticity effects in the
     /// normal compressive direction also affect the evolution of the tangential forces").
     pub plastic_shear: PlasticShear,
+    /// What the shear force of a bond broken in an earlier step does (Eq. 45).
+    pub post_failure_shear: PostFailureShear,
+}
+
+/// The shear of a bond after the step it failed in (§7: "the shear force … follows the
+/// Coulomb friction law" once d_n or d_s reaches 1, Eqs. 45–46).
+///
+/// The paper's text is explicit, so Coulomb is the default. The authors' code as stored
+/// (KRATOS `DEM_Dempack`, the reference notes §1.6) never touches the tangential force of a
+/// failed bond again: the force the failing step left is turned with the contact plane and
+/// kept, with no increment and no Coulomb cap (the notes read it as an omission; the
+/// authors' earlier and later laws cap it). It is kept as a named option because the paper's
+/// results came from that code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PostFailureShear {
+    /// Eq. 45: |F_s| ≤ μ2·|F_n| in compression, no shear force once the pair has opened; the
+    /// spring slides at the cap.
+    #[default]
+    Coulomb,
+    /// The authors' code as stored: the failing step's shear force, turned with the plane,
+    /// kept whatever the pair does.
+    Frozen,
 }
 
 /// The readings of §8's coupling of compressive plasticity to shear ("plasticity effects in

@@ -499,6 +499,12 @@ impl Session {
             summary.damage_localisation = Some(d.localisation);
             summary.damage_band_centre = Some(d.band_centre);
             summary.damage_by_tenth = Some(d.tenths.to_vec());
+            if let Some(plane) =
+                crate::lab::damage_plane(&crate::lab::broken_midpoints(w), self.state.rig.axis())
+            {
+                summary.damage_plane_tilt_deg = Some(plane.tilt_deg);
+                summary.damage_plane_fit = Some(plane.fit);
+            }
         }
         // The test's own figures: a secant modulus, a plateau.
         self.state.rig.summarise(

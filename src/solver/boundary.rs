@@ -63,6 +63,10 @@ pub enum Hold {
     GluedBottom,
     /// Glued to the top platen (index 1).
     GluedTop,
+    /// Held across the hold axis as [`Hold::Lateral`], and its outward radial force (the
+    /// axis through the origin) counted as the cell wall's reaction
+    /// ([`WallReactions::cylinder_radial`]): a USC's shell of skin spheres.
+    Shell,
 }
 
 impl Hold {
@@ -72,7 +76,7 @@ impl Hold {
         match self {
             Hold::GluedBottom => Some(0),
             Hold::GluedTop => Some(1),
-            Hold::Free | Hold::Lateral => None,
+            Hold::Free | Hold::Lateral | Hold::Shell => None,
         }
     }
 }

@@ -115,13 +115,7 @@ impl Exchange for ThreadRanks {
     }
 
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
-        {
-            let mut slot = self.shared.values[self.rank]
-                .lock()
-                .unwrap_or_else(|e| e.into_inner());
-            slot.clear();
-            slot.extend_from_slice(mine);
-        }
+        post(&self.shared.values[self.rank], mine);
         self.shared.barrier.wait();
         let mut at = 0;
         for (r, &n) in counts.iter().enumerate() {
@@ -144,11 +138,7 @@ impl Exchange for ThreadRanks {
         let ranks = self.ranks();
         let mut at = 0;
         for (to, &n) in send_counts.iter().enumerate() {
-            let mut slot = self.shared.mail[self.rank * ranks + to]
-                .lock()
-                .unwrap_or_else(|e| e.into_inner());
-            slot.clear();
-            slot.extend_from_slice(&send[at..at + n]);
+            post(&self.shared.mail[self.rank * ranks + to], &send[at..at + n]);
             at += n;
         }
         self.shared.barrier.wait();
@@ -168,13 +158,7 @@ impl Exchange for ThreadRanks {
     }
 
     fn max_each(&self, values: &mut [u64]) {
-        {
-            let mut slot = self.shared.lists[self.rank]
-                .lock()
-                .unwrap_or_else(|e| e.into_inner());
-            slot.clear();
-            slot.extend_from_slice(values);
-        }
+        post(&self.shared.lists[self.rank], values);
         self.shared.barrier.wait();
         for list in &self.shared.lists {
             let list = list.lock().unwrap_or_else(|e| e.into_inner());
@@ -204,4 +188,11 @@ impl Exchange for ThreadRanks {
     fn abort(&self, code: i32) -> ! {
         std::process::exit(code)
     }
+}
+
+/// Put `values` in a rank's slot for the others to read after the barrier.
+fn post<T: Copy>(slot: &Mutex<Vec<T>>, values: &[T]) {
+    let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+    slot.clear();
+    slot.extend_from_slice(values);
 }

@@ -651,13 +651,25 @@ impl World {
                             });
                         }
                     }
+                    if hold == Hold::Shell {
+                        // What the hold takes: the force's outward radial part.
+                        let radial = x - hold_axis * x.dot(hold_axis);
+                        let pushed = f.dot(radial.normalize_or_zero());
+                        part.cylinder_radial += pushed;
+                        if record {
+                            tape.push(distributed::Term {
+                                slot: 4,
+                                v: DVec3::new(pushed, 0.0, 0.0),
+                            });
+                        }
+                    }
                     // §6, Eqs. 39–40: non-viscous global damping against the velocity.
                     f -= global_damping(f, v, alpha_t);
                     t -= global_damping(t, w, alpha_r);
                     // §3.2, Eqs. 5–10: central differences.
                     let mut v_new = v + f * (dt / mass[i]);
                     let mut w_new = w + t * (dt / inertia[i]);
-                    if hold == Hold::Lateral {
+                    if matches!(hold, Hold::Lateral | Hold::Shell) {
                         v_new = hold_axis * v_new.dot(hold_axis);
                     } else if let Some(platen) = glued_to {
                         v_new = planes[platen].velocity;

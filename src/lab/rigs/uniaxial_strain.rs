@@ -4,7 +4,7 @@
 //! differential stress.
 
 use super::{LabTest, Rig, RigCore, base_sample};
-use crate::input::{Specimen, TestKind};
+use crate::input::{Specimen, TestKind, UscCell};
 use crate::lab::platens::RadialGauge;
 use crate::lab::analysis::{
     USC_PLATEAU_STRAINS, constrained_elastic, band_mean_mpa, differential_plateau_mpa,
@@ -14,7 +14,7 @@ use crate::lab::programme::Stage;
 use crate::lab::summary::Summary;
 use crate::lab::sample::Sample;
 use crate::model::wall::PlatenShape;
-use crate::solver::{CylinderWall, World};
+use crate::solver::{CylinderWall, Hold, World};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -64,10 +64,13 @@ impl LabTest for UniaxialStrainRig {
             Stage::Loading,
         );
         let env = spec.envelope;
-        world.boundary_mut().set_cylinder(Some(CylinderWall {
-            center: DVec3::ZERO,
-            radius: env.radius,
-        }));
+        match spec.file.loading.usc_cell {
+            UscCell::SmoothWall => world.boundary_mut().set_cylinder(Some(CylinderWall {
+                center: DVec3::ZERO,
+                radius: env.radius,
+            })),
+            UscCell::SkinShell => hold_the_skin_shell(world, env.radius),
+        }
         UniaxialStrainRig {
             gauge: RadialGauge::at_mid_height(world, env.height),
             core,
@@ -75,6 +78,24 @@ impl LabTest for UniaxialStrainRig {
             section: PI * env.radius * env.radius,
         }
     }
+}
+
+/// The authors' oedometric cell: the spheres within three radii of the lateral surface (their
+/// centres at ρ ≥ R − 3r) held laterally, those the platens' ends already hold staying so.
+fn hold_the_skin_shell(world: &mut World, radius: f64) {
+    let p = world.particles();
+    let ends = &world.boundary().held;
+    let held: Vec<Hold> = (0..p.len())
+        .map(|i| {
+            let end = ends.get(i).copied().unwrap_or_default();
+            if end == Hold::Free && p.pos[i].truncate().length() >= radius - 3.0 * p.radius[i] {
+                Hold::Shell
+            } else {
+                end
+            }
+        })
+        .collect();
+    world.boundary_mut().set_held(held, DVec3::Z);
 }
 
 impl Rig for UniaxialStrainRig {

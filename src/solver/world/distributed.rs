@@ -394,12 +394,7 @@ impl World {
         part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
         let mut at = 0;
         for r in 0..part.bounds.len() - 1 {
-            for i in part.bounds[r]..part.bounds[r + 1] {
-                if r != part.rank {
-                    read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
-                }
-                at += SPHERE_VALUES;
-            }
+            at = read_rank_spheres(part, p, r, at);
         }
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
@@ -468,12 +463,7 @@ impl World {
         let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
         let mut at = 0;
         for r in 0..part.bounds.len() - 1 {
-            for i in part.bounds[r]..part.bounds[r + 1] {
-                if r != part.rank {
-                    read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
-                }
-                at += SPHERE_VALUES;
-            }
+            at = read_rank_spheres(part, p, r, at);
             for k in part.bond_bounds[r]..part.bond_bounds[r + 1] {
                 let v = &part.recv[at..at + BOND_VALUES];
                 let s = &mut b.state[k];
@@ -520,6 +510,23 @@ impl World {
         part.stale = false;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
+}
+
+/// Rank `r`'s spheres from `part.recv` at `at` (but this rank's own, which are current);
+/// returns where they end.
+fn read_rank_spheres(
+    part: &Partition,
+    p: &mut crate::solver::Particles,
+    r: usize,
+    mut at: usize,
+) -> usize {
+    for i in part.bounds[r]..part.bounds[r + 1] {
+        if r != part.rank {
+            read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
+        }
+        at += SPHERE_VALUES;
+    }
+    at
 }
 
 /// Every rank's `send` into `recv`, in rank order.
