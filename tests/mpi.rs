@@ -125,3 +125,20 @@ fn a_checkpoint_written_on_two_ranks_resumed_on_three_is_the_uninterrupted_run()
     assert!(second.0 == whole.0, "the resumed CSV differs");
     assert!(second.2 == whole.2, "the resumed end state differs");
 }
+
+#[test]
+fn a_command_that_does_not_run_across_ranks_says_so() {
+    let dir = scratch();
+    let out = Command::new("mpirun")
+        .args(["--oversubscribe", "-np", "2", DEMLAB, "pack"])
+        .arg(specimen())
+        .args(["--spheres", "300", "--out"])
+        .arg(dir.join("p.csv"))
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("does not run across MPI ranks"), "{err}");
+}

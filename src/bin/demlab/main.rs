@@ -33,6 +33,18 @@ fn main() {
 
 fn dispatch(cli: Cli) -> Result<()> {
     choose_bond_kernel()?;
+    // Only a run, a resumed run and the bench step one world across ranks; the others would
+    // run once per rank and write the same files at once.
+    let distributed = matches!(
+        cli.command,
+        None | Some(Command::Run(_) | Command::Resume(_) | Command::Bench(_))
+    );
+    let (_, ranks) = ranks::rank();
+    anyhow::ensure!(
+        distributed || ranks == 1,
+        "this command does not run across MPI ranks (run, resume and bench do): start it \
+         without mpirun, or with -np 1"
+    );
     match cli.command {
         None => {
             println!(
