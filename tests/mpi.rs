@@ -142,3 +142,45 @@ fn a_command_that_does_not_run_across_ranks_says_so() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("does not run across MPI ranks"), "{err}");
 }
+
+#[test]
+fn ctrl_c_to_mpirun_stops_every_rank_and_keeps_the_outputs() {
+    // mpirun passes Ctrl-C to its ranks as SIGTERM: they agree to stop at one step, rank 0
+    // finishes the CSV and the summary, and the job ends without MPI_Abort.
+    let dir = scratch().join("interrupt");
+    std::fs::create_dir_all(&dir).unwrap();
+    let args = run_args(&dir, "cut", &[]);
+    let child = Command::new("mpirun")
+        .args(["--oversubscribe", "-np", "2", DEMLAB])
+        .args(strs(&args))
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let csv = dir.join("cut.csv");
+    let rows = || std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
+    let t0 = std::time::Instant::now();
+    while rows() < 40 {
+        assert!(t0.elapsed().as_secs() < 120, "the run wrote no rows");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("MPI_ABORT"), "{err}");
+    let summary = std::fs::read_to_string(dir.join("cut.json")).unwrap();
+    assert!(summary.contains("interrupted (Ctrl-C)"), "{summary}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last = text.lines().last().unwrap();
+    assert_eq!(
+        last.split(',').count(),
+        text.lines().next().unwrap().split(',').count(),
+        "the CSV's last row is whole"
+    );
+}

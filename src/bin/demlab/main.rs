@@ -25,7 +25,10 @@ fn main() {
         } else {
             eprintln!("error: {e:#}");
         }
-        ranks::abort_all(1);
+        if e.downcast_ref::<ranks::Collective>().is_none() {
+            ranks::abort_all(1);
+        }
+        ranks::finish();
         std::process::exit(1);
     }
     ranks::finish();

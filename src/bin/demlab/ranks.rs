@@ -91,6 +91,19 @@ pub fn distribute(mut session: Session) -> Session {
     session
 }
 
+/// An error every rank reached at the same step (an instability, an agreed Ctrl-C): the run
+/// ends on every rank by itself, with no `MPI_Abort`.
+#[derive(Debug)]
+pub struct Collective(pub String);
+
+impl std::fmt::Display for Collective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Collective {}
+
 /// After an error on one rank: end every rank (the others would wait in the next
 /// collective). In one process, nothing.
 pub fn abort_all(code: i32) {

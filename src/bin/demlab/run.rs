@@ -228,7 +228,13 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         println!("{line}");
     }
     if let Err(e) = outcome {
-        anyhow::bail!("{e}; the samples up to here are in {}", csv_path.display());
+        // Every rank stopped here alike (an instability, Ctrl-C): an end of the run, not a
+        // rank's failure to abort the others for.
+        return Err(ranks::Collective(format!(
+            "{e}; the samples up to here are in {}",
+            csv_path.display()
+        ))
+        .into());
     }
     Ok(())
 }
