@@ -82,20 +82,24 @@ impl ThreadRanks {
             .collect()
     }
 
-    fn numbers(&self, mine: u64) -> Vec<u64> {
+    /// Every rank's `mine` into `each` (no allocation: the count exchange runs every step).
+    fn numbers(&self, mine: u64, mut each: impl FnMut(usize, u64)) {
         self.shared
             .numbers
             .lock()
             .unwrap_or_else(|e| e.into_inner())[self.rank] = mine;
         self.shared.barrier.wait();
-        let all = self
+        for (r, &n) in self
             .shared
             .numbers
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .clone();
+            .iter()
+            .enumerate()
+        {
+            each(r, n);
+        }
         self.shared.barrier.wait();
-        all
     }
 }
 
@@ -109,9 +113,7 @@ impl Exchange for ThreadRanks {
     }
 
     fn all_gather_count(&self, mine: usize, counts: &mut [usize]) {
-        for (c, n) in counts.iter_mut().zip(self.numbers(mine as u64)) {
-            *c = n as usize;
-        }
+        self.numbers(mine as u64, |r, n| counts[r] = n as usize);
     }
 
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
@@ -154,7 +156,9 @@ impl Exchange for ThreadRanks {
     }
 
     fn max(&self, mine: u64) -> u64 {
-        self.numbers(mine).into_iter().max().unwrap_or(mine)
+        let mut largest = mine;
+        self.numbers(mine, |_, n| largest = largest.max(n));
+        largest
     }
 
     fn max_each(&self, values: &mut [u64]) {

@@ -15,7 +15,6 @@
 //! Signs: the sample keeps the lab's convention (compression positive), so the axial stress
 //! and strain are negative; the profile's stress and strain are the tension and the extension.
 
-use crate::lab::localisation::symmetric_eigen;
 use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{Specimen, TestKind};
 use crate::lab::analysis::secant_elastic;
@@ -294,6 +293,47 @@ pub fn crack_of(broken: &[(DVec3, DVec3)], axis: DVec3, base: f64, length: f64) 
         spread_fraction: quantile(0.75) - quantile(0.25),
         bonds: broken.len(),
     })
+}
+
+/// Eigenvalues and unit eigenvectors (`vectors[k]` belongs to `values[k]`) of a symmetric 3×3
+/// matrix, by cyclic Jacobi rotations.
+fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..50 {
+        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
+        let scale = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
+        if off <= 1e-30 * scale.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // The rotation that zeroes a[p][q] (the smaller of the two angles).
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            // A ← Jᵀ A J for the rotation J in the (p, q) plane; V ← V J.
+            for row in &mut a {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
+            for row in &mut v {
+                let (x, y) = (row[p], row[q]);
+                row[p] = c * x - s * y;
+                row[q] = s * x + c * y;
+            }
+        }
+    }
+    let values = [a[0][0], a[1][1], a[2][2]];
+    // The columns of V are the eigenvectors.
+    let vectors = [0, 1, 2].map(|k| [v[0][k], v[1][k], v[2][k]]);
+    (values, vectors)
 }
 
 #[cfg(test)]
