@@ -81,6 +81,31 @@ fn ucs_on_cement_is_brittle_with_paper_like_strength_and_modulus() {
     assert!((1.0 / 3.0..=1.0).contains(&local), "{local}");
     let tenths = sum.damage_by_tenth.expect("with its profile");
     assert!((tenths.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+    // What the band is: the tenths' axial strains, read from the spheres, average to the
+    // platens' strain (8,000 spheres: 1.50 % against 1.48 %); the specimen bulged somewhere
+    // and its bonds compacted (UCS cement passes LCS1); the core share is a share.
+    let strain: Vec<f64> = sum
+        .axial_strain_by_tenth
+        .expect("a cylinder's strain profile")
+        .into_iter()
+        .map(|s| s.expect("every tenth holds spheres"))
+        .collect();
+    let mean = strain.iter().sum::<f64>() / 10.0;
+    assert!(
+        (mean - last.axial_strain).abs() < 0.2 * last.axial_strain,
+        "tenths {strain:?} against the platens' {}",
+        last.axial_strain
+    );
+    let lateral = sum.lateral_strain_by_tenth.expect("a lateral profile");
+    assert!(lateral.iter().flatten().any(|&e| e > 0.0), "{lateral:?}");
+    let compaction = sum
+        .plastic_compaction_by_tenth
+        .expect("a compaction profile");
+    assert!(compaction.iter().all(|&c| c >= 0.0) && compaction.iter().any(|&c| c > 0.0));
+    let core = sum
+        .damage_core_share
+        .expect("broken bonds across the section");
+    assert!((0.0..=1.0).contains(&core), "{core}");
     // The window's frame (f32 positions) tells the same.
     let frame = demlab::output::frame::Frame::of(&s);
     let from_frame = frame
@@ -455,4 +480,59 @@ fn the_authors_skin_shell_cell_holds_the_usc_as_the_smooth_wall_does_in_the_elas
         k_shell > 0.5 * k_wall && k_shell < 2.0 * k_wall,
         "K0 {k_wall} against {k_shell}"
     );
+}
+
+#[test]
+fn a_lateral_strain_servo_follows_the_ucs_past_its_peak_at_its_rate() {
+    let servo = run("cement-ucs", |t| {
+        t.replace(
+            "platen_friction = 0.3",
+            "platen_friction = 0.3\nplaten_control = \"lateral-strain\"\nlateral_strain_rate_per_s = 2.0",
+        )
+    });
+    let plain = run("cement-ucs", same);
+    let (s, p) = (servo.summary(), plain.summary());
+    eprintln!("servo: {s:?}\naxial control: {p:?}");
+    // The same material to its peak (the servo's pre-peak rate differs: ν of the packing
+    // against the file's).
+    assert!(
+        (s.peak_stress_mpa - p.peak_stress_mpa).abs() < 0.1 * p.peak_stress_mpa,
+        "{} against {}",
+        s.peak_stress_mpa,
+        p.peak_stress_mpa
+    );
+    // The gauge over the whole skin held its rate: the lateral strain grew at about 2/s
+    // from the peak on (the samples' own gauge, a band at mid-height, reads somewhat
+    // differently); and past the peak the platen backed off at least once.
+    let samples = servo.samples();
+    let peak = samples
+        .iter()
+        .position(|x| x.axial_stress_mpa >= s.peak_stress_mpa)
+        .unwrap();
+    let (a, b) = (&samples[peak], samples.last().unwrap());
+    let rate = -(b.radial_strain - a.radial_strain) / (b.time_s - a.time_s);
+    assert!((0.5..4.0).contains(&rate), "lateral rate {rate}/s");
+    let backed_off = samples[peak..]
+        .windows(2)
+        .any(|w| w[1].axial_strain < w[0].axial_strain);
+    assert!(backed_off, "the platen never backed off after the peak");
+}
+
+#[test]
+fn lateral_strain_control_is_refused_where_it_drives_nothing() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-bts.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "[loading]",
+        "[loading]\nplaten_control = \"lateral-strain\"",
+    );
+    let err = Specimen::parse(&text, "bts-servo").unwrap_err().to_string();
+    assert!(err.contains("loading.platen_control"), "{err}");
+    let ucs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml"))
+        .unwrap()
+        .replace(
+            "platen_friction = 0.3",
+            "platen_friction = 0.3\nplaten_control = \"lateral-strain\"\nlateral_strain_rate_per_s = -1",
+        );
+    let err = Specimen::parse(&ucs, "ucs-servo").unwrap_err().to_string();
+    assert!(err.contains("loading.lateral_strain_rate_per_s"), "{err}");
 }

@@ -152,3 +152,60 @@ fn a_frame_survives_its_json_round_trip_and_bad_frames_are_refused() {
     assert!(err.contains("damage") && err.contains("f.json"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The profile strip beside a front section: bars level with the tenths that hold the broken
+/// bonds, none level with the intact ones, nothing without the option.
+#[test]
+fn the_profile_strip_draws_a_bar_level_with_each_broken_tenth() {
+    // A column of 40 spheres along z, 1 mm apart; bonds broken between the top eight.
+    let n = 40;
+    let p = Particles::new(
+        (0..n)
+            .map(|k| DVec3::new(0.0, 0.0, 1e-3 * k as f64))
+            .collect(),
+        vec![0.5e-3; n],
+        vec![false; n],
+        1700.0,
+    );
+    let w = World::new(p, law(), SolverSettings::default());
+    let mut frame = Frame::of_world(&w, 0.64);
+    frame.test = Some(demlab::input::TestKind::Ucs);
+    frame.broken = (32..n as u32 - 1)
+        .flat_map(|k| {
+            // Two per pair: ten broken bonds at least, as a profile needs.
+            [0.0f32, 0.1].map(|dz| demlab::output::frame::BrokenBond {
+                pair: [k, k + 1],
+                point: [0.0, 0.0, 1e-3 * (k as f32 + 0.5 + dz)],
+                mode: demlab::output::frame::FailureMode::Tension,
+            })
+        })
+        .collect();
+    let profile = frame.damage_profile().expect("a cylinder's broken column");
+    assert!(profile.tenths[8] + profile.tenths[9] > 0.99, "{profile:?}");
+    let section = Some(demlab::output::render::axial_section(View::Front));
+    let base = RenderOptions {
+        width: 600,
+        height: 800,
+        view: View::Front,
+        section,
+        legend: false,
+        show_platens: false,
+        ..RenderOptions::default()
+    };
+    let strip = RenderOptions {
+        profile_strip: true,
+        ..base.clone()
+    };
+    let (with, without) = (render(&frame, &strip), render(&frame, &base));
+    // Pixels that differ right of the column, by row: the top tenths' rows only (and the
+    // strip's heading above the column).
+    let (w_px, h_px) = with.dimensions();
+    let changed_rows: Vec<u32> = (0..h_px)
+        .filter(|&y| (w_px / 2 + 40..w_px).any(|x| with.get_pixel(x, y) != without.get_pixel(x, y)))
+        .collect();
+    assert!(!changed_rows.is_empty(), "no strip drawn");
+    let lowest = *changed_rows.last().unwrap();
+    // The column spans rows of about 40 mm; its top fifth (the broken tenths) ends about
+    // 20 % of the way down it, far above its middle.
+    assert!(lowest < h_px / 2, "a bar reaches row {lowest} of {h_px}");
+}

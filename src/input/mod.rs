@@ -12,8 +12,8 @@ pub mod units;
 
 pub use schema::{
     AlphaSpec, BrazilianLoading, ConfinementTransfer, CycleSpec, GeometrySpec, LcsRow, LoadingSpec,
-    MaterialSpec, ModelSpec, PackingSpec, PlatenDrive, PlatenEnds, Quantity, ReferenceSpec, Shape,
-    SpecimenFile, TestKind, UscCell,
+    MaterialSpec, ModelSpec, PackingSpec, PlatenControl, PlatenDrive, PlatenEnds, Quantity,
+    ReferenceSpec, Shape, SpecimenFile, TestKind, UscCell,
 };
 pub use specimen::{AlphaMode, SPHERE_RANGE, Specimen, SpecimenError, lcs_at_confinement};
 pub use units::{PSI, PressureUnit};

@@ -333,6 +333,20 @@ pub enum PlatenDrive {
     Symmetric,
 }
 
+/// What a UCS or triaxial test's platen follows on the axial stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatenControl {
+    /// The platen at `axial_strain_rate_per_s` (the paper's tests).
+    #[default]
+    AxialStrain,
+    /// The platen servo-controlled so that the specimen's lateral strain grows at
+    /// `lateral_strain_rate_per_s`: the circumferential-strain control by which rock labs
+    /// follow a brittle specimen past its peak (the platen backs off where the stress would
+    /// snap back under axial control).
+    LateralStrain,
+}
+
 /// How the platens hold the specimen's ends laterally.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -422,6 +436,14 @@ pub struct LoadingSpec {
     /// "friction" (`platen_friction`) or "fixed" (the end spheres held laterally).
     #[serde(default)]
     pub platen_ends: PlatenEnds,
+    /// UCS and triaxial: "axial-strain" (the platen at the axial rate) or "lateral-strain"
+    /// (servo-controlled at `lateral_strain_rate_per_s`).
+    #[serde(default)]
+    pub platen_control: PlatenControl,
+    /// With `platen_control = "lateral-strain"`: the lateral strain rate [1/s]; by default the
+    /// axial rate times the material's Poisson ratio, the elastic branch's pace unchanged.
+    #[serde(default)]
+    pub lateral_strain_rate_per_s: Option<f64>,
     /// USC only: "smooth-wall" (a rigid frictionless cell) or "skin-shell" (the authors'
     /// oedometric driver: the spheres within three radii of the lateral surface held
     /// laterally).

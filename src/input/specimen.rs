@@ -571,6 +571,28 @@ fn check_loading(c: &Checker, file: &SpecimenFile) -> Result<f64, SpecimenError>
             ("strip_modulus_gpa", l.strip_modulus_gpa, above(0.0, 1000.0)),
         ],
     )?;
+    if l.platen_control == crate::input::PlatenControl::LateralStrain {
+        // The compression rig is the one that servoes on its lateral strain.
+        if !file.test.takes_confinement() {
+            return Err(c.bad(
+                "loading.platen_control",
+                "\"lateral-strain\"".to_string(),
+                "\"axial-strain\" for this test: lateral-strain control drives UCS and \
+                 triaxial tests",
+            ));
+        }
+        if !l.cycles.is_empty() {
+            return Err(c.bad(
+                "loading.cycles",
+                format!("{} cycles", l.cycles.len()),
+                "none with platen_control = \"lateral-strain\" (the servo's target runs on \
+                 through an unloading)",
+            ));
+        }
+        if let Some(rate) = l.lateral_strain_rate_per_s {
+            c.range("loading.lateral_strain_rate_per_s", rate, above(0.0, 1e4))?;
+        }
+    }
     let mut last = 0.0;
     for (k, cy) in l.cycles.iter().enumerate() {
         let at = format!("loading.cycles[{k}].unload_at_axial_strain");

@@ -19,6 +19,7 @@
 
 pub mod affine;
 pub mod analysis;
+pub mod band;
 pub mod confinement;
 pub mod localisation;
 pub mod platens;
@@ -26,6 +27,7 @@ pub mod profile;
 pub mod programme;
 pub mod rigs;
 pub mod sample;
+pub mod servo;
 pub mod summary;
 
 pub use analysis::{
@@ -33,6 +35,7 @@ pub use analysis::{
     axial_ratio, band_mean_mpa, branch_census, constrained_elastic, differential_plateau_mpa,
     orientation_study, secant_elastic,
 };
+pub use band::{BandProfile, band_profile, local_axial_strain};
 pub use confinement::{skin_areas, tributary_areas};
 pub use localisation::{
     DamagePlane, DamageProfile, broken_heights, broken_midpoints, damage_plane, damage_profile,

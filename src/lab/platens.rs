@@ -159,6 +159,17 @@ impl RadialGauge {
         }
     }
 
+    /// Every skin sphere, at its radius now: the whole lateral surface's mean.
+    pub fn over_skin(world: &World) -> RadialGauge {
+        let p = world.particles();
+        RadialGauge {
+            spheres: (0..p.len())
+                .filter(|&i| p.skin[i])
+                .map(|i| (i, p.pos[i].truncate().length()))
+                .collect(),
+        }
+    }
+
     /// −mean(Δρ/ρ0); 0 without gauge spheres.
     pub fn strain(&self, world: &World) -> f64 {
         if self.spheres.is_empty() {

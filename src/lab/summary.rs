@@ -48,6 +48,20 @@ pub struct Summary {
     pub damage_plane_tilt_deg: Option<f64>,
     /// The share of the broken bonds' heights that plane explains, 0 to 1.
     pub damage_plane_fit: Option<f64>,
+    /// The compressive axial strain of each tenth of the height, bottom to top, from the
+    /// spheres' displacements (`lab::band_profile`): where the specimen shortened.
+    pub axial_strain_by_tenth: Option<Vec<Option<f64>>>,
+    /// The lateral strain of each tenth, extension positive (the radial displacement's
+    /// least-squares slope against the distance from the axis): where it bulged.
+    pub lateral_strain_by_tenth: Option<Vec<Option<f64>>>,
+    /// The mean plastic compaction δ_p/d0 of the bonds in each tenth (Eqs. 52–53): where
+    /// Fig. 10's envelope crushed them.
+    pub plastic_compaction_by_tenth: Option<Vec<f64>>,
+    /// The share of the broken bonds in the inner half of the cross-section's area: 0.5 even
+    /// across it, ≈ 0.71 a split through the axis, near 0 damage at the rim (a cone's flanks).
+    pub damage_core_share: Option<f64>,
+    /// The same share in each tenth of the height (`None` under ten broken bonds there).
+    pub damage_core_share_by_tenth: Option<Vec<Option<f64>>>,
     /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
     /// a direct tension test's crack plane, say); written after the common ones.
     #[serde(flatten)]

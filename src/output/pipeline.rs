@@ -456,6 +456,8 @@ pub fn render_now(
         section: section.then(|| axial_section(view)),
         field,
         show_broken: true,
+        // A run's own section says where it broke beside it (not the sequence's small ones).
+        profile_strip: section && captioned,
         caption,
         ..defaults
     };

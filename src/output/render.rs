@@ -162,6 +162,10 @@ pub struct RenderOptions {
     pub show_platens: bool,
     /// Lines of text at the top.
     pub caption: Vec<String>,
+    /// Beside a front view of a cylinder: the share of the broken bonds in each tenth of its
+    /// height as bars level with the tenths, and the densest third's share (issue 27's measure,
+    /// `Frame::damage_profile`). Nothing for a disc, a tilted view or under ten broken bonds.
+    pub profile_strip: bool,
 }
 
 impl Default for RenderOptions {
@@ -179,6 +183,7 @@ impl Default for RenderOptions {
             legend: true,
             show_platens: true,
             caption: Vec::new(),
+            profile_strip: false,
         }
     }
 }
@@ -188,6 +193,8 @@ const PLATEN: Rgb<u8> = Rgb([90, 90, 90]);
 const TENSION: [f64; 3] = [0.85, 0.15, 0.1];
 const SHEAR: [f64; 3] = [0.1, 0.35, 0.9];
 const INTACT: [f64; 3] = [0.78, 0.78, 0.76];
+/// The bars of the profile strip.
+const STRIP: [f64; 3] = [0.72, 0.52, 0.2];
 
 /// The marker colour of a failure mode (tension red, shear blue), as RGB bytes.
 pub fn mode_color(mode: FailureMode) -> [u8; 3] {
@@ -476,6 +483,9 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
             }
         }
     }
+    if opts.profile_strip && opts.perspective.is_none() && up.z.abs() > 0.999 {
+        draw_profile_strip(&mut img, frame, &cam, (lo, hi));
+    }
     // Large type when the longest line fits, small otherwise.
     let longest = opts
         .caption
@@ -491,6 +501,69 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
         draw_legend(&mut img, opts.field, lo_v, hi_v);
     }
     img
+}
+
+/// The broken bonds' share by tenth of the height, right of the specimen, each bar level with
+/// its tenth (the heights of the specimen as made: the frame's initial bounds).
+fn draw_profile_strip(img: &mut RgbImage, frame: &Frame, cam: &Camera, (lo, hi): (DVec3, DVec3)) {
+    let Some(profile) = frame.damage_profile() else {
+        return;
+    };
+    let (w, h) = img.dimensions();
+    let centre = 0.5 * (lo + hi);
+    // The screen's x of the specimen's right edge: the widest of its bounding box's corners.
+    let edge = [lo.x, hi.x]
+        .into_iter()
+        .flat_map(|x| [lo.y, hi.y].map(|y| cam.project(DVec3::new(x, y, centre.z)).0))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let x0 = (edge + 24.0).max(0.0) as u32;
+    let width = w.saturating_sub(x0 + 70).min(160);
+    if width < 20 {
+        return;
+    }
+    let largest = profile.tenths.iter().copied().fold(1e-9, f64::max);
+    let screen_y = |z: f64| cam.project(DVec3::new(centre.x, centre.y, z)).1;
+    for (k, share) in profile.tenths.iter().enumerate() {
+        if *share <= 0.0 {
+            continue;
+        }
+        let z0 = lo.z + (hi.z - lo.z) * k as f64 / 10.0;
+        let z1 = lo.z + (hi.z - lo.z) * (k + 1) as f64 / 10.0;
+        let (ya, yb) = (screen_y(z0), screen_y(z1));
+        let (top, bottom) = (ya.min(yb) + 2.0, ya.max(yb) - 2.0);
+        if bottom <= top || top < 0.0 || bottom >= h as f64 {
+            continue;
+        }
+        let length = (share / largest * width as f64).round() as u32;
+        fill_rect(
+            img,
+            x0,
+            top as u32,
+            length.max(1),
+            (bottom - top) as u32,
+            to_rgb(STRIP),
+        );
+        let label = format!("{:.0} %", 100.0 * share);
+        let ty = (0.5 * (top + bottom) - 4.0).max(0.0) as u32;
+        draw_text(img, x0 + length + 6, ty, &label, INK, 1);
+    }
+    let top = screen_y(hi.z).min(screen_y(lo.z));
+    let header = [
+        "broken bonds".to_string(),
+        "by tenth".to_string(),
+        format!("densest third {:.0} %", 100.0 * profile.localisation),
+    ];
+    for (k, line) in header.iter().enumerate() {
+        let y = (top - 40.0 + 12.0 * k as f64).max(0.0) as u32;
+        draw_text(
+            img,
+            x0.min(w.saturating_sub(8 * line.len() as u32)),
+            y,
+            line,
+            INK,
+            1,
+        );
+    }
 }
 
 fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {

@@ -506,6 +506,16 @@ impl Session {
                 summary.damage_plane_fit = Some(plane.fit);
             }
         }
+        // What the band is: where it shortened, compacted and broke across the section.
+        if kind.profile().axial
+            && let Some(band) = crate::lab::band_profile(w, self.state.rig.axis())
+        {
+            summary.axial_strain_by_tenth = Some(band.axial_strain.to_vec());
+            summary.lateral_strain_by_tenth = Some(band.lateral_strain.to_vec());
+            summary.plastic_compaction_by_tenth = Some(band.plastic_compaction.to_vec());
+            summary.damage_core_share = band.core_share;
+            summary.damage_core_share_by_tenth = Some(band.core_share_by_tenth.to_vec());
+        }
         // The test's own figures: a secant modulus, a plateau.
         self.state.rig.summarise(
             &self.state.world,

@@ -88,6 +88,8 @@ impl ViewSettings {
             show_broken: self.show_broken,
             legend: self.annotate,
             show_platens: self.show_platens,
+            // Where it broke, beside a front view of a broken cylinder.
+            profile_strip: self.annotate,
             caption: if self.annotate {
                 frame.caption.clone()
             } else {

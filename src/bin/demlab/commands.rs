@@ -222,6 +222,7 @@ pub fn render_frame(args: RenderArgs) -> Result<()> {
         section: args.section.then(|| axial_section(view)),
         field: args.field,
         show_broken: !args.no_broken,
+        profile_strip: args.section,
         caption,
         ..RenderOptions::default()
     };

@@ -18,6 +18,8 @@ use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
 use crate::lab::programme::Stage;
 use crate::lab::summary::Summary;
 use crate::lab::sample::Sample;
+use crate::lab::servo::LateralServo;
+use crate::input::PlatenControl;
 use crate::model::wall::PlatenShape;
 use crate::model::{HydrostaticStage, LawParams};
 use crate::solver::World;
@@ -46,6 +48,9 @@ pub struct CompressionRig {
     /// A change of confinement in progress (a branch): (the pressure it started from [Pa], the
     /// time it started [s]); it reaches `confinement` over the hydrostatic ramp's duration.
     retarget: Option<(f64, f64)>,
+    /// The platen's servo on the lateral strain (`platen_control = "lateral-strain"`); `None`
+    /// drives it at the axial rate.
+    servo: Option<LateralServo>,
 }
 
 /// The UCS: the axial stress (its jacket pressure is small).
@@ -98,6 +103,19 @@ impl LabTest for CompressionRig {
             factor = f;
         }
         let transit = elastic_transit(spec, core.platens.initial_length());
+        let loading = &spec.file.loading;
+        let servo = (loading.platen_control == PlatenControl::LateralStrain).then(|| {
+            let rate = loading.lateral_strain_rate_per_s.unwrap_or(
+                loading.axial_strain_rate_per_s * spec.law.poisson_ratio,
+            );
+            LateralServo::new(
+                rate,
+                spec.law.poisson_ratio,
+                core.platens.initial_length(),
+                transit,
+                core.accel_time,
+            )
+        });
         let mut rig = CompressionRig {
             kind: spec.test(),
             core,
@@ -111,6 +129,7 @@ impl LabTest for CompressionRig {
             law: spec.law,
             hydrostatic: spec.file.model.hydrostatic_stage,
             retarget: None,
+            servo,
         };
         if stage == Stage::Hydrostatic && rig.hydrostatic != HydrostaticStage::Plastic {
             world.set_law(spec.law.elastic());
@@ -144,6 +163,9 @@ impl CompressionRig {
         self.core.platens.set_reference(world);
         self.core.stage_start_time = world.time();
         self.gauge = RadialGauge::at_mid_height(world, self.height);
+        if let Some(servo) = &mut self.servo {
+            servo.set_reference(world);
+        }
     }
 
     fn axial_stress(&self, world: &World) -> f64 {
@@ -200,7 +222,10 @@ impl Rig for CompressionRig {
             };
             world.boundary_mut().set_confining_pressure(pressure);
         }
-        drive_platen(platens, world, stage, t, self.core.accel_time);
+        match &self.servo {
+            Some(servo) if stage == Stage::Loading => platens.drive(world, servo.speed()),
+            _ => drive_platen(platens, world, stage, t, self.core.accel_time),
+        }
     }
 
     fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
@@ -224,6 +249,13 @@ impl Rig for CompressionRig {
         };
         let s = base_sample(world, axial_strain, radial_strain, self.axial_stress(world));
         self.core.programme.observe(&s);
+        // The servo reads its gauge where every rank sees the whole world: at the samples.
+        let t = self.core.stage_time(world);
+        if let Some(servo) = &mut self.servo
+            && self.core.programme.stage() == Stage::Loading
+        {
+            servo.update(world, t);
+        }
         s
     }
 }
