@@ -449,6 +449,9 @@ fn sweep_writes_each_runs_files_the_table_and_the_picture() {
     for r in &rows {
         let local: f64 = r[4].parse().unwrap();
         assert!((1.0 / 3.0 - 1e-9..=1.0).contains(&local), "{table}");
+        // And what its band did: a volumetric strain of a few per cent at most either way.
+        let dilation: f64 = r[6].parse().unwrap();
+        assert!(dilation.abs() < 0.2, "{table}");
     }
     let png = image::open(dir.join("sweep.png")).unwrap();
     assert!(png.width() >= 600 && png.height() > 520);

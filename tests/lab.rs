@@ -106,6 +106,11 @@ fn ucs_on_cement_is_brittle_with_paper_like_strength_and_modulus() {
         .damage_core_share
         .expect("broken bonds across the section");
     assert!((0.0..=1.0).contains(&core), "{core}");
+    // The band's volumetric strain: a few per cent either way (8,000 spheres: +0.99 %).
+    let dilation = sum
+        .damage_band_dilation
+        .expect("a band's volumetric strain");
+    assert!(dilation.abs() < 0.1, "{dilation}");
     // The window's frame (f32 positions) tells the same.
     let frame = demlab::output::frame::Frame::of(&s);
     let from_frame = frame

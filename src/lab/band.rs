@@ -73,6 +73,10 @@ pub struct BandProfile {
     pub core_share: Option<f64>,
     /// The same share for the broken bonds of each tenth; `None` for a tenth with under ten.
     pub core_share_by_tenth: [Option<f64>; TENTHS],
+    /// The volumetric strain of the tenth with the most broken bonds, dilation positive
+    /// (2·lateral − axial): above 0 a band that bulges as it breaks (a crush band, splitting),
+    /// below 0 one that compacts (a compaction band). `None` under ten broken bonds.
+    pub band_dilation: Option<f64>,
 }
 
 /// The band profile of `world` along `axis`, on the spheres' initial positions (the specimen as
@@ -152,6 +156,10 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
             core_share_by_tenth[t] = Some(core[t] as f64 / broken[t] as f64);
         }
     }
+    let worst = (0..TENTHS).max_by_key(|&t| (broken[t], std::cmp::Reverse(t)));
+    let band_dilation = worst
+        .filter(|&t| broken[t] >= 10)
+        .and_then(|t| Some(2.0 * lateral_strain[t]? - axial_strain[t]?));
     let all_broken: usize = broken.iter().sum();
     let core_share =
         (all_broken >= 10).then(|| core.iter().sum::<usize>() as f64 / all_broken as f64);
@@ -161,6 +169,7 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
         plastic_compaction,
         core_share,
         core_share_by_tenth,
+        band_dilation,
     })
 }
 

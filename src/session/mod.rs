@@ -514,6 +514,7 @@ impl Session {
             summary.lateral_strain_by_tenth = Some(band.lateral_strain.to_vec());
             summary.plastic_compaction_by_tenth = Some(band.plastic_compaction.to_vec());
             summary.damage_core_share = band.core_share;
+            summary.damage_band_dilation = band.band_dilation;
             summary.damage_core_share_by_tenth = Some(band.core_share_by_tenth.to_vec());
         }
         // The test's own figures: a secant modulus, a plateau.

@@ -42,7 +42,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     let mut panels = Vec::new();
     let mut table = String::from(
         "confinement,unit,peak_stress_mpa,strain_at_peak,damage_localisation,damage_band_centre,\
-         broken_bonds_tension,broken_bonds_shear,steps,stopped_reason\n",
+         damage_band_dilation,damage_core_share,broken_bonds_tension,broken_bonds_shear,steps,\
+         stopped_reason\n",
     );
     for &v in &values {
         let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
@@ -91,12 +92,14 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
         writeln!(
             table,
-            "{v},{},{:.4},{:.6},{},{},{},{},{},{}",
+            "{v},{},{:.4},{:.6},{},{},{},{},{},{},{},{}",
             unit.label(),
             s.peak_stress_mpa,
             s.strain_at_peak,
             opt(s.damage_localisation),
             opt(s.damage_band_centre),
+            opt(s.damage_band_dilation),
+            opt(s.damage_core_share),
             s.broken_bonds_tension,
             s.broken_bonds_shear,
             s.steps,
