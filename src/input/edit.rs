@@ -55,6 +55,15 @@ impl Specimen {
         &self,
         edits: &[(&str, toml_edit::Value)],
     ) -> Result<Specimen, SpecimenError> {
+        self.with_fields_noted(edits, "set by a script")
+    }
+
+    /// [`Specimen::with_fields`] with `why` in the comment beside each new value.
+    pub(crate) fn with_fields_noted(
+        &self,
+        edits: &[(&str, toml_edit::Value)],
+        why: &str,
+    ) -> Result<Specimen, SpecimenError> {
         let bad = |field: &str, value: String, allowed: String| SpecimenError::Invalid {
             file: self.origin.clone(),
             field: field.to_string(),
@@ -95,8 +104,8 @@ impl Specimen {
                 })?;
             }
             let note = match table.get(last).and_then(|i| i.as_value()) {
-                Some(old) => format!("  # set by a script (was {})", one_line(old)),
-                None => "  # set by a script".to_string(),
+                Some(old) => format!("  # {why} (was {})", one_line(old)),
+                None => format!("  # {why}"),
             };
             table.insert(
                 last,
@@ -110,6 +119,12 @@ impl Specimen {
     /// for the cement files), with the LCS of the file's confinement table at that pressure
     /// (as [`Specimen::with_loading`] sets them), in the text.
     pub fn with_confinement_mpa(&self, mpa: f64) -> Result<Specimen, SpecimenError> {
+        self.with_fields(&self.confinement_edits(mpa))
+    }
+
+    /// The edits that put the specimen at `mpa`: the confinement in the file's unit, and the
+    /// LCS row of its confinement table there when it has one.
+    pub(crate) fn confinement_edits(&self, mpa: f64) -> Vec<(&'static str, toml_edit::Value)> {
         let mut edits: Vec<(&str, toml_edit::Value)> = Vec::new();
         if self.file.loading.confinement_psi.is_some() {
             edits.push(("loading.confinement_psi", (mpa * 1e6 / PSI).into()));
@@ -127,7 +142,7 @@ impl Specimen {
                 lcs.iter().copied().collect::<toml_edit::Array>().into(),
             ));
         }
-        self.with_fields(&edits)
+        edits
     }
 }
 
@@ -204,12 +219,17 @@ mod tests {
         let s = Specimen::parse(text, "cement-triaxial-500psi.toml").unwrap();
         let mpa = 1000.0 * crate::input::PSI / 1e6;
         let e = s.with_confinement_mpa(mpa).unwrap();
-        let w = s.with_loading(Some(mpa), None).unwrap();
+        let w = s.with_loading(Some(mpa), Some(5.0)).unwrap();
         assert!((e.confinement - w.confinement).abs() < 1e-6);
         assert_eq!(
             e.file.material.limit_compressive_stress_mpa,
             w.file.material.limit_compressive_stress_mpa
         );
         assert!(e.file.loading.confinement_psi.is_some());
+        // The loading is in the text: read back, it is the same specimen.
+        let back = Specimen::parse(&w.text, "back").unwrap();
+        assert_eq!(back.fields(), w.fields());
+        assert_eq!(back.file.loading.axial_strain_rate_per_s, 5.0);
+        assert!(w.text.contains("# set for this run (was"), "{}", w.text);
     }
 }

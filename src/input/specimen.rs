@@ -240,42 +240,27 @@ impl Specimen {
         &self.file.name
     }
 
-    /// The same specimen with another confining pressure [MPa] and/or axial strain rate
-    /// [1/s], checked as the file's own values are (the GUI's loading controls and the
-    /// confinement sweep use this). The text gets a comment that says what changed.
+    /// The same specimen with another confining pressure [MPa] (the LCS of the file's table
+    /// following it, Table 4) and/or axial strain rate [1/s], written into the file's own text
+    /// and checked as the file's own values are (the window's loading controls, the sweep and
+    /// `run --confinement-psi` use this): a checkpoint of such a run carries the loading it ran
+    /// with, and `resume` and every MPI rank read it back.
     pub fn with_loading(
         &self,
         confinement_mpa: Option<f64>,
         axial_strain_rate_per_s: Option<f64>,
     ) -> Result<Specimen, SpecimenError> {
-        let mut file = self.file.clone();
-        let mut note = String::new();
+        let mut edits: Vec<(&str, toml_edit::Value)> = Vec::new();
         if let Some(mpa) = confinement_mpa {
-            if file.loading.confinement_psi.is_some() {
-                file.loading.confinement_psi = Some(mpa * 1e6 / PSI);
-            } else {
-                file.loading.confinement_mpa = Some(mpa);
-            }
-            note.push_str(&format!("\n# run with confinement {mpa} MPa"));
-            if let Some(lcs) = lcs_at_confinement(
-                &file.material.limit_compressive_stress_by_confinement,
-                mpa * 1e6,
-            ) {
-                file.material.limit_compressive_stress_mpa = lcs;
-                note.push_str(&format!(
-                    " and LCS {:.2}/{:.2}/{:.2} MPa from the file's table",
-                    lcs[0], lcs[1], lcs[2]
-                ));
-            }
+            edits.extend(self.confinement_edits(mpa));
         }
         if let Some(rate) = axial_strain_rate_per_s {
-            file.loading.axial_strain_rate_per_s = rate;
-            note.push_str(&format!("\n# run with axial strain rate {rate} 1/s"));
+            edits.push(("loading.axial_strain_rate_per_s", rate.into()));
         }
-        if note.is_empty() {
+        if edits.is_empty() {
             return Ok(self.clone());
         }
-        Specimen::from_file(file, format!("{}{note}\n", self.text), &self.origin)
+        self.with_fields_noted(&edits, "set for this run")
     }
 
     /// The unit the file gives its confinement in (psi for the cement files, else MPa).
