@@ -93,17 +93,13 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
         let d = x - centre;
         (d - d.dot(axis) * axis).length()
     };
-    let (mut lo, mut hi, mut radius) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-    for (&x, &r) in p.initial_pos.iter().zip(&p.radius) {
-        let z = x.dot(axis);
-        lo = lo.min(z - r);
-        hi = hi.max(z + r);
-        radius = radius.max(across(x) + r);
-    }
+    let (lo, hi) = super::localisation::axial_extent(world, axis)?;
+    let radius = p
+        .initial_pos
+        .iter()
+        .zip(&p.radius)
+        .fold(0.0f64, |m, (&x, &r)| m.max(across(x) + r));
     let length = hi - lo;
-    if length.is_nan() || length <= 0.0 {
-        return None;
-    }
     let tenth = |z: f64| ((((z - lo) / length) * TENTHS as f64) as usize).min(TENTHS - 1);
 
     // The strain of a tenth from the spheres whose centres lie in it, on the bonds' bins.
@@ -128,8 +124,7 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
         }
     }
     let lateral_strain = radial.map(|[ur, rr]| (rr > 0.0).then(|| ur / rr));
-    let mut axial_strain = [None; TENTHS];
-    axial_strain.copy_from_slice(&strain);
+    let axial_strain: [Option<f64>; TENTHS] = strain.try_into().ok()?;
 
     let b = world.bonds();
     let (mut compaction, mut count) = ([0.0; TENTHS], [0usize; TENTHS]);

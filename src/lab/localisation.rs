@@ -66,6 +66,19 @@ pub fn damage_profile(heights: &[f64]) -> Option<DamageProfile> {
 /// extent along it: each bond at the midpoint of its spheres' *initial* positions, so the
 /// pattern is read on the specimen as it was made, however the platens moved it.
 pub fn broken_heights(world: &World, axis: DVec3) -> Vec<f64> {
+    let Some((lo, hi)) = axial_extent(world, axis) else {
+        return Vec::new();
+    };
+    let length = hi - lo;
+    broken_midpoints(world)
+        .into_iter()
+        .map(|mid| (mid.dot(axis) - lo) / length)
+        .collect()
+}
+
+/// The specimen's extent along `axis` as made: the lowest and highest sphere surfaces of the
+/// initial positions; `None` for an empty world or no extent.
+pub fn axial_extent(world: &World, axis: DVec3) -> Option<(f64, f64)> {
     let p = world.particles();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (x, r) in p.initial_pos.iter().zip(&p.radius) {
@@ -73,14 +86,7 @@ pub fn broken_heights(world: &World, axis: DVec3) -> Vec<f64> {
         lo = lo.min(z - r);
         hi = hi.max(z + r);
     }
-    let length = hi - lo;
-    if length.is_nan() || length <= 0.0 {
-        return Vec::new();
-    }
-    broken_midpoints(world)
-        .into_iter()
-        .map(|mid| (mid.dot(axis) - lo) / length)
-        .collect()
+    (hi - lo > 0.0).then_some((lo, hi))
 }
 
 /// The plane the broken bonds lie in, as a height over the cross-section.

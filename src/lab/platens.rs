@@ -149,22 +149,21 @@ pub struct RadialGauge {
 impl RadialGauge {
     /// Skin spheres within a quarter of `height` from mid-height, at their radii now.
     pub fn at_mid_height(world: &World, height: f64) -> RadialGauge {
-        let p = world.particles();
         let mid = 0.5 * height;
-        RadialGauge {
-            spheres: (0..p.len())
-                .filter(|&i| p.skin[i] && (p.pos[i].z - mid).abs() < 0.25 * height)
-                .map(|i| (i, p.pos[i].truncate().length()))
-                .collect(),
-        }
+        RadialGauge::of_skin(world, |z| (z - mid).abs() < 0.25 * height)
     }
 
     /// Every skin sphere, at its radius now: the whole lateral surface's mean.
     pub fn over_skin(world: &World) -> RadialGauge {
+        RadialGauge::of_skin(world, |_| true)
+    }
+
+    /// The skin spheres whose height `keep` takes, at their radii now.
+    fn of_skin(world: &World, keep: impl Fn(f64) -> bool) -> RadialGauge {
         let p = world.particles();
         RadialGauge {
             spheres: (0..p.len())
-                .filter(|&i| p.skin[i])
+                .filter(|&i| p.skin[i] && keep(p.pos[i].z))
                 .map(|i| (i, p.pos[i].truncate().length()))
                 .collect(),
         }

@@ -60,11 +60,11 @@ pub struct Summary {
     /// The share of the broken bonds in the inner half of the cross-section's area: 0.5 even
     /// across it, ≈ 0.71 a split through the axis, near 0 damage at the rim (a cone's flanks).
     pub damage_core_share: Option<f64>,
+    /// The same share in each tenth of the height (`None` under ten broken bonds there).
+    pub damage_core_share_by_tenth: Option<Vec<Option<f64>>>,
     /// The volumetric strain of the tenth with the most broken bonds, dilation positive: above 0
     /// a crush band that bulges as it breaks, below 0 a compaction band.
     pub damage_band_dilation: Option<f64>,
-    /// The same share in each tenth of the height (`None` under ten broken bonds there).
-    pub damage_core_share_by_tenth: Option<Vec<Option<f64>>>,
     /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
     /// a direct tension test's crack plane, say); written after the common ones.
     #[serde(flatten)]

@@ -16,7 +16,8 @@ use std::path::Path;
 
 /// The version of the layout and of the state it holds; another is refused. 2: the platen
 /// springs are kept per chunk for the spheres in touch only (1 held one per sphere); 3: the
-/// law holds the post-failure shear reading.
+/// law holds the post-failure shear reading; 4: the compression rig holds its lateral-strain
+/// servo.
 pub const FORMAT_VERSION: u32 = 4;
 const MAGIC: &[u8; 8] = b"DEMLABCK";
 const HEADER: usize = 8 + 4 + 8 + 4;
