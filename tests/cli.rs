@@ -395,7 +395,8 @@ fn a_calibration_inside_the_packings_noise_exits_non_zero_and_leaves_drafts() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stdout}\n{stderr}");
-    assert!(stdout.contains("inside the packings' noise"), "{stdout}");
+    // Every target lies inside its noise at this count: left out, none fitted, none resolved.
+    assert!(stdout.contains("already inside its noise"), "{stdout}");
     assert!(
         stdout.contains("or more spheres would resolve it"),
         "{stdout}"

@@ -95,7 +95,7 @@ fn paraview_files_read_back_through_vtk_with_the_runs_spheres_bonds_and_cracks()
         let frames_expected = (steps / 4000 + 1 + u64::from(!steps.is_multiple_of(4000))) as usize;
         let v = read_back(&dir, "cement-bts");
         let frames = v["frames"].as_array().unwrap();
-        assert_eq!(frames.len(), 4 * frames_expected, "four parts per frame");
+        assert_eq!(frames.len(), 6 * frames_expected, "six parts per frame");
         let by_strain = v["collections"]["cement-bts_by_strain.pvd"]
             .as_array()
             .unwrap();
@@ -120,6 +120,7 @@ fn paraview_files_read_back_through_vtk_with_the_runs_spheres_bonds_and_cracks()
             "velocity",
             "axial_stress_mpa",
             "broken_bonds",
+            "fragment",
             "id",
         ] {
             assert_eq!(spheres["point_arrays"][a]["tuples"], n, "{a}");
@@ -160,6 +161,25 @@ fn paraview_files_read_back_through_vtk_with_the_runs_spheres_bonds_and_cracks()
         // State 2 and 3 are the broken bonds; modes 1 and 2 the same split.
         let modes = cracks["point_arrays"]["mode"]["sum"].as_f64().unwrap();
         assert_eq!(modes, (t + 2 * sh) as f64);
+        // The crack surfaces: a 12-sided disc a broken bond, its mode per disc.
+        let discs = last("crack_discs");
+        assert_eq!(discs["polys"], (t + sh) as u64);
+        assert_eq!(discs["points"], 12 * (t + sh) as u64);
+        assert_eq!(
+            discs["cell_arrays"]["mode"]["sum"].as_f64().unwrap(),
+            (t + 2 * sh) as f64
+        );
+        // The acoustic emission: a vertex an event, as the catalogue has them.
+        let events = last("events");
+        let catalogue = s.ae_events();
+        assert!(!catalogue.is_empty(), "the split made events");
+        assert_eq!(events["verts"], catalogue.len() as u64);
+        assert_eq!(
+            events["point_arrays"]["cracks"]["sum"].as_f64().unwrap(),
+            catalogue.iter().map(|e| e.cracks as f64).sum::<f64>()
+        );
+        // The split disc: two halves (and perhaps loose spheres), fragment 0 the largest.
+        assert!(spheres["point_arrays"]["fragment"]["max"].as_f64().unwrap() >= 1.0);
         let walls = last("walls");
         assert_eq!(walls["polys"], 2, "two platens");
         std::fs::remove_dir_all(&dir).ok();

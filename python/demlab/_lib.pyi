@@ -14,7 +14,7 @@ _Path = Union[str, PathLike[str]]
 _Progress = Callable[[dict[str, Any]], Any]
 _Field = Literal[
     "damage", "displacement-x", "displacement-y", "displacement-z", "displacement",
-    "broken-mode", "axial-stress",
+    "broken-mode", "axial-stress", "fragment",
 ]
 
 __version__: str
@@ -65,6 +65,8 @@ class Outputs(TypedDict, total=False):
     field: _Field
     frame: _Path
     census: _Path
+    ae: _Path
+    fragments: _Path
     checkpoint: _Path
     checkpoint_every: int
 
@@ -110,6 +112,8 @@ class Session:
     def radii(self) -> npt.NDArray[np.float64]: ...
     def damage(self) -> npt.NDArray[np.float64]: ...
     def bonds(self) -> dict[str, npt.NDArray[Any]]: ...
+    def ae_events(self) -> dict[str, Any]: ...
+    def fragments(self) -> dict[str, npt.NDArray[Any]]: ...
     def packing(self) -> dict[str, Any]: ...
     def save(self, path: _Path) -> int: ...
     def record(self, path: _Path, *, every: int = 1000, field: _Field = "damage") -> None: ...
@@ -158,4 +162,5 @@ def calibrate(
     cache: Optional[_Path] = None,
     threads: Optional[int] = None,
     progress: Optional[_Progress] = None,
+    out: Optional[_Path] = None,
 ) -> dict[str, Any]: ...

@@ -58,6 +58,8 @@ fn color_field(name: &str) -> PyResult<ColorField> {
 /// The output keywords a session takes, as `demlab run`'s flags name them.
 const OUTPUT_KEYWORDS: &[&str] = &[
     "csv",
+    "ae",
+    "fragments",
     "summary",
     "record",
     "record_every",
@@ -136,11 +138,14 @@ fn output_options(outputs: Option<&Bound<'_, PyDict>>) -> PyResult<OutputOptions
                     every: every("png_every")?,
                     field,
                     sequence: sequence.iter().map(|p| p / 100.0).collect(),
+                    outside: true,
                 })
             })
             .transpose()?,
         frame: path("frame")?,
         census: path("census")?,
+        ae: path("ae")?,
+        fragments: path("fragments")?,
         checkpoint: path("checkpoint")?
             .map(|path| -> PyResult<_> {
                 Ok(CheckpointOptions {
@@ -495,6 +500,71 @@ impl PySession {
         let w = self.session.world();
         let d = py.detach(|| self.pool.install(|| w.particle_damage()));
         d.into_pyarray(py)
+    }
+
+    /// The acoustic-emission catalogue so far, one entry an event, as NumPy arrays: `step`,
+    /// `time_s`, `strain`, `stress_mpa`, `position` (N×3, m), `cracks`, `tensile_cracks`,
+    /// `shear_cracks`, `duration_steps`, `energy_j`, `magnitude`, `moment_tensor` (N×6: xx,
+    /// yy, zz, xy, xz, yz), `scalar_moment`, `moment_magnitude`, `isotropic`, `clvd`,
+    /// `double_couple` and `source_type` (a list of "tensile", "shear", "implosive", "mixed").
+    fn ae_events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let events = self.session.ae_events();
+        let d = PyDict::new(py);
+        let f = |g: fn(&demlab::lab::ae::AeEvent) -> f64| -> Vec<f64> {
+            events.iter().map(g).collect()
+        };
+        let u = |g: fn(&demlab::lab::ae::AeEvent) -> u64| -> Vec<u64> {
+            events.iter().map(g).collect()
+        };
+        d.set_item("step", u(|e| e.step).into_pyarray(py))?;
+        d.set_item("time_s", f(|e| e.time_s).into_pyarray(py))?;
+        d.set_item("strain", f(|e| e.strain).into_pyarray(py))?;
+        d.set_item("stress_mpa", f(|e| e.stress_mpa).into_pyarray(py))?;
+        d.set_item(
+            "position",
+            f64x3(events.iter().map(|e| e.position)).into_pyarray(py),
+        )?;
+        d.set_item("cracks", u(|e| u64::from(e.cracks)).into_pyarray(py))?;
+        d.set_item(
+            "tensile_cracks",
+            u(|e| u64::from(e.tensile_cracks)).into_pyarray(py),
+        )?;
+        d.set_item(
+            "shear_cracks",
+            u(|e| u64::from(e.shear_cracks)).into_pyarray(py),
+        )?;
+        d.set_item("duration_steps", u(|e| e.duration_steps).into_pyarray(py))?;
+        d.set_item("energy_j", f(|e| e.energy_j).into_pyarray(py))?;
+        d.set_item("magnitude", f(|e| e.magnitude).into_pyarray(py))?;
+        let flat: Vec<f64> = events.iter().flat_map(|e| e.moment_tensor).collect();
+        let tensor = Array2::from_shape_vec((events.len(), 6), flat).expect("N rows of 6");
+        d.set_item("moment_tensor", tensor.into_pyarray(py))?;
+        d.set_item("scalar_moment", f(|e| e.scalar_moment).into_pyarray(py))?;
+        d.set_item(
+            "moment_magnitude",
+            f(|e| e.moment_magnitude).into_pyarray(py),
+        )?;
+        d.set_item("isotropic", f(|e| e.decomposition.isotropic).into_pyarray(py))?;
+        d.set_item("clvd", f(|e| e.decomposition.clvd).into_pyarray(py))?;
+        d.set_item(
+            "double_couple",
+            f(|e| e.decomposition.double_couple).into_pyarray(py),
+        )?;
+        let types: Vec<&str> = events.iter().map(|e| e.source_type.label()).collect();
+        d.set_item("source_type", types)?;
+        Ok(d)
+    }
+
+    /// The fragments the intact bonds hold together now: `of_sphere` (each sphere's fragment,
+    /// 0 the largest), `mass_kg` and `spheres` of each fragment, largest first.
+    fn fragments<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let f = self.session.fragments();
+        let d = PyDict::new(py);
+        d.set_item("of_sphere", f.of_sphere.into_pyarray(py))?;
+        d.set_item("mass_kg", f.mass.into_pyarray(py))?;
+        let spheres: Vec<u64> = f.spheres.iter().map(|&n| n as u64).collect();
+        d.set_item("spheres", spheres.into_pyarray(py))?;
+        Ok(d)
     }
 
     /// The bonds: `pairs` (M, 2) sphere indices, `status` (M,) 0 intact / 1 broken in tension

@@ -60,11 +60,13 @@ pub fn validate<'py>(
 /// `fit` the parameters (one per target by default). Returns the outcome (start and end
 /// values, responses, errors, one packing's spread, sensitivity, history) as a dict;
 /// `converged` says whether to trust it. `cache` is the file of runs a calibration resumes
-/// from.
+/// from. `out`: a folder to write the calibrated files of the material's tests into, with
+/// `calibration.json`, as `demlab calibrate --out` does (drafts, so marked in their header,
+/// when it did not converge).
 #[pyfunction]
 #[pyo3(signature = (*, ucs = None, bts = None, usc = None, targets = None, fit = None,
     spheres = Some(2000), seeds = 1, tolerance = 0.02, max_iterations = 8, cache = None,
-    threads = None, progress = None))]
+    threads = None, progress = None, out = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
@@ -80,6 +82,7 @@ pub fn calibrate<'py>(
     cache: Option<PathBuf>,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
+    out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (ucs, bts, usc) = (
         ucs.map(|s| s.inner),
@@ -125,12 +128,19 @@ pub fn calibrate<'py>(
     let pool = pool(threads)?;
     // The iterations are reported after the run: the study holds no Python objects while
     // the GIL is released.
+    let t0 = std::time::Instant::now();
+    let error = |e| match e {
+        calibration::CalibrateError::Specimen(e) => specimen_error(e),
+        e => PyValueError::new_err(e.to_string()),
+    };
     let outcome = py
         .detach(|| pool.install(|| calibration::calibrate(&setup, |_| {})))
-        .map_err(|e| match e {
-            calibration::CalibrateError::Specimen(e) => specimen_error(e),
-            e => PyValueError::new_err(e.to_string()),
-        })?;
+        .map_err(error)?;
+    if let Some(dir) = &out {
+        let material = setup.reference().expect("one file, checked");
+        calibration::write_calibrated_files(dir, material, &outcome, t0.elapsed().as_secs_f64())
+            .map_err(error)?;
+    }
     let out = to_py(py, &outcome)?;
     if let Some(callback) = progress {
         for it in &outcome.history {

@@ -511,6 +511,41 @@ pub struct ReferenceSpec {
     pub source: String,
 }
 
+/// The acoustic emission a run records (`lab::ae`): every failed bond a crack, cracks close in
+/// space and time one event (Hazzard, Young & Maxwell 2000; YADE, Caulk 2018).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AcousticEmissionSpec {
+    /// Record it (the catalogue, the summary's AE figures): on by default.
+    #[serde(default = "d_true")]
+    pub enabled: bool,
+    /// λ: a crack joins an event within this many mean sphere diameters of one of its cracks,
+    /// and the event's energy sums the bonds within it (H&Y 2000: "a few diameters").
+    #[serde(default = "d_ae_space")]
+    pub space_window_diameters: f64,
+    /// The time window: this many times the time a P wave takes to cross λ (the time a crack
+    /// front needs to cross the cluster).
+    #[serde(default = "d_one")]
+    pub time_window_crossings: f64,
+}
+
+impl Default for AcousticEmissionSpec {
+    fn default() -> Self {
+        AcousticEmissionSpec {
+            enabled: true,
+            space_window_diameters: d_ae_space(),
+            time_window_crossings: 1.0,
+        }
+    }
+}
+
+fn d_true() -> bool {
+    true
+}
+fn d_ae_space() -> f64 {
+    3.0
+}
+
 /// A specimen file as written.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -529,6 +564,8 @@ pub struct SpecimenFile {
     pub geometry: GeometrySpec,
     pub packing: PackingSpec,
     pub loading: LoadingSpec,
+    #[serde(default)]
+    pub acoustic_emission: AcousticEmissionSpec,
     #[serde(default)]
     pub reference: Vec<ReferenceSpec>,
 }

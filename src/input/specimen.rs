@@ -223,6 +223,7 @@ impl Specimen {
         check_packing(&c, &file)?;
         let confinement = check_loading(&c, &file)?;
         check_references(&c, &file)?;
+        check_acoustic_emission(&c, &file)?;
         Ok(Specimen {
             density: file.material.density_g_cc * 1000.0,
             text,
@@ -474,6 +475,21 @@ fn check_references(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenErro
 pub const SPHERE_RANGE: std::ops::RangeInclusive<usize> = 50..=5_000_000;
 
 /// `[packing]`: the count, the radius ratio, the solid fraction and the overlap below β.
+fn check_acoustic_emission(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
+    let ae = &file.acoustic_emission;
+    c.range(
+        "acoustic_emission.space_window_diameters",
+        ae.space_window_diameters,
+        within(0.5, 50.0),
+    )?;
+    c.range(
+        "acoustic_emission.time_window_crossings",
+        ae.time_window_crossings,
+        within(0.1, 100.0),
+    )?;
+    Ok(())
+}
+
 fn check_packing(c: &Checker, file: &SpecimenFile) -> Result<(), SpecimenError> {
     let p = &file.packing;
     if !SPHERE_RANGE.contains(&p.spheres) {

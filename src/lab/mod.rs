@@ -17,10 +17,13 @@
 //! The validation against the paper and the calibration run sessions, so they sit above
 //! them, in [`crate::study`].
 
+pub mod ae;
 pub mod affine;
 pub mod analysis;
 pub mod band;
 pub mod confinement;
+pub mod eigen;
+pub mod fragments;
 pub mod localisation;
 pub mod platens;
 pub mod profile;

@@ -45,6 +45,10 @@ pub struct Programme {
     cycles: Vec<Cycle>,
     next_cycle: usize,
     peak: Peak,
+    /// How far past the peak's strain a drop below `stop_fraction` must be to end the test:
+    /// 1.2 by default (a compression curve's noise near its peak is not its end), 1 for a
+    /// brittle test whose drop is the break ([`Programme::end_at_the_break`]).
+    drop_strain_factor: f64,
 }
 
 impl Programme {
@@ -65,7 +69,16 @@ impl Programme {
                 .collect(),
             next_cycle: 0,
             peak: Peak::default(),
+            drop_strain_factor: 1.2,
         }
+    }
+
+    /// End the test at the first sample past the peak whose stress fell below the stop
+    /// fraction, as a testing machine's break detection stops its crosshead when the load
+    /// drops: for a test that snaps (direct tension), whose specimen, released, would ring on
+    /// rigid platens afterwards (a load a real load cell does not see).
+    pub fn end_at_the_break(&mut self) {
+        self.drop_strain_factor = 1.0;
     }
 
     pub fn stage(&self) -> Stage {
@@ -92,7 +105,8 @@ impl Programme {
 
     /// Take a new sample into account: update the peak while loading, end the test past the
     /// strain limit or once the stress fell below `stop_below_peak_fraction` of the peak
-    /// (beyond 1.2 × its strain, tests without cycles), start and end the unloading cycles.
+    /// (beyond 1.2 × its strain, or at once past the peak for a test that ends at the break;
+    /// tests without cycles), start and end the unloading cycles.
     pub fn observe(&mut self, s: &Sample) {
         let profile = self.kind.profile();
         let (stress, strain) = (profile.stress_mpa(s), profile.strain_of(s));
@@ -107,7 +121,7 @@ impl Programme {
                 let past_peak = self.cycles.is_empty()
                     && self.peak.stress_mpa > 0.0
                     && stress < self.stop_fraction * self.peak.stress_mpa
-                    && strain > 1.2 * self.peak.axial_strain;
+                    && strain > self.drop_strain_factor * self.peak.axial_strain;
                 if strain >= self.max_axial_strain || past_peak {
                     self.stage = Stage::Done;
                 } else if let Some(c) = self.cycles.get(self.next_cycle)
@@ -169,6 +183,19 @@ mod tests {
         assert_eq!(p.stage(), Stage::Loading);
         p.observe(&sample(0.0025, 5.9));
         assert!(p.finished());
+    }
+
+    #[test]
+    fn a_test_that_ends_at_the_break_stops_at_the_first_drop() {
+        let mut p = Programme::new(TestKind::DirectTension, &loading(), Stage::Loading);
+        p.end_at_the_break();
+        // Direct tension: the profile's stress and strain are the tension and extension.
+        p.observe(&sample(-0.002, -10.0));
+        p.observe(&sample(-0.0021, -5.0));
+        assert!(
+            p.finished(),
+            "below 0.6 of the peak, just past its strain: the break"
+        );
     }
 
     #[test]

@@ -65,6 +65,14 @@ pub struct Summary {
     /// The volumetric strain of the tenth with the most broken bonds, dilation positive: above 0
     /// a crush band that bulges as it breaks, below 0 a compaction band.
     pub damage_band_dilation: Option<f64>,
+    /// How it cracked, as a rock lab's acoustic emission records it (`lab::ae`): events, energy,
+    /// b-values, σ_ci, σ_cd, Felicity ratios; `None` when the file turns AE off.
+    #[serde(flatten)]
+    pub acoustic_emission: Option<crate::lab::ae::AeSummary>,
+    /// The pieces the intact bonds hold together at the end (single loose spheres included).
+    pub fragments: Option<usize>,
+    /// The largest piece's share of the specimen's mass.
+    pub largest_fragment_share: Option<f64>,
     /// The figures of a test that no other test has, by name with their unit (`Rig::summarise`:
     /// a direct tension test's crack plane, say); written after the common ones.
     #[serde(flatten)]

@@ -117,6 +117,41 @@ pub struct Frame {
     /// Box of the initial configuration, spheres included: pictures fit this, so a sequence
     /// keeps its scale while the specimen deforms.
     pub initial_bounds: [[f32; 3]; 2],
+    /// The acoustic-emission events so far: where, how large, when and what kind.
+    #[serde(default)]
+    pub events: Vec<EventMark>,
+    /// Each sphere's fragment (0 the largest), as the intact bonds hold them together.
+    #[serde(default)]
+    pub fragment: Vec<u32>,
+}
+
+/// An acoustic-emission event as a picture marks it.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct EventMark {
+    /// Its hypocentre (the centroid of its cracks) [m].
+    pub point: [f32; 3],
+    /// Its moment magnitude Mw.
+    pub magnitude: f32,
+    /// When it began, from the first event (0) to now (1).
+    pub time_fraction: f32,
+    pub source: crate::lab::ae::SourceType,
+}
+
+/// The event marks of a session's catalogue.
+pub fn event_marks(session: &Session) -> Vec<EventMark> {
+    let events = session.ae_events();
+    let first = events.first().map_or(0.0, |e| e.time_s);
+    let span = (session.world().time() - first).max(f64::MIN_POSITIVE);
+    events
+        .iter()
+        .filter(|e| e.moment_magnitude.is_finite())
+        .map(|e| EventMark {
+            point: f32x3(e.position),
+            magnitude: e.moment_magnitude as f32,
+            time_fraction: ((e.time_s - first) / span).clamp(0.0, 1.0) as f32,
+            source: e.source_type,
+        })
+        .collect()
 }
 
 fn f32x3(v: DVec3) -> [f32; 3] {
@@ -197,6 +232,8 @@ impl Frame {
             f.stress_mpa = kind.profile().stress_mpa(s);
         }
         f.caption = caption(session);
+        f.events = event_marks(session);
+        f.fragment = session.fragments().of_sphere;
         f
     }
 
@@ -279,6 +316,12 @@ impl Frame {
                     "field `{name}` has {len} entries, `positions` has {n}: they must agree"
                 ));
             }
+        }
+        if !self.fragment.is_empty() && self.fragment.len() != n {
+            return Err(format!(
+                "field `fragment` has {} entries, `positions` has {n}: give one a sphere or none",
+                self.fragment.len()
+            ));
         }
         if let Some(b) = self
             .broken

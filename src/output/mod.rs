@@ -8,8 +8,10 @@
 //! - [`render`], [`plot`], [`raster`]: the CPU renderer, line plots and their primitives;
 //! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`); [`vtk`]:
 //!   ParaView files (spheres, bonds, cracks, walls) and their collections.
+//! - [`ae`]: the acoustic-emission catalogue, the fragments and the AE picture;
 //! - [`sweep`]: the picture of a confinement sweep (sections, strength, localisation).
 
+pub mod ae;
 pub mod csv;
 pub mod curves;
 pub mod frame;

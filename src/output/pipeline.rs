@@ -32,6 +32,21 @@ pub struct PngOptions {
     /// Sections at these strains of the test (fractions, rising), drawn side by side into
     /// `<name>_sequence.png` at the end (Fig. 18's sequence); empty for none.
     pub sequence: Vec<f64>,
+    /// Also the render of the outside at the end (besides the section and the curve).
+    pub outside: bool,
+}
+
+impl PngOptions {
+    /// The pictures a run shows by default: the curve and the section at the end, in `dir`.
+    pub fn end_pictures(dir: PathBuf, field: ColorField) -> PngOptions {
+        PngOptions {
+            dir,
+            every: None,
+            field,
+            sequence: Vec::new(),
+            outside: false,
+        }
+    }
 }
 
 /// The size of each section of a sequence [px].
@@ -58,6 +73,10 @@ pub struct OutputOptions {
     pub vtk: Option<VtkOptions>,
     /// A checkpoint of the whole state: every `every` steps (if given) and at the end.
     pub checkpoint: Option<CheckpointOptions>,
+    /// The acoustic-emission catalogue at the end (CSV, one row an event).
+    pub ae: Option<PathBuf>,
+    /// The fragments at the end, largest first, with their passing curve (CSV).
+    pub fragments: Option<PathBuf>,
 }
 
 /// Where and how often a run saves its state.
@@ -120,6 +139,8 @@ impl Outputs {
             options.frame.as_ref(),
             options.orientation.as_ref(),
             options.census.as_ref(),
+            options.ae.as_ref(),
+            options.fragments.as_ref(),
         ];
         for path in files.into_iter().flatten() {
             if let Some(dir) = path.parent()
@@ -261,7 +282,14 @@ impl Outputs {
             let profile = session.specimen.test().profile();
             let strain = profile.strain_of(s);
             if strain >= target {
-                let section = render_now(session, png.field, true, Some(SEQUENCE_SECTION), false);
+                let section = render_now(
+                    session,
+                    png.field,
+                    true,
+                    Some(SEQUENCE_SECTION),
+                    false,
+                    false,
+                );
                 self.sequence.push((
                     format!("{:.2} %", 100.0 * strain),
                     format!(
@@ -357,26 +385,52 @@ impl Outputs {
         if let Some(path) = &self.options.orientation {
             report.extend(write_orientation(session, path)?);
         }
+        if let Some(path) = &self.options.ae {
+            let events = session.ae_events();
+            super::ae::write_catalogue(path, &events).map_err(io_error(path))?;
+            report.push(format!(
+                "wrote the acoustic-emission catalogue {} ({} events)",
+                path.display(),
+                events.len()
+            ));
+        }
+        if let Some(path) = &self.options.fragments {
+            let n = super::ae::write_fragments(path, session).map_err(io_error(path))?;
+            report.push(format!("wrote the fragments {} ({n})", path.display()));
+        }
         if let Some(png) = &self.options.png {
             let name = session.specimen.name();
             let field = png.field;
             let tag = format!("{field:?}").to_lowercase();
-            let outside = png.dir.join(format!("{name}_{tag}.png"));
             let section = png.dir.join(format!("{name}_{tag}_section.png"));
             let curve = png.dir.join(format!("{name}_curve.png"));
-            write_render(session, &outside, field, false)?;
+            let mut written = Vec::new();
+            if png.outside {
+                let outside = png.dir.join(format!("{name}_{tag}.png"));
+                write_render(session, &outside, field, false)?;
+                written.push(outside);
+            }
             write_render(session, &section, field, true)?;
-            session_curve(session, 900, 600)
-                .save(&curve)
-                .map_err(|e| OutputError::Encode {
-                    path: curve.display().to_string(),
+            let save = |img: image::RgbImage, path: &Path| {
+                img.save(path).map_err(|e| OutputError::Encode {
+                    path: path.display().to_string(),
                     message: e.to_string(),
-                })?;
+                })
+            };
+            save(session_curve(session, 900, 600), &curve)?;
+            written.extend([section, curve]);
+            if session.ae().is_some() {
+                let ae = png.dir.join(format!("{name}_ae.png"));
+                save(super::ae::ae_picture(session), &ae)?;
+                written.push(ae);
+            }
+            let rose = png.dir.join(format!("{name}_rose.png"));
+            save(super::ae::crack_rose(session), &rose)?;
+            written.push(rose);
+            let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
             report.push(format!(
-                "wrote {}, {} and {}",
-                outside.display(),
-                section.display(),
-                curve.display()
+                "wrote {} (the pictures: open them with any image viewer)",
+                names.join(", ")
             ));
             if !self.sequence.is_empty() {
                 let path = png.dir.join(format!("{name}_sequence.png"));
@@ -419,7 +473,7 @@ pub fn write_render(
     field: ColorField,
     section: bool,
 ) -> Result<(), OutputError> {
-    render_now(session, field, section, None, true)
+    render_now(session, field, section, None, true, false)
         .save(path)
         .map_err(|e| OutputError::Encode {
             path: path.display().to_string(),
@@ -429,13 +483,15 @@ pub fn write_render(
 
 /// A render of the session's specimen now, from its test's default view (`section`: cut
 /// through the axis), 1024 pixels square or `size` (width, height), with the frame's caption
-/// or none (a picture that labels it itself).
+/// or none (a picture that labels it itself), with the acoustic-emission hypocentres (by time)
+/// or without.
 pub fn render_now(
     session: &Session,
     field: ColorField,
     section: bool,
     size: Option<(u32, u32)>,
     captioned: bool,
+    events: bool,
 ) -> image::RgbImage {
     let view = default_view(session.specimen.test());
     let frame = Frame::of(session);
@@ -459,6 +515,7 @@ pub fn render_now(
         // A run's own section says where it broke beside it (not the sequence's small ones).
         profile_strip: section && captioned,
         caption,
+        events: events.then_some(super::render::EventColors::ByTime),
         ..defaults
     };
     render(&frame, &opts)

@@ -15,6 +15,14 @@
 //!   MPa, with `curves/stress/reference/*`, the paper's values as horizontal lines),
 //!   `curves/strain/*` (axial, radial and volumetric strain) and `curves/counts/*` (broken
 //!   bonds in tension and shear, the BTS load in N): the stress–strain curve as scalar series;
+//! - `specimen/crack_discs`: `Mesh3D`, each broken bond a disc at its contact point, normal
+//!   along the bond, of the interface's radius (red tension, blue shear): the crack surfaces;
+//! - `specimen/ae_events`: `Points3D` at the acoustic-emission hypocentres so far, sized by
+//!   moment magnitude, coloured by source type (tensile red, shear blue, implosive green,
+//!   mixed amber), at every particle frame;
+//! - `ae/magnitude` (each event's moment magnitude at its own time, as points), `ae/rate`
+//!   (events since the previous sample), `ae/cumulative_energy_j` and `ae/b_value` (the last
+//!   150 events'), at every sample: the acoustic emission under the stress–strain curve;
 //! - `orientation/normal_stress_mpa` and `orientation/shear_stress_mpa`: `BarChart`s of the
 //!   bonds' mean interface stresses in nine 10° bins of inclination to the load (0–10° first,
 //!   80–90° last; the study of Fig. 11), at every particle frame;
@@ -34,6 +42,7 @@ use super::curves::curves;
 use super::frame::{FailureMode, Frame, outline};
 use super::render::{ColorField, field_colors, mode_color};
 use crate::input::Quantity;
+use crate::lab::ae::{AeEvent, stats};
 use crate::lab::{ORIENTATION_BINS, Rig, Sample, orientation_study};
 use crate::session::Session;
 use re_sdk::RecordingStream;
@@ -41,7 +50,7 @@ use re_sdk::blueprint::{
     BarChartView, Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical,
 };
 use re_sdk_types::archetypes::{
-    BarChart, LineStrips3D, Points3D, Scalars, SeriesLines, TextDocument,
+    BarChart, LineStrips3D, Mesh3D, Points3D, Scalars, SeriesLines, SeriesPoints, TextDocument,
 };
 use re_sdk_types::blueprint::components::PlayState;
 use re_sdk_types::components::{Color, Vector3D};
@@ -77,6 +86,9 @@ impl Default for RecordOptions {
     }
 }
 
+/// The events the recording's b-value is taken over.
+const B_EVENTS: usize = 150;
+
 /// The timeline that carries the axial strain.
 pub const STRAIN_TIMELINE: &str = "axial_strain_ppm";
 
@@ -96,6 +108,8 @@ pub struct Recorder {
     references: Vec<(&'static str, f64)>,
     radii_logged: bool,
     finished: bool,
+    /// Catalogue events logged so far.
+    events_logged: usize,
 }
 
 fn log_err(path: &Path, e: impl std::fmt::Display) -> RecordError {
@@ -140,11 +154,14 @@ impl Recorder {
                     TimeSeriesView::new("strain")
                         .with_origin("/curves/strain")
                         .into(),
+                    TimeSeriesView::new("acoustic emission")
+                        .with_origin("/ae")
+                        .into(),
                     BarChartView::new("bond stresses by inclination, 0-90° (Fig. 11)")
                         .with_origin("/orientation")
                         .into(),
                 ])
-                .with_row_shares(vec![2.0, 1.0, 1.0])
+                .with_row_shares(vec![2.0, 1.0, 1.0, 1.0])
                 .into(),
             ])
             .with_column_shares(vec![1.0, 1.2]),
@@ -186,6 +203,7 @@ impl Recorder {
             references,
             radii_logged: false,
             finished: false,
+            events_logged: 0,
         };
         r.log_static(session)?;
         Ok(r)
@@ -248,6 +266,23 @@ impl Recorder {
                 )
                 .map_err(e)?;
         }
+        if session.ae().is_some() {
+            self.rec
+                .log_static(
+                    "ae/magnitude",
+                    &SeriesPoints::new().with_names(["moment magnitude Mw"]),
+                )
+                .map_err(e)?;
+            for (path, name) in [
+                ("ae/rate", "events a sample"),
+                ("ae/cumulative_energy_j", "cumulative energy [J]"),
+                ("ae/b_value", "b-value, last 150 events"),
+            ] {
+                self.rec
+                    .log_static(path, &SeriesLines::new().with_names([name]))
+                    .map_err(e)?;
+            }
+        }
         for (name, _) in &self.references {
             self.rec
                 .log_static(
@@ -280,15 +315,55 @@ impl Recorder {
 
     fn log_samples(&mut self, session: &Session) -> Result<(), RecordError> {
         let samples = session.samples();
-        for s in &samples[self.samples_logged.min(samples.len())..] {
+        let events = session.ae().map(|t| t.closed_events()).unwrap_or(&[]);
+        let e = |x| log_err(&self.path, x);
+        let start = self.samples_logged.min(samples.len());
+        for (k, s) in samples.iter().enumerate().skip(start) {
             self.set_time(s.step, s.time_s, s.axial_strain);
             for (path, value) in &self.series {
                 self.rec
                     .log(path.as_str(), &Scalars::single(value(s)))
-                    .map_err(|e| log_err(&self.path, e))?;
+                    .map_err(e)?;
+            }
+            if session.ae().is_some() {
+                // The events that began since the previous sample, and the energy and b so far.
+                let previous = if k > 0 { samples[k - 1].step } else { 0 };
+                let so_far: Vec<&AeEvent> = events.iter().filter(|v| v.step <= s.step).collect();
+                let rate = so_far.iter().filter(|v| v.step > previous).count();
+                let energy: f64 = so_far.iter().map(|v| v.energy_j).sum();
+                self.rec
+                    .log("ae/rate", &Scalars::single(rate as f64))
+                    .map_err(e)?;
+                self.rec
+                    .log("ae/cumulative_energy_j", &Scalars::single(energy))
+                    .map_err(e)?;
+                let recent: Vec<f64> = so_far
+                    .iter()
+                    .rev()
+                    .take(B_EVENTS)
+                    .map(|v| v.moment_magnitude)
+                    .collect();
+                if let Some(b) = (recent.len() == B_EVENTS)
+                    .then(|| stats::b_value(&recent))
+                    .flatten()
+                {
+                    self.rec
+                        .log("ae/b_value", &Scalars::single(b.b))
+                        .map_err(e)?;
+                }
             }
         }
         self.samples_logged = samples.len();
+        // Each event's magnitude at its own time.
+        for v in &events[self.events_logged.min(events.len())..] {
+            if v.moment_magnitude.is_finite() {
+                self.set_time(v.step, v.time_s, v.strain);
+                self.rec
+                    .log("ae/magnitude", &Scalars::single(v.moment_magnitude))
+                    .map_err(e)?;
+            }
+        }
+        self.events_logged = events.len();
         Ok(())
     }
 
@@ -326,6 +401,29 @@ impl Recorder {
             )
             .with_component::<Vector3D>("displacement", frame.displacement.iter().copied());
         self.rec.log("specimen/particles", &fields).map_err(e)?;
+        self.log_cracks(&frame)?;
+        self.log_events(&frame)?;
+        self.log_platens(session, &frame)?;
+        self.log_orientation(session)?;
+        for (name, value) in &self.references {
+            self.rec
+                .log(
+                    format!("curves/stress/reference/{name}"),
+                    &Scalars::single(*value),
+                )
+                .map_err(e)?;
+        }
+        self.frames += 1;
+        let every = self.options.every.max(1);
+        self.next_frame_step = (frame.step / every + 1) * every;
+        self.last_frame_step = Some(frame.step);
+        Ok(())
+    }
+
+    /// The broken bonds as points at their contact points (with the pair and mode of each) and
+    /// as discs (the crack surfaces).
+    fn log_cracks(&self, frame: &Frame) -> Result<(), RecordError> {
+        let e = |x| log_err(&self.path, x);
         let marker = (0.4 * frame.radii.iter().copied().fold(f32::INFINITY, f32::min)).max(0.0);
         let crack = Points3D::new(frame.broken.iter().map(|b| b.point))
             .with_colors(frame.broken.iter().map(|b| {
@@ -356,6 +454,49 @@ impl Recorder {
                 )),
             );
         self.rec.log("specimen/broken_bonds", &pairs).map_err(e)?;
+        let (positions, colors, triangles) = crack_discs(frame);
+        self.rec
+            .log(
+                "specimen/crack_discs",
+                &Mesh3D::new(positions)
+                    .with_vertex_colors(colors)
+                    .with_triangle_indices(triangles),
+            )
+            .map_err(e)?;
+        Ok(())
+    }
+
+    /// The hypocentres so far, sized by magnitude, coloured by source type.
+    fn log_events(&self, frame: &Frame) -> Result<(), RecordError> {
+        let r_min = frame
+            .radii
+            .iter()
+            .copied()
+            .fold(f32::INFINITY, f32::min)
+            .max(0.0);
+        let (lo, hi) = frame
+            .events
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), v| {
+                (a.min(v.magnitude), b.max(v.magnitude))
+            });
+        let span = (hi - lo).max(1e-6);
+        let points = Points3D::new(frame.events.iter().map(|v| v.point))
+            .with_radii(
+                frame
+                    .events
+                    .iter()
+                    .map(|v| r_min * (0.6 + 2.4 * (v.magnitude - lo) / span)),
+            )
+            .with_colors(frame.events.iter().map(|v| rgb(v.source.color())));
+        self.rec
+            .log("specimen/ae_events", &points)
+            .map_err(|x| log_err(&self.path, x))
+    }
+
+    /// The platens as squares in their planes.
+    fn log_platens(&self, session: &Session, frame: &Frame) -> Result<(), RecordError> {
+        let e = |x| log_err(&self.path, x);
         let half = 1.2 * session.specimen.envelope.radius;
         let squares: Vec<Vec<[f32; 3]>> = frame
             .platens
@@ -377,8 +518,13 @@ impl Recorder {
                     .with_radii([(0.004 * session.specimen.envelope.height) as f32]),
             )
             .map_err(e)?;
-        // The bond orientation study (Fig. 11): one bar per 10° of inclination to the load,
-        // from 0–10° (across it) to 80–90° (along it).
+        Ok(())
+    }
+
+    /// The bond orientation study (Fig. 11): one bar per 10° of inclination to the load, from
+    /// 0–10° (across it) to 80–90° (along it).
+    fn log_orientation(&self, session: &Session) -> Result<(), RecordError> {
+        let e = |x| log_err(&self.path, x);
         let bins = orientation_study(session.world(), session.rig().axis(), ORIENTATION_BINS);
         let normal: Vec<f64> = bins.iter().map(|b| b.normal_stress_mpa).collect();
         let shear: Vec<f64> = bins.iter().map(|b| b.shear_stress_mpa).collect();
@@ -394,18 +540,6 @@ impl Recorder {
                 &BarChart::new(shear.as_slice()).with_color(Color::from_rgb(80, 130, 230)),
             )
             .map_err(e)?;
-        for (name, value) in &self.references {
-            self.rec
-                .log(
-                    format!("curves/stress/reference/{name}"),
-                    &Scalars::single(*value),
-                )
-                .map_err(e)?;
-        }
-        self.frames += 1;
-        let every = self.options.every.max(1);
-        self.next_frame_step = (frame.step / every + 1) * every;
-        self.last_frame_step = Some(frame.step);
         Ok(())
     }
 
@@ -437,6 +571,40 @@ impl Recorder {
         self.finished = true;
         Ok(())
     }
+}
+
+/// Sides of a crack disc.
+const DISC_SIDES: u32 = 12;
+
+/// Each broken bond of `frame` as a disc at its contact point, normal along the bond, of the
+/// interface's radius min(r_i, r_j) (§4.1): vertices, their colours (the mode's) and
+/// triangles (a fan a disc).
+fn crack_discs(frame: &Frame) -> (Vec<[f32; 3]>, Vec<Color>, Vec<[u32; 3]>) {
+    let (mut pos, mut colors, mut tris) = (Vec::new(), Vec::new(), Vec::new());
+    for b in &frame.broken {
+        let [i, j] = b.pair.map(|k| k as usize);
+        let (xi, xj) = (frame.positions[i], frame.positions[j]);
+        let n = glam::Vec3::from(xj) - glam::Vec3::from(xi);
+        let Some(n) = n.try_normalize() else { continue };
+        let (u, v) = n.any_orthonormal_pair();
+        let rc = frame.radii[i].min(frame.radii[j]);
+        let c = glam::Vec3::from(b.point);
+        let [r, g, bl] = mode_color(b.mode);
+        let first = pos.len() as u32;
+        pos.push(c.to_array());
+        for q in 0..DISC_SIDES {
+            let a = std::f32::consts::TAU * q as f32 / DISC_SIDES as f32;
+            pos.push((c + rc * (a.cos() * u + a.sin() * v)).to_array());
+        }
+        colors.extend(std::iter::repeat_n(
+            Color::from_rgb(r, g, bl),
+            DISC_SIDES as usize + 1,
+        ));
+        for q in 0..DISC_SIDES {
+            tris.push([first, first + 1 + q, first + 1 + (q + 1) % DISC_SIDES]);
+        }
+    }
+    (pos, colors, tris)
 }
 
 impl Drop for Recorder {

@@ -17,6 +17,9 @@ pub struct SweepPanel {
     pub peak_stress_mpa: f64,
     /// The summary's `damage_localisation`.
     pub localisation: Option<f64>,
+    /// The acoustic emission's b-value and its largest event's share of the energy.
+    pub b_value: Option<f64>,
+    pub largest_event_share: Option<f64>,
 }
 
 /// One picture of a row: its label (large) and a line under it (small).
@@ -74,47 +77,55 @@ pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage
         })
         .collect();
     let row = image_row(title, &cells, 1000);
-    let (width, plot_h) = (row.width(), 380);
-    let mut img = RgbImage::from_pixel(width, row.height() + plot_h, Rgb([255, 255, 255]));
+    let (width, plot_h) = (row.width(), 320);
+    let mut img = RgbImage::from_pixel(width, row.height() + 2 * plot_h, Rgb([255, 255, 255]));
     image::imageops::overlay(&mut img, &row, 0, 0);
-    let half = width / 2;
-    let strength = [Series {
-        label: "peak axial stress",
+    let line = |label: &'static str, color, value: fn(&SweepPanel) -> Option<f64>| Series {
+        label,
         points: panels
             .iter()
-            .map(|p| (p.confinement, p.peak_stress_mpa))
+            .filter_map(|p| value(p).map(|v| (p.confinement, v)))
             .collect(),
-        color: [0.12, 0.35, 0.75],
-    }];
-    let local = [Series {
-        label: "broken bonds there (33 % = spread evenly)",
-        points: panels
-            .iter()
-            .filter_map(|p| p.localisation.map(|v| (p.confinement, 100.0 * v)))
-            .collect(),
-        color: [0.80, 0.25, 0.15],
-    }];
+        color,
+    };
     let x_label = format!("confinement [{unit}]");
-    let left = plot(
-        half,
-        plot_h,
-        "strength",
-        &x_label,
-        "peak axial stress [MPa]",
-        &strength,
-        &[],
-    );
-    let right = plot(
-        width - half,
-        plot_h,
-        "densest third of the height",
-        &x_label,
-        "share of broken bonds [%]",
-        &local,
-        &[],
-    );
-    let y = row.height() as i64;
-    image::imageops::overlay(&mut img, &left, 0, y);
-    image::imageops::overlay(&mut img, &right, half as i64, y);
+    let charts = [
+        (
+            "strength",
+            "peak axial stress [MPa]",
+            line("peak axial stress", [0.12, 0.35, 0.75], |p| {
+                Some(p.peak_stress_mpa)
+            }),
+        ),
+        (
+            "densest third of the height",
+            "share of broken bonds [%]",
+            line(
+                "broken bonds there (33 % = spread evenly)",
+                [0.80, 0.25, 0.15],
+                |p| p.localisation.map(|v| 100.0 * v),
+            ),
+        ),
+        (
+            "acoustic emission: b-value",
+            "b (Aki, moment magnitudes)",
+            line("b-value", [0.15, 0.5, 0.25], |p| p.b_value),
+        ),
+        (
+            "acoustic emission: the largest event",
+            "share of the energy [%]",
+            line("largest event's share", [0.6, 0.3, 0.7], |p| {
+                p.largest_event_share.map(|v| 100.0 * v)
+            }),
+        ),
+    ];
+    let half = width / 2;
+    for (k, (title, y_label, series)) in charts.into_iter().enumerate() {
+        let (col, r) = ((k % 2) as u32, (k / 2) as u32);
+        let w = if col == 0 { half } else { width - half };
+        let chart = plot(w, plot_h, title, &x_label, y_label, &[series], &[]);
+        let y = (row.height() + r * plot_h) as i64;
+        image::imageops::overlay(&mut img, &chart, (col * half) as i64, y);
+    }
     img
 }

@@ -2,16 +2,23 @@
 //! them, written by demlab's own small writer (no C library: the format is documented XML with
 //! raw little-endian arrays appended; it is tested against VTK's own reader).
 //!
-//! Each frame writes four files, the four parts of one time step of the collections:
+//! Each frame writes six files, the six parts of one time step of the collections:
 //! - `<name>_spheres_<step>.vtp`: a vertex per sphere with `radius`, `damage` (mean over its
 //!   bonds, broken ones 1), `displacement` and `velocity` (vectors), `axial_stress_mpa`
-//!   (Love–Weber average of its bond forces), `broken_bonds` (count) and `id`;
+//!   (Love–Weber average of its bond forces), `broken_bonds` (count), `fragment` (the piece the
+//!   intact bonds hold it in, 0 the largest) and `id`;
 //! - `<name>_bonds_<step>.vtp`: a line between the centres of each bond with `state`
 //!   (0 intact, 1 damaged, 2 broken in tension, 3 broken in shear), `damage_normal`,
 //!   `damage_shear`, `normal_force_n` (+ tension), `shear_force_n` and `plastic_compaction`;
 //! - `<name>_cracks_<step>.vtp`: a vertex per broken bond at its contact point with `mode`
 //!   (1 tension, 2 shear), `normal` (unit vector between the centres), `size` ((r_i + r_j)/2)
 //!   and `step` (of breaking): the crack pattern of Figs. 17 and 21 as a layer;
+//! - `<name>_crack_discs_<step>.vtp`: each broken bond as a disc (a 12-sided polygon) at its
+//!   contact point, normal along the bond, of the interface's radius r_c = min(r_i, r_j) (§4.1;
+//!   PFC's crack discs), with `mode`, `step` and `radius` per disc: the crack surfaces;
+//! - `<name>_events_<step>.vtp`: a vertex per acoustic-emission event at its hypocentre with
+//!   `moment_magnitude`, `magnitude`, `energy_j`, `cracks`, `source_type` (0 tensile, 1 shear,
+//!   2 implosive, 3 mixed), `time_s` and `step`;
 //! - `<name>_walls_<step>.vtp`: the platens as squares and the specimen's outline as lines.
 //!
 //! Every file carries `TimeValue`, `step`, `axial_strain` and `stress_mpa` as field data.
@@ -241,8 +248,15 @@ impl PolyData {
     }
 }
 
-/// The four layers of a frame.
-const LAYERS: [&str; 4] = ["spheres", "bonds", "cracks", "walls"];
+/// The layers of a frame.
+const LAYERS: [&str; 6] = [
+    "spheres",
+    "bonds",
+    "cracks",
+    "crack_discs",
+    "events",
+    "walls",
+];
 
 /// The frames of a run written so far, for the collections.
 struct Entry {
@@ -320,6 +334,8 @@ impl VtkSeries {
             spheres(session),
             bonds(session),
             cracks(session),
+            crack_discs(session),
+            events(session),
             walls(session),
         ];
         for (layer, mut data) in LAYERS.iter().zip(layers) {
@@ -386,6 +402,10 @@ fn spheres(session: &Session) -> PolyData {
                     .map(|s| (s * 1e-6) as f32),
             ),
             Array::i64s("broken_bonds", broken),
+            Array::i64s(
+                "fragment",
+                session.fragments().of_sphere.iter().map(|&k| k as i64),
+            ),
             Array::i64s("id", 0..n as i64),
         ],
         ..PolyData::default()
@@ -434,33 +454,116 @@ fn bonds(session: &Session) -> PolyData {
     }
 }
 
-fn cracks(session: &Session) -> PolyData {
+/// A broken bond as the crack layers draw it.
+struct Broken {
+    /// 1 tension, 2 shear.
+    mode: u8,
+    /// Its contact point [m].
+    contact: DVec3,
+    /// From its first sphere's centre to its second's [m].
+    branch: DVec3,
+    radii: (f64, f64),
+    step: u32,
+}
+
+/// The broken bonds of the session's world, in bond order.
+fn broken(session: &Session) -> Vec<Broken> {
     let w = session.world();
     let (p, b) = (w.particles(), w.bonds());
+    b.state
+        .iter()
+        .enumerate()
+        .filter_map(|(k, s)| {
+            let mode = match s.status {
+                BondStatus::Intact => return None,
+                BondStatus::BrokenTension => 1,
+                BondStatus::BrokenShear => 2,
+            };
+            let [i, j] = b.pairs[k].map(|x| x as usize);
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let branch = p.pos[j] - p.pos[i];
+            Some(Broken {
+                mode,
+                contact: p.pos[i] + branch * (ri / (ri + rj)),
+                branch,
+                radii: (ri, rj),
+                step: s.broken_step,
+            })
+        })
+        .collect()
+}
+
+fn cracks(session: &Session) -> PolyData {
     let mut d = PolyData::default();
     let (mut mode, mut normal, mut size, mut step) = (vec![], vec![], vec![], vec![]);
-    for (k, s) in b.state.iter().enumerate() {
-        let m = match s.status {
-            BondStatus::Intact => continue,
-            BondStatus::BrokenTension => 1,
-            BondStatus::BrokenShear => 2,
-        };
-        let [i, j] = b.pairs[k];
-        let (i, j) = (i as usize, j as usize);
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        let branch = p.pos[j] - p.pos[i];
+    for c in broken(session) {
         d.verts.push([d.points.len()]);
-        d.points.push(p.pos[i] + branch * (ri / (ri + rj)));
-        mode.push(m);
-        normal.push(branch.normalize_or_zero());
-        size.push(0.5 * (ri + rj));
-        step.push(s.broken_step as i64);
+        d.points.push(c.contact);
+        mode.push(c.mode);
+        normal.push(c.branch.normalize_or_zero());
+        size.push(0.5 * (c.radii.0 + c.radii.1));
+        step.push(c.step as i64);
     }
     d.point_data = vec![
         Array::u8s("mode", mode),
         Array::vectors("normal", normal),
         Array::f64s("size", 1, size),
         Array::i64s("step", step),
+    ];
+    d
+}
+
+/// Sides of a crack disc.
+const DISC_SIDES: usize = 12;
+
+fn crack_discs(session: &Session) -> PolyData {
+    let mut d = PolyData::default();
+    let (mut mode, mut step, mut radius) = (vec![], vec![], vec![]);
+    for c in broken(session) {
+        let (u, v) = c.branch.normalize_or_zero().any_orthonormal_pair();
+        let rc = c.radii.0.min(c.radii.1);
+        let first = d.points.len();
+        for q in 0..DISC_SIDES {
+            let a = std::f64::consts::TAU * q as f64 / DISC_SIDES as f64;
+            d.points.push(c.contact + rc * (a.cos() * u + a.sin() * v));
+        }
+        d.polys.push(first..first + DISC_SIDES);
+        mode.push(c.mode);
+        step.push(c.step as i64);
+        radius.push(rc);
+    }
+    d.cell_data = vec![
+        Array::u8s("mode", mode),
+        Array::i64s("step", step),
+        Array::f64s("radius", 1, radius),
+    ];
+    d
+}
+
+fn events(session: &Session) -> PolyData {
+    let events = session.ae_events();
+    let mut d = PolyData::default();
+    for (k, e) in events.iter().enumerate() {
+        d.verts.push([k]);
+        d.points.push(e.position);
+    }
+    let f = |g: fn(&crate::lab::ae::AeEvent) -> f64| events.iter().map(g).collect::<Vec<_>>();
+    d.point_data = vec![
+        Array::f64s("moment_magnitude", 1, f(|e| e.moment_magnitude)),
+        Array::f64s("magnitude", 1, f(|e| e.magnitude)),
+        Array::f64s("energy_j", 1, f(|e| e.energy_j)),
+        Array::i64s("cracks", events.iter().map(|e| i64::from(e.cracks))),
+        Array::u8s(
+            "source_type",
+            events.iter().map(|e| {
+                crate::lab::ae::SourceType::ALL
+                    .iter()
+                    .position(|t| *t == e.source_type)
+                    .unwrap_or(0) as u8
+            }),
+        ),
+        Array::f64s("time_s", 1, f(|e| e.time_s)),
+        Array::i64s("step", events.iter().map(|e| e.step as i64)),
     ];
     d
 }

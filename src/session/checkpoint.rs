@@ -17,8 +17,9 @@ use std::path::Path;
 /// The version of the layout and of the state it holds; another is refused. 2: the platen
 /// springs are kept per chunk for the spheres in touch only (1 held one per sphere); 3: the
 /// law holds the post-failure shear reading; 4: the compression rig holds its lateral-strain
-/// servo.
-pub const FORMAT_VERSION: u32 = 4;
+/// servo; 5: the loading programme says whether it ends at the break, and the session holds
+/// its acoustic emission.
+pub const FORMAT_VERSION: u32 = 5;
 const MAGIC: &[u8; 8] = b"DEMLABCK";
 const HEADER: usize = 8 + 4 + 8 + 4;
 

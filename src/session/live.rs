@@ -63,6 +63,8 @@ pub struct Snapshot {
     pub setup: String,
     /// Interface stresses of the bonds by inclination to the loading axis now (Fig. 11).
     pub orientation: Vec<OrientationBin>,
+    /// The acoustic-emission catalogue so far.
+    pub ae_events: Vec<crate::lab::ae::AeEvent>,
 }
 
 impl Snapshot {
@@ -75,6 +77,7 @@ impl Snapshot {
             recording: None,
             notice: None,
             setup: session.setup_line(),
+            ae_events: session.ae_events(),
         }
     }
 

@@ -13,7 +13,7 @@ pub mod live;
 pub use alpha::Calibration;
 
 use crate::input::{AlphaMode, Specimen, SpecimenError};
-use crate::lab::{AnyRig, OrientationBin, Rig, Sample, Summary, orientation_study, rigs};
+use crate::lab::{AnyRig, OrientationBin, Rig, Sample, Summary, ae, orientation_study, rigs};
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
 use crate::solver::{Instability, Particles, World};
 use checkpoint::Checkpoint;
@@ -143,6 +143,8 @@ pub struct SessionState {
     orientation_bins: Option<usize>,
     /// (test stress, sample, study) at every sample that raised the peak.
     orientation: Vec<(f64, Sample, Vec<OrientationBin>)>,
+    /// The acoustic emission (`None` when the file turns it off).
+    ae: Option<ae::Tracker>,
 }
 
 impl SessionState {
@@ -172,6 +174,8 @@ pub struct Session {
     max_strain: Option<f64>,
     /// Of the run's time, in the rig (drive and measure) [s].
     rig_seconds: f64,
+    /// Of the run's time, in the acoustic emission's tracking [s].
+    ae_seconds: f64,
 }
 
 impl Session {
@@ -218,6 +222,11 @@ impl Session {
         let particles = Particles::new(packing.pos, packing.radius, packing.skin, specimen.density);
         let mut world = World::new(particles, specimen.law, settings);
         let rig = rigs::build(&specimen, &mut world);
+        let ae = specimen
+            .file
+            .acoustic_emission
+            .enabled
+            .then(|| ae::Tracker::new(ae_windows(&specimen, &world)));
         report("ready", 1.0);
         Ok(Session {
             specimen,
@@ -236,10 +245,12 @@ impl Session {
                 stopped: None,
                 orientation_bins: options.orientation_bins,
                 orientation: Vec::new(),
+                ae,
             },
             max_steps: options.max_steps,
             max_strain: options.max_strain,
             rig_seconds: 0.0,
+            ae_seconds: 0.0,
         })
     }
 
@@ -335,6 +346,7 @@ impl Session {
             max_steps: options.max_steps,
             max_strain: options.max_strain,
             rig_seconds: 0.0,
+            ae_seconds: 0.0,
         }
     }
 
@@ -394,6 +406,11 @@ impl Session {
                 result = Err(e);
                 break;
             }
+            if let Some(ae) = self.state.ae.as_mut() {
+                let t = Instant::now();
+                ae.after_step(&mut self.state.world);
+                self.ae_seconds += t.elapsed().as_secs_f64();
+            }
             let step = self.state.world.step_count();
             if step.is_multiple_of(self.state.sample_every) || self.state.rig.finished() {
                 let t = Instant::now();
@@ -420,6 +437,10 @@ impl Session {
     fn take_sample(&mut self) {
         let s = self.state.rig.measure(&self.state.world);
         self.state.samples.push(s);
+        if let Some(ae) = self.state.ae.as_mut() {
+            let profile = self.state.rig.profile();
+            ae.on_sample(s.step, profile.strain_of(&s), profile.stress_mpa(&s));
+        }
         if let Some(bins) = self.state.orientation_bins {
             let stress = self.state.rig.profile().stress_mpa(&s);
             if self.state.orientation.last().is_none_or(|o| stress > o.0) {
@@ -437,6 +458,29 @@ impl Session {
     /// Time in the rig (driving the walls, measuring, sampling) since the session began [s].
     pub fn rig_seconds(&self) -> f64 {
         self.rig_seconds
+    }
+
+    /// Time in the acoustic emission's tracking since the session began [s].
+    pub fn ae_seconds(&self) -> f64 {
+        self.ae_seconds
+    }
+
+    /// The acoustic-emission catalogue so far, in the order the events began (empty when the
+    /// file turns AE off).
+    pub fn ae_events(&self) -> Vec<ae::AeEvent> {
+        self.state.ae.as_ref().map_or_else(Vec::new, |t| t.events())
+    }
+
+    /// The acoustic emission's tracker (its windows, its counts), if the run records it.
+    pub fn ae(&self) -> Option<&ae::Tracker> {
+        self.state.ae.as_ref()
+    }
+
+    /// The fragments the intact bonds hold together now.
+    pub fn fragments(&self) -> crate::lab::fragments::Fragments {
+        let w = &self.state.world;
+        let b = w.bonds();
+        crate::lab::fragments::fragments(w.masses(), &b.pairs, |k| b.state[k].status)
     }
 
     /// Stop the run here (a limit of the caller, an interruption).
@@ -517,6 +561,21 @@ impl Session {
             summary.damage_band_dilation = band.band_dilation;
             summary.damage_core_share_by_tenth = Some(band.core_share_by_tenth.to_vec());
         }
+        // How it cracked: the acoustic emission's statistics and the fragments.
+        if let Some(t) = &self.state.ae {
+            summary.acoustic_emission = Some(ae::summarise(
+                &t.events(),
+                t.cracks(),
+                &self.state.samples,
+                self.state.rig.profile(),
+                peak.stress_mpa,
+                kind.profile().axial && kind.takes_confinement(),
+                !self.specimen.file.loading.cycles.is_empty(),
+            ));
+        }
+        let fragments = self.fragments();
+        summary.fragments = Some(fragments.count());
+        summary.largest_fragment_share = fragments.largest_share();
         // The test's own figures: a secant modulus, a plateau.
         self.state.rig.summarise(
             &self.state.world,
@@ -541,6 +600,21 @@ impl Session {
             w.dt()
         )
     }
+}
+
+/// The acoustic emission's windows of `spec` on `world`: the file's λ in mean diameters of the
+/// packing, and the time a P wave of E0, ν and ρ needs to cross it.
+fn ae_windows(spec: &Specimen, world: &World) -> ae::Windows {
+    let r = world.radii();
+    let mean_diameter = 2.0 * r.iter().sum::<f64>() / r.len().max(1) as f64;
+    let a = &spec.file.acoustic_emission;
+    ae::Windows::of(
+        a.space_window_diameters,
+        a.time_window_crossings,
+        mean_diameter,
+        ae::p_wave_speed(spec.law.young_modulus, spec.law.poisson_ratio, spec.density),
+        world.dt(),
+    )
 }
 
 /// Bytes a sphere takes while a session packs, bonds and steps (measured: the packer's

@@ -25,6 +25,84 @@ pub struct Bonds {
     pub force: Vec<DVec3>,
     /// `d/(r_i + r_j)·n × F`: the torque on i is r_i times this, on j r_j times this.
     pub(crate) torque_unit: Vec<DVec3>,
+    /// The bonds that broke in the last evaluation (scratch, not state).
+    #[serde(skip)]
+    pub(crate) breaks: BreakLog,
+}
+
+/// The bonds that broke in an evaluation, written by whichever thread breaks one (a rare
+/// event: only the scalar law breaks bonds) into a fixed buffer, read sorted after the pass
+/// ([`BreakLog::drain_sorted`]), so its order is the bonds' and not the threads'. When more
+/// bonds break in one step than it holds, it says so and the reader scans the states.
+#[derive(Default)]
+pub(crate) struct BreakLog {
+    slots: Vec<std::sync::atomic::AtomicU32>,
+    len: std::sync::atomic::AtomicUsize,
+}
+
+impl BreakLog {
+    /// A log of `capacity` breaks a step.
+    fn with_capacity(capacity: usize) -> BreakLog {
+        BreakLog {
+            slots: (0..capacity)
+                .map(|_| std::sync::atomic::AtomicU32::new(0))
+                .collect(),
+            len: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
+
+    #[inline]
+    fn push(&self, bond: usize) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let k = self.len.fetch_add(1, Relaxed);
+        if let Some(slot) = self.slots.get(k) {
+            slot.store(bond as u32, Relaxed);
+        }
+    }
+
+    /// The bonds logged since the last call, sorted, into `out` (cleared first); `false` if
+    /// more broke than the log holds (then `out` is incomplete).
+    pub(crate) fn drain_sorted(&mut self, out: &mut Vec<u32>) -> bool {
+        let len = std::mem::take(self.len.get_mut());
+        out.clear();
+        out.extend(
+            self.slots
+                .iter()
+                .take(len)
+                .map(|s| s.load(std::sync::atomic::Ordering::Relaxed)),
+        );
+        out.sort_unstable();
+        len <= self.slots.len()
+    }
+
+    /// Whether anything was logged since the last drain.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.len.load(std::sync::atomic::Ordering::Relaxed) == 0
+    }
+
+    /// Forget what was logged (a step whose breaks nobody reads).
+    pub(crate) fn clear(&mut self) {
+        *self.len.get_mut() = 0;
+    }
+}
+
+impl Clone for BreakLog {
+    /// An empty log of the same capacity: a log is scratch, never state.
+    fn clone(&self) -> BreakLog {
+        BreakLog::with_capacity(self.slots.len())
+    }
+}
+
+impl std::fmt::Debug for BreakLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "BreakLog({} slots)", self.slots.len())
+    }
+}
+
+/// Breaks a step the log holds: a few thousand, or a fiftieth of the bonds (a snap through a
+/// whole section breaks some thousands within a few steps).
+fn break_log_capacity(bonds: usize) -> usize {
+    (bonds / 50).max(4096)
 }
 
 impl Bonds {
@@ -39,6 +117,14 @@ impl Bonds {
             state: vec![BondState::default(); nb],
             force: vec![DVec3::ZERO; nb],
             torque_unit: vec![DVec3::ZERO; nb],
+            breaks: BreakLog::with_capacity(break_log_capacity(nb)),
+        }
+    }
+
+    /// A log for bonds read back from a checkpoint, which saves none (scratch).
+    pub(crate) fn ensure_break_log(&mut self) {
+        if self.breaks.slots.is_empty() {
+            self.breaks = BreakLog::with_capacity(break_log_capacity(self.len()));
         }
     }
 
@@ -117,11 +203,15 @@ impl Bonds {
             state,
             force,
             torque_unit: tq,
+            breaks,
         } = self;
         let young = *young_modulus;
+        let breaks = &*breaks;
         let scalar = |b: usize, s: &mut BondState, f: &mut DVec3, t: &mut DVec3| {
             let g = constants[b].geom(young);
-            scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &g, s, f, t);
+            if scalar_bond(p, law, shear_ratio, dt, step, pairs[b], &g, s, f, t) {
+                breaks.push(b);
+            }
         };
         debug_assert!(kernel.available());
         #[cfg(target_arch = "x86_64")]
@@ -232,7 +322,7 @@ const BOND_CHUNK: usize = 512;
 const PREFETCH_BONDS: usize = 32;
 
 /// One bond's step by the scalar law: its pair's motion, the stored spring turned onto the
-/// new contact plane, the law, the force and torque unit.
+/// new contact plane, the law, the force and torque unit. Returns whether the bond broke.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn scalar_bond(
@@ -246,7 +336,7 @@ fn scalar_bond(
     s: &mut BondState,
     f: &mut DVec3,
     t: &mut DVec3,
-) {
+) -> bool {
     let [i, j] = pair;
     let m = pair_motion(p, i as usize, j as usize, dt);
     let mut st = *s;
@@ -257,13 +347,15 @@ fn scalar_bond(
         shear_increment: m.shear_increment,
     };
     let (out, mut next) = bond_law_with_shear_ratio(law, shear_ratio, g, &st, &kin);
-    if next.status != st.status {
+    let broke = next.status != st.status;
+    if broke {
         next.broken_step = step;
     }
     *s = next;
     let total = out.normal_total() * m.n + out.shear;
     *f = total;
     *t = torque_unit(&m, total);
+    broke
 }
 
 /// CSR adjacency of a sorted pair list: for each particle its pair indices in pair order (which

@@ -11,8 +11,10 @@
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
 mod distributed;
+mod probe;
 
 pub use distributed::Traffic;
+pub use probe::BondProbe;
 
 use super::bonds::{Adjacency, Bonds};
 use super::boundary::{
@@ -108,6 +110,9 @@ pub struct World {
     /// another, in order (no state; kept per chunk with their capacity).
     #[serde(skip)]
     tapes: Vec<Vec<distributed::Term>>,
+    /// Scratch of the bond probes between steps ([`World::probe_step`]).
+    #[serde(skip)]
+    probe_scratch: probe::ProbeScratch,
 }
 
 impl World {
@@ -163,6 +168,7 @@ impl World {
             r_min: if r_min.is_finite() { r_min } else { 0.0 },
             partition: None,
             tapes: Vec::new(),
+            probe_scratch: Default::default(),
             particles,
         };
         world.refresh_contacts();
@@ -173,6 +179,32 @@ impl World {
     pub fn particles(&self) -> &Particles {
         self.check_whole("spheres");
         &self.particles
+    }
+
+    /// The spheres' positions at the start of the run [m]: fixed, so the same on every rank of
+    /// a distributed run at any time (no [`World::synchronise`] needed).
+    pub fn initial_positions(&self) -> &[DVec3] {
+        &self.particles.initial_pos
+    }
+
+    /// The spheres' radii [m] (fixed: any rank, any time).
+    pub fn radii(&self) -> &[f64] {
+        &self.particles.radius
+    }
+
+    /// The spheres' masses [kg] (fixed: any rank, any time).
+    pub fn masses(&self) -> &[f64] {
+        &self.particles.mass
+    }
+
+    /// The bonds' pairs (fixed at creation: any rank, any time).
+    pub fn bond_pairs(&self) -> &[[u32; 2]] {
+        &self.bonds.pairs
+    }
+
+    /// Bond `b`'s constants (fixed at creation: any rank, any time).
+    pub fn bond_geom(&self, b: usize) -> crate::model::BondGeom {
+        self.bonds.geom(b)
     }
 
     /// The particle state, to set initial conditions or a prescribed motion between steps.
@@ -314,6 +346,9 @@ impl World {
 
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
+        // The breaks of this pass only (a reader takes them after the step).
+        self.bonds.ensure_break_log();
+        self.bonds.breaks.clear();
         let kernel = self.bond_kernel();
         let all = 0..self.bonds.len();
         let (range, extras) = self

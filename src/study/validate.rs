@@ -24,6 +24,10 @@ pub const PAPER_TESTS: &[&str] = &[
     "shale-bts",
 ];
 
+/// demlab's own tests beside the paper's (not in the paper: no experiment or paper DEM value to
+/// compare with), run after them and marked so in the table.
+pub const DEMLAB_TESTS: &[&str] = &["cement-direct-tension", "concrete-direct-tension"];
+
 /// Sphere count of `--quick` runs.
 pub const QUICK_SPHERES: usize = 2000;
 
@@ -68,6 +72,9 @@ impl SphereCounts {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Row {
     pub specimen: String,
+    /// Whether the test is one of the paper's ([`PAPER_TESTS`]) or demlab's own
+    /// ([`DEMLAB_TESTS`]).
+    pub paper_test: bool,
     pub quantity: String,
     pub experiment: Option<f64>,
     pub paper_dem: Option<f64>,
@@ -156,6 +163,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
         let demlab = measured(quantity);
         Row {
             specimen: summary.specimen.clone(),
+            paper_test: PAPER_TESTS.contains(&summary.specimen.as_str()),
             quantity: quantity.key().to_string(),
             experiment,
             paper_dem,
@@ -222,8 +230,8 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
         .collect()
 }
 
-/// Validate every paper test found in `dir` (those containing `only`, if given; the tests
-/// whose file the folder lacks are skipped) on `seeds`
+/// Validate every paper test found in `dir`, then demlab's own ([`DEMLAB_TESTS`]) (those
+/// containing `only`, if given; the tests whose file the folder lacks are skipped) on `seeds`
 /// packings each (the file's seed and the next ones), calling `on_row` for each row as it
 /// completes.
 pub fn validate(
@@ -239,6 +247,7 @@ pub fn validate(
     let mut tests = Vec::new();
     for name in PAPER_TESTS
         .iter()
+        .chain(DEMLAB_TESTS)
         .filter(|n| only.is_none_or(|o| n.contains(o)))
     {
         let path = dir.join(format!("{name}.toml"));
@@ -301,8 +310,13 @@ fn demlab_cell(r: &Row) -> String {
 /// A Markdown row of the validation table.
 pub fn table_row(r: &Row) -> String {
     format!(
-        "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.2} | {} | {:.0} s |",
+        "| {}{} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.2} | {} | {:.0} s |",
         r.specimen,
+        if r.paper_test {
+            ""
+        } else {
+            " (demlab's own test, not the paper's)"
+        },
         r.quantity,
         opt(r.experiment, 2),
         opt(r.paper_dem, 2),

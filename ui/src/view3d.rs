@@ -2,7 +2,7 @@
 //! and a section plane. Rendering happens only when the frame or the camera changed.
 
 use demlab::output::frame::Frame;
-use demlab::output::render::{ColorField, RenderOptions, Section, View, render};
+use demlab::output::render::{ColorField, EventColors, RenderOptions, Section, View, render};
 use demlab::session::live::Snapshot;
 use eframe::egui;
 use glam::DVec3;
@@ -20,6 +20,8 @@ pub struct ViewSettings {
     pub pan: [f64; 2],
     pub field: ColorField,
     pub show_broken: bool,
+    /// Mark the acoustic-emission hypocentres, coloured by when they broke.
+    pub show_events: bool,
     pub show_platens: bool,
     /// Cut the specimen by a plane through its axis, facing the camera (Fig. 18).
     pub section: bool,
@@ -39,6 +41,7 @@ impl Default for ViewSettings {
             pan: [0.0, 0.0],
             field: ColorField::Damage,
             show_broken: true,
+            show_events: true,
             show_platens: true,
             section: false,
             section_offset: 0.0,
@@ -90,6 +93,7 @@ impl ViewSettings {
             show_platens: self.show_platens,
             // Where it broke, beside a front view of a broken cylinder.
             profile_strip: self.annotate,
+            events: self.show_events.then_some(EventColors::ByTime),
             caption: if self.annotate {
                 frame.caption.clone()
             } else {

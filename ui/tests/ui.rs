@@ -215,8 +215,10 @@ fn a_direct_tension_test_runs_in_the_window_through_its_profile() {
         last.axial_stress_mpa < 0.0 && last.axial_strain < 0.0,
         "{last:?}"
     );
-    // It takes no confinement: the sweep says so.
+    // It takes no confinement: the sweep is not offered, and refuses if started anyway.
+    assert!(h.query_by_label("Run sweep").is_none());
+    h.get_by_label_contains("takes no confinement: open a UCS");
     h.state_mut().start_sweep();
     h.step();
-    h.get_by_label_contains("takes no confinement");
+    h.get_by_label_contains("it takes no confinement; open a UCS");
 }

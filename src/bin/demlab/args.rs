@@ -260,11 +260,16 @@ pub struct CommonRun {
     /// α of Eq. 21 instead of the file's: a number, "from-packing" (Eq. 22) or "calibrate-elastic".
     #[arg(long, value_parser = demlab::session::parse_alpha)]
     pub alpha: Option<demlab::input::AlphaMode>,
-    /// Write renders and the stress–strain plot as PNG into this folder.
+    /// Write renders and the stress–strain plot as PNG into this folder (the outside, the
+    /// section and the curve at the end; without it a run writes the section and the curve
+    /// beside its CSV, in demlab-out/).
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Write no pictures (a run writes its curve and section unless told so).
+    #[arg(long, conflicts_with = "png")]
+    pub no_png: bool,
     /// Also render a frame every K steps (with --png).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, requires = "png", value_parser = clap::value_parser!(u64).range(1..))]
     pub png_every: Option<u64>,
     /// With --png: sections at these axial strains [%], rising and comma-separated, side by
     /// side in <name>_sequence.png (Fig. 18: 1.28,1.55,1.80,2.0).
@@ -294,6 +299,14 @@ pub struct CommonRun {
     /// tension, broken, yielded) and the lateral-to-axial stress ratio, as CSV over the run.
     #[arg(long)]
     pub census: Option<PathBuf>,
+    /// Write the acoustic-emission catalogue as CSV at the end: one row an event (time,
+    /// strain, stress, hypocentre, cracks, energy, magnitudes, moment tensor, source type).
+    #[arg(long)]
+    pub ae: Option<PathBuf>,
+    /// Write the fragments the intact bonds hold together at the end as CSV, largest first,
+    /// with their passing curve.
+    #[arg(long)]
+    pub fragments: Option<PathBuf>,
     /// Write ParaView files (spheres, bonds, cracks, walls as .vtp, indexed by .pvd
     /// collections) into this folder: at step 0, every --vtk-every steps and at the end.
     #[arg(long)]
@@ -407,19 +420,35 @@ impl CommonRun {
                     },
                 )
             }),
-            png: self.png.clone().map(|dir| PngOptions {
-                dir,
-                every: self.png_every,
-                field: self.png_field,
-                sequence: {
-                    let mut v: Vec<f64> = self.sequence_strains.iter().map(|p| p / 100.0).collect();
-                    v.sort_by(f64::total_cmp);
-                    v
-                },
-            }),
+            png: match (&self.png, self.no_png) {
+                (Some(dir), _) => Some(PngOptions {
+                    dir: dir.clone(),
+                    every: self.png_every,
+                    field: self.png_field,
+                    sequence: {
+                        let mut v: Vec<f64> =
+                            self.sequence_strains.iter().map(|p| p / 100.0).collect();
+                        v.sort_by(f64::total_cmp);
+                        v
+                    },
+                    outside: true,
+                }),
+                (None, true) => None,
+                // The first run shows something: its curve and section beside the CSV.
+                (None, false) => Some(PngOptions::end_pictures(
+                    self.csv
+                        .as_ref()
+                        .and_then(|c| c.parent())
+                        .filter(|d| !d.as_os_str().is_empty())
+                        .map_or_else(|| out_dir.to_path_buf(), Path::to_path_buf),
+                    self.png_field,
+                )),
+            },
             frame: self.frame.clone(),
             orientation: self.orientation.clone(),
             census: self.census.clone(),
+            ae: self.ae.clone(),
+            fragments: self.fragments.clone(),
             checkpoint: self
                 .checkpoint
                 .clone()

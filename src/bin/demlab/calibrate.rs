@@ -5,8 +5,7 @@ use crate::args::CalibrateArgs;
 use anyhow::{Context, Result};
 use demlab::input::Specimen;
 use demlab::study::calibrate::{
-    Outcome, Parameter, Response, Setup, calibrate as run, calibrated_text, default_targets,
-    material_files,
+    Outcome, Parameter, Response, Setup, calibrate as run, default_targets, write_calibrated_files,
 };
 use std::time::Instant;
 
@@ -111,14 +110,31 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         } else {
             format!("not converged: {}", outcome.reason)
         },
-        runs_made(&outcome)
+        outcome.runs_made()
     );
-    let written = write_files(&args, setup.reference().expect("one file"), &outcome, secs)?;
+    let material = setup.reference().expect("one file");
+    let written = write_calibrated_files(&args.out, material, &outcome, secs)?;
+    println!(
+        "wrote {} {} specimen files ({}) and {}",
+        written.len(),
+        if outcome.converged {
+            "calibrated"
+        } else {
+            "draft"
+        },
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        args.out.join("calibration.json").display()
+    );
     // A script must not take a draft for a calibration.
     anyhow::ensure!(
         outcome.converged,
-        "the calibration did not converge: the {written} files written to {} are drafts (their \
+        "the calibration did not converge: the {} files written to {} are drafts (their \
          header says NOT converged), not calibrated files",
+        written.len(),
         args.out.display()
     );
     Ok(())
@@ -172,77 +188,5 @@ fn print_tables(o: &Outcome) {
                 .collect::<Vec<_>>()
                 .join(" | ")
         );
-    }
-}
-
-/// The calibrated files of every test of the material in the files' folder, and the report;
-/// how many files.
-fn write_files(args: &CalibrateArgs, material: &Specimen, o: &Outcome, secs: f64) -> Result<usize> {
-    let dir = std::path::Path::new(&material.origin)
-        .parent()
-        .map(|d| d.to_path_buf())
-        .unwrap_or_default();
-    let header = format!(
-        "# Calibrated by `demlab calibrate` ({}, {}, {} seeds, {} iterations, {} in \
-         {secs:.0} s; {}):\n# targets {}\n# reached {}\n# parameters {}\n",
-        if o.converged {
-            "converged"
-        } else {
-            "NOT converged"
-        },
-        args.spheres,
-        o.seeds,
-        o.iterations,
-        runs_made(o),
-        o.reason,
-        o.targets
-            .iter()
-            .map(|(r, v)| format!("{}={v}", r.key()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        o.targets
-            .iter()
-            .zip(&o.responses)
-            .map(|((r, _), v)| format!("{}={v:.4}", r.key()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        o.parameters
-            .iter()
-            .zip(o.start.iter().zip(&o.end))
-            .map(|(p, (a, b))| format!("{} {a:.4} -> {b:.4}", p.key()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let mut written = Vec::new();
-    for path in material_files(&dir, material) {
-        let spec = Specimen::load(&path)?;
-        let out = args.out.join(path.file_name().expect("a file name"));
-        let new = calibrated_text(&spec, o, &header)?;
-        // What is written must read back as a valid specimen.
-        Specimen::parse(&new, &out.display().to_string())?;
-        std::fs::write(&out, new).with_context(|| format!("cannot write {}", out.display()))?;
-        written.push(out.display().to_string());
-    }
-    let report = args.out.join("calibration.json");
-    std::fs::write(&report, serde_json::to_string_pretty(o)?)?;
-    println!(
-        "wrote {} {} specimen files ({}) and {}",
-        written.len(),
-        if o.converged { "calibrated" } else { "draft" },
-        written.join(", "),
-        report.display()
-    );
-    Ok(written.len())
-}
-
-/// "N runs", and how many more came from the cache of an earlier invocation.
-fn runs_made(o: &Outcome) -> String {
-    if o.cached_runs == 0 {
-        format!("{} runs", o.runs)
-    } else {
-        format!(
-            "{} runs and {} from the cache of an earlier invocation",
-            o.runs, o.cached_runs
-        )
     }
 }

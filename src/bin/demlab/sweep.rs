@@ -43,7 +43,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     let mut table = String::from(
         "confinement,unit,peak_stress_mpa,strain_at_peak,damage_localisation,damage_band_centre,\
          damage_band_dilation,damage_core_share,broken_bonds_tension,broken_bonds_shear,steps,\
-         stopped_reason\n",
+         ae_events,ae_b_value,ae_largest_event_energy_share,stopped_reason\n",
     );
     for &v in &values {
         let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
@@ -72,8 +72,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             outputs.finish(&session)?;
             Ok(session)
         })?;
-        let section =
-            pool.install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false));
+        let section = pool
+            .install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false, true));
         let path = args.out.join(format!("{stem}_section.png"));
         section
             .save(&path)
@@ -90,9 +90,10 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             t0.elapsed().as_secs_f64()
         );
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+        let ae = s.acoustic_emission.as_ref();
         writeln!(
             table,
-            "{v},{},{:.4},{:.6},{},{},{},{},{},{},{},{}",
+            "{v},{},{:.4},{:.6},{},{},{},{},{},{},{},{},{},{},{}",
             unit.label(),
             s.peak_stress_mpa,
             s.strain_at_peak,
@@ -103,7 +104,10 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             s.broken_bonds_tension,
             s.broken_bonds_shear,
             s.steps,
-            s.stopped_reason.unwrap_or_default()
+            ae.map_or(0, |a| a.ae_events),
+            opt(ae.and_then(|a| a.ae_b_value)),
+            opt(ae.and_then(|a| a.ae_largest_event_energy_share)),
+            s.stopped_reason.clone().unwrap_or_default()
         )?;
         panels.push(SweepPanel {
             label,
@@ -111,6 +115,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             confinement: v,
             peak_stress_mpa: s.peak_stress_mpa,
             localisation: s.damage_localisation,
+            b_value: ae.and_then(|a| a.ae_b_value),
+            largest_event_share: ae.and_then(|a| a.ae_largest_event_energy_share),
         });
     }
     let csv = args.out.join("sweep.csv");

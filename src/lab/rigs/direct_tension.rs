@@ -18,6 +18,7 @@
 use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{Specimen, TestKind};
 use crate::lab::analysis::secant_elastic;
+use crate::lab::eigen::symmetric_eigen;
 use crate::lab::platens::RadialGauge;
 use crate::lab::profile::{AXIAL_STRESS, Curve, TestProfile};
 use crate::lab::programme::Stage;
@@ -115,13 +116,14 @@ const PROFILE: TestProfile = TestProfile {
 
 impl LabTest for DirectTensionRig {
     fn new(spec: &Specimen, world: &mut World) -> DirectTensionRig {
-        let core = RigCore::new(
+        let mut core = RigCore::new(
             spec,
             world,
             DVec3::Z,
             [PlatenShape::Flat; 2],
             Stage::Loading,
         );
+        core.programme.end_at_the_break();
         let (lo, hi) = core.platens.positions(world);
         let p = world.particles();
         let held = (0..p.len())
@@ -177,6 +179,7 @@ impl Rig for DirectTensionRig {
 
     fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
         self.core.reprogramme(spec, world);
+        self.core.programme.end_at_the_break();
     }
 
     fn measure(&mut self, world: &World) -> Sample {
@@ -295,68 +298,9 @@ pub fn crack_of(broken: &[(DVec3, DVec3)], axis: DVec3, base: f64, length: f64) 
     })
 }
 
-/// Eigenvalues and unit eigenvectors (`vectors[k]` belongs to `values[k]`) of a symmetric 3×3
-/// matrix, by cyclic Jacobi rotations.
-fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
-    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for _ in 0..50 {
-        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
-        let scale = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
-        if off <= 1e-30 * scale.max(f64::MIN_POSITIVE) {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q] == 0.0 {
-                continue;
-            }
-            // The rotation that zeroes a[p][q] (the smaller of the two angles).
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            // A ← Jᵀ A J for the rotation J in the (p, q) plane; V ← V J.
-            for row in &mut a {
-                let (x, y) = (row[p], row[q]);
-                row[p] = c * x - s * y;
-                row[q] = s * x + c * y;
-            }
-            let (rp, rq) = (a[p], a[q]);
-            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
-            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
-            for row in &mut v {
-                let (x, y) = (row[p], row[q]);
-                row[p] = c * x - s * y;
-                row[q] = s * x + c * y;
-            }
-        }
-    }
-    let values = [a[0][0], a[1][1], a[2][2]];
-    // The columns of V are the eigenvectors.
-    let vectors = [0, 1, 2].map(|k| [v[0][k], v[1][k], v[2][k]]);
-    (values, vectors)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_eigenvectors_diagonalise_a_symmetric_matrix() {
-        let a = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 1.0]];
-        let (values, vectors) = symmetric_eigen(a);
-        for k in 0..3 {
-            let x = DVec3::from_array(vectors[k]);
-            let ax = DVec3::new(
-                a[0][0] * x.x + a[0][1] * x.y + a[0][2] * x.z,
-                a[1][0] * x.x + a[1][1] * x.y + a[1][2] * x.z,
-                a[2][0] * x.x + a[2][1] * x.y + a[2][2] * x.z,
-            );
-            assert!((ax - values[k] * x).length() < 1e-10, "{k}: {ax} {x}");
-            assert!((x.length() - 1.0).abs() < 1e-12);
-        }
-        // The trace is kept.
-        assert!((values.iter().sum::<f64>() - 8.0).abs() < 1e-12);
-    }
 
     #[test]
     fn bonds_broken_along_the_axis_make_a_crack_across_it() {

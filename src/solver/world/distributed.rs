@@ -100,6 +100,9 @@ pub(crate) struct Partition {
     /// The chunks' reaction sums, whole, in chunk order.
     chunk_partials: Vec<Partial>,
     traffic: Traffic,
+    /// Some rank's bonds broke in the last step (the step's maxima carry it, so a reader of
+    /// the breaks needs no collective of its own when none did).
+    broke_anywhere: bool,
 }
 
 /// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
@@ -259,6 +262,7 @@ impl World {
             recv: Vec::new(),
             chunk_partials: Vec::new(),
             traffic: Traffic::default(),
+            broke_anywhere: false,
         };
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
@@ -310,7 +314,8 @@ impl World {
             }
         }
         // The maxima: non-negative floats order as their bits.
-        let mut maxima = [0u64; 3];
+        let mut maxima = [0u64; 4];
+        maxima[3] = u64::from(!self.bonds.breaks.is_empty());
         part.send.clear();
         for ((chunk, _), partial) in pieces(own).zip(&self.partials) {
             maxima[0] = maxima[0].max(partial.max_move2.to_bits());
@@ -336,6 +341,7 @@ impl World {
             }
         }
         part.exchange.max_each(&mut maxima);
+        part.broke_anywhere = maxima[3] != 0;
         gather(part);
         part.traffic.step_bytes_sent += 8 * (part.send.len() + part.ghost_send.len()) as u64;
         part.traffic.steps += 1;
@@ -397,6 +403,41 @@ impl World {
             at = read_rank_spheres(part, p, r, at);
         }
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// The bonds this rank computes and reports as their owner: its range of the bond list (in
+    /// one process, all of them). A bond it computes besides (an extra) is the lower rank's.
+    pub(super) fn own_bonds(&self) -> Range<usize> {
+        match &self.partition {
+            Some(p) => p.bonds().0,
+            None => 0..self.bonds.len(),
+        }
+    }
+
+    /// Whether any rank's bonds broke in the last step (in one process, whether this one's did).
+    pub(super) fn broke_anywhere(&self) -> bool {
+        match &self.partition {
+            Some(p) => p.broke_anywhere,
+            None => !self.bonds.breaks.is_empty(),
+        }
+    }
+
+    /// Whether the world is one rank of several.
+    pub(super) fn is_distributed(&self) -> bool {
+        self.partition.is_some()
+    }
+
+    /// Every rank's `mine` concatenated in rank order into `all` (in one process, `mine`).
+    pub(super) fn gather_values(&mut self, mine: &[f64], all: &mut Vec<f64>) {
+        all.clear();
+        let Some(part) = self.partition.as_deref_mut() else {
+            all.extend_from_slice(mine);
+            return;
+        };
+        part.exchange.all_gather_count(mine.len(), &mut part.counts);
+        all.resize(part.counts.iter().sum(), 0.0);
+        part.exchange.all_gather_values(mine, &part.counts, all);
+        part.traffic.sync_bytes_sent += 8 * mine.len() as u64;
     }
 
     /// Panic if a distributed world is read between steps without [`World::synchronise`]:

@@ -16,6 +16,79 @@ pub fn material_files(dir: &Path, material: &Specimen) -> Vec<PathBuf> {
     v
 }
 
+/// The calibrated files of every test of `material`'s material in its file's folder, written
+/// into `out` (made if missing) with a header saying how they were found, and the outcome as
+/// `calibration.json` beside them: what `demlab calibrate --out` and Python's
+/// `demlab.calibrate(out=)` write. Files of a calibration that did not converge say so in
+/// their header (drafts). Returns the specimen files written.
+pub fn write_calibrated_files(
+    out: &Path,
+    material: &Specimen,
+    o: &Outcome,
+    secs: f64,
+) -> Result<Vec<PathBuf>, CalibrateError> {
+    let io = |path: &Path, e: std::io::Error| {
+        CalibrateError::Setup(format!("cannot write {}: {e}", path.display()))
+    };
+    std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
+    let dir = Path::new(&material.origin)
+        .parent()
+        .map(|d| d.to_path_buf())
+        .unwrap_or_default();
+    let list = |items: Vec<String>| items.join(", ");
+    let header = format!(
+        "# Calibrated by `demlab calibrate` ({}, {}, {} seeds, {} iterations, {} in \
+         {secs:.0} s; {}):\n# targets {}\n# reached {}\n# parameters {}\n",
+        if o.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
+        o.spheres
+            .map_or("the files' sphere counts".to_string(), |n| format!(
+                "{n} spheres"
+            )),
+        o.seeds,
+        o.iterations,
+        o.runs_made(),
+        o.reason,
+        list(
+            o.targets
+                .iter()
+                .map(|(r, v)| format!("{}={v}", r.key()))
+                .collect()
+        ),
+        list(
+            o.targets
+                .iter()
+                .zip(&o.responses)
+                .map(|((r, _), v)| format!("{}={v:.4}", r.key()))
+                .collect()
+        ),
+        list(
+            o.parameters
+                .iter()
+                .zip(o.start.iter().zip(&o.end))
+                .map(|(p, (a, b))| format!("{} {a:.4} -> {b:.4}", p.key()))
+                .collect()
+        ),
+    );
+    let mut written = Vec::new();
+    for path in material_files(&dir, material) {
+        let spec = Specimen::load(&path)?;
+        let target = out.join(path.file_name().expect("a file name"));
+        let new = calibrated_text(&spec, o, &header)?;
+        // What is written must read back as a valid specimen.
+        Specimen::parse(&new, &target.display().to_string())?;
+        std::fs::write(&target, new).map_err(|e| io(&target, e))?;
+        written.push(target);
+    }
+    let report = out.join("calibration.json");
+    let json = serde_json::to_string_pretty(o).map_err(|e| CalibrateError::Setup(e.to_string()))?;
+    std::fs::write(&report, json).map_err(|e| io(&report, e))?;
+    Ok(written)
+}
+
 /// The text of `spec`'s file with the calibrated values written in place and a header saying
 /// how they were found. The values are those of [`apply`] (the same products in the same order,
 /// from the one table of [`Parameter::effects`]), written in full: a DEM run's peak moves by a

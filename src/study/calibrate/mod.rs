@@ -29,10 +29,11 @@ use std::sync::Mutex;
 
 mod cache;
 mod files;
+mod noise;
 mod solver;
 
 use cache::*;
-pub use files::{calibrated_text, material_files};
+pub use files::{calibrated_text, material_files, write_calibrated_files};
 use solver::*;
 
 /// Below this sensitivity (% of a response per % of the parameter) on every response, a
@@ -321,6 +322,20 @@ pub struct Outcome {
     pub seeds: usize,
 }
 
+impl Outcome {
+    /// "N runs", and how many more came from the cache of an earlier invocation.
+    pub fn runs_made(&self) -> String {
+        if self.cached_runs == 0 {
+            format!("{} runs", self.runs)
+        } else {
+            format!(
+                "{} runs and {} from the cache of an earlier invocation",
+                self.runs, self.cached_runs
+            )
+        }
+    }
+}
+
 /// The parameter values a specimen file holds (α: the value Eq. 22 gives on `packing_alpha`).
 fn file_value(spec: &Specimen, p: Parameter, packing_alpha: f64) -> f64 {
     let m = &spec.file.material;
@@ -520,6 +535,7 @@ pub fn calibrate(
         setup,
         cache: Cache::open(setup.cache.as_deref())?,
         packing_alpha,
+        weights: Mutex::new(vec![1.0; setup.targets.len()]),
     };
     let reference = setup.reference().expect("checked");
     let start: Vec<f64> = setup
@@ -540,6 +556,32 @@ pub fn calibrate(
     };
     let mut x: Vec<f64> = start.iter().map(|v| v.ln()).collect();
     let mut resp = problem.evaluate(std::slice::from_ref(&start))?.remove(0);
+    let nan = |v: &[f64]| v.iter().any(|r| !r.is_finite() || *r <= 0.0);
+    if nan(&resp) {
+        return Err(CalibrateError::Setup(
+            "the start point gives no response (a test measured no peak or modulus)".into(),
+        ));
+    }
+    // The noise first: a target cannot be fitted closer than the scatter of its mean over the
+    // seeds (a step would chase the packings, not the parameters). Each is iterated down to
+    // the larger of the tolerance and its noise; one already inside a noise wider than the
+    // tolerance is left out of the iteration, the others fitted on.
+    let spread = if setup.check_noise {
+        problem.spread(&start, setup.seeds.max(noise::NOISE_SEEDS))?
+    } else {
+        Vec::new()
+    };
+    let bands = noise::bands(setup, &spread);
+    let goals: Vec<f64> = bands.iter().map(|b| b.max(setup.tolerance)).collect();
+    let reached = |resp: &[f64]| errors(resp).iter().zip(&goals).all(|(e, g)| e.abs() <= *g);
+    *problem.weights() = noise::weights(&errors(&resp), &bands, setup.tolerance);
+    let left: Vec<&str> = setup
+        .targets
+        .iter()
+        .zip(problem.weights().iter())
+        .filter(|(_, w)| **w == 0.0)
+        .map(|((r, _), _)| r.key())
+        .collect();
     let mut history = Vec::new();
     let runs = || *problem.cache.made.lock().unwrap_or_else(|e| e.into_inner());
     let report = |it: usize, x: &[f64], resp: &[f64], history: &mut Vec<Iteration>| {
@@ -554,20 +596,7 @@ pub fn calibrate(
         i
     };
     progress(&report(0, &x, &resp, &mut history));
-    let nan = |v: &[f64]| v.iter().any(|r| !r.is_finite() || *r <= 0.0);
-    if nan(&resp) {
-        return Err(CalibrateError::Setup(
-            "the start point gives no response (a test measured no peak or modulus)".into(),
-        ));
-    }
-    // The noise first: a target whose tolerance lies inside the scatter of the mean over the
-    // seeds cannot be iterated on (a step would chase the packings, not the parameters).
-    let spread = if setup.check_noise {
-        problem.spread(&start, setup.seeds.max(NOISE_SEEDS))?
-    } else {
-        Vec::new()
-    };
-    let noisy = noisy_targets(setup, &spread, spheres);
+    let noisy = noise::noisy_targets(setup, &spread, spheres);
     let outcome =
         |converged, reason, it, history, sensitivity, x: &[f64], resp: Vec<f64>| Outcome {
             parameters: setup.parameters.clone(),
@@ -591,19 +620,21 @@ pub fn calibrate(
             spheres: setup.spheres,
             seeds: setup.seeds,
         };
-    if !noisy.is_empty() && !within(&resp) {
-        return Ok(outcome(false, noisy, 0, history, Vec::new(), &x, resp));
-    }
     let mut r = problem.residual(&resp);
-    let mut jac = problem.difference_jacobian(&x, &r)?;
-    let mut fresh_jacobian = true;
+    let mut done = reached(&resp);
+    // No Jacobian to take where no step is to be made (the sensitivities are taken at the end).
+    let mut jac = if done {
+        Vec::new()
+    } else {
+        problem.difference_jacobian(&x, &r)?
+    };
+    let mut fresh_jacobian = !done;
     let mut reason = String::new();
-    let mut converged = within(&resp);
     let mut it = 0;
     // Parameters that moved no target: held where they were, the others fitted on.
     let mut frozen = vec![false; x.len()];
     let mut frozen_notes = Vec::new();
-    while !converged && it < setup.max_iterations {
+    while !done && it < setup.max_iterations {
         it += 1;
         for j in freeze_inert(&jac, &mut frozen) {
             frozen_notes.push(format!(
@@ -637,7 +668,7 @@ pub fn calibrate(
                 x = trial;
                 resp = resp_t;
                 r = r_t;
-                converged = within(&resp);
+                done = reached(&resp);
                 progress(&report(it, &x, &resp, &mut history));
             }
             None if !fresh_jacobian => {
@@ -655,9 +686,18 @@ pub fn calibrate(
             }
         }
     }
+    let converged = within(&resp);
     if converged {
         reason = format!(
             "every target within {:.1} % after {it} iterations",
+            100.0 * setup.tolerance
+        );
+    } else if done {
+        // Fitted as far as the packings let it be: the rest is their noise.
+        reason = format!(
+            "every target within the larger of the tolerance and its noise after {it} \
+             iterations (errors {}), not every one within {:.1} %",
+            percentages(&errors(&resp)),
             100.0 * setup.tolerance
         );
     } else if reason.is_empty() {
@@ -667,10 +707,13 @@ pub fn calibrate(
             percentages(&errors(&resp))
         );
     }
-    let sensitivity = if fresh_jacobian {
+    // The sensitivities as they are, every target weighed (the iteration left some out).
+    let all_weighed = problem.weights().iter().all(|w| *w == 1.0);
+    let sensitivity = if fresh_jacobian && all_weighed {
         jac
     } else {
-        problem.difference_jacobian(&x, &r)?
+        *problem.weights() = vec![1.0; setup.targets.len()];
+        problem.difference_jacobian(&x, &problem.residual(&resp))?
     };
     // A parameter that no target feels at the solution is not determined there: it may have
     // saturated on the way (the concrete's compressive scale rose until neither τ_f nor the LCS
@@ -691,6 +734,16 @@ pub fn calibrate(
         reason.push_str("; ");
         reason.push_str(&note);
     }
+    if !left.is_empty() {
+        reason.push_str(&format!(
+            "; left out of the iteration (already inside its noise): {}",
+            left.join(", ")
+        ));
+    }
+    if !noisy.is_empty() {
+        reason.push_str("; ");
+        reason.push_str(&noisy);
+    }
     Ok(outcome(
         converged,
         reason,
@@ -709,43 +762,6 @@ fn percentages(errors: &[f64]) -> String {
         .map(|e| format!("{:+.1} %", 100.0 * e))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// Packings the noise of the responses is measured on at the start, at least.
-const NOISE_SEEDS: usize = 3;
-
-/// The targets whose tolerance lies within twice the standard error of the mean over the
-/// setup's seeds (`spread`: one packing's relative standard deviation), said with the seeds that
-/// would resolve each; empty when none does.
-fn noisy_targets(setup: &Setup, spread: &[f64], spheres: usize) -> String {
-    let seeds = setup.seeds as f64;
-    let noisy: Vec<String> = setup
-        .targets
-        .iter()
-        .zip(spread)
-        .filter(|&(_, s)| 2.0 * s / seeds.sqrt() > setup.tolerance)
-        .map(|((r, _), s)| {
-            let needed = (2.0 * s / setup.tolerance).powi(2).ceil();
-            format!(
-                "{}: one packing scatters by {:.1} % at {spheres} spheres, a mean over {} by \
-                 ±{:.1} % (two standard errors), more than the tolerance {:.1} %: --seeds \
-                 {needed} or more spheres would resolve it",
-                r.key(),
-                100.0 * s,
-                setup.seeds,
-                200.0 * s / seeds.sqrt(),
-                100.0 * setup.tolerance
-            )
-        })
-        .collect();
-    if noisy.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "the targets lie inside the packings' noise, so no iteration was tried ({})",
-            noisy.join("; ")
-        )
-    }
 }
 
 #[cfg(test)]

@@ -7,9 +7,17 @@ pub(super) struct Problem<'a> {
     pub(super) setup: &'a Setup,
     pub(super) cache: Cache,
     pub(super) packing_alpha: f64,
+    /// Each target's weight in the residual: 1, or 0 for a target left out of the iteration
+    /// (inside the packings' noise, which is wider than the tolerance).
+    pub(super) weights: Mutex<Vec<f64>>,
 }
 
 impl Problem<'_> {
+    /// The targets' weights, to read or set.
+    pub(super) fn weights(&self) -> std::sync::MutexGuard<'_, Vec<f64>> {
+        self.weights.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     pub(super) fn spec_of(&self, test: TestKind) -> &Specimen {
         self.setup
             .file(test)
@@ -186,7 +194,8 @@ impl Problem<'_> {
         responses
             .iter()
             .zip(&self.setup.targets)
-            .map(|(r, (_, t))| (r / t).ln())
+            .zip(self.weights().iter())
+            .map(|((r, (_, t)), w)| w * (r / t).ln())
             .collect()
     }
 

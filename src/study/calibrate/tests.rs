@@ -100,15 +100,16 @@ fn a_tolerance_inside_the_packings_noise_is_said_with_the_seeds_that_resolve_it(
     };
     // One packing scatters the UCS by 3 % (the mean of one seed by ±6 %: out), the modulus
     // by 0.5 % (±1 %: in).
-    let text = noisy_targets(&setup, &[0.03, 0.005], 1500);
+    let text = noise::noisy_targets(&setup, &[0.03, 0.005], 1500);
     assert!(
         text.contains("ucs_mpa: one packing scatters by 3.0 % at 1500 spheres"),
         "{text}"
     );
     assert!(text.contains("a mean over 1 by ±6.0 %"), "{text}");
+    assert!(text.contains("fitted to its noise only"), "{text}");
     assert!(text.contains("--seeds 9 or more spheres"), "{text}");
     assert!(!text.contains("young_modulus_gpa"), "{text}");
-    assert_eq!(noisy_targets(&setup, &[0.005, 0.005], 1500), "");
+    assert_eq!(noise::noisy_targets(&setup, &[0.005, 0.005], 1500), "");
 }
 
 /// A converged outcome that ended at `values` (what `calibrated_text` reads of it).

@@ -56,6 +56,9 @@ struct SweepRun {
     /// the share of the broken bonds in the densest third of the height.
     peak_mpa: Option<f64>,
     localisation: Option<f64>,
+    /// The acoustic emission's b-value and its largest event's share of the energy.
+    b_value: Option<f64>,
+    largest_event_share: Option<f64>,
     thumb: View3d,
 }
 
@@ -366,6 +369,11 @@ impl LabApp {
                     .map(|v| v.axial_stress_mpa - s.confinement_mpa)
                     .max_by(f64::total_cmp);
                 s.localisation = x.frame.damage_profile().map(|d| d.localisation);
+                let mw: Vec<f64> = x.ae_events.iter().map(|e| e.moment_magnitude).collect();
+                s.b_value = demlab::lab::ae::stats::b_value(&mw).map(|b| b.b);
+                let energy: f64 = x.ae_events.iter().map(|e| e.energy_j).sum();
+                s.largest_event_share = (energy > 0.0)
+                    .then(|| x.ae_events.iter().map(|e| e.energy_j).fold(0.0, f64::max) / energy);
                 s.snapshot = Some(x);
             }
         }
@@ -483,6 +491,10 @@ impl LabApp {
                 }
             });
         ui.checkbox(&mut self.view.show_broken, "broken bonds");
+        ui.checkbox(&mut self.view.show_events, "AE events")
+            .on_hover_text(
+                "the acoustic-emission hypocentres, sized by magnitude, dark early to bright late",
+            );
         ui.checkbox(&mut self.view.show_platens, "platens");
         ui.checkbox(&mut self.view.section, "section plane");
         ui.add_enabled(
@@ -553,21 +565,29 @@ impl LabApp {
         }
         ui.separator();
         ui.heading("Brittle–ductile sweep");
-        ui.horizontal(|ui| {
-            ui.label(format!("confinements [{}]", self.confinement_unit.label()));
-        });
-        ui.add(egui::TextEdit::singleline(&mut self.sweep_text).desired_width(200.0));
-        ui.horizontal(|ui| {
-            ui.label("spheres");
-            ui.add(
-                egui::DragValue::new(&mut self.sweep_spheres)
-                    .range(100..=50_000)
-                    .speed(50),
-            );
-            if ui.button("Run sweep").clicked() {
-                self.start_sweep();
-            }
-        });
+        if self.base.test().takes_confinement() {
+            ui.horizontal(|ui| {
+                ui.label(format!("confinements [{}]", self.confinement_unit.label()));
+            });
+            ui.add(egui::TextEdit::singleline(&mut self.sweep_text).desired_width(200.0));
+            ui.horizontal(|ui| {
+                ui.label("spheres");
+                ui.add(
+                    egui::DragValue::new(&mut self.sweep_spheres)
+                        .range(100..=50_000)
+                        .speed(50),
+                );
+                if ui.button("Run sweep").clicked() {
+                    self.start_sweep();
+                }
+            });
+        } else {
+            // A test without a cell has nothing to sweep: say so instead of offering it.
+            ui.label(format!(
+                "a {} test takes no confinement: open a UCS or triaxial specimen to sweep it",
+                self.base.test().label()
+            ));
+        }
         if !self.message.is_empty() {
             ui.separator();
             ui.colored_label(egui::Color32::from_rgb(170, 30, 30), &self.message);

@@ -51,7 +51,7 @@ impl LabApp {
             .legend(Legend::default())
             .x_grid_spacer(strain_grid())
             .x_axis_formatter(strain_label)
-            .height(0.5 * height)
+            .height(0.42 * height)
             .x_axis_label(profile.x_title)
             .y_axis_label("stress [MPa]")
             .show(ui, |p| {
@@ -104,7 +104,54 @@ impl LabApp {
                     }
                 });
         }
+        self.ae_plot(ui, 0.18 * height);
         self.orientation_plot(ui, kind);
+    }
+
+    /// The acoustic emission live: its rate (events per bin of the strain) and its b-value
+    /// (sliding windows of 150 events) against the strain, as the lab's AE system shows them
+    /// beside the load.
+    pub(super) fn ae_plot(&self, ui: &mut egui::Ui, height: f32) {
+        let Some(s) = self.snapshot.as_ref() else {
+            return;
+        };
+        let events = &s.ae_events;
+        let profile = self.run_spec.test().profile();
+        let x_max = s
+            .samples
+            .iter()
+            .map(|v| 100.0 * profile.strain_of(v))
+            .chain(events.iter().map(|e| 100.0 * e.strain))
+            .fold(0.0, f64::max);
+        let rate = demlab::output::ae::rate_points(events, x_max);
+        let top = rate.iter().map(|p| p[1]).fold(1.0, f64::max);
+        let b = demlab::output::ae::sliding_b(events);
+        ui.label(
+            egui::RichText::new(format!(
+                "acoustic emission: {} events · rate orange, b-value green (right: b × {top:.0}/2)",
+                events.len()
+            ))
+            .strong(),
+        );
+        Plot::new("acoustic-emission")
+            .height(height)
+            .x_grid_spacer(strain_grid())
+            .x_axis_formatter(strain_label)
+            .x_axis_label(profile.x_title)
+            .y_axis_label("events per bin")
+            .show(ui, |p| {
+                p.line(
+                    Line::new("AE rate", PlotPoints::from(rate))
+                        .color(egui::Color32::from_rgb(220, 110, 40)),
+                );
+                // b (about 0.5–2) drawn on the rate's scale: b × top/2 reaches the top at b = 2.
+                let scaled: Vec<[f64; 2]> = b.iter().map(|q| [q[0], q[1] * top / 2.0]).collect();
+                p.line(
+                    Line::new("b-value (scaled)", PlotPoints::from(scaled))
+                        .width(2.0)
+                        .color(egui::Color32::from_rgb(40, 150, 70)),
+                );
+            });
     }
 
     /// Fig. 11 live: the mean normal and shear interface stress of the bonds in 10° bins of

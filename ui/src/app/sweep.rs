@@ -51,6 +51,8 @@ impl LabApp {
                     snapshot: None,
                     peak_mpa: None,
                     localisation: None,
+                    b_value: None,
+                    largest_event_share: None,
                     thumb: View3d::default(),
                 }),
                 Err(e) => {
@@ -77,28 +79,27 @@ impl LabApp {
     }
 
     /// The peak deviatoric stress and the fracture's localisation (the share of the broken
-    /// bonds in the densest third of the height) against the confinement, as the runs go.
+    /// bonds in the densest third of the height) against the confinement, as the runs go, and
+    /// under them the acoustic emission's b-value and its largest event's share of the energy.
     fn sweep_measures(&self, ui: &mut egui::Ui, width: f32, height: f32) {
         let unit = self.confinement_unit;
-        let mut peak = Vec::new();
-        let mut local = Vec::new();
-        for s in &self.sweep {
-            let p = unit.from_pa(s.confinement_mpa * 1e6);
-            if let Some(d) = s.peak_mpa {
-                peak.push([p, d]);
-            }
-            if let Some(d) = s.localisation {
-                local.push([p, 100.0 * d]);
-            }
-        }
-        Plot::new("sweep_measures")
-            .legend(Legend::default().follow_insertion_order(true))
-            .height(height)
-            .width(width)
-            .x_axis_label(format!("confinement [{}]", unit.label()))
-            .y_axis_label("MPa, %")
-            .show(ui, |p| {
-                for (name, pts, colour) in [
+        let series = |f: &dyn Fn(&SweepRun) -> Option<f64>| -> Vec<[f64; 2]> {
+            self.sweep
+                .iter()
+                .filter_map(|s| f(s).map(|v| [unit.from_pa(s.confinement_mpa * 1e6), v]))
+                .collect()
+        };
+        let peak = series(&|s| s.peak_mpa);
+        let local = series(&|s| s.localisation.map(|d| 100.0 * d));
+        let b = series(&|s| s.b_value);
+        let share = series(&|s| s.largest_event_share.map(|v| 100.0 * v));
+        let x_label = format!("confinement [{}]", unit.label());
+        let charts = [
+            (
+                "sweep_measures",
+                "MPa, %",
+                0.5,
+                vec![
                     (
                         "peak deviatoric [MPa]",
                         peak,
@@ -109,12 +110,39 @@ impl LabApp {
                         local,
                         egui::Color32::from_rgb(230, 110, 70),
                     ),
-                ] {
-                    let (a, b) = (PlotPoints::from(pts.clone()), PlotPoints::from(pts));
-                    p.line(Line::new(name, a).width(2.0).color(colour));
-                    p.points(Points::new("", b).radius(3.5).color(colour));
-                }
-            });
+                ],
+            ),
+            (
+                "sweep_ae",
+                "AE",
+                0.5,
+                vec![
+                    ("b-value", b, egui::Color32::from_rgb(60, 150, 80)),
+                    (
+                        "largest event [% of the energy]",
+                        share,
+                        egui::Color32::from_rgb(150, 80, 180),
+                    ),
+                ],
+            ),
+        ];
+        ui.vertical(|ui| {
+            for (id, y_label, share_of_height, lines) in charts {
+                Plot::new(id)
+                    .legend(Legend::default().follow_insertion_order(true))
+                    .height(share_of_height * height - 4.0)
+                    .width(width)
+                    .x_axis_label(x_label.clone())
+                    .y_axis_label(y_label)
+                    .show(ui, |p| {
+                        for (name, pts, colour) in lines {
+                            let (a, b) = (PlotPoints::from(pts.clone()), PlotPoints::from(pts));
+                            p.line(Line::new(name, a).width(2.0).color(colour));
+                            p.points(Points::new("", b).radius(3.5).color(colour));
+                        }
+                    });
+            }
+        });
     }
 
     pub(super) fn sweep_panel(&mut self, ui: &mut egui::Ui) {
@@ -166,7 +194,8 @@ impl LabApp {
             self.sweep_measures(ui, 0.36 * width, 0.5 * height);
         });
         ui.small(
-            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
+            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear); \
+             AE hypocentres as rings, dark early to bright late.",
         );
         let n = self.sweep.len().max(1) as f32;
         let w = (ui.available_width() / n - 8.0).max(60.0);

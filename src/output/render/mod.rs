@@ -7,8 +7,10 @@
 //! [`Frame`], so the command line, the recorder and the desktop lab share it. Deterministic
 //! and single-threaded: a 42,000-sphere frame at 1024² takes a few tens of milliseconds.
 
+mod marks;
+
 use super::frame::{FailureMode, Frame, v3};
-use super::raster::{INK, draw_text, fill_rect, to_rgb};
+use super::raster::{INK, draw_text, to_rgb};
 use glam::DVec3;
 use image::{Rgb, RgbImage};
 
@@ -31,11 +33,14 @@ pub enum ColorField {
     BrokenMode,
     /// Compressive axial stress of the sphere from its bond forces [MPa], diverging.
     AxialStress,
+    /// The fragment the intact bonds hold the sphere in: the largest grey, the others in turn
+    /// through ten colours.
+    Fragment,
 }
 
 impl ColorField {
     /// Every field, in the order a menu lists them.
-    pub const ALL: [ColorField; 7] = [
+    pub const ALL: [ColorField; 8] = [
         ColorField::Damage,
         ColorField::DisplacementX,
         ColorField::DisplacementY,
@@ -43,6 +48,7 @@ impl ColorField {
         ColorField::Displacement,
         ColorField::BrokenMode,
         ColorField::AxialStress,
+        ColorField::Fragment,
     ];
 
     pub fn parse(s: &str) -> Result<ColorField, String> {
@@ -54,9 +60,10 @@ impl ColorField {
             "disp" | "displacement" => Ok(ColorField::Displacement),
             "mode" | "broken-mode" => Ok(ColorField::BrokenMode),
             "stress" | "axial-stress" => Ok(ColorField::AxialStress),
+            "fragment" => Ok(ColorField::Fragment),
             _ => Err(format!(
                 "{s}: must be damage, displacement-x, displacement-y, displacement-z, \
-                 displacement, broken-mode or axial-stress"
+                 displacement, broken-mode, axial-stress or fragment"
             )),
         }
     }
@@ -71,6 +78,7 @@ impl ColorField {
             ColorField::Displacement => "displacement",
             ColorField::BrokenMode => "broken-mode",
             ColorField::AxialStress => "axial-stress",
+            ColorField::Fragment => "fragment",
         }
     }
 
@@ -84,6 +92,7 @@ impl ColorField {
             ColorField::Displacement => "displacement [mm]",
             ColorField::BrokenMode => "broken bonds: tension / shear",
             ColorField::AxialStress => "axial stress, compression + [MPa]",
+            ColorField::Fragment => "fragments (the largest grey)",
         }
     }
 }
@@ -166,6 +175,18 @@ pub struct RenderOptions {
     /// height as bars level with the tenths, and the densest third's share (issue 27's measure,
     /// `Frame::damage_profile`). Nothing for a disc, a tilted view or under ten broken bonds.
     pub profile_strip: bool,
+    /// Mark the acoustic-emission hypocentres (all of them, seen through the specimen as an AE
+    /// location plot projects them), sized by magnitude, coloured so.
+    pub events: Option<EventColors>,
+}
+
+/// How the hypocentres are coloured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventColors {
+    /// By when the event began, dark (early) to bright (late).
+    ByTime,
+    /// By source type: tensile red, shear blue, implosive green, mixed amber.
+    BySource,
 }
 
 impl Default for RenderOptions {
@@ -184,6 +205,7 @@ impl Default for RenderOptions {
             show_platens: true,
             caption: Vec::new(),
             profile_strip: false,
+            events: None,
         }
     }
 }
@@ -322,80 +344,169 @@ pub fn field_colors(frame: &Frame, field: ColorField) -> (Vec<[f64; 3]>, f64, f6
                 .collect();
             (c, 0.0, 1.0)
         }
+        ColorField::Fragment => (
+            (0..frame.len())
+                .map(|i| fragment_color(frame.fragment.get(i).copied().unwrap_or(0)))
+                .collect(),
+            0.0,
+            1.0,
+        ),
     }
 }
 
-/// Render a frame.
+/// The colour of fragment `k` (0 the largest): grey, then ten distinct colours in turn.
+pub fn fragment_color(k: u32) -> [f64; 3] {
+    const CYCLE: [[f64; 3]; 10] = [
+        [0.90, 0.35, 0.10],
+        [0.15, 0.45, 0.85],
+        [0.20, 0.65, 0.30],
+        [0.75, 0.20, 0.55],
+        [0.95, 0.75, 0.15],
+        [0.10, 0.70, 0.75],
+        [0.55, 0.35, 0.15],
+        [0.55, 0.55, 0.95],
+        [0.85, 0.45, 0.60],
+        [0.45, 0.60, 0.10],
+    ];
+    if k == 0 {
+        INTACT
+    } else {
+        CYCLE[(k as usize - 1) % CYCLE.len()]
+    }
+}
+
+/// Render a frame: the spheres (cut by the section, if any), the broken bonds' markers, the
+/// hypocentres, the platens, the profile strip, the caption and the legend.
 pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
     let (w, h) = (opts.width.max(64), opts.height.max(64));
     let mut img = RgbImage::from_pixel(w, h, BACKGROUND);
     if frame.is_empty() {
         return img;
     }
-    let (right, up, forward) = opts.view.axes();
-    // Fit the initial configuration (so a sequence of frames keeps its scale).
-    let (lo, hi) = (v3(frame.initial_bounds[0]), v3(frame.initial_bounds[1]));
-    let center = 0.5 * (lo + hi);
-    let extent = hi - lo;
-    let size = extent.length();
-    let (sw, sh) = if matches!(opts.view, View::Orbit { .. }) {
-        (size, size)
-    } else {
-        let (mut sw, mut sh): (f64, f64) = (0.0, 0.0);
-        for k in 0..8 {
-            let c = DVec3::new(
-                if k & 1 == 0 { -0.5 } else { 0.5 },
-                if k & 2 == 0 { -0.5 } else { 0.5 },
-                if k & 4 == 0 { -0.5 } else { 0.5 },
-            ) * extent;
-            sw = sw.max(2.0 * c.dot(right).abs());
-            sh = sh.max(2.0 * c.dot(up).abs());
-        }
-        (sw, sh)
-    };
-    let top_margin = 16.0 * opts.caption.len() as f64 + 24.0;
-    let bottom_margin = if opts.legend { 70.0 } else { 12.0 };
-    let avail_w = w as f64 * 0.92;
-    let avail_h = (h as f64 - top_margin - bottom_margin).max(16.0);
-    let zoom = if opts.zoom.is_finite() && opts.zoom > 0.0 {
-        opts.zoom
-    } else {
-        1.0
-    };
-    let cam = Camera {
-        right,
-        up,
-        forward,
-        center: center - size * (opts.pan[0] * right + opts.pan[1] * up),
-        scale: zoom * (avail_w / sw.max(1e-12)).min(avail_h / sh.max(1e-12)),
-        eye_distance: opts.perspective.map(|f| f * size),
-        cx: w as f64 * 0.5,
-        cy: top_margin + avail_h * 0.5,
-    };
+    let fit = Fit::of(frame, opts, w, h);
     let (colors, lo_v, hi_v) = field_colors(frame, opts.field);
     let mut depth = vec![f64::INFINITY; (w * h) as usize];
     let visible = |x: DVec3| match opts.section {
         Some(s) => (x - s.point).dot(s.normal) <= 0.0,
         None => true,
     };
-    for ((&x, &radius), &c) in frame.positions.iter().zip(&frame.radii).zip(&colors) {
+    draw_spheres(&mut img, &mut depth, frame, &colors, &fit.cam, &visible);
+    if opts.show_broken {
+        draw_broken(&mut img, &depth, frame, &fit.cam, &visible);
+    }
+    if let Some(colors) = opts.events {
+        marks::draw_events(&mut img, &frame.events, &fit.cam, colors);
+    }
+    if opts.show_platens {
+        draw_platens(&mut img, &depth, frame, &fit);
+    }
+    let (_, up, _) = opts.view.axes();
+    if opts.profile_strip && opts.perspective.is_none() && up.z.abs() > 0.999 {
+        marks::draw_profile_strip(&mut img, frame, &fit.cam, (fit.lo, fit.hi));
+    }
+    // Large type when the longest line fits, small otherwise.
+    let longest = opts
+        .caption
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u32;
+    let scale = if 16 * longest + 24 <= w { 2 } else { 1 };
+    for (k, line) in opts.caption.iter().enumerate() {
+        draw_text(&mut img, 12, 10 + 8 * scale * k as u32, line, INK, scale);
+    }
+    if opts.legend {
+        marks::draw_legend(&mut img, opts.field, lo_v, hi_v);
+    }
+    img
+}
+
+/// The camera that fits the specimen as made into the picture, and that box.
+struct Fit {
+    cam: Camera,
+    lo: DVec3,
+    hi: DVec3,
+}
+
+impl Fit {
+    fn of(frame: &Frame, opts: &RenderOptions, w: u32, h: u32) -> Fit {
+        let (right, up, forward) = opts.view.axes();
+        // Fit the initial configuration (so a sequence of frames keeps its scale).
+        let (lo, hi) = (v3(frame.initial_bounds[0]), v3(frame.initial_bounds[1]));
+        let center = 0.5 * (lo + hi);
+        let extent = hi - lo;
+        let size = extent.length();
+        let (sw, sh) = if matches!(opts.view, View::Orbit { .. }) {
+            (size, size)
+        } else {
+            let (mut sw, mut sh): (f64, f64) = (0.0, 0.0);
+            for k in 0..8 {
+                let c = DVec3::new(
+                    if k & 1 == 0 { -0.5 } else { 0.5 },
+                    if k & 2 == 0 { -0.5 } else { 0.5 },
+                    if k & 4 == 0 { -0.5 } else { 0.5 },
+                ) * extent;
+                sw = sw.max(2.0 * c.dot(right).abs());
+                sh = sh.max(2.0 * c.dot(up).abs());
+            }
+            (sw, sh)
+        };
+        let top_margin = 16.0 * opts.caption.len() as f64 + 24.0;
+        let bottom_margin = if opts.legend { 70.0 } else { 12.0 };
+        let avail_w = w as f64 * 0.92;
+        let avail_h = (h as f64 - top_margin - bottom_margin).max(16.0);
+        let zoom = if opts.zoom.is_finite() && opts.zoom > 0.0 {
+            opts.zoom
+        } else {
+            1.0
+        };
+        let cam = Camera {
+            right,
+            up,
+            forward,
+            center: center - size * (opts.pan[0] * right + opts.pan[1] * up),
+            scale: zoom * (avail_w / sw.max(1e-12)).min(avail_h / sh.max(1e-12)),
+            eye_distance: opts.perspective.map(|f| f * size),
+            cx: w as f64 * 0.5,
+            cy: top_margin + avail_h * 0.5,
+        };
+        Fit { cam, lo, hi }
+    }
+}
+
+/// The pixels of a disc of radius `rad` about (`sx`, `sy`) inside the picture: its box.
+fn pixel_box(sx: f64, sy: f64, rad: f64, w: u32, h: u32) -> Option<(u32, u32, u32, u32)> {
+    if sx + rad < 0.0 || sy + rad < 0.0 || sx - rad > w as f64 || sy - rad > h as f64 {
+        return None;
+    }
+    Some((
+        (sx - rad).floor().max(0.0) as u32,
+        (sx + rad).ceil().min(w as f64 - 1.0) as u32,
+        (sy - rad).floor().max(0.0) as u32,
+        (sy + rad).ceil().min(h as f64 - 1.0) as u32,
+    ))
+}
+
+/// The visible spheres as shaded discs, nearest first through the depth buffer.
+fn draw_spheres(
+    img: &mut RgbImage,
+    depth: &mut [f64],
+    frame: &Frame,
+    colors: &[[f64; 3]],
+    cam: &Camera,
+    visible: &impl Fn(DVec3) -> bool,
+) {
+    let (w, h) = img.dimensions();
+    for ((&x, &radius), &c) in frame.positions.iter().zip(&frame.radii).zip(colors) {
         let (x, radius) = (v3(x), radius as f64);
         if !visible(x) {
             continue;
         }
         let (sx, sy, d, s) = cam.project(x);
         let rad = radius * s;
-        if sx + rad < 0.0 || sy + rad < 0.0 || sx - rad > w as f64 || sy - rad > h as f64 {
+        let Some((x0, x1, y0, y1)) = pixel_box(sx, sy, rad, w, h) else {
             continue;
-        }
-        let (x0, x1) = (
-            (sx - rad).floor().max(0.0) as u32,
-            (sx + rad).ceil().min(w as f64 - 1.0) as u32,
-        );
-        let (y0, y1) = (
-            (sy - rad).floor().max(0.0) as u32,
-            (sy + rad).ceil().min(h as f64 - 1.0) as u32,
-        );
+        };
         for py in y0..=y1 {
             for px in x0..=x1 {
                 let dx = (px as f64 + 0.5 - sx) / rad;
@@ -418,202 +529,78 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> RgbImage {
             }
         }
     }
-    if opts.show_broken {
-        for b in &frame.broken {
-            let c = v3(b.point);
-            if !visible(c) {
-                continue;
+}
+
+/// The broken bonds' markers at their contact points (tension red, shear blue), showing
+/// through at most a sphere radius of what is in front.
+fn draw_broken(
+    img: &mut RgbImage,
+    depth: &[f64],
+    frame: &Frame,
+    cam: &Camera,
+    visible: &impl Fn(DVec3) -> bool,
+) {
+    let (w, h) = img.dimensions();
+    for b in &frame.broken {
+        let c = v3(b.point);
+        if !visible(c) {
+            continue;
+        }
+        let [i, j] = b.pair;
+        let ri = frame.radii[i as usize] as f64;
+        let rj = frame.radii[j as usize] as f64;
+        let (sx, sy, d, s) = cam.project(c);
+        let color = match b.mode {
+            FailureMode::Tension => TENSION,
+            FailureMode::Shear => SHEAR,
+        };
+        let rad = (0.35 * ri.min(rj) * s).max(1.5);
+        let Some((x0, x1, y0, y1)) = pixel_box(sx, sy, rad, w, h) else {
+            continue;
+        };
+        for py in y0..=y1 {
+            for px in x0..=x1 {
+                let dx = px as f64 + 0.5 - sx;
+                let dy = py as f64 + 0.5 - sy;
+                let k = (py * w + px) as usize;
+                if dx * dx + dy * dy <= rad * rad && d - 1.5 * ri <= depth[k] {
+                    img.put_pixel(px, py, to_rgb(color));
+                }
             }
-            let [i, j] = b.pair;
-            let ri = frame.radii[i as usize] as f64;
-            let rj = frame.radii[j as usize] as f64;
-            let (sx, sy, d, s) = cam.project(c);
-            let color = match b.mode {
-                FailureMode::Tension => TENSION,
-                FailureMode::Shear => SHEAR,
-            };
-            let rad = (0.35 * ri.min(rj) * s).max(1.5);
-            if sx + rad < 0.0 || sy + rad < 0.0 || sx - rad > w as f64 || sy - rad > h as f64 {
-                continue;
-            }
-            let (x0, x1) = (
-                (sx - rad).max(0.0) as u32,
-                (sx + rad).min(w as f64 - 1.0) as u32,
-            );
-            let (y0, y1) = (
-                (sy - rad).max(0.0) as u32,
-                (sy + rad).min(h as f64 - 1.0) as u32,
-            );
-            for py in y0..=y1 {
-                for px in x0..=x1 {
-                    let dx = px as f64 + 0.5 - sx;
-                    let dy = py as f64 + 0.5 - sy;
-                    let k = (py * w + px) as usize;
-                    // Markers show through at most a sphere radius of what is in front.
-                    if dx * dx + dy * dy <= rad * rad && d - 1.5 * ri <= depth[k] {
-                        img.put_pixel(px, py, to_rgb(color));
+        }
+    }
+}
+
+/// The platens' outlines: squares in their planes, sampled in 3D and depth-tested so the
+/// specimen hides the far edges.
+fn draw_platens(img: &mut RgbImage, depth: &[f64], frame: &Frame, fit: &Fit) {
+    let (w, h) = img.dimensions();
+    let extent = fit.hi - fit.lo;
+    let center = 0.5 * (fit.lo + fit.hi);
+    let half = 0.6 * (extent.x.max(extent.y));
+    let cam = &fit.cam;
+    for pl in &frame.platens {
+        let corners = pl.square(center, half);
+        for k in 0..4 {
+            let (p0, p1) = (corners[k], corners[(k + 1) % 4]);
+            let (x0, y0, _, _) = cam.project(p0);
+            let (x1, y1, _, _) = cam.project(p1);
+            let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).clamp(1, 8192);
+            for i in 0..=n {
+                let (sx, sy, d, _) = cam.project(p0.lerp(p1, i as f64 / n as f64));
+                for dy in [0.0, 1.0] {
+                    let (px, py) = (sx.floor(), (sy + dy - 0.5).floor());
+                    if px < 0.0 || py < 0.0 || px >= w as f64 || py >= h as f64 {
+                        continue;
+                    }
+                    let idx = (py as u32 * w + px as u32) as usize;
+                    if d <= depth[idx] {
+                        img.put_pixel(px as u32, py as u32, PLATEN);
                     }
                 }
             }
         }
     }
-    if opts.show_platens {
-        let half = 0.6 * (extent.x.max(extent.y));
-        for pl in &frame.platens {
-            let corners = pl.square(center, half);
-            // Edges sampled in 3D and depth-tested, so the specimen hides the far edges.
-            for k in 0..4 {
-                let (p0, p1) = (corners[k], corners[(k + 1) % 4]);
-                let (x0, y0, _, _) = cam.project(p0);
-                let (x1, y1, _, _) = cam.project(p1);
-                let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).clamp(1, 8192);
-                for i in 0..=n {
-                    let (sx, sy, d, _) = cam.project(p0.lerp(p1, i as f64 / n as f64));
-                    for dy in [0.0, 1.0] {
-                        let (px, py) = (sx.floor(), (sy + dy - 0.5).floor());
-                        if px < 0.0 || py < 0.0 || px >= w as f64 || py >= h as f64 {
-                            continue;
-                        }
-                        let idx = (py as u32 * w + px as u32) as usize;
-                        if d <= depth[idx] {
-                            img.put_pixel(px as u32, py as u32, PLATEN);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    if opts.profile_strip && opts.perspective.is_none() && up.z.abs() > 0.999 {
-        draw_profile_strip(&mut img, frame, &cam, (lo, hi));
-    }
-    // Large type when the longest line fits, small otherwise.
-    let longest = opts
-        .caption
-        .iter()
-        .map(|l| l.chars().count())
-        .max()
-        .unwrap_or(0) as u32;
-    let scale = if 16 * longest + 24 <= w { 2 } else { 1 };
-    for (k, line) in opts.caption.iter().enumerate() {
-        draw_text(&mut img, 12, 10 + 8 * scale * k as u32, line, INK, scale);
-    }
-    if opts.legend {
-        draw_legend(&mut img, opts.field, lo_v, hi_v);
-    }
-    img
-}
-
-/// The broken bonds' share by tenth of the height, right of the specimen, each bar level with
-/// its tenth (the heights of the specimen as made: the frame's initial bounds).
-fn draw_profile_strip(img: &mut RgbImage, frame: &Frame, cam: &Camera, (lo, hi): (DVec3, DVec3)) {
-    let Some(profile) = frame.damage_profile() else {
-        return;
-    };
-    let (w, h) = img.dimensions();
-    let centre = 0.5 * (lo + hi);
-    // The screen's x of the specimen's right edge: the widest of its bounding box's corners.
-    let edge = [lo.x, hi.x]
-        .into_iter()
-        .flat_map(|x| [lo.y, hi.y].map(|y| cam.project(DVec3::new(x, y, centre.z)).0))
-        .fold(f64::NEG_INFINITY, f64::max);
-    let x0 = (edge + 24.0).max(0.0) as u32;
-    let width = w.saturating_sub(x0 + 70).min(160);
-    if width < 20 {
-        return;
-    }
-    let largest = profile.tenths.iter().copied().fold(1e-9, f64::max);
-    let screen_y = |z: f64| cam.project(DVec3::new(centre.x, centre.y, z)).1;
-    for (k, share) in profile.tenths.iter().enumerate() {
-        if *share <= 0.0 {
-            continue;
-        }
-        let z0 = lo.z + (hi.z - lo.z) * k as f64 / 10.0;
-        let z1 = lo.z + (hi.z - lo.z) * (k + 1) as f64 / 10.0;
-        let (ya, yb) = (screen_y(z0), screen_y(z1));
-        let (top, bottom) = (ya.min(yb) + 2.0, ya.max(yb) - 2.0);
-        if bottom <= top || top < 0.0 || bottom >= h as f64 {
-            continue;
-        }
-        let length = (share / largest * width as f64).round() as u32;
-        fill_rect(
-            img,
-            x0,
-            top as u32,
-            length.max(1),
-            (bottom - top) as u32,
-            to_rgb(STRIP),
-        );
-        let label = format!("{:.0} %", 100.0 * share);
-        let ty = (0.5 * (top + bottom) - 4.0).max(0.0) as u32;
-        draw_text(img, x0 + length + 6, ty, &label, INK, 1);
-    }
-    let top = screen_y(hi.z).min(screen_y(lo.z));
-    let header = [
-        "broken bonds".to_string(),
-        "by tenth".to_string(),
-        format!("densest third {:.0} %", 100.0 * profile.localisation),
-    ];
-    for (k, line) in header.iter().enumerate() {
-        let y = (top - 40.0 + 12.0 * k as f64).max(0.0) as u32;
-        draw_text(
-            img,
-            x0.min(w.saturating_sub(8 * line.len() as u32)),
-            y,
-            line,
-            INK,
-            1,
-        );
-    }
-}
-
-fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
-    let (w, h) = img.dimensions();
-    let bar_w = (w as f64 * 0.5) as u32;
-    let x0 = (w - bar_w) / 2;
-    let y0 = h - 46;
-    match field {
-        ColorField::BrokenMode => {
-            let items = [("intact", INTACT), ("tension", TENSION), ("shear", SHEAR)];
-            let step = bar_w / 3;
-            for (k, (label, c)) in items.iter().enumerate() {
-                let x = x0 + k as u32 * step;
-                fill_rect(img, x, y0, 16, 12, to_rgb(*c));
-                draw_text(img, x + 22, y0 + 2, label, INK, 1);
-            }
-        }
-        _ => {
-            for dx in 0..bar_w {
-                let t = dx as f64 / (bar_w - 1) as f64;
-                let c = match field {
-                    ColorField::DisplacementX
-                    | ColorField::DisplacementY
-                    | ColorField::DisplacementZ
-                    | ColorField::AxialStress => diverging(2.0 * t - 1.0),
-                    _ => sequential(t),
-                };
-                fill_rect(img, x0 + dx, y0, 1, 12, to_rgb(c));
-            }
-            let fmt = |v: f64| {
-                if v.abs() >= 0.01 || v == 0.0 {
-                    format!("{v:.3}")
-                } else {
-                    format!("{v:.2e}")
-                }
-            };
-            draw_text(img, x0, y0 + 16, &fmt(lo), INK, 1);
-            let hs = fmt(hi);
-            draw_text(img, x0 + bar_w - 8 * hs.len() as u32, y0 + 16, &hs, INK, 1);
-        }
-    }
-    let title = field.title();
-    draw_text(
-        img,
-        w.saturating_sub(8 * title.len() as u32) / 2,
-        y0 - 14,
-        title,
-        INK,
-        1,
-    );
 }
 
 /// The default view of a specimen (its profile's): discs face-on, cylinders from the side.

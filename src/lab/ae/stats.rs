@@ -1,0 +1,276 @@
+//! What a rock lab reads of an acoustic-emission catalogue: the b-value of Gutenberg–Richter's
+//! law (Aki 1965's maximum-likelihood estimate above a completeness magnitude picked by maximum
+//! curvature, Wiemer & Wyss 2000; its error by Shi & Bolt 1982), the crack initiation stress
+//! (σ_ci, where the event count departs from its early trend) and the crack damage stress (σ_cd,
+//! the volumetric strain's reversal; Martin & Chandler 1994), and the Felicity ratio of each
+//! reloading (Kaiser 1950). Pure functions over numbers.
+
+/// Events a b-value is estimated from, at least (its error b/√n is then under 15 %).
+pub const MIN_EVENTS_FOR_B: usize = 50;
+
+/// Width of the magnitude bins the completeness magnitude is picked on.
+pub const MAGNITUDE_BIN: f64 = 0.1;
+
+/// A b-value and what it rests on.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BValue {
+    pub b: f64,
+    /// Shi & Bolt's (1982) standard error.
+    pub error: f64,
+    /// The completeness magnitude: only events at or above it count.
+    pub completeness: f64,
+    /// The events at or above it.
+    pub events: usize,
+}
+
+/// The completeness magnitude by maximum curvature (Wiemer & Wyss 2000): the lower edge of the
+/// fullest bin of [`MAGNITUDE_BIN`] in the frequency–magnitude distribution (`None` for no
+/// finite magnitude).
+pub fn completeness_magnitude(magnitudes: &[f64]) -> Option<f64> {
+    let finite = magnitudes.iter().copied().filter(|m| m.is_finite());
+    let lo = finite.clone().fold(f64::INFINITY, f64::min);
+    if !lo.is_finite() {
+        return None;
+    }
+    let first = (lo / MAGNITUDE_BIN).floor() as i64;
+    let mut counts: Vec<usize> = Vec::new();
+    for m in finite {
+        let k = ((m / MAGNITUDE_BIN).floor() as i64 - first) as usize;
+        if k >= counts.len() {
+            counts.resize(k + 1, 0);
+        }
+        counts[k] += 1;
+    }
+    // The first of equally full bins: the lowest magnitude that is still complete.
+    let (k, _) = counts.iter().enumerate().fold(
+        (0, 0),
+        |best, (k, &c)| if c > best.1 { (k, c) } else { best },
+    );
+    Some((first + k as i64) as f64 * MAGNITUDE_BIN)
+}
+
+/// Aki's (1965) maximum-likelihood b-value b = log10(e)/(⟨M⟩ − M_c) over the magnitudes at or
+/// above the completeness magnitude M_c (by maximum curvature), for continuous magnitudes (no
+/// bin correction); `None` with fewer than [`MIN_EVENTS_FOR_B`] events above it.
+pub fn b_value(magnitudes: &[f64]) -> Option<BValue> {
+    let mc = completeness_magnitude(magnitudes)?;
+    // A hair below the bin's edge, so the events on it count.
+    let edge = mc - 1e-9;
+    let above: Vec<f64> = magnitudes
+        .iter()
+        .copied()
+        .filter(|m| m.is_finite() && *m >= edge)
+        .collect();
+    let n = above.len();
+    if n < MIN_EVENTS_FOR_B {
+        return None;
+    }
+    let mean = above.iter().sum::<f64>() / n as f64;
+    if mean <= mc {
+        return None;
+    }
+    let b = std::f64::consts::LOG10_E / (mean - mc);
+    let var = above.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n as f64 - 1.0);
+    let error = 2.30 * b * b * (var / n as f64).sqrt();
+    Some(BValue {
+        b,
+        error,
+        completeness: mc,
+        events: n,
+    })
+}
+
+/// Bins of the test stress (fractions of the peak) the event rate is counted in for σ_ci.
+const CI_BINS: usize = 20;
+
+/// The crack initiation stress: where the event rate against the test stress departs from its
+/// early level for good, as a lab picks σ_ci at the onset of AE (Eberhardt et al. 1998: the
+/// first significant, sustained rise of the AE rate). The events are counted in twentieths of
+/// the peak stress; the early level is the mean count of the bins below 30 % of the peak; the
+/// onset is the first bin that, with the next, holds at least twice the early level and at
+/// least 1 % of the events (and one event), and σ_ci the stress of its first event.
+/// `stresses`: each event's test stress, in time order, up to the peak `peak`. `None` with
+/// fewer than ten events.
+pub fn crack_initiation_stress(stresses: &[f64], peak: f64) -> Option<f64> {
+    if stresses.len() < 10 || peak <= 0.0 {
+        return None;
+    }
+    let bin = |s: f64| ((s / peak * CI_BINS as f64).floor().max(0.0) as usize).min(CI_BINS - 1);
+    let mut counts = [0usize; CI_BINS];
+    for &s in stresses {
+        counts[bin(s)] += 1;
+    }
+    let early_bins = (0.3 * CI_BINS as f64) as usize;
+    let early = counts[..early_bins].iter().sum::<usize>() as f64 / early_bins as f64;
+    let threshold = (2.0 * early).max(0.01 * stresses.len() as f64).max(1.0);
+    let onset = (0..CI_BINS).find(|&k| {
+        counts[k] as f64 >= threshold && counts.get(k + 1).is_none_or(|&c| c as f64 >= threshold)
+    })?;
+    stresses.iter().copied().find(|&s| bin(s) == onset)
+}
+
+/// The crack damage stress: the test stress where the volumetric strain (compaction +) is
+/// largest before the peak, its reversal (Martin & Chandler 1994; Bieniawski 1967).
+/// `samples`: (volumetric strain, test stress) in time order up to the peak.
+pub fn crack_damage_stress(samples: &[(f64, f64)]) -> Option<f64> {
+    samples
+        .iter()
+        .copied()
+        .filter(|(e, s)| e.is_finite() && s.is_finite())
+        .fold(None, |best: Option<(f64, f64)>, (e, s)| match best {
+            Some((be, _)) if be >= e => best,
+            _ => Some((e, s)),
+        })
+        .map(|(_, s)| s)
+}
+
+/// One reloading of a cycled test: its Felicity ratio (Kaiser 1950; the Felicity ratio of
+/// Fowler 1977) — the stress at which AE resumes over the previous largest stress.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Reloading {
+    /// The previous largest test stress [MPa].
+    pub previous_max_mpa: f64,
+    /// The stress of the first event of the reloading [MPa] (`None`: it stayed quiet).
+    pub onset_mpa: Option<f64>,
+    /// onset / previous maximum: 1 or more where the Kaiser effect holds.
+    pub felicity_ratio: Option<f64>,
+    /// Events of the reloading below the previous maximum.
+    pub events_below_previous_max: usize,
+}
+
+/// The reloadings of a cycled test from its samples (test strain, test stress in time order)
+/// and its events' (time index into the samples, stress): a reloading starts where the strain
+/// turns up again after falling, and ends where it passes the strain it had turned down at.
+pub fn reloadings(samples: &[(f64, f64)], events: &[(usize, f64)]) -> Vec<Reloading> {
+    let mut out = Vec::new();
+    let mut max_strain = f64::NEG_INFINITY;
+    let mut max_stress = f64::NEG_INFINITY;
+    // (the sample the reloading started at, the previous maxima).
+    let mut reloading: Option<(usize, f64, f64)> = None;
+    let mut falling = false;
+    for (k, &(strain, stress)) in samples.iter().enumerate() {
+        if let Some((start, prev_strain, prev_stress)) = reloading
+            && strain >= prev_strain
+        {
+            let during: Vec<f64> = events
+                .iter()
+                .filter(|(i, _)| (start..=k).contains(i))
+                .map(|&(_, s)| s)
+                .collect();
+            let onset = during.first().copied();
+            out.push(Reloading {
+                previous_max_mpa: prev_stress,
+                onset_mpa: onset,
+                felicity_ratio: onset.map(|o| o / prev_stress),
+                events_below_previous_max: during.iter().filter(|&&s| s < prev_stress).count(),
+            });
+            reloading = None;
+        }
+        if k > 0 {
+            let (last_strain, _) = samples[k - 1];
+            if strain < last_strain {
+                falling = true;
+            } else if falling && strain > last_strain && reloading.is_none() {
+                reloading = Some((k, max_strain, max_stress));
+                falling = false;
+            }
+        }
+        max_strain = max_strain.max(strain);
+        max_stress = max_stress.max(stress);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A Gutenberg–Richter catalogue: magnitudes above `m_min` with b-value `b`.
+    fn gutenberg_richter(n: usize, b: f64, m_min: f64, seed: u64) -> Vec<f64> {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                let u: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+                m_min - u.log10() / b
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_b_value_of_a_gutenberg_richter_catalogue_is_recovered() {
+        for seed in 1..=5 {
+            let m = gutenberg_richter(5000, 1.0, -8.0, seed);
+            let b = b_value(&m).unwrap();
+            assert!((b.b - 1.0).abs() < 0.05, "seed {seed}: {b:?}");
+            assert!((b.completeness + 8.0).abs() < 1e-9, "{b:?}");
+            assert!(b.error > 0.005 && b.error < 0.03, "{b:?}");
+        }
+        // b = 1.5 too, and an incomplete catalogue (fewer small events) is cut at its mode.
+        let mut m = gutenberg_richter(5000, 1.5, -7.0, 9);
+        let b = b_value(&m).unwrap();
+        assert!((b.b - 1.5).abs() < 0.075, "{b:?}");
+        m.retain(|v| *v >= -6.8 || v.to_bits() % 3 == 0);
+        let b = b_value(&m).unwrap();
+        assert!(b.completeness >= -6.85, "{b:?}");
+        assert!((b.b - 1.5).abs() < 0.12, "{b:?}");
+        // Too few events: no estimate.
+        assert!(b_value(&m[..20]).is_none());
+    }
+
+    #[test]
+    fn crack_initiation_is_where_the_event_rate_rises_for_good() {
+        // A stray event at 3 MPa, then a steady rate from 12 MPa to the peak at 30 MPa.
+        let mut stresses = vec![3.0];
+        stresses.extend((0..200).map(|k| 12.0 + 18.0 * k as f64 / 200.0));
+        let ci = crack_initiation_stress(&stresses, 30.0).unwrap();
+        assert!((ci - 12.0).abs() < 1e-9, "{ci}");
+        // An early background of two events a bin: the onset is where the rate doubles it.
+        let mut stresses: Vec<f64> = (0..12).map(|k| 0.75 + 1.5 * k as f64 / 2.0).collect();
+        stresses.extend((0..100).map(|k| 15.0 + 15.0 * k as f64 / 100.0));
+        let ci = crack_initiation_stress(&stresses, 30.0).unwrap();
+        assert!((ci - 15.0).abs() < 1e-9, "{ci}");
+        assert!(crack_initiation_stress(&stresses[..5], 30.0).is_none());
+    }
+
+    #[test]
+    fn crack_damage_is_the_volumetric_strains_reversal() {
+        // Compaction grows to 0.3 % at 25 MPa, then the specimen dilates up to its peak.
+        let samples = [
+            (0.001, 10.0),
+            (0.002, 20.0),
+            (0.003, 25.0),
+            (0.0025, 28.0),
+            (0.001, 30.0),
+        ];
+        assert_eq!(crack_damage_stress(&samples), Some(25.0));
+        assert_eq!(crack_damage_stress(&[]), None);
+    }
+
+    #[test]
+    fn a_reloading_quiet_to_its_previous_maximum_has_a_felicity_ratio_of_one() {
+        // Load to 20 MPa (strain 2), unload to 5 (strain 1), reload past strain 2 to 24.
+        let samples = [
+            (1.0, 10.0),
+            (2.0, 20.0),
+            (1.5, 12.0),
+            (1.0, 5.0),
+            (1.5, 13.0),
+            (1.9, 19.0),
+            (2.1, 21.0),
+            (2.4, 24.0),
+        ];
+        // Events at samples 1 (first loading), 6 and 7 (above the previous maximum).
+        let events = [(1, 20.0), (6, 21.0), (7, 24.0)];
+        let r = reloadings(&samples, &events);
+        assert_eq!(r.len(), 1);
+        assert_eq!(r[0].previous_max_mpa, 20.0);
+        assert_eq!(r[0].onset_mpa, Some(21.0));
+        assert!((r[0].felicity_ratio.unwrap() - 1.05).abs() < 1e-12);
+        assert_eq!(r[0].events_below_previous_max, 0);
+        // An event at 13 MPa on the way up: AE before the previous maximum, ratio 0.65.
+        let r = reloadings(&samples, &[(4, 13.0), (6, 21.0)]);
+        assert!((r[0].felicity_ratio.unwrap() - 0.65).abs() < 1e-12);
+        assert_eq!(r[0].events_below_previous_max, 1);
+    }
+}

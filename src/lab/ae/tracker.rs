@@ -1,0 +1,504 @@
+//! The acoustic-emission tracker: every bond that fails is a crack; cracks close in space and
+//! time form one event (Hazzard, Young & Maxwell 2000; YADE's clustered strain-energy model,
+//! Caulk 2018), each event watched step by step while it lasts for its moment tensor — the
+//! changes of the forces its source spheres exert on the medium around them, taken where its
+//! scalar moment peaks (Hazzard & Young 2002) — and its energy, the largest change of the
+//! strain energy of the bonds around it (YADE's). It reads the world between steps through
+//! [`World::probe_step`], so a distributed run tracks the same events on every rank.
+//!
+//! Windows: a crack joins an open event if it lies within the space window (λ mean diameters)
+//! of the event's first crack — its source area, as PFC's events have one (Hazzard, Young &
+//! Maxwell 2000) — and comes within the time window of its last one; an event closes when the
+//! time window has passed without a new crack. (Joining to any of an event's cracks instead
+//! chains a whole band of failures into one event that never closes: measured on the
+//! 4,000-sphere cement UCS, 4,029 cracks made 249 events, one of them 80 % of the energy.) The time window is the time a
+//! P wave takes to cross the space window (times a factor of the file's).
+
+use super::source::{
+    Decomposition, MomentTensor, SourceType, add_dipole, decompose, energy_magnitude,
+    moment_magnitude,
+};
+use crate::model::BondStatus;
+use crate::solver::{BondProbe, World};
+use glam::DVec3;
+
+/// The clustering windows of a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Windows {
+    /// A crack joins an event within this distance of its first crack; also the radius of
+    /// the bonds whose strain energy the event's energy sums [m].
+    pub space: f64,
+    /// ... and within this many steps of its last crack; the event closes as many steps after
+    /// its last crack.
+    pub steps: u64,
+}
+
+impl Windows {
+    /// λ = `diameters` mean sphere diameters `mean_diameter`, and the time a P wave of speed
+    /// `p_wave_speed` takes to cross λ, times `crossings`, in steps of `dt` (at least one).
+    pub fn of(
+        diameters: f64,
+        crossings: f64,
+        mean_diameter: f64,
+        p_wave_speed: f64,
+        dt: f64,
+    ) -> Windows {
+        let space = diameters * mean_diameter;
+        let steps = (crossings * space / p_wave_speed / dt).ceil();
+        Windows {
+            space,
+            steps: if steps.is_finite() && steps >= 1.0 {
+                steps as u64
+            } else {
+                1
+            },
+        }
+    }
+}
+
+/// The P-wave speed of an isotropic elastic solid, √(M/ρ) with the constrained modulus
+/// M = E(1 − ν)/((1 + ν)(1 − 2ν)) [m/s].
+pub fn p_wave_speed(young_modulus: f64, poisson_ratio: f64, density: f64) -> f64 {
+    let nu = poisson_ratio;
+    (young_modulus * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)) / density).sqrt()
+}
+
+/// One acoustic-emission event, as the catalogue lists it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AeEvent {
+    /// The step and time of its first crack.
+    pub step: u64,
+    pub time_s: f64,
+    /// The test's strain and stress then (its profile's: the axial ones of a compression),
+    /// interpolated between the samples around it.
+    pub strain: f64,
+    pub stress_mpa: f64,
+    /// The centroid of its cracks' contact points [m].
+    pub position: DVec3,
+    pub cracks: u32,
+    pub tensile_cracks: u32,
+    pub shear_cracks: u32,
+    /// Steps from its first crack to its last.
+    pub duration_steps: u64,
+    /// The largest change of the strain energy of the bonds within the space window of its
+    /// cracks while it lasted [J] (YADE's, after Hazzard & Young).
+    pub energy_j: f64,
+    /// Energy magnitude (2/3)·log10 E − 3.2.
+    pub magnitude: f64,
+    /// Moment tensor (xx, yy, zz, xy, xz, yz) where its scalar moment peaked [N·m].
+    pub moment_tensor: [f64; 6],
+    pub scalar_moment: f64,
+    /// Mw = (2/3)·log10 M0 − 6.
+    pub moment_magnitude: f64,
+    pub decomposition: Decomposition,
+    pub source_type: SourceType,
+}
+
+/// A bond whose force change the moment tensor sums: it joins a source sphere to the medium.
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
+struct Watched {
+    bond: u32,
+    /// The source sphere is the pair's first (the force buffer's force is on it).
+    source_first: bool,
+    /// Its force on the source sphere when it was first watched (`None` until probed).
+    baseline: Option<DVec3>,
+}
+
+/// An event still growing or ringing.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+struct OpenEvent {
+    first_step: u64,
+    first_time: f64,
+    last_crack_step: u64,
+    /// Its cracks' bonds and contact points.
+    cracks: Vec<(u32, DVec3)>,
+    tensile: u32,
+    shear: u32,
+    /// The source spheres (the failed bonds' spheres), sorted.
+    sources: Vec<u32>,
+    /// The bonds from the sources to the medium, sorted by bond.
+    boundary: Vec<Watched>,
+    /// The bonds whose strain energy the event watches, sorted by bond, with the energy each
+    /// had when first watched (NaN until probed).
+    region: Vec<(u32, f64)>,
+    /// Cracks joined since the sets were last brought up to date.
+    dirty: bool,
+    best_moment: f64,
+    best_tensor: MomentTensor,
+    best_energy: f64,
+}
+
+impl OpenEvent {
+    fn centroid(&self) -> DVec3 {
+        let sum: DVec3 = self.cracks.iter().map(|c| c.1).sum();
+        sum / self.cracks.len().max(1) as f64
+    }
+
+    /// The event as the catalogue lists it (the stress and strain filled in later).
+    fn close(&self) -> AeEvent {
+        let m = &self.best_tensor;
+        let decomposition = decompose(m);
+        AeEvent {
+            step: self.first_step,
+            time_s: self.first_time,
+            strain: 0.0,
+            stress_mpa: 0.0,
+            position: self.centroid(),
+            cracks: self.cracks.len() as u32,
+            tensile_cracks: self.tensile,
+            shear_cracks: self.shear,
+            duration_steps: self.last_crack_step - self.first_step,
+            energy_j: self.best_energy,
+            magnitude: energy_magnitude(self.best_energy),
+            moment_tensor: [m[0][0], m[1][1], m[2][2], m[0][1], m[0][2], m[1][2]],
+            scalar_moment: self.best_moment,
+            moment_magnitude: moment_magnitude(self.best_moment),
+            source_type: SourceType::of(&decomposition),
+            decomposition,
+        }
+    }
+}
+
+/// Reusable buffers (scratch, not state).
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    breaks: Vec<BondProbe>,
+    probes: Vec<BondProbe>,
+    watched: Vec<u32>,
+    stack: Vec<u32>,
+    /// Per sphere, the last search that visited it.
+    visited: Vec<u32>,
+    search: u32,
+    /// The largest sphere radius [m].
+    largest_radius: f64,
+    boundary: Vec<Watched>,
+    /// Spent events, whose vectors the next ones reuse.
+    spare: Vec<OpenEvent>,
+}
+
+/// The tracker of a run: its windows, the open events, the closed ones waiting for the next
+/// sample's stress, and the catalogue.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Tracker {
+    windows: Windows,
+    open: Vec<OpenEvent>,
+    /// Closed events whose stress and strain the next sample gives.
+    pending: Vec<AeEvent>,
+    catalogue: Vec<AeEvent>,
+    /// The last sample's (step, strain, stress), for the interpolation.
+    last_sample: Option<(u64, f64, f64)>,
+    /// Cracks so far.
+    cracks: u64,
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl Tracker {
+    pub fn new(windows: Windows) -> Tracker {
+        Tracker {
+            windows,
+            open: Vec::new(),
+            pending: Vec::new(),
+            catalogue: Vec::new(),
+            last_sample: None,
+            cracks: 0,
+            scratch: Scratch::default(),
+        }
+    }
+
+    pub fn windows(&self) -> Windows {
+        self.windows
+    }
+
+    /// Cracks (failed bonds) so far.
+    pub fn cracks(&self) -> u64 {
+        self.cracks
+    }
+
+    /// Read the step just taken: the open events measure their tensors and energies, its
+    /// failed bonds join or start events, and those whose time window passed close. One probe
+    /// of the world a step (none when nothing broke and no event is open): a bond an event
+    /// starts watching takes its baseline at the next step's probe.
+    pub fn after_step(&mut self, world: &mut World) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let step = world.step_count();
+        scratch.watched.clear();
+        for e in &self.open {
+            scratch.watched.extend(e.boundary.iter().map(|w| w.bond));
+            scratch.watched.extend(e.region.iter().map(|r| r.0));
+        }
+        scratch.watched.sort_unstable();
+        scratch.watched.dedup();
+        let mut breaks = std::mem::take(&mut scratch.breaks);
+        world.probe_step(&scratch.watched, &mut breaks, &mut scratch.probes);
+        self.watch(world, &scratch.probes);
+        for probe in &breaks {
+            self.add_crack(world, probe, step, &mut scratch);
+        }
+        scratch.breaks = breaks;
+        for e in self.open.iter_mut().filter(|e| e.dirty) {
+            update_sets(e, world, &mut scratch);
+        }
+        let steps = self.windows.steps;
+        let mut k = 0;
+        while k < self.open.len() {
+            if step - self.open[k].last_crack_step >= steps {
+                let e = self.open.remove(k);
+                self.pending.push(e.close());
+                scratch.spare.push(e);
+            } else {
+                k += 1;
+            }
+        }
+        self.scratch = scratch;
+    }
+
+    /// A failed bond: into the first open event it is near enough to in space and time, or a
+    /// new event.
+    fn add_crack(&mut self, world: &World, probe: &BondProbe, step: u64, scratch: &mut Scratch) {
+        self.cracks += 1;
+        let (space2, steps) = (self.windows.space.powi(2), self.windows.steps);
+        let point = probe.contact;
+        let joined = self.open.iter().position(|e| {
+            step - e.last_crack_step <= steps && e.cracks[0].1.distance_squared(point) <= space2
+        });
+        let e = match joined {
+            Some(k) => &mut self.open[k],
+            None => {
+                let mut e = scratch.spare.pop().unwrap_or_default();
+                e.cracks.clear();
+                e.sources.clear();
+                e.boundary.clear();
+                e.region.clear();
+                e.first_step = step;
+                e.first_time = world.time();
+                e.tensile = 0;
+                e.shear = 0;
+                e.best_moment = 0.0;
+                e.best_tensor = [[0.0; 3]; 3];
+                e.best_energy = 0.0;
+                self.open.push(e);
+                self.open.last_mut().expect("pushed")
+            }
+        };
+        e.last_crack_step = step;
+        e.cracks.push((probe.bond, point));
+        match probe.status {
+            BondStatus::BrokenShear => e.shear += 1,
+            _ => e.tensile += 1,
+        }
+        let [i, j] = world.bond_pairs()[probe.bond as usize];
+        for s in [i, j] {
+            if let Err(at) = e.sources.binary_search(&s) {
+                e.sources.insert(at, s);
+            }
+        }
+        add_region(e, world, probe.bond, self.windows.space, scratch);
+        e.dirty = true;
+    }
+
+    /// Take the open events' tensors and energies from the probes of the bonds they watch.
+    fn watch(&mut self, world: &World, probes: &[BondProbe]) {
+        let find = |b: u32| {
+            probes
+                .binary_search_by_key(&b, |p| p.bond)
+                .map(|k| &probes[k])
+                .ok()
+        };
+        let shear_ratio = world.law().shear_ratio();
+        for e in &mut self.open {
+            let centroid = e.centroid();
+            let mut m = [[0.0; 3]; 3];
+            for w in &mut e.boundary {
+                let Some(p) = find(w.bond) else { continue };
+                let on_source = if w.source_first { p.force } else { -p.force };
+                match w.baseline {
+                    None => w.baseline = Some(on_source),
+                    // The source's force on the medium changed by −(its change on the source).
+                    Some(base) => add_dipole(&mut m, base - on_source, p.contact - centroid),
+                }
+            }
+            // M0 = (Σ λ²/2)^½, and Σ λ² of a symmetric tensor is its squared Frobenius norm.
+            let m0 = (0.5 * m.iter().flatten().map(|v| v * v).sum::<f64>()).sqrt();
+            if m0 > e.best_moment {
+                e.best_moment = m0;
+                e.best_tensor = m;
+            }
+            let mut change = 0.0;
+            for r in &mut e.region {
+                let Some(p) = find(r.0) else { continue };
+                let g = world.bond_geom(r.0 as usize);
+                let energy = strain_energy(p.force, p.normal, g.kn, g.kn * shear_ratio);
+                if r.1.is_nan() {
+                    r.1 = energy;
+                } else {
+                    change += energy - r.1;
+                }
+            }
+            let change = f64::abs(change);
+            if change > e.best_energy {
+                e.best_energy = change;
+            }
+        }
+    }
+
+    /// A sample was taken: the events closed since the last one get their stress and strain
+    /// (interpolated by step between the two samples) and join the catalogue.
+    pub fn on_sample(&mut self, step: u64, strain: f64, stress_mpa: f64) {
+        let previous = self.last_sample.unwrap_or((step, strain, stress_mpa));
+        for mut e in self.pending.drain(..) {
+            (e.strain, e.stress_mpa) = interpolate(previous, (step, strain, stress_mpa), e.step);
+            self.catalogue.push(e);
+        }
+        self.last_sample = Some((step, strain, stress_mpa));
+    }
+
+    /// The catalogue so far, in the order the events began: the closed ones, those waiting
+    /// for a sample and those still open (as they stand), the last two at the last sample's
+    /// stress.
+    pub fn events(&self) -> Vec<AeEvent> {
+        let at = |mut e: AeEvent| {
+            if let Some((_, strain, stress)) = self.last_sample {
+                (e.strain, e.stress_mpa) = (strain, stress);
+            }
+            e
+        };
+        let mut all: Vec<AeEvent> = self.catalogue.clone();
+        all.extend(self.pending.iter().cloned().map(at));
+        all.extend(self.open.iter().map(|e| at(e.close())));
+        all.sort_by_key(|e| e.step);
+        all
+    }
+
+    /// The events closed and placed on the curve so far, in the order they closed (a list
+    /// that only grows: a recorder logs what is new in it).
+    pub fn closed_events(&self) -> &[AeEvent] {
+        &self.catalogue
+    }
+}
+
+/// The stress and strain at `step` between two samples (a, b: step, strain, stress).
+fn interpolate(a: (u64, f64, f64), b: (u64, f64, f64), step: u64) -> (f64, f64) {
+    if b.0 <= a.0 {
+        return (b.1, b.2);
+    }
+    let t = (step.clamp(a.0, b.0) - a.0) as f64 / (b.0 - a.0) as f64;
+    (a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2))
+}
+
+/// ½ (F_n²/k_n + F_s²/k_s) of a bond's force `f` along and across `normal` [J].
+fn strain_energy(f: DVec3, normal: DVec3, kn: f64, ks: f64) -> f64 {
+    let fn_ = f.dot(normal);
+    let fs2 = (f - fn_ * normal).length_squared();
+    0.5 * (fn_ * fn_ / kn + if ks > 0.0 { fs2 / ks } else { 0.0 })
+}
+
+/// The bonds whose midpoints (in the specimen as made) lie within `radius` of the failed
+/// bond's into `e`'s region (unsorted; [`update_sets`] sorts it), by a search over the bonds
+/// from its spheres outwards.
+fn add_region(e: &mut OpenEvent, world: &World, bond: u32, radius: f64, s: &mut Scratch) {
+    let x0 = world.initial_positions();
+    let pairs = world.bond_pairs();
+    let r = world.radii();
+    let n = x0.len();
+    if s.visited.len() != n {
+        s.visited = vec![0; n];
+        s.search = 0;
+        s.largest_radius = r.iter().copied().fold(0.0, f64::max);
+    }
+    s.search = s.search.wrapping_add(1);
+    if s.search == 0 {
+        s.visited.fill(0);
+        s.search = 1;
+    }
+    let [i, j] = pairs[bond as usize];
+    let centre = 0.5 * (x0[i as usize] + x0[j as usize]);
+    // A bond whose midpoint is within `radius` has both spheres within this.
+    let reach = radius + 2.0 * s.largest_radius;
+    s.stack.clear();
+    for k in [i, j] {
+        s.visited[k as usize] = s.search;
+        s.stack.push(k);
+    }
+    while let Some(k) = s.stack.pop() {
+        for b in world.bonds_of(k as usize) {
+            let [a, c] = pairs[b];
+            let mid = 0.5 * (x0[a as usize] + x0[c as usize]);
+            // Met from both its spheres: `update_sets` keeps it once.
+            if mid.distance(centre) <= radius {
+                e.region.push((b as u32, f64::NAN));
+            }
+            let other = if a == k { c } else { a };
+            if s.visited[other as usize] != s.search && x0[other as usize].distance(centre) <= reach
+            {
+                s.visited[other as usize] = s.search;
+                s.stack.push(other);
+            }
+        }
+    }
+}
+
+/// Bring `e`'s bond sets up to date after cracks joined: its region sorted with each bond
+/// once (the first entry, which holds the baseline, kept), and its boundary rebuilt from the
+/// sources' bonds to spheres outside them (their baselines carried over).
+fn update_sets(e: &mut OpenEvent, world: &World, s: &mut Scratch) {
+    e.region.sort_by_key(|r| r.0);
+    e.region.dedup_by_key(|r| r.0);
+    let pairs = world.bond_pairs();
+    s.boundary.clear();
+    for &src in &e.sources {
+        for b in world.bonds_of(src as usize) {
+            let [a, c] = pairs[b];
+            let other = if a == src { c } else { a };
+            if e.sources.binary_search(&other).is_ok() {
+                continue;
+            }
+            let baseline = e
+                .boundary
+                .binary_search_by_key(&(b as u32), |w| w.bond)
+                .ok()
+                .and_then(|k| e.boundary[k].baseline);
+            s.boundary.push(Watched {
+                bond: b as u32,
+                source_first: a == src,
+                baseline,
+            });
+        }
+    }
+    s.boundary.sort_by_key(|w| w.bond);
+    std::mem::swap(&mut e.boundary, &mut s.boundary);
+    e.dirty = false;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_time_window_is_a_p_wave_across_the_space_window() {
+        // Cement: E0 3.8 GPa, ν 0.2, 1700 kg/m³: v_p = √(4.22e9/1700) ≈ 1576 m/s.
+        let vp = p_wave_speed(3.8e9, 0.2, 1700.0);
+        assert!((vp - 1576.1).abs() < 0.5, "{vp}");
+        // Three 2 mm diameters at Δt = 0.3 µs: 6 mm / 1576 m/s = 3.81 µs, 13 steps.
+        let w = Windows::of(3.0, 1.0, 2e-3, vp, 3e-7);
+        assert!((w.space - 6e-3).abs() < 1e-15);
+        assert_eq!(w.steps, 13);
+        assert_eq!(Windows::of(3.0, 0.0, 2e-3, vp, 3e-7).steps, 1);
+    }
+
+    #[test]
+    fn an_event_takes_its_stress_between_the_samples_around_it() {
+        let a = (100, 0.01, 10.0);
+        let b = (150, 0.02, 20.0);
+        let (e, s) = interpolate(a, b, 120);
+        assert!((e - 0.014).abs() < 1e-15 && (s - 14.0).abs() < 1e-12);
+        assert_eq!(interpolate(b, b, 150), (0.02, 20.0));
+    }
+
+    #[test]
+    fn a_bonds_strain_energy_splits_its_force_along_and_across_it() {
+        let n = DVec3::Z;
+        let e = strain_energy(DVec3::new(3.0, 0.0, 4.0), n, 2.0, 1.0);
+        assert!((e - 0.5 * (16.0 / 2.0 + 9.0 / 1.0)).abs() < 1e-12);
+    }
+}
