@@ -9,7 +9,7 @@ use std::time::Instant;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    demlab::input::default_specimen().law
+    *demlab::input::default_specimen().law()
 }
 
 /// The best time per call of `f` over `rounds` rounds of `calls` calls [ns].

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn cement() -> LawParams {
-    demlab::input::default_specimen().law
+    *demlab::input::default_specimen().law()
 }
 
 fn geom(p: &LawParams) -> BondGeom {

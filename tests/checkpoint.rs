@@ -144,7 +144,7 @@ fn bad_checkpoints_are_refused_with_what_is_wrong() {
     refused("flipped.ck", &flipped, "checksum");
     // The good one reads back, and its specimen text is the run's.
     let ck = checkpoint::read(&good).unwrap();
-    assert_eq!(ck.specimen_text, s.specimen.text);
+    assert_eq!(ck.specimen_text, s.specimen.text());
     assert_eq!(ck.state.step(), 200);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -174,8 +174,9 @@ fn a_branch_takes_the_new_loading_and_refuses_another_packing() {
     assert!(last.axial_strain > 0.003, "strains go on: {last:?}");
 
     // Another packing (sphere count) is refused, naming what differs.
-    let mut other = specimen("cement-triaxial-1000psi");
-    other.file.packing.spheres = 9000;
+    let other = specimen("cement-triaxial-1000psi")
+        .with_fields(&[("packing.spheres", 9000i64.into())])
+        .unwrap();
     let err = match Session::branch(checkpoint::read(&path).unwrap(), other, &options(300)) {
         Ok(_) => panic!("a branch onto another packing was accepted"),
         Err(e) => e.to_string(),

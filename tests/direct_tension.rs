@@ -47,10 +47,11 @@ fn the_direct_tension_files_load_as_the_registry_says() {
         assert_eq!(s.test(), TestKind::DirectTension, "{name}");
         assert_eq!(s.test().label(), "direct tension");
         assert_eq!(
-            s.file.packing.spheres, spheres,
+            s.file().packing.spheres,
+            spheres,
             "{name}: the UCS cylinder's mesh"
         );
-        assert_eq!(s.confinement, 0.0, "{name}: no jacket");
+        assert_eq!(s.confinement(), 0.0, "{name}: no jacket");
     }
     // The keyword and its alias.
     let text = std::fs::read_to_string(
@@ -81,7 +82,7 @@ fn the_direct_tension_files_load_as_the_registry_says() {
 #[test]
 fn a_glued_cylinder_pulled_apart_breaks_in_tension_across_its_axis() {
     let spec = specimen("cement-direct-tension");
-    let sigma_t = spec.law.tensile_strength / 1e6;
+    let sigma_t = spec.law().tensile_strength / 1e6;
     let s = run(spec);
     let sum = s.summary();
     eprintln!("cement direct tension at {SPHERES}: {sum:?}");

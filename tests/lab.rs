@@ -235,8 +235,8 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
     // the bonds would (K0 0.10 against 0.15 at 0.2 %) and the axial stress is 0.90-0.99 of
     // uniform strain's.
     let spec = &s.specimen;
-    let c = demlab::lab::affine::bond_density(s.world(), spec.envelope.volume());
-    let mut net = demlab::lab::affine::AffineNetwork::isotropic(spec.law, c, 1000);
+    let c = demlab::lab::affine::bond_density(s.world(), spec.envelope().volume());
+    let mut net = demlab::lab::affine::AffineNetwork::isotropic(*spec.law(), c, 1000);
     let uniform = net.uniaxial_strain(0.05, 500);
     let uniform_at = |e: f64| {
         *uniform
@@ -263,7 +263,7 @@ fn usc_hardens_through_a_compaction_plateau_and_the_wall_carries_growing_lateral
     // 0.103, 0.126 and 0.14 against 0.152 (the packing relaxes laterally; the wall leans on
     // the skin).
     let sum = s.summary();
-    let (e, nu) = demlab::lab::affine::elastic_closed_form(&spec.law, c);
+    let (e, nu) = demlab::lab::affine::elastic_closed_form(spec.law(), c);
     let m_uniform = demlab::lab::affine::constrained_modulus(e, nu) / 1e9;
     let m = sum.constrained_modulus_gpa.unwrap();
     let k0 = sum.lateral_stress_ratio.unwrap();
@@ -416,7 +416,7 @@ fn orientation_study_bins_interface_stresses_by_inclination() {
     );
     let mut w = World::new(
         p,
-        demlab::input::default_specimen().law,
+        *demlab::input::default_specimen().law(),
         SolverSettings::default(),
     );
     assert_eq!(w.bonds().len(), 2);

@@ -11,7 +11,7 @@ use glam::DVec3;
 
 /// The paper's cement (Tables 2 and 3), as `specimens/cement-ucs.toml` holds it.
 fn law() -> LawParams {
-    demlab::input::default_specimen().law
+    *demlab::input::default_specimen().law()
 }
 
 /// Two spheres side by side along x, the left one in front (y < 0).

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 
 fn strong_material() -> LawParams {
     // Cement's elastic constants (Tables 2, 3), strengths so high that nothing yields or breaks.
-    let mut law = demlab::input::default_specimen().law;
+    let mut law = *demlab::input::default_specimen().law();
     law.tensile_strength = 1e12;
     law.shear_strength = 1e12;
     law.limit_compressive_stress = [1e12; 3];

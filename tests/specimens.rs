@@ -36,15 +36,19 @@ fn every_paper_test_has_a_valid_specimen_file() {
         let s = load(name);
         assert_eq!(s.name(), name);
         assert_eq!(s.test(), kind, "{name}");
-        assert_eq!(s.file.packing.spheres, spheres, "{name}: the paper's count");
-        assert!((s.file.model.interaction_range - 0.1).abs() < 1e-12);
+        assert_eq!(
+            s.file().packing.spheres,
+            spheres,
+            "{name}: the paper's count"
+        );
+        assert!((s.file().model.interaction_range - 0.1).abs() < 1e-12);
     }
     // Spot checks against the paper's tables.
     let c = load("cement-triaxial-4000psi");
-    assert_eq!(c.law.limit_compressive_stress, [21e6, 23e6, 26e6]);
-    assert!((c.confinement - 4000.0 * demlab::input::PSI).abs() < 1e-6);
+    assert_eq!(c.law().limit_compressive_stress, [21e6, 23e6, 26e6]);
+    assert!((c.confinement() - 4000.0 * demlab::input::PSI).abs() < 1e-6);
     let s = load("shale-ucs");
-    assert_eq!(s.law.young_modulus, 30e9);
+    assert_eq!(s.law().young_modulus, 30e9);
     assert_eq!(
         s.reference(demlab::input::Quantity::PeakStressMpa)
             .unwrap()
@@ -58,8 +62,8 @@ fn every_paper_test_has_a_valid_specimen_file() {
         Some(48.0)
     );
     let b = load("cement-bts");
-    assert!((b.envelope.radius - 0.5 * 1.487 * 0.0254).abs() < 1e-5);
-    assert!((b.envelope.height - 0.863 * 0.0254).abs() < 1e-5);
+    assert!((b.envelope().radius - 0.5 * 1.487 * 0.0254).abs() < 1e-5);
+    assert!((b.envelope().height - 0.863 * 0.0254).abs() < 1e-5);
 }
 
 fn request(spheres: usize, seed: u64) -> PackRequest {
@@ -266,13 +270,13 @@ fn bad_specimen_files_get_messages_naming_file_field_and_range() {
     )
     .unwrap();
     assert_eq!(
-        tangent.law.plastic_shear,
+        tangent.law().plastic_shear,
         demlab::model::PlasticShear::Tangent
     );
     assert_eq!(
         Specimen::parse(&base, "good.toml")
             .unwrap()
-            .law
+            .law()
             .plastic_shear,
         demlab::model::PlasticShear::Authors
     );
@@ -400,7 +404,7 @@ fn the_lcs_table_follows_the_confinement_of_a_run() {
     use demlab::input::lcs_at_confinement;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
     let s500 = Specimen::load(&dir.join("cement-triaxial-500psi.toml")).unwrap();
-    let rows = &s500.file.material.limit_compressive_stress_by_confinement;
+    let rows = &s500.file().material.limit_compressive_stress_by_confinement;
     assert_eq!(rows.len(), 5);
     // Table 3 below the jacket pressure, Table 4 beyond 4000 psi, linear between rows.
     assert_eq!(lcs_at_confinement(rows, 0.0), Some([8.5, 9.0, 11.0]));
@@ -420,18 +424,18 @@ fn the_lcs_table_follows_the_confinement_of_a_run() {
     let s2000 = Specimen::load(&dir.join("cement-triaxial-2000psi.toml")).unwrap();
     for i in 0..3 {
         let (a, b) = (
-            moved.law.limit_compressive_stress[i],
-            s2000.law.limit_compressive_stress[i],
+            moved.law().limit_compressive_stress[i],
+            s2000.law().limit_compressive_stress[i],
         );
         assert!((a - b).abs() < 1e-6 * b, "{a} vs {b}");
     }
-    assert!((moved.confinement - s2000.confinement).abs() < 1e-6);
+    assert!((moved.confinement() - s2000.confinement()).abs() < 1e-6);
     // Files without a table keep their one row at any confinement.
     let concrete = Specimen::load(&dir.join("concrete-triaxial-9mpa.toml")).unwrap();
     let c60 = concrete.with_loading(Some(60.0), None).unwrap();
     assert_eq!(
-        c60.law.limit_compressive_stress,
-        concrete.law.limit_compressive_stress
+        c60.law().limit_compressive_stress,
+        concrete.law().limit_compressive_stress
     );
 
     // The file's own row must agree with its table; rows must be sorted.

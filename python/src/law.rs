@@ -47,10 +47,10 @@ fn vec_of(x: &PyReadonlyArrayDyn<'_, f64>) -> Vec<f64> {
 /// `strain` (≥ 0) loading monotonically.
 #[pyfunction]
 fn envelope(py: Python<'_>, specimen: &PySpecimen, strain: ArrayIn<'_>) -> PyResult<Py<PyAny>> {
-    let p = specimen.inner.law;
-    let g = unit_bond(&p);
+    let p = specimen.inner.law();
+    let g = unit_bond(p);
     map(py, &strain, |e| {
-        compression_envelope_and_tangent(&p, &g, e.max(0.0)).0 * 1e-6
+        compression_envelope_and_tangent(p, &g, e.max(0.0)).0 * 1e-6
     })
 }
 
@@ -61,10 +61,10 @@ fn envelope_tangent(
     specimen: &PySpecimen,
     strain: ArrayIn<'_>,
 ) -> PyResult<Py<PyAny>> {
-    let p = specimen.inner.law;
-    let g = unit_bond(&p);
+    let p = specimen.inner.law();
+    let g = unit_bond(p);
     map(py, &strain, |e| {
-        compression_envelope_and_tangent(&p, &g, e.max(0.0)).1
+        compression_envelope_and_tangent(p, &g, e.max(0.0)).1
     })
 }
 
@@ -90,10 +90,10 @@ fn shear_strength_mpa(
     specimen: &PySpecimen,
     normal_stress_mpa: ArrayIn<'_>,
 ) -> PyResult<Py<PyAny>> {
-    let p = specimen.inner.law;
-    let g = unit_bond(&p);
+    let p = specimen.inner.law();
+    let g = unit_bond(p);
     map(py, &normal_stress_mpa, |s| {
-        shear_strength(&p, &g, s * 1e6) * 1e-6
+        shear_strength(p, &g, s * 1e6) * 1e-6
     })
 }
 
@@ -106,13 +106,13 @@ fn normal_response<'py>(
     specimen: &PySpecimen,
     strain: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let p = specimen.inner.law;
-    let g = unit_bond(&p);
+    let p = specimen.inner.law();
+    let g = unit_bond(p);
     let path = vec_of(&strain);
     let (mut plastic, mut damage) = (0.0, 0.0);
     let mut out = [Vec::new(), Vec::new(), Vec::new()];
     for e in path {
-        let r = normal_law(&p, &g, plastic, damage, 0.0, e, damage < 1.0);
+        let r = normal_law(p, &g, plastic, damage, 0.0, e, damage < 1.0);
         plastic = r.plastic_compaction;
         damage = r.damage_normal;
         out[0].push(r.force * 1e-6);
@@ -140,8 +140,8 @@ fn shear_response<'py>(
     shear_strain: PyReadonlyArrayDyn<'py, f64>,
     normal_strain: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let p = specimen.inner.law;
-    let g = unit_bond(&p);
+    let p = specimen.inner.law();
+    let g = unit_bond(p);
     let mut state = BondState::default();
     let mut last = 0.0;
     let (mut tau, mut sigma, mut ds, mut status) = (vec![], vec![], vec![], vec![]);
@@ -152,7 +152,7 @@ fn shear_response<'py>(
             shear_increment: glam::DVec3::new(s - last, 0.0, 0.0),
         };
         last = s;
-        let (force, next) = bond_law(&p, &g, &state, &kin);
+        let (force, next) = bond_law(p, &g, &state, &kin);
         state = next;
         tau.push(force.shear.x * 1e-6);
         sigma.push(force.normal_elastic * 1e-6);

@@ -58,8 +58,6 @@ fn color_field(name: &str) -> PyResult<ColorField> {
 /// The output keywords a session takes, as `demlab run`'s flags name them.
 const OUTPUT_KEYWORDS: &[&str] = &[
     "csv",
-    "ae",
-    "fragments",
     "summary",
     "record",
     "record_every",
@@ -71,6 +69,8 @@ const OUTPUT_KEYWORDS: &[&str] = &[
     "field",
     "frame",
     "census",
+    "ae",
+    "fragments",
     "checkpoint",
     "checkpoint_every",
 ];
@@ -282,7 +282,7 @@ impl PySession {
         }
         d.set_item(
             "max_strain",
-            self.session.specimen.file.loading.max_axial_strain,
+            self.session.specimen.file().loading.max_axial_strain,
         )?;
         d.set_item("stage", format!("{:?}", self.session.rig().stage()))?;
         Ok(d)

@@ -63,7 +63,7 @@ impl PySpecimen {
             Some(v) => json_to_py(py, &v),
             None => Err(PyKeyError::new_err(format!(
                 "{}: no field `{field}` (name it as the files write it, `section.key`)",
-                self.inner.origin
+                self.inner.origin()
             ))),
         }
     }
@@ -99,25 +99,25 @@ impl PySpecimen {
     /// Where the file came from.
     #[getter]
     fn origin(&self) -> String {
-        self.inner.origin.clone()
+        self.inner.origin().to_string()
     }
 
     /// The file's text, with the fields a script set written in.
     #[getter]
     fn text(&self) -> String {
-        self.inner.text.clone()
+        self.inner.text().to_string()
     }
 
     /// Write the text (a file `demlab run` runs as this specimen).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        std::fs::write(&path, &self.inner.text).map_err(|e| {
+        std::fs::write(&path, self.inner.text()).map_err(|e| {
             pyo3::exceptions::PyOSError::new_err(format!("cannot write {}: {e}", path.display()))
         })
     }
 
     #[getter]
     fn spheres(&self) -> usize {
-        self.inner.file.packing.spheres
+        self.inner.file().packing.spheres
     }
 
     #[setter]
@@ -128,7 +128,7 @@ impl PySpecimen {
     /// The packing's seed.
     #[getter]
     fn seed(&self) -> u64 {
-        self.inner.file.packing.seed
+        self.inner.file().packing.seed
     }
 
     #[setter]
@@ -139,7 +139,7 @@ impl PySpecimen {
     /// The confining (or jacket) pressure [MPa].
     #[getter]
     fn confinement_mpa(&self) -> f64 {
-        self.inner.confinement / 1e6
+        self.inner.confinement() / 1e6
     }
 
     /// Set the confinement [MPa]: written in the file's unit, with the LCS of the file's
@@ -156,7 +156,7 @@ impl PySpecimen {
     /// The confinement [psi].
     #[getter]
     fn confinement_psi(&self) -> f64 {
-        self.inner.confinement / PSI
+        self.inner.confinement() / PSI
     }
 
     #[setter]
@@ -167,7 +167,7 @@ impl PySpecimen {
     /// α of Eq. 21: a number, or "from-packing" (Eq. 22) or "calibrate-elastic".
     #[getter]
     fn alpha<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(match self.inner.alpha {
+        Ok(match self.inner.alpha() {
             AlphaMode::Value(a) => a.into_pyobject(py)?.into_any(),
             AlphaMode::FromPacking => "from-packing".into_pyobject(py)?.into_any(),
             AlphaMode::CalibrateElastic => "calibrate-elastic".into_pyobject(py)?.into_any(),
@@ -188,7 +188,7 @@ impl PySpecimen {
     /// The axial strain rate of the loading [1/s].
     #[getter]
     fn axial_strain_rate_per_s(&self) -> f64 {
-        self.inner.file.loading.axial_strain_rate_per_s
+        self.inner.file().loading.axial_strain_rate_per_s
     }
 
     #[setter]
@@ -199,7 +199,7 @@ impl PySpecimen {
     /// The strain the run ends at, whatever happens before [-].
     #[getter]
     fn max_axial_strain(&self) -> f64 {
-        self.inner.file.loading.max_axial_strain
+        self.inner.file().loading.max_axial_strain
     }
 
     #[setter]
@@ -212,10 +212,10 @@ impl PySpecimen {
             "Specimen({:?}: {} of {} spheres, seed {}, confinement {:.3} MPa, from {})",
             self.inner.name(),
             self.inner.test().label(),
-            self.inner.file.packing.spheres,
-            self.inner.file.packing.seed,
-            self.inner.confinement / 1e6,
-            self.inner.origin
+            self.inner.file().packing.spheres,
+            self.inner.file().packing.seed,
+            self.inner.confinement() / 1e6,
+            self.inner.origin()
         )
     }
 }

@@ -171,3 +171,29 @@ def test_ctrl_c_stops_the_run_and_keeps_its_outputs(tmp_path):
     s = json.loads(summary.read_text())
     assert s["stopped_reason"] == "interrupted (Ctrl-C)"
     assert s["steps"] == int(rows[-1].split(",")[0])
+
+
+def test_the_acoustic_emission_and_the_fragments_are_arrays(tmp_path, small_ucs, cli):
+    s = demlab.Session(small_ucs, threads=1, ae=tmp_path / "ae.csv")
+    assert s.run() is True
+    s.finish()
+    ev = s.ae_events()
+    n = len(ev["step"])
+    assert n > 0 and n == s.summary()["ae_events"]
+    assert ev["position"].shape == (n, 3) and ev["moment_tensor"].shape == (n, 6)
+    assert len(ev["source_type"]) == n
+    assert set(ev["source_type"]) <= {"tensile", "shear", "implosive", "mixed"}
+    assert (np.diff(ev["step"]) >= 0).all(), "in the order the events began"
+    assert (ev["cracks"] >= 1).all() and ev["cracks"].sum() == s.summary()["ae_cracks"]
+    # The catalogue the keyword wrote is the command line's, row for row.
+    rows = (tmp_path / "ae.csv").read_text().splitlines()
+    assert len(rows) == n + 1 and rows[0].startswith("event,step,time_s")
+    cli(
+        "run", SPECIMENS / "cement-ucs.toml", "--spheres", SPHERES, "--seed", 1, "--threads", 1,
+        "--csv", tmp_path / "cli.csv", "--no-png", "--ae", tmp_path / "cli-ae.csv",
+    )
+    assert (tmp_path / "cli-ae.csv").read_text() == (tmp_path / "ae.csv").read_text()
+    f = s.fragments()
+    assert f["of_sphere"].shape == (len(s),)
+    assert f["mass_kg"][0] == f["mass_kg"].max() and f["spheres"].sum() == len(s)
+    assert s.summary()["fragments"] == len(f["mass_kg"])

@@ -32,3 +32,15 @@ def test_calibrate_refuses_a_bad_setup():
         demlab.calibrate(ucs=spec, targets={"colour": 1.0})
     with pytest.raises(ValueError, match="bts"):
         demlab.calibrate(ucs=spec, targets={"bts_mpa": 3.0})
+
+
+def test_calibrate_writes_the_materials_files_as_the_command_line_does(tmp_path):
+    # Too few spheres to resolve anything: the files are drafts, and say so.
+    ucs = demlab.Specimen.load(SPECIMENS / "concrete-ucs.toml")
+    bts = demlab.Specimen.load(SPECIMENS / "concrete-bts.toml")
+    out = demlab.calibrate(ucs=ucs, bts=bts, spheres=300, seeds=1, threads=1, out=tmp_path)
+    assert out["converged"] is False
+    written = sorted(p.name for p in tmp_path.glob("*.toml"))
+    assert "concrete-ucs.toml" in written and "concrete-bts.toml" in written
+    assert "NOT converged" in (tmp_path / "concrete-ucs.toml").read_text()
+    assert json.loads((tmp_path / "calibration.json").read_text())["converged"] is False

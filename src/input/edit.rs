@@ -35,7 +35,7 @@ impl Specimen {
     /// A field's value as the file holds it (with the defaults of the keys it leaves out), as
     /// JSON; `None` for a field the schema does not have.
     pub fn field(&self, field: &str) -> Option<serde_json::Value> {
-        let mut v = serde_json::to_value(&self.file).ok()?;
+        let mut v = serde_json::to_value(self.file()).ok()?;
         for key in split(field) {
             v = v.get(key)?.clone();
         }
@@ -44,7 +44,7 @@ impl Specimen {
 
     /// The whole file as JSON, defaults included.
     pub fn fields(&self) -> serde_json::Value {
-        serde_json::to_value(&self.file).unwrap_or(serde_json::Value::Null)
+        serde_json::to_value(self.file()).unwrap_or(serde_json::Value::Null)
     }
 
     /// The specimen with `edits` (field, value) written into its text and checked again, all
@@ -65,14 +65,14 @@ impl Specimen {
         why: &str,
     ) -> Result<Specimen, SpecimenError> {
         let bad = |field: &str, value: String, allowed: String| SpecimenError::Invalid {
-            file: self.origin.clone(),
+            file: self.origin().to_string(),
             field: field.to_string(),
             value,
             allowed,
         };
         let mut doc: toml_edit::DocumentMut =
-            self.text.parse().map_err(|e| SpecimenError::Parse {
-                file: self.origin.clone(),
+            self.text().parse().map_err(|e| SpecimenError::Parse {
+                file: self.origin().to_string(),
                 message: format!("{e}"),
             })?;
         for (field, value) in edits {
@@ -112,7 +112,7 @@ impl Specimen {
                 toml_edit::Item::Value(value.clone().decorated(" ", note)),
             );
         }
-        Specimen::parse(&doc.to_string(), &self.origin)
+        Specimen::parse(&doc.to_string(), self.origin())
     }
 
     /// The specimen at another confining pressure [MPa], written in the file's own unit (psi
@@ -126,14 +126,14 @@ impl Specimen {
     /// LCS row of its confinement table there when it has one.
     pub(crate) fn confinement_edits(&self, mpa: f64) -> Vec<(&'static str, toml_edit::Value)> {
         let mut edits: Vec<(&str, toml_edit::Value)> = Vec::new();
-        if self.file.loading.confinement_psi.is_some() {
+        if self.file().loading.confinement_psi.is_some() {
             edits.push(("loading.confinement_psi", (mpa * 1e6 / PSI).into()));
         } else {
             edits.push(("loading.confinement_mpa", mpa.into()));
         }
         if mpa.is_finite()
             && let Some(lcs) = lcs_at_confinement(
-                &self.file.material.limit_compressive_stress_by_confinement,
+                &self.file().material.limit_compressive_stress_by_confinement,
                 mpa * 1e6,
             )
         {
@@ -156,12 +156,12 @@ mod tests {
         let e = s
             .with_fields(&[("material.tensile_strength_mpa", 4.5.into())])
             .unwrap();
-        assert_eq!(e.file.material.tensile_strength_mpa, 4.5);
-        assert_eq!(e.law.tensile_strength, 4.5e6);
+        assert_eq!(e.file().material.tensile_strength_mpa, 4.5);
+        assert_eq!(e.law().tensile_strength, 4.5e6);
         // The text is the specimen: parsed again it gives the same values.
-        let again = Specimen::parse(&e.text, &e.origin).unwrap();
-        assert_eq!(again.file.material.tensile_strength_mpa, 4.5);
-        assert!(e.text.contains("# set by a script (was"));
+        let again = Specimen::parse(e.text(), e.origin()).unwrap();
+        assert_eq!(again.file().material.tensile_strength_mpa, 4.5);
+        assert!(e.text().contains("# set by a script (was"));
         assert_eq!(e.field("packing.spheres"), s.field("packing.spheres"));
     }
 
@@ -175,7 +175,7 @@ mod tests {
             )])
             .unwrap();
         assert!(
-            e.file
+            e.file()
                 .material
                 .limit_compressive_stress_by_confinement
                 .is_empty()
@@ -189,8 +189,8 @@ mod tests {
                     .into(),
             )])
             .unwrap();
-        assert_eq!(e.law.limit_compressive_stress, [85e6, 90e6, 110e6]);
-        assert!(Specimen::parse(&e.text, "again").is_ok());
+        assert_eq!(e.law().limit_compressive_stress, [85e6, 90e6, 110e6]);
+        assert!(Specimen::parse(e.text(), "again").is_ok());
     }
 
     #[test]
@@ -220,16 +220,16 @@ mod tests {
         let mpa = 1000.0 * crate::input::PSI / 1e6;
         let e = s.with_confinement_mpa(mpa).unwrap();
         let w = s.with_loading(Some(mpa), Some(5.0)).unwrap();
-        assert!((e.confinement - w.confinement).abs() < 1e-6);
+        assert!((e.confinement() - w.confinement()).abs() < 1e-6);
         assert_eq!(
-            e.file.material.limit_compressive_stress_mpa,
-            w.file.material.limit_compressive_stress_mpa
+            e.file().material.limit_compressive_stress_mpa,
+            w.file().material.limit_compressive_stress_mpa
         );
-        assert!(e.file.loading.confinement_psi.is_some());
+        assert!(e.file().loading.confinement_psi.is_some());
         // The loading is in the text: read back, it is the same specimen.
-        let back = Specimen::parse(&w.text, "back").unwrap();
+        let back = Specimen::parse(w.text(), "back").unwrap();
         assert_eq!(back.fields(), w.fields());
-        assert_eq!(back.file.loading.axial_strain_rate_per_s, 5.0);
-        assert!(w.text.contains("# set for this run (was"), "{}", w.text);
+        assert_eq!(back.file().loading.axial_strain_rate_per_s, 5.0);
+        assert!(w.text().contains("# set for this run (was"), "{}", w.text());
     }
 }

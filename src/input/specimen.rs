@@ -63,21 +63,24 @@ impl AlphaMode {
     }
 }
 
-/// A checked specimen, SI inside.
+/// A checked specimen, SI inside. Its parts are read through methods and changed only by
+/// making another checked specimen (`with_loading`, `input::edit`, a calibration's `apply`):
+/// whatever holds a `Specimen` holds values its file's checks passed (but the elastic probe's,
+/// [`Specimen::elastic_probe`], which says so).
 #[derive(Clone, Debug)]
 pub struct Specimen {
-    pub file: SpecimenFile,
+    file: SpecimenFile,
     /// The file's text, kept for the record.
-    pub text: String,
-    pub origin: String,
-    pub law: LawParams,
-    pub settings: SolverSettings,
-    pub alpha: AlphaMode,
+    text: String,
+    origin: String,
+    law: LawParams,
+    settings: SolverSettings,
+    alpha: AlphaMode,
     /// ρ [kg/m³].
-    pub density: f64,
-    pub envelope: Envelope,
+    density: f64,
+    envelope: Envelope,
     /// The confining (or jacket) pressure [Pa].
-    pub confinement: f64,
+    confinement: f64,
 }
 
 /// An allowed range of a field: `lo < v` (open) or `lo <= v`, and `v <= hi`.
@@ -235,6 +238,70 @@ impl Specimen {
             confinement,
             file,
         })
+    }
+
+    /// The file as written (its sections, keywords and values in the file's units).
+    pub fn file(&self) -> &SpecimenFile {
+        &self.file
+    }
+
+    /// The file's text, as read (a checkpoint carries it).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Where the file came from (its path), as messages name it.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// The bond law's constants in SI (Tables 2–6 and the readings the file chose).
+    pub fn law(&self) -> &LawParams {
+        &self.law
+    }
+
+    /// The solver's settings in SI (β, ξ, damping, α as the file sets it).
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// How α of Eq. 21 is set.
+    pub fn alpha(&self) -> AlphaMode {
+        self.alpha
+    }
+
+    /// ρ [kg/m³].
+    pub fn density(&self) -> f64 {
+        self.density
+    }
+
+    /// The specimen's envelope [m].
+    pub fn envelope(&self) -> Envelope {
+        self.envelope
+    }
+
+    /// The confining (or jacket) pressure [Pa].
+    pub fn confinement(&self) -> f64 {
+        self.confinement
+    }
+
+    /// The specimen of `alpha = "calibrate-elastic"`'s probes: a UCS of the same packing and
+    /// material with unbreakable bonds (their strengths and compressive limits 10³⁰ Pa, which
+    /// no file may hold: the probe measures the elastic modulus only), frictionless platens,
+    /// no confinement and no cycles, loaded to 3·10⁻⁴ axial strain at the file's rate.
+    pub fn elastic_probe(&self) -> Specimen {
+        let mut probe = self.clone();
+        probe.file.test = TestKind::Ucs;
+        probe.confinement = 0.0;
+        let loading = &mut probe.file.loading;
+        loading.platen_friction = 0.0;
+        loading.cycles.clear();
+        loading.max_axial_strain = 3e-4;
+        let unbreakable = 1e30;
+        probe.law.tensile_strength = unbreakable;
+        probe.law.shear_strength = unbreakable;
+        probe.law.limit_compressive_stress = [unbreakable; 3];
+        probe
     }
 
     pub fn name(&self) -> &str {

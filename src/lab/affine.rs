@@ -279,7 +279,7 @@ mod tests {
     use super::*;
 
     fn cement() -> LawParams {
-        crate::input::default_specimen().law
+        *crate::input::default_specimen().law()
     }
 
     #[test]

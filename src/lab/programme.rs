@@ -157,7 +157,7 @@ mod tests {
     }
 
     fn loading() -> LoadingSpec {
-        let mut l = default_specimen().file.loading;
+        let mut l = default_specimen().file().loading.clone();
         l.max_axial_strain = 0.01;
         l.stop_below_peak_fraction = 0.6;
         l.cycles.clear();

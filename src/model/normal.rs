@@ -213,7 +213,7 @@ mod tests {
     use super::*;
 
     fn cement() -> LawParams {
-        crate::input::default_specimen().law
+        *crate::input::default_specimen().law()
     }
 
     fn geom(p: &LawParams) -> BondGeom {

@@ -69,7 +69,7 @@ pub const FRAGMENTS_HEADER: &str =
 pub fn write_fragments(path: &Path, session: &Session) -> std::io::Result<usize> {
     let f = session.fragments();
     let total: f64 = f.mass.iter().sum();
-    let curve = passing_curve(&f, session.specimen.density);
+    let curve = passing_curve(&f, session.specimen.density());
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(out, "{FRAGMENTS_HEADER}")?;
     for k in 0..f.count() {
@@ -113,7 +113,8 @@ pub fn ae_picture(session: &Session) -> RgbImage {
         &frame,
         &RenderOptions {
             width: left_w,
-            height,
+            // Room under it for the events' time bar.
+            height: height - 60,
             view,
             section: Some(axial_section(view)),
             field: ColorField::Fragment,
@@ -184,7 +185,7 @@ pub fn ae_picture(session: &Session) -> RgbImage {
 
 /// Under the section: the events' colours from the first event's time to the run's end.
 fn time_bar(img: &mut RgbImage, left_w: u32, height: u32, events: &[AeEvent]) {
-    let (bar_w, x0, y0) = (left_w / 2, left_w / 4, height - 40);
+    let (bar_w, x0, y0) = (left_w / 2, left_w / 4, height - 36);
     for dx in 0..bar_w {
         let t = dx as f64 / (bar_w - 1) as f64;
         super::raster::fill_rect(

@@ -349,7 +349,7 @@ impl Frame {
 
 /// The envelope: a cylinder (two circles and four generators) or a disc (two circles).
 pub fn outline(session: &Session) -> Vec<Vec<[f32; 3]>> {
-    let env = &session.specimen.envelope;
+    let env = &session.specimen.envelope();
     let (r, h) = (env.radius as f32, env.height as f32);
     let p = session.world().particles();
     let (lo, hi) = bounds(&p.initial_pos, &p.radius);

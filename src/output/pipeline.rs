@@ -399,60 +399,72 @@ impl Outputs {
             report.push(format!("wrote the fragments {} ({n})", path.display()));
         }
         if let Some(png) = &self.options.png {
-            let name = session.specimen.name();
-            let field = png.field;
-            let tag = format!("{field:?}").to_lowercase();
-            let section = png.dir.join(format!("{name}_{tag}_section.png"));
-            let curve = png.dir.join(format!("{name}_curve.png"));
-            let mut written = Vec::new();
-            if png.outside {
-                let outside = png.dir.join(format!("{name}_{tag}.png"));
-                write_render(session, &outside, field, false)?;
-                written.push(outside);
-            }
-            write_render(session, &section, field, true)?;
-            let save = |img: image::RgbImage, path: &Path| {
-                img.save(path).map_err(|e| OutputError::Encode {
+            report.extend(self.finish_pictures(png, session)?);
+        }
+        Ok(report)
+    }
+
+    /// The end pictures: the section, the curve, the AE picture and the crack rose (and the
+    /// outside, and Fig. 18's sequence where asked for); a line for each file written.
+    fn finish_pictures(
+        &self,
+        png: &PngOptions,
+        session: &Session,
+    ) -> Result<Vec<String>, OutputError> {
+        let mut report = Vec::new();
+        let name = session.specimen.name();
+        let field = png.field;
+        let tag = format!("{field:?}").to_lowercase();
+        let section = png.dir.join(format!("{name}_{tag}_section.png"));
+        let curve = png.dir.join(format!("{name}_curve.png"));
+        let mut written = Vec::new();
+        if png.outside {
+            let outside = png.dir.join(format!("{name}_{tag}.png"));
+            write_render(session, &outside, field, false)?;
+            written.push(outside);
+        }
+        write_render(session, &section, field, true)?;
+        let save = |img: image::RgbImage, path: &Path| {
+            img.save(path).map_err(|e| OutputError::Encode {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
+        };
+        save(session_curve(session, 900, 600), &curve)?;
+        written.extend([section, curve]);
+        if session.ae().is_some() {
+            let ae = png.dir.join(format!("{name}_ae.png"));
+            save(super::ae::ae_picture(session), &ae)?;
+            written.push(ae);
+        }
+        let rose = png.dir.join(format!("{name}_rose.png"));
+        save(super::ae::crack_rose(session), &rose)?;
+        written.push(rose);
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        report.push(format!(
+            "wrote {} (the pictures: open them with any image viewer)",
+            names.join(", ")
+        ));
+        if !self.sequence.is_empty() {
+            let path = png.dir.join(format!("{name}_sequence.png"));
+            let cells: Vec<Cell> = self
+                .sequence
+                .iter()
+                .map(|(label, line, image)| Cell { label, line, image })
+                .collect();
+            let title = format!("{name}: sections through the axis at growing strain");
+            image_row(&title, &cells, 0)
+                .save(&path)
+                .map_err(|e| OutputError::Encode {
                     path: path.display().to_string(),
                     message: e.to_string(),
-                })
-            };
-            save(session_curve(session, 900, 600), &curve)?;
-            written.extend([section, curve]);
-            if session.ae().is_some() {
-                let ae = png.dir.join(format!("{name}_ae.png"));
-                save(super::ae::ae_picture(session), &ae)?;
-                written.push(ae);
-            }
-            let rose = png.dir.join(format!("{name}_rose.png"));
-            save(super::ae::crack_rose(session), &rose)?;
-            written.push(rose);
-            let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+                })?;
             report.push(format!(
-                "wrote {} (the pictures: open them with any image viewer)",
-                names.join(", ")
+                "wrote {} ({} of the {} sections asked for)",
+                path.display(),
+                self.sequence.len(),
+                png.sequence.len()
             ));
-            if !self.sequence.is_empty() {
-                let path = png.dir.join(format!("{name}_sequence.png"));
-                let cells: Vec<Cell> = self
-                    .sequence
-                    .iter()
-                    .map(|(label, line, image)| Cell { label, line, image })
-                    .collect();
-                let title = format!("{name}: sections through the axis at growing strain");
-                image_row(&title, &cells, 0)
-                    .save(&path)
-                    .map_err(|e| OutputError::Encode {
-                        path: path.display().to_string(),
-                        message: e.to_string(),
-                    })?;
-                report.push(format!(
-                    "wrote {} ({} of the {} sections asked for)",
-                    path.display(),
-                    self.sequence.len(),
-                    png.sequence.len()
-                ));
-            }
         }
         Ok(report)
     }

@@ -140,7 +140,7 @@ impl Recorder {
         options: RecordOptions,
     ) -> Result<Recorder, RecordError> {
         let kind = session.specimen.test();
-        let has_cycles = !session.specimen.file.loading.cycles.is_empty();
+        let has_cycles = !session.specimen.file().loading.cycles.is_empty();
         let timeline = if has_cycles { "step" } else { STRAIN_TIMELINE };
         let blueprint = Blueprint::new(
             Horizontal::new([
@@ -218,8 +218,8 @@ impl Recorder {
                 &TextDocument::new(format!(
                     "# {}\n\nFrom `{}`.\n\n```toml\n{}\n```\n",
                     spec.name(),
-                    spec.origin,
-                    spec.text
+                    spec.origin(),
+                    spec.text()
                 ))
                 .with_media_type(MediaType::markdown()),
             )
@@ -240,8 +240,8 @@ impl Recorder {
             session.alpha().1.label(),
             p.alpha,
             w.dt(),
-            spec.confinement * 1e-6,
-            spec.file.loading.axial_strain_rate_per_s,
+            spec.confinement() * 1e-6,
+            spec.file().loading.axial_strain_rate_per_s,
             env!("CARGO_PKG_VERSION"),
         );
         self.rec
@@ -255,7 +255,7 @@ impl Recorder {
                 "specimen/outline",
                 &LineStrips3D::new(outline(session))
                     .with_colors([Color::from_rgb(120, 120, 120)])
-                    .with_radii([(0.002 * spec.envelope.height) as f32]),
+                    .with_radii([(0.002 * spec.envelope().height) as f32]),
             )
             .map_err(e)?;
         for (path, _) in &self.series {
@@ -497,7 +497,7 @@ impl Recorder {
     /// The platens as squares in their planes.
     fn log_platens(&self, session: &Session, frame: &Frame) -> Result<(), RecordError> {
         let e = |x| log_err(&self.path, x);
-        let half = 1.2 * session.specimen.envelope.radius;
+        let half = 1.2 * session.specimen.envelope().radius;
         let squares: Vec<Vec<[f32; 3]>> = frame
             .platens
             .iter()
@@ -515,7 +515,7 @@ impl Recorder {
                 "specimen/platens",
                 &LineStrips3D::new(squares)
                     .with_colors([Color::from_rgb(60, 60, 60)])
-                    .with_radii([(0.004 * session.specimen.envelope.height) as f32]),
+                    .with_radii([(0.004 * session.specimen.envelope().height) as f32]),
             )
             .map_err(e)?;
         Ok(())

@@ -12,6 +12,8 @@ pub struct SweepPanel {
     pub label: String,
     /// The section of the run's end state.
     pub section: RgbImage,
+    /// The acoustic-emission hypocentres on the same section (the spheres by fragment).
+    pub hypocentres: RgbImage,
     /// The confinement in the unit of the labels.
     pub confinement: f64,
     pub peak_stress_mpa: f64,
@@ -77,9 +79,36 @@ pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage
         })
         .collect();
     let row = image_row(title, &cells, 1000);
-    let (width, plot_h) = (row.width(), 320);
-    let mut img = RgbImage::from_pixel(width, row.height() + 2 * plot_h, Rgb([255, 255, 255]));
+    let events: Vec<String> = panels
+        .iter()
+        .map(|p| {
+            p.b_value.map_or("too few events for b".into(), |b| {
+                format!(
+                    "b = {b:.2}, largest event {:.1} %",
+                    100.0 * p.largest_event_share.unwrap_or(0.0)
+                )
+            })
+        })
+        .collect();
+    let event_cells: Vec<Cell> = panels
+        .iter()
+        .zip(&events)
+        .map(|(p, line)| Cell {
+            label: &p.label,
+            line,
+            image: &p.hypocentres,
+        })
+        .collect();
+    let ae_row = image_row(
+        "acoustic emission: the hypocentres, dark early to bright late, sized by magnitude",
+        &event_cells,
+        1000,
+    );
+    let (width, plot_h) = (row.width().max(ae_row.width()), 320);
+    let top = row.height() + ae_row.height();
+    let mut img = RgbImage::from_pixel(width, top + 2 * plot_h, Rgb([255, 255, 255]));
     image::imageops::overlay(&mut img, &row, 0, 0);
+    image::imageops::overlay(&mut img, &ae_row, 0, row.height() as i64);
     let line = |label: &'static str, color, value: fn(&SweepPanel) -> Option<f64>| Series {
         label,
         points: panels
@@ -124,7 +153,7 @@ pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage
         let (col, r) = ((k % 2) as u32, (k / 2) as u32);
         let w = if col == 0 { half } else { width - half };
         let chart = plot(w, plot_h, title, &x_label, y_label, &[series], &[]);
-        let y = (row.height() + r * plot_h) as i64;
+        let y = (top + r * plot_h) as i64;
         image::imageops::overlay(&mut img, &chart, (col * half) as i64, y);
     }
     img

@@ -571,7 +571,7 @@ fn events(session: &Session) -> PolyData {
 fn walls(session: &Session) -> PolyData {
     let w = session.world();
     let mut d = PolyData::default();
-    let env = session.specimen.envelope;
+    let env = session.specimen.envelope();
     let half = 1.2 * env.radius;
     let p = w.particles();
     let (lo, hi) = super::frame::bounds(&p.initial_pos, &p.radius);

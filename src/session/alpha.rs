@@ -1,7 +1,7 @@
 //! `alpha = "calibrate-elastic"`: α of Eq. 21 such that the packing's elastic modulus is E0.
 
 use super::SessionError;
-use crate::input::{Specimen, TestKind};
+use crate::input::Specimen;
 use crate::lab::{Rig, rigs};
 use crate::packing::Packing;
 use crate::solver::{Particles, World};
@@ -18,25 +18,16 @@ pub struct Calibration {
 /// probe: strengths and compressive limits removed, frictionless platens, no confinement,
 /// compressed to 3e-4 axial strain at the file's rate; secant between 1e-4 and 2.9e-4.
 fn elastic_probe(spec: &Specimen, packing: &Packing, alpha: f64) -> f64 {
-    let mut probe = spec.clone();
-    probe.file.test = TestKind::Ucs;
-    probe.confinement = 0.0;
-    probe.file.loading.platen_friction = 0.0;
-    probe.file.loading.cycles.clear();
-    probe.file.loading.max_axial_strain = 3e-4;
-    let unbreakable = 1e30;
-    probe.law.tensile_strength = unbreakable;
-    probe.law.shear_strength = unbreakable;
-    probe.law.limit_compressive_stress = [unbreakable; 3];
-    let mut settings = probe.settings;
+    let probe = spec.elastic_probe();
+    let mut settings = *probe.settings();
     settings.alpha = alpha;
     let particles = Particles::new(
         packing.pos.clone(),
         packing.radius.clone(),
         packing.skin.clone(),
-        spec.density,
+        spec.density(),
     );
-    let mut world = World::new(particles, probe.law, settings);
+    let mut world = World::new(particles, *probe.law(), settings);
     let mut rig = rigs::build(&probe, &mut world);
     let mut samples = Vec::new();
     while !rig.finished() && world.step_count() < 1_000_000 {
@@ -72,11 +63,11 @@ pub(super) fn calibrate(
         probes.push((alpha, e));
         if !(e.is_finite() && e > 0.0) {
             return Err(SessionError::Calibration {
-                file: spec.origin.clone(),
+                file: spec.origin().to_string(),
                 modulus: e,
             });
         }
-        alpha *= spec.law.young_modulus / e;
+        alpha *= spec.law().young_modulus / e;
     }
     Ok(Calibration { alpha, probes })
 }

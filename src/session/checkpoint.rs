@@ -110,8 +110,8 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
 pub fn to_bytes(session: &Session) -> Result<Vec<u8>, String> {
     let file = CheckpointRef {
         demlab_version: env!("CARGO_PKG_VERSION"),
-        specimen_origin: &session.specimen.origin,
-        specimen_text: &session.specimen.text,
+        specimen_origin: session.specimen.origin(),
+        specimen_text: session.specimen.text(),
         state: session.state(),
     };
     let payload = postcard::to_stdvec(&file).map_err(|e| e.to_string())?;

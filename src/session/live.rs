@@ -201,33 +201,23 @@ fn solver_loop(
     shared: &Shared,
 ) {
     let set_state = |s: RunState| *shared.state.lock().unwrap_or_else(|e| e.into_inner()) = s;
-    let mut notice: Option<String> = None;
-    let publish = |session: &Session, recorder: &Option<Outputs>, notice: &Option<String>| {
-        let mut snap = Snapshot::of(session);
-        snap.recording = recorder.as_ref().and_then(|r| r.recording());
-        snap.notice = notice.clone();
-        *shared.snapshot.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(snap));
-    };
     let prepared = match start {
         Start::Fresh(spec) => Session::new(*spec, &options).map_err(|e| e.to_string()),
         Start::Checkpoint(path) => super::checkpoint::read(&path)
             .map_err(|e| e.to_string())
             .and_then(|ck| Session::resume(ck, &options).map_err(|e| e.to_string())),
     };
-    let mut session = match prepared {
+    let session = match prepared {
         Ok(s) => s,
         Err(e) => return set_state(RunState::Failed(e)),
     };
-    // The recording in progress: the run's outputs with only a recording in them.
-    let mut recorder: Option<Outputs> = None;
-    // Finish a recording, saying how it went.
-    let finish = |recorder: &mut Option<Outputs>, session: &Session| -> Option<String> {
-        recorder.take().map(|mut r| match r.finish(session) {
-            Ok(lines) => lines.join("; "),
-            Err(e) => e.to_string(),
-        })
+    let mut t = Thread {
+        session,
+        recorder: None,
+        notice: None,
+        shared,
     };
-    publish(&session, &recorder, &notice);
+    t.publish();
     let mut running = !paused;
     let mut budget: Option<u64> = None;
     set_state(if running {
@@ -241,30 +231,21 @@ fn solver_loop(
             match rx.try_recv() {
                 Ok(c) => Some(c),
                 Err(TryRecvError::Empty) => None,
-                Err(TryRecvError::Disconnected) => {
-                    finish(&mut recorder, &session);
-                    return;
-                }
+                Err(TryRecvError::Disconnected) => return t.end(),
             }
         } else {
             match rx.recv() {
                 Ok(c) => Some(c),
-                Err(_) => {
-                    finish(&mut recorder, &session);
-                    return;
-                }
+                Err(_) => return t.end(),
             }
         };
         match command {
-            Some(Command::Stop) => {
-                finish(&mut recorder, &session);
-                return;
-            }
+            Some(Command::Stop) => return t.end(),
             Some(Command::Pause) => {
                 running = false;
                 budget = None;
                 set_state(RunState::Paused);
-                publish(&session, &recorder, &notice);
+                t.publish();
                 continue;
             }
             Some(Command::Resume) => {
@@ -275,46 +256,10 @@ fn solver_loop(
                 running = true;
                 budget = Some(n);
             }
-            #[cfg(feature = "record")]
-            Some(Command::Record(path, opts)) => {
-                let previous = finish(&mut recorder, &session)
-                    .map(|n| format!("{n}; "))
-                    .unwrap_or_default();
-                let options = OutputOptions {
-                    record: Some((path.clone(), opts)),
-                    ..OutputOptions::default()
-                };
-                notice = Some(match Outputs::create(options, &session) {
-                    Ok(mut r) => match r.update(&session) {
-                        Ok(()) => {
-                            recorder = Some(r);
-                            format!("{previous}recording to {}", path.display())
-                        }
-                        Err(e) => format!("{previous}{e}"),
-                    },
-                    Err(e) => format!("{previous}{e}"),
-                });
-                publish(&session, &recorder, &notice);
-                continue;
-            }
-            Some(Command::SaveCheckpoint(path)) => {
-                notice = Some(match super::checkpoint::write(&path, &session) {
-                    Ok(bytes) => format!(
-                        "saved the checkpoint {} at step {} ({:.1} MB)",
-                        path.display(),
-                        session.world().step_count(),
-                        bytes as f64 / 1e6
-                    ),
-                    Err(e) => e.to_string(),
-                });
-                publish(&session, &recorder, &notice);
-                continue;
-            }
-            Some(Command::StopRecording) => {
-                if let Some(n) = finish(&mut recorder, &session) {
-                    notice = Some(n);
-                }
-                publish(&session, &recorder, &notice);
+            Some(c) => {
+                // A request about the outputs: answered, then back to the mailbox.
+                t.serve(c);
+                t.publish();
                 continue;
             }
             None => {}
@@ -322,29 +267,136 @@ fn solver_loop(
         if !running {
             continue;
         }
-        if session.finished() {
-            if let Some(n) = finish(&mut recorder, &session) {
-                notice = Some(n);
-            }
+        if t.session.finished() {
+            t.finish_recording();
             set_state(RunState::Finished);
-            publish(&session, &recorder, &notice);
+            t.publish();
             running = false;
             continue;
         }
         set_state(RunState::Running);
+        if let Err(e) = t.run_for(PUBLISH_EVERY, &mut budget) {
+            t.finish_recording();
+            t.publish();
+            return set_state(RunState::Failed(e));
+        }
+        if t.session.finished() {
+            t.finish_recording();
+        }
+        t.publish();
+        if budget == Some(0) {
+            running = false;
+            budget = None;
+            set_state(RunState::Paused);
+        }
+        if t.session.finished() {
+            set_state(RunState::Finished);
+            running = false;
+        }
+    }
+}
+
+/// The solver thread's session and what it says to the viewer.
+struct Thread<'a> {
+    session: Session,
+    /// The recording in progress: the run's outputs with only a recording in them.
+    recorder: Option<Outputs>,
+    /// The last thing worth telling the user.
+    notice: Option<String>,
+    shared: &'a Shared,
+}
+
+impl Thread<'_> {
+    /// A snapshot into the mailbox (the newest wins).
+    fn publish(&self) {
+        let mut snap = Snapshot::of(&self.session);
+        snap.recording = self.recorder.as_ref().and_then(|r| r.recording());
+        snap.notice = self.notice.clone();
+        *self
+            .shared
+            .snapshot
+            .lock()
+            .unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(snap));
+    }
+
+    /// Finish a recording in progress, saying how it went (in the notice).
+    fn finish_recording(&mut self) {
+        if let Some(n) = self.finished_recording() {
+            self.notice = Some(n);
+        }
+    }
+
+    /// Finish a recording in progress; how it went.
+    fn finished_recording(&mut self) -> Option<String> {
+        self.recorder
+            .take()
+            .map(|mut r| match r.finish(&self.session) {
+                Ok(lines) => lines.join("; "),
+                Err(e) => e.to_string(),
+            })
+    }
+
+    /// The thread ends: a recording in progress is finished.
+    fn end(mut self) {
+        self.finished_recording();
+    }
+
+    /// A request about the outputs: a recording started or stopped, a checkpoint saved.
+    fn serve(&mut self, command: Command) {
+        match command {
+            #[cfg(feature = "record")]
+            Command::Record(path, opts) => {
+                let previous = self
+                    .finished_recording()
+                    .map(|n| format!("{n}; "))
+                    .unwrap_or_default();
+                let options = OutputOptions {
+                    record: Some((path.clone(), opts)),
+                    ..OutputOptions::default()
+                };
+                self.notice = Some(match Outputs::create(options, &self.session) {
+                    Ok(mut r) => match r.update(&self.session) {
+                        Ok(()) => {
+                            self.recorder = Some(r);
+                            format!("{previous}recording to {}", path.display())
+                        }
+                        Err(e) => format!("{previous}{e}"),
+                    },
+                    Err(e) => format!("{previous}{e}"),
+                });
+            }
+            Command::SaveCheckpoint(path) => {
+                self.notice = Some(match super::checkpoint::write(&path, &self.session) {
+                    Ok(bytes) => format!(
+                        "saved the checkpoint {} at step {} ({:.1} MB)",
+                        path.display(),
+                        self.session.world().step_count(),
+                        bytes as f64 / 1e6
+                    ),
+                    Err(e) => e.to_string(),
+                });
+            }
+            Command::StopRecording => self.finish_recording(),
+            // The run's own commands are the loop's.
+            Command::Stop | Command::Pause | Command::Resume | Command::Step(_) => {}
+        }
+    }
+
+    /// Step in chunks of 50 (or what is left of `budget`) for `time`, the recording updated
+    /// after each; an instability's message if the run went unstable.
+    fn run_for(&mut self, time: Duration, budget: &mut Option<u64>) -> Result<(), String> {
         let t0 = Instant::now();
-        // Run in small chunks until it is time to publish or the step budget is used.
-        while t0.elapsed() < PUBLISH_EVERY {
+        while t0.elapsed() < time {
             let chunk = budget.map_or(50, |b| b.min(50));
             if chunk == 0 {
                 break;
             }
-            let result = session.advance(chunk);
-            if let Some(r) = recorder.as_mut()
-                && let Err(e) = r.update(&session)
+            let result = self.session.advance(chunk);
+            if let Some(r) = self.recorder.as_mut()
+                && let Err(e) = r.update(&self.session)
             {
-                notice = Some(e.to_string());
-                recorder = None;
+                self.notice = Some(e.to_string());
+                self.recorder = None;
             }
             match result {
                 Ok(p) => {
@@ -355,29 +407,9 @@ fn solver_loop(
                         break;
                     }
                 }
-                Err(e) => {
-                    if let Some(n) = finish(&mut recorder, &session) {
-                        notice = Some(n);
-                    }
-                    publish(&session, &recorder, &notice);
-                    return set_state(RunState::Failed(e.to_string()));
-                }
+                Err(e) => return Err(e.to_string()),
             }
         }
-        if session.finished()
-            && let Some(n) = finish(&mut recorder, &session)
-        {
-            notice = Some(n);
-        }
-        publish(&session, &recorder, &notice);
-        if budget == Some(0) {
-            running = false;
-            budget = None;
-            set_state(RunState::Paused);
-        }
-        if session.finished() {
-            set_state(RunState::Finished);
-            running = false;
-        }
+        Ok(())
     }
 }

@@ -192,16 +192,16 @@ impl Session {
         let (packing, from_cache) =
             pack_cached_with_progress(&request, &|f| report("packing", 0.8 * f))?;
         let packing_seconds = t0.elapsed().as_secs_f64();
-        let beta = specimen.settings.interaction_range;
-        let pstats = stats(&packing, &specimen.envelope, beta);
+        let beta = specimen.settings().interaction_range;
+        let pstats = stats(&packing, &specimen.envelope(), beta);
         if pstats.max_overlap > beta {
             return Err(SessionError::Overlap {
-                file: specimen.origin.clone(),
+                file: specimen.origin().to_string(),
                 overlap: pstats.max_overlap,
                 beta,
             });
         }
-        let alpha_mode = options.alpha.unwrap_or(specimen.alpha);
+        let alpha_mode = options.alpha.unwrap_or(specimen.alpha());
         let mut calibration = None;
         let alpha_of_mode = match alpha_mode {
             AlphaMode::Value(a) => a,
@@ -215,15 +215,20 @@ impl Session {
             }
         };
         // `model.alpha_factor` on top (1 unless a calibration fitted it: the same bits then).
-        let alpha = alpha_of_mode * specimen.file.model.alpha_factor;
+        let alpha = alpha_of_mode * specimen.file().model.alpha_factor;
         report("creating bonds", 0.95);
-        let mut settings = specimen.settings;
+        let mut settings = *specimen.settings();
         settings.alpha = alpha;
-        let particles = Particles::new(packing.pos, packing.radius, packing.skin, specimen.density);
-        let mut world = World::new(particles, specimen.law, settings);
+        let particles = Particles::new(
+            packing.pos,
+            packing.radius,
+            packing.skin,
+            specimen.density(),
+        );
+        let mut world = World::new(particles, *specimen.law(), settings);
         let rig = rigs::build(&specimen, &mut world);
         let ae = specimen
-            .file
+            .file()
             .acoustic_emission
             .enabled
             .then(|| ae::Tracker::new(ae_windows(&specimen, &world)));
@@ -300,11 +305,11 @@ impl Session {
     ) -> Result<Session, SessionError> {
         let saved = Specimen::parse(&checkpoint.specimen_text, &checkpoint.specimen_origin)?;
         let differs = |what: &str| SessionError::Branch {
-            file: specimen.origin.clone(),
-            checkpoint: saved.origin.clone(),
+            file: specimen.origin().to_string(),
+            checkpoint: saved.origin().to_string(),
             what: what.to_string(),
         };
-        let (a, b) = (&saved.file, &specimen.file);
+        let (a, b) = (&saved.file(), &specimen.file());
         if a.test != b.test {
             return Err(differs("the test"));
         }
@@ -328,7 +333,7 @@ impl Session {
             return Err(differs("α, β, ξ or the damping reading of [model]"));
         }
         let mut session = Session::from_state(saved, checkpoint.state, options);
-        session.state.world.set_law(specimen.law);
+        session.state.world.set_law(*specimen.law());
         session
             .state
             .rig
@@ -529,7 +534,7 @@ impl Session {
             alpha_mode: self.state.alpha_mode.label(),
             porosity: self.state.packing.porosity,
             coordination: self.state.packing.coordination,
-            confinement_mpa: self.specimen.confinement / 1e6,
+            confinement_mpa: self.specimen.confinement() / 1e6,
             confinement_area_factor: self.state.rig.confinement_area_factor(),
             finished: self.state.rig.finished(),
             stopped_reason: self.state.stopped.clone(),
@@ -570,7 +575,7 @@ impl Session {
                 self.state.rig.profile(),
                 peak.stress_mpa,
                 kind.profile().axial && kind.takes_confinement(),
-                !self.specimen.file.loading.cycles.is_empty(),
+                !self.specimen.file().loading.cycles.is_empty(),
             ));
         }
         let fragments = self.fragments();
@@ -607,12 +612,16 @@ impl Session {
 fn ae_windows(spec: &Specimen, world: &World) -> ae::Windows {
     let r = world.radii();
     let mean_diameter = 2.0 * r.iter().sum::<f64>() / r.len().max(1) as f64;
-    let a = &spec.file.acoustic_emission;
+    let a = &spec.file().acoustic_emission;
     ae::Windows::of(
         a.space_window_diameters,
         a.time_window_crossings,
         mean_diameter,
-        ae::p_wave_speed(spec.law.young_modulus, spec.law.poisson_ratio, spec.density),
+        ae::p_wave_speed(
+            spec.law().young_modulus,
+            spec.law().poisson_ratio,
+            spec.density(),
+        ),
         world.dt(),
     )
 }

@@ -456,7 +456,7 @@ mod tests {
     /// the elastic lines), with a small shear spring in its contact plane and small motions:
     /// the common case the lanes are for.
     fn elastic_bonds(n: usize, seed: u64) -> (Particles, Bonds, LawParams) {
-        let law = crate::input::default_specimen().law;
+        let law = *crate::input::default_specimen().law();
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         let r = 1e-3;
         let mut pos = Vec::new();

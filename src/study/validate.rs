@@ -183,7 +183,7 @@ pub fn rows_for(spec: &Specimen, summary: &Summary) -> Vec<Row> {
         }
     };
     let mut rows: Vec<Row> = spec
-        .file
+        .file()
         .reference
         .iter()
         .map(|r| row(r.quantity, r.experiment, r.paper_dem))
@@ -256,7 +256,7 @@ pub fn validate(
             continue;
         }
         let spec = Specimen::load(&path)?;
-        let file_count = spec.file.packing.spheres;
+        let file_count = spec.file().packing.spheres;
         let spheres = counts
             .for_file(file_count)
             .map_err(|count| ValidateError::SphereCount {
@@ -272,7 +272,7 @@ pub fn validate(
     }
     let mut all = Vec::new();
     for (spec, spheres) in tests {
-        let first_seed = spec.file.packing.seed;
+        let first_seed = spec.file().packing.seed;
         let mut runs = Vec::with_capacity(seeds.max(1));
         for k in 0..seeds.max(1) as u64 {
             let summary = run_to_end(spec.clone(), spheres, Some(first_seed + k), alpha)?;

@@ -20,7 +20,8 @@ pub struct ViewSettings {
     pub pan: [f64; 2],
     pub field: ColorField,
     pub show_broken: bool,
-    /// Mark the acoustic-emission hypocentres, coloured by when they broke.
+    /// Mark the acoustic-emission hypocentres, coloured by source type (tensile red, shear
+    /// blue, as the broken bonds are; implosive green, mixed amber).
     pub show_events: bool,
     pub show_platens: bool,
     /// Cut the specimen by a plane through its axis, facing the camera (Fig. 18).
@@ -93,7 +94,7 @@ impl ViewSettings {
             show_platens: self.show_platens,
             // Where it broke, beside a front view of a broken cylinder.
             profile_strip: self.annotate,
-            events: self.show_events.then_some(EventColors::ByTime),
+            events: self.show_events.then_some(EventColors::BySource),
             caption: if self.annotate {
                 frame.caption.clone()
             } else {

@@ -10,53 +10,7 @@ use demlab::study::calibrate::{
 use std::time::Instant;
 
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
-    let ucs = args.ucs.as_ref().map(|p| Specimen::load(p)).transpose()?;
-    let bts = args.bts.as_ref().map(|p| Specimen::load(p)).transpose()?;
-    let usc = args.usc.as_ref().map(|p| Specimen::load(p)).transpose()?;
-    anyhow::ensure!(
-        ucs.is_some() || bts.is_some() || usc.is_some(),
-        "give the material's --ucs file, its --bts file, its --usc file, or several"
-    );
-    let mut targets: Vec<(Response, f64)> = Vec::new();
-    for t in &args.targets {
-        let (k, v) = t
-            .split_once('=')
-            .with_context(|| format!("--target {t}: write RESPONSE=VALUE, e.g. ucs_mpa=17"))?;
-        let r = Response::parse(k.trim()).map_err(anyhow::Error::msg)?;
-        let v: f64 = v
-            .trim()
-            .parse()
-            .with_context(|| format!("--target {t}: the value must be a number"))?;
-        targets.retain(|(q, _)| *q != r);
-        targets.push((r, v));
-    }
-    if args.targets.is_empty() {
-        targets = default_targets(ucs.as_ref(), bts.as_ref(), usc.as_ref());
-    }
-    let parameters: Vec<Parameter> = if args.fit.is_empty() {
-        targets.iter().map(|(r, _)| r.default_parameter()).collect()
-    } else {
-        args.fit
-            .iter()
-            .map(|s| Parameter::parse(s.trim()))
-            .collect::<Result<_, _>>()
-            .map_err(anyhow::Error::msg)?
-    };
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let setup = Setup {
-        ucs: ucs.clone(),
-        bts: bts.clone(),
-        usc: usc.clone(),
-        targets,
-        parameters,
-        spheres: args.spheres.spheres(),
-        seeds: args.seeds as usize,
-        tolerance: args.tolerance,
-        max_iterations: args.max_iterations,
-        cache: Some(args.out.join("runs.jsonl")),
-        check_noise: true,
-    };
+    let setup = setup(&args)?;
     let pool = crate::thread_pool(args.threads)?;
     let t0 = Instant::now();
     let names: Vec<&str> = setup.parameters.iter().map(|p| p.key()).collect();
@@ -77,30 +31,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let outcome = pool.install(|| {
-        run(&setup, |it| {
-            println!(
-                "iteration {:>2} [{:>6.0} s, {} runs]: {} -> {}",
-                it.iteration,
-                t0.elapsed().as_secs_f64(),
-                it.runs,
-                setup
-                    .parameters
-                    .iter()
-                    .zip(&it.parameters)
-                    .map(|(p, v)| format!("{} {v:.4}", p.key()))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                setup
-                    .targets
-                    .iter()
-                    .zip(it.responses.iter().zip(&it.errors))
-                    .map(|((r, _), (v, e))| format!("{} {v:.3} ({:+.1} %)", r.key(), 100.0 * e))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        })
-    })?;
+    let outcome = pool.install(|| run(&setup, |it| print_iteration(&setup, it, t0)))?;
     let secs = t0.elapsed().as_secs_f64();
     print_tables(&outcome);
     println!(
@@ -138,6 +69,83 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// One iteration on the terminal: its parameters and responses with their errors.
+fn print_iteration(setup: &Setup, it: &demlab::study::calibrate::Iteration, t0: Instant) {
+    println!(
+        "iteration {:>2} [{:>6.0} s, {} runs]: {} -> {}",
+        it.iteration,
+        t0.elapsed().as_secs_f64(),
+        it.runs,
+        setup
+            .parameters
+            .iter()
+            .zip(&it.parameters)
+            .map(|(p, v)| format!("{} {v:.4}", p.key()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        setup
+            .targets
+            .iter()
+            .zip(it.responses.iter().zip(&it.errors))
+            .map(|((r, _), (v, e))| format!("{} {v:.3} ({:+.1} %)", r.key(), 100.0 * e))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+}
+
+/// The calibration the flags ask for: the files, the targets (`--target` or the files'
+/// references), the parameters (`--fit` or one a target), the folder made.
+fn setup(args: &CalibrateArgs) -> Result<Setup> {
+    let ucs = args.ucs.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    let bts = args.bts.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    let usc = args.usc.as_ref().map(|p| Specimen::load(p)).transpose()?;
+    anyhow::ensure!(
+        ucs.is_some() || bts.is_some() || usc.is_some(),
+        "give the material's --ucs file, its --bts file, its --usc file, or several"
+    );
+    let mut targets: Vec<(Response, f64)> = Vec::new();
+    for t in &args.targets {
+        let (k, v) = t
+            .split_once('=')
+            .with_context(|| format!("--target {t}: write RESPONSE=VALUE, e.g. ucs_mpa=17"))?;
+        let r = Response::parse(k.trim()).map_err(anyhow::Error::msg)?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .with_context(|| format!("--target {t}: the value must be a number"))?;
+        targets.retain(|(q, _)| *q != r);
+        targets.push((r, v));
+    }
+    if args.targets.is_empty() {
+        targets = default_targets(ucs.as_ref(), bts.as_ref(), usc.as_ref());
+    }
+    let parameters: Vec<Parameter> = if args.fit.is_empty() {
+        targets.iter().map(|(r, _)| r.default_parameter()).collect()
+    } else {
+        args.fit
+            .iter()
+            .map(|s| Parameter::parse(s.trim()))
+            .collect::<Result<_, _>>()
+            .map_err(anyhow::Error::msg)?
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let setup = Setup {
+        ucs,
+        bts,
+        usc,
+        targets,
+        parameters,
+        spheres: args.spheres.spheres(),
+        seeds: args.seeds as usize,
+        tolerance: args.tolerance,
+        max_iterations: args.max_iterations,
+        cache: Some(args.out.join("runs.jsonl")),
+        check_noise: true,
+    };
+    Ok(setup)
 }
 
 fn print_tables(o: &Outcome) {

@@ -11,7 +11,11 @@ pub fn pack(args: PackArgs) -> Result<()> {
     let t0 = Instant::now();
     let (packing, cached) = demlab::packing::pack_cached(&req)?;
     let secs = t0.elapsed().as_secs_f64();
-    let s = demlab::packing::stats(&packing, &spec.envelope, spec.settings.interaction_range);
+    let s = demlab::packing::stats(
+        &packing,
+        &spec.envelope(),
+        spec.settings().interaction_range,
+    );
     std::fs::write(&args.out, demlab::packing::to_csv(&packing))
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!("specimen      {}", spec.name());
@@ -23,7 +27,8 @@ pub fn pack(args: PackArgs) -> Result<()> {
     println!("porosity      {:.4}", s.porosity);
     println!(
         "N_c           {:.3}  (bonds within beta = {})",
-        s.coordination, spec.settings.interaction_range
+        s.coordination,
+        spec.settings().interaction_range
     );
     println!("alpha (Eq.22) {:.3}", s.alpha);
     println!("max overlap   {:.4} of r_i + r_j", s.max_overlap);
@@ -39,6 +44,25 @@ pub fn pack(args: PackArgs) -> Result<()> {
     println!("N_c histogram {}", hist.join(" "));
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// The affine curve as CSV.
+fn affine_csv(curve: &[demlab::lab::affine::AffinePoint]) -> String {
+    let mut text = String::from(
+        "axial_strain,axial_stress_mpa,lateral_stress_mpa,differential_stress_mpa,yielded,broken\n",
+    );
+    for p in curve {
+        text += &format!(
+            "{:.6e},{:.6},{:.6},{:.6},{:.5},{:.5}\n",
+            p.axial_strain,
+            p.axial_stress_mpa,
+            p.lateral_stress_mpa,
+            p.differential_stress_mpa(),
+            p.yielded,
+            p.broken
+        );
+    }
+    text
 }
 
 pub fn affine(args: AffineArgs) -> Result<()> {
@@ -57,7 +81,7 @@ pub fn affine(args: AffineArgs) -> Result<()> {
     anyhow::ensure!(args.directions >= 100, "--directions must be at least 100");
     let max_strain = args
         .max_strain
-        .unwrap_or(spec.file.loading.max_axial_strain);
+        .unwrap_or(spec.file().loading.max_axial_strain);
     anyhow::ensure!(
         max_strain > 0.0 && max_strain <= 0.5,
         "--max-strain {max_strain}: allowed 0 < strain <= 0.5"
@@ -68,11 +92,11 @@ pub fn affine(args: AffineArgs) -> Result<()> {
         ..Default::default()
     };
     let session = demlab::session::Session::new(spec.clone(), &options)?;
-    let c = bond_density(session.world(), spec.envelope.volume());
+    let c = bond_density(session.world(), spec.envelope().volume());
     // The file's law (a rig may hold the world's elastic for a first stage).
-    let law = spec.law;
-    let (e, nu) = elastic_closed_form(&law, c);
-    let mut net = AffineNetwork::isotropic(law, c, args.directions);
+    let law = spec.law();
+    let (e, nu) = elastic_closed_form(law, c);
+    let mut net = AffineNetwork::isotropic(*law, c, args.directions);
     let curve = net.uniaxial_strain(max_strain, args.steps);
     let csv = args.csv.unwrap_or_else(|| {
         std::path::Path::new("demlab-out").join(format!("{}-affine.csv", spec.name()))
@@ -80,20 +104,7 @@ pub fn affine(args: AffineArgs) -> Result<()> {
     if let Some(dir) = csv.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    let mut text = String::from(
-        "axial_strain,axial_stress_mpa,lateral_stress_mpa,differential_stress_mpa,yielded,broken\n",
-    );
-    for p in &curve {
-        text += &format!(
-            "{:.6e},{:.6},{:.6},{:.6},{:.5},{:.5}\n",
-            p.axial_strain,
-            p.axial_stress_mpa,
-            p.lateral_stress_mpa,
-            p.differential_stress_mpa(),
-            p.yielded,
-            p.broken
-        );
-    }
+    let text = affine_csv(&curve);
     std::fs::write(&csv, text).with_context(|| format!("cannot write {}", csv.display()))?;
     println!(
         "specimen       {} (bond density of its {}-sphere packing)",

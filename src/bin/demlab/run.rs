@@ -75,7 +75,7 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
         if let Some(path) = &args.specimen {
             let given = Specimen::load(path)?;
             let saved = Specimen::parse(&ck.specimen_text, &ck.specimen_origin)?;
-            let json = |s: &Specimen| serde_json::to_value(&s.file).ok();
+            let json = |s: &Specimen| serde_json::to_value(s.file()).ok();
             anyhow::ensure!(
                 json(&given) == json(&saved),
                 "{}: the checkpoint was made from another specimen ({}, as the checkpoint holds it)",
@@ -102,7 +102,7 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
 
 /// Pack, bond and place the rig, and say what came out.
 fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
-    let spheres = opts.spheres.unwrap_or(spec.file.packing.spheres);
+    let spheres = opts.spheres.unwrap_or(spec.file().packing.spheres);
     eprintln!("packing {spheres} spheres for {} ...", spec.name());
     let t0 = Instant::now();
     let session = Session::new(spec, &opts.run_options())?;
@@ -150,7 +150,7 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     let kind = session.specimen.test();
     let strain_goal = session
         .specimen
-        .file
+        .file()
         .loading
         .max_axial_strain
         .min(opts.max_strain.unwrap_or(f64::INFINITY));

@@ -73,7 +73,18 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             Ok(session)
         })?;
         let section = pool
-            .install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false, true));
+            .install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false, false));
+        // The hypocentres on the section of the specimen in grey (its fragments), by time.
+        let hypocentres = pool.install(|| {
+            render_now(
+                &session,
+                demlab::output::render::ColorField::Fragment,
+                true,
+                Some(SECTION_SIZE),
+                false,
+                true,
+            )
+        });
         let path = args.out.join(format!("{stem}_section.png"));
         section
             .save(&path)
@@ -112,6 +123,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         panels.push(SweepPanel {
             label,
             section,
+            hypocentres,
             confinement: v,
             peak_stress_mpa: s.peak_stress_mpa,
             localisation: s.damage_localisation,
@@ -124,7 +136,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     let title = format!(
         "{}: {} spheres, sections through the axis, {}",
         base.name(),
-        args.spheres.unwrap_or(base.file.packing.spheres),
+        args.spheres.unwrap_or(base.file().packing.spheres),
         format!("{:?}", args.field).to_lowercase()
     );
     let png = args.out.join("sweep.png");

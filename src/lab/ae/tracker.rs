@@ -56,6 +56,40 @@ impl Windows {
     }
 }
 
+impl Windows {
+    /// Whether a crack at `point` in `step` joins an open event whose first crack is at
+    /// `first` and whose last came in `last_step`.
+    pub fn joins(&self, first: DVec3, last_step: u64, point: DVec3, step: u64) -> bool {
+        step - last_step <= self.steps && first.distance_squared(point) <= self.space * self.space
+    }
+}
+
+/// The events a sequence of cracks (step, contact point; in time order) makes by the tracker's
+/// rule: each crack into the first open event it [`Windows::joins`], else a new one; an event
+/// closes once the time window has passed without a crack. Returns each crack's event (in the
+/// order the events began).
+pub fn cluster(cracks: &[(u64, DVec3)], w: Windows) -> Vec<usize> {
+    // (event, its first crack's point, its last crack's step) of the open events.
+    let mut open: Vec<(usize, DVec3, u64)> = Vec::new();
+    let mut events = 0;
+    let mut out = Vec::with_capacity(cracks.len());
+    for &(step, point) in cracks {
+        open.retain(|e| step - e.2 <= w.steps);
+        match open.iter_mut().find(|e| w.joins(e.1, e.2, point, step)) {
+            Some(e) => {
+                e.2 = step;
+                out.push(e.0);
+            }
+            None => {
+                open.push((events, point, step));
+                out.push(events);
+                events += 1;
+            }
+        }
+    }
+    out
+}
+
 /// The P-wave speed of an isotropic elastic solid, √(M/ρ) with the constrained modulus
 /// M = E(1 − ν)/((1 + ν)(1 − 2ν)) [m/s].
 pub fn p_wave_speed(young_modulus: f64, poisson_ratio: f64, density: f64) -> f64 {
@@ -257,11 +291,12 @@ impl Tracker {
     /// new event.
     fn add_crack(&mut self, world: &World, probe: &BondProbe, step: u64, scratch: &mut Scratch) {
         self.cracks += 1;
-        let (space2, steps) = (self.windows.space.powi(2), self.windows.steps);
         let point = probe.contact;
-        let joined = self.open.iter().position(|e| {
-            step - e.last_crack_step <= steps && e.cracks[0].1.distance_squared(point) <= space2
-        });
+        let w = self.windows;
+        let joined = self
+            .open
+            .iter()
+            .position(|e| w.joins(e.cracks[0].1, e.last_crack_step, point, step));
         let e = match joined {
             Some(k) => &mut self.open[k],
             None => {
@@ -484,6 +519,37 @@ mod tests {
         assert!((w.space - 6e-3).abs() < 1e-15);
         assert_eq!(w.steps, 13);
         assert_eq!(Windows::of(3.0, 0.0, 2e-3, vp, 3e-7).steps, 1);
+    }
+
+    #[test]
+    fn cracks_near_in_space_and_time_make_one_event() {
+        let w = Windows {
+            space: 3.0,
+            steps: 10,
+        };
+        let at = |x: f64| DVec3::new(x, 0.0, 0.0);
+        // A: three cracks within 3 of the first, each within 10 steps of the last (a burst
+        // lasting 25 steps); B: far away at the same time; C: back at A's place after A closed.
+        let cracks = [
+            (100, at(0.0)),
+            (100, at(50.0)),
+            (108, at(2.0)),
+            (116, at(-2.9)),
+            (125, at(1.0)),
+            (125, at(3.5)),
+            (140, at(0.5)),
+        ];
+        assert_eq!(cluster(&cracks, w), vec![0, 1, 0, 0, 0, 2, 3]);
+        // The window is measured from the first crack, not chained from crack to crack: 3.5
+        // from it (1.5 from the crack at 2) starts event 2; 15 steps after A's last crack
+        // (125) the crack at 0.5 is a new event.
+        let chain = [(0, at(0.0)), (5, at(2.5)), (10, at(5.0)), (15, at(7.5))];
+        assert_eq!(cluster(&chain, w), vec![0, 0, 1, 1]);
+        // One step past the window: closed.
+        assert_eq!(
+            cluster(&[(0, at(0.0)), (10, at(0.0)), (21, at(0.0))], w),
+            vec![0, 0, 1]
+        );
     }
 
     #[test]

@@ -53,8 +53,8 @@ impl LabTest for BrazilianRig {
         let shape = face(spec);
         BrazilianRig {
             core: RigCore::new(spec, world, DVec3::Y, [shape; 2], Stage::Loading),
-            diameter: 2.0 * spec.envelope.radius,
-            thickness: spec.envelope.height,
+            diameter: 2.0 * spec.envelope().radius,
+            thickness: spec.envelope().height,
         }
     }
 
@@ -65,8 +65,8 @@ impl LabTest for BrazilianRig {
 
 /// The face the file's loading puts on both platens.
 fn face(spec: &Specimen) -> PlatenShape {
-    let l = &spec.file.loading;
-    let radius = spec.envelope.radius;
+    let l = &spec.file().loading;
+    let radius = spec.envelope().radius;
     match l.brazilian_loading {
         BrazilianLoading::Flat => PlatenShape::Flat,
         BrazilianLoading::CurvedJaws => PlatenShape::CurvedJaw {

@@ -86,16 +86,16 @@ impl LabTest for CompressionRig {
     }
 
     fn new(spec: &Specimen, world: &mut World) -> CompressionRig {
-        let stage = if spec.confinement > 0.0 {
+        let stage = if spec.confinement() > 0.0 {
             Stage::Hydrostatic
         } else {
             Stage::Loading
         };
         let core = RigCore::new(spec, world, DVec3::Z, [PlatenShape::Flat; 2], stage);
-        let env = spec.envelope;
+        let env = spec.envelope();
         let mut factor = 0.0;
-        if spec.confinement > 0.0 {
-            let transfer = spec.file.loading.confinement_transfer;
+        if spec.confinement() > 0.0 {
+            let transfer = spec.file().loading.confinement_transfer;
             let (areas, f) = skin_areas(world.particles(), &env, transfer);
             world
                 .boundary_mut()
@@ -103,14 +103,14 @@ impl LabTest for CompressionRig {
             factor = f;
         }
         let transit = elastic_transit(spec, core.platens.initial_length());
-        let loading = &spec.file.loading;
+        let loading = &spec.file().loading;
         let servo = (loading.platen_control == PlatenControl::LateralStrain).then(|| {
             let rate = loading.lateral_strain_rate_per_s.unwrap_or(
-                loading.axial_strain_rate_per_s * spec.law.poisson_ratio,
+                loading.axial_strain_rate_per_s * spec.law().poisson_ratio,
             );
             LateralServo::new(
                 rate,
-                spec.law.poisson_ratio,
+                spec.law().poisson_ratio,
                 core.platens.initial_length(),
                 transit,
                 core.accel_time,
@@ -122,17 +122,17 @@ impl LabTest for CompressionRig {
             gauge: RadialGauge::default(),
             height: env.height,
             section: PI * env.radius * env.radius,
-            confinement: spec.confinement,
+            confinement: spec.confinement(),
             confinement_area_factor: factor,
-            young_modulus: spec.law.young_modulus,
+            young_modulus: spec.law().young_modulus,
             ramp_time: 30.0 * transit,
-            law: spec.law,
-            hydrostatic: spec.file.model.hydrostatic_stage,
+            law: *spec.law(),
+            hydrostatic: spec.file().model.hydrostatic_stage,
             retarget: None,
             servo,
         };
         if stage == Stage::Hydrostatic && rig.hydrostatic != HydrostaticStage::Plastic {
-            world.set_law(spec.law.elastic());
+            world.set_law(spec.law().elastic());
         }
         rig.set_reference(world);
         rig
@@ -230,10 +230,10 @@ impl Rig for CompressionRig {
 
     fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
         self.core.reprogramme(spec, world);
-        self.law = spec.law;
-        if spec.confinement != self.confinement {
+        self.law = *spec.law();
+        if spec.confinement() != self.confinement {
             self.retarget = Some((world.boundary().confining_pressure(), world.time()));
-            self.confinement = spec.confinement;
+            self.confinement = spec.confinement();
         }
     }
 

@@ -139,7 +139,7 @@ impl LabTest for DirectTensionRig {
             })
             .collect();
         world.boundary_mut().set_held(held, DVec3::Z);
-        let env = spec.envelope;
+        let env = spec.envelope();
         DirectTensionRig {
             gauge: RadialGauge::at_mid_height(world, env.height),
             extensometer: Extensometer::at(world, env.height),
@@ -221,7 +221,7 @@ impl Rig for DirectTensionRig {
         let figures = &mut summary.figures;
         figures.insert(
             "strength_over_bond_tensile_strength".into(),
-            summary.peak_stress_mpa * 1e6 / spec.law.tensile_strength,
+            summary.peak_stress_mpa * 1e6 / spec.law().tensile_strength,
         );
         if let Some(c) = self.crack(world) {
             figures.insert("crack_height_fraction".into(), c.height_fraction);

@@ -88,7 +88,7 @@ impl RigCore {
         shapes: [PlatenShape; 2],
         stage: Stage,
     ) -> RigCore {
-        let loading = &spec.file.loading;
+        let loading = &spec.file().loading;
         let mut platens = Platens::place(
             world,
             axis,
@@ -130,10 +130,10 @@ impl RigCore {
             s => s,
         };
         let peak = self.programme.peak();
-        self.programme = Programme::new(spec.test(), &spec.file.loading, stage);
+        self.programme = Programme::new(spec.test(), &spec.file().loading, stage);
         self.programme.set_peak(peak);
         self.platens
-            .set_strain_rate(spec.file.loading.axial_strain_rate_per_s);
+            .set_strain_rate(spec.file().loading.axial_strain_rate_per_s);
         if stage == Stage::Loading {
             // Accelerate from rest again: the platens may have stopped.
             self.stage_start_time = world.time();
@@ -225,7 +225,7 @@ crate::registry::lab_tests!(any_rig);
 /// The time an elastic wave takes to cross `length` of the specimen [s]: the rigs ramp their
 /// loads over multiples of it, so that the loading stays quasi-static.
 fn elastic_transit(spec: &Specimen, length: f64) -> f64 {
-    let wave_speed = (spec.law.young_modulus / spec.density).sqrt();
+    let wave_speed = (spec.law().young_modulus / spec.density()).sqrt();
     length / wave_speed
 }
 

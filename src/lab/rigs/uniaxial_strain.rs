@@ -63,8 +63,8 @@ impl LabTest for UniaxialStrainRig {
             [PlatenShape::Flat; 2],
             Stage::Loading,
         );
-        let env = spec.envelope;
-        match spec.file.loading.usc_cell {
+        let env = spec.envelope();
+        match spec.file().loading.usc_cell {
             UscCell::SmoothWall => world.boundary_mut().set_cylinder(Some(CylinderWall {
                 center: DVec3::ZERO,
                 radius: env.radius,
@@ -119,7 +119,7 @@ impl Rig for UniaxialStrainRig {
     /// secants between ¼ and ½ of the strain at which the axial bonds reach LCS1 (no Young
     /// modulus: the wall holds the radial strain).
     fn summarise(&self, _: &World, samples: &[Sample], spec: &Specimen, summary: &mut Summary) {
-        let elastic_limit = spec.law.limit_compressive_stress[0] / spec.law.young_modulus;
+        let elastic_limit = spec.law().limit_compressive_stress[0] / spec.law().young_modulus;
         let constrained =
             constrained_elastic(samples, (0.25 * elastic_limit, 0.5 * elastic_limit));
         summary.usc_plateau_mpa = differential_plateau_mpa(samples, USC_PLATEAU_STRAINS);

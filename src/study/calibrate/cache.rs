@@ -62,7 +62,7 @@ impl Cache {
 
     pub(super) fn key(spec: &Specimen, spheres: Option<usize>, seed: u64) -> String {
         // The file as the run sees it: every value, no comments.
-        let body = serde_json::to_string(&spec.file).unwrap_or_default();
+        let body = serde_json::to_string(&spec.file()).unwrap_or_default();
         format!("{:016x}|{spheres:?}|{seed}", fnv1a(body.as_bytes()))
     }
 

@@ -31,7 +31,7 @@ pub fn write_calibrated_files(
         CalibrateError::Setup(format!("cannot write {}: {e}", path.display()))
     };
     std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
-    let dir = Path::new(&material.origin)
+    let dir = Path::new(&material.origin())
         .parent()
         .map(|d| d.to_path_buf())
         .unwrap_or_default();
@@ -107,9 +107,9 @@ pub fn calibrated_text(
         .copied()
         .zip(outcome.end.iter().copied())
         .collect();
-    let calibrated = apply(spec, &values)?.file;
-    let bad = |e: String| CalibrateError::Setup(format!("{}: {e}", spec.origin));
-    let mut doc: toml_edit::DocumentMut = spec.text.parse().map_err(|e| bad(format!("{e}")))?;
+    let calibrated = apply(spec, &values)?.file().clone();
+    let bad = |e: String| CalibrateError::Setup(format!("{}: {e}", spec.origin()));
+    let mut doc: toml_edit::DocumentMut = spec.text().parse().map_err(|e| bad(format!("{e}")))?;
     let mut fields: Vec<Field> = Vec::new();
     for (p, _) in &values {
         for (f, _) in p.effects() {

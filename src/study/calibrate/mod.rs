@@ -30,10 +30,12 @@ use std::sync::Mutex;
 mod cache;
 mod files;
 mod noise;
+mod run;
 mod solver;
 
 use cache::*;
 pub use files::{calibrated_text, material_files, write_calibrated_files};
+pub use run::calibrate;
 use solver::*;
 
 /// Below this sensitivity (% of a response per % of the parameter) on every response, a
@@ -338,13 +340,13 @@ impl Outcome {
 
 /// The parameter values a specimen file holds (α: the value Eq. 22 gives on `packing_alpha`).
 fn file_value(spec: &Specimen, p: Parameter, packing_alpha: f64) -> f64 {
-    let m = &spec.file.material;
+    let m = &spec.file().material;
     match p {
-        Parameter::Alpha => match spec.alpha {
+        Parameter::Alpha => match spec.alpha() {
             AlphaMode::Value(a) => a,
             _ => packing_alpha,
         },
-        Parameter::AlphaFactor => spec.file.model.alpha_factor,
+        Parameter::AlphaFactor => spec.file().model.alpha_factor,
         Parameter::YoungModulus => m.young_modulus_gpa,
         Parameter::TensileStrength => m.tensile_strength_mpa,
         Parameter::ShearStrength => m.shear_strength_mpa,
@@ -354,7 +356,7 @@ fn file_value(spec: &Specimen, p: Parameter, packing_alpha: f64) -> f64 {
 
 /// `spec` with the parameters set (scales relative to the file's own values).
 pub fn apply(spec: &Specimen, values: &[(Parameter, f64)]) -> Result<Specimen, SpecimenError> {
-    let mut file = spec.file.clone();
+    let mut file = spec.file().clone();
     for &(p, v) in values {
         for &(field, action) in p.effects() {
             let m = &mut file.material;
@@ -377,8 +379,8 @@ pub fn apply(spec: &Specimen, values: &[(Parameter, f64)]) -> Result<Specimen, S
             }
         }
     }
-    let text = toml::to_string(&file).unwrap_or_else(|_| spec.text.clone());
-    Specimen::from_file(file, text, &spec.origin)
+    let text = toml::to_string(&file).unwrap_or_else(|_| spec.text().to_string());
+    Specimen::from_file(file, text, spec.origin())
 }
 
 /// The calibration's sphere count: the setup's, else the smaller file's.
@@ -386,7 +388,7 @@ fn spheres_of(setup: &Setup) -> usize {
     setup.spheres.unwrap_or_else(|| {
         TESTS
             .iter()
-            .filter_map(|&(t, _)| setup.file(t).map(|s| s.file.packing.spheres))
+            .filter_map(|&(t, _)| setup.file(t).map(|s| s.file().packing.spheres))
             .min()
             .unwrap_or(0)
     })
@@ -436,7 +438,7 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
         {
             return bad(format!(
                 "{}: {option} needs a {} file, this is a {}",
-                f.origin,
+                f.origin(),
                 kind.label(),
                 f.test().label()
             ));
@@ -447,7 +449,8 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
         if !same_material(pair[0], pair[1]) {
             return bad(format!(
                 "{} and {} are of different materials (density, E0, ν, σ_t, τ_f, μ1, μ2 differ)",
-                pair[0].origin, pair[1].origin
+                pair[0].origin(),
+                pair[1].origin()
             ));
         }
     }
@@ -466,7 +469,7 @@ fn check(setup: &Setup) -> Result<(), CalibrateError> {
 /// Two files of one material: the same constants of Tables 2, 5, 6 (the LCS rows may differ:
 /// Table 4 gives the triaxials their own).
 pub fn same_material(a: &Specimen, b: &Specimen) -> bool {
-    let (x, y) = (&a.file.material, &b.file.material);
+    let (x, y) = (&a.file().material, &b.file().material);
     (
         x.density_g_cc,
         x.young_modulus_gpa,
@@ -512,247 +515,6 @@ pub fn default_targets(
     .into_iter()
     .filter_map(|(r, v)| v.map(|v| (r, v)))
     .collect()
-}
-
-/// Run the calibration; `progress` hears of every iteration.
-pub fn calibrate(
-    setup: &Setup,
-    mut progress: impl FnMut(&Iteration),
-) -> Result<Outcome, CalibrateError> {
-    check(setup)?;
-    let spheres = spheres_of(setup);
-    // α's start on a file that takes Eq. 22: its value on the first packing at this count.
-    let packing_alpha = match setup.reference() {
-        Some(spec) if setup.parameters.contains(&Parameter::Alpha) => {
-            let req = spec.pack_request(setup.spheres, None);
-            let (packing, _) = crate::packing::pack_cached(&req)
-                .map_err(|e| CalibrateError::Setup(e.to_string()))?;
-            crate::packing::stats(&packing, &spec.envelope, spec.settings.interaction_range).alpha
-        }
-        _ => 1.0,
-    };
-    let problem = Problem {
-        setup,
-        cache: Cache::open(setup.cache.as_deref())?,
-        packing_alpha,
-        weights: Mutex::new(vec![1.0; setup.targets.len()]),
-    };
-    let reference = setup.reference().expect("checked");
-    let start: Vec<f64> = setup
-        .parameters
-        .iter()
-        .map(|&p| file_value(reference, p, problem.packing_alpha))
-        .collect();
-    let within = |resp: &[f64]| {
-        resp.iter()
-            .zip(&setup.targets)
-            .all(|(r, (_, t))| ((r / t) - 1.0).abs() <= setup.tolerance)
-    };
-    let errors = |resp: &[f64]| -> Vec<f64> {
-        resp.iter()
-            .zip(&setup.targets)
-            .map(|(r, (_, t))| r / t - 1.0)
-            .collect()
-    };
-    let mut x: Vec<f64> = start.iter().map(|v| v.ln()).collect();
-    let mut resp = problem.evaluate(std::slice::from_ref(&start))?.remove(0);
-    let nan = |v: &[f64]| v.iter().any(|r| !r.is_finite() || *r <= 0.0);
-    if nan(&resp) {
-        return Err(CalibrateError::Setup(
-            "the start point gives no response (a test measured no peak or modulus)".into(),
-        ));
-    }
-    // The noise first: a target cannot be fitted closer than the scatter of its mean over the
-    // seeds (a step would chase the packings, not the parameters). Each is iterated down to
-    // the larger of the tolerance and its noise; one already inside a noise wider than the
-    // tolerance is left out of the iteration, the others fitted on.
-    let spread = if setup.check_noise {
-        problem.spread(&start, setup.seeds.max(noise::NOISE_SEEDS))?
-    } else {
-        Vec::new()
-    };
-    let bands = noise::bands(setup, &spread);
-    let goals: Vec<f64> = bands.iter().map(|b| b.max(setup.tolerance)).collect();
-    let reached = |resp: &[f64]| errors(resp).iter().zip(&goals).all(|(e, g)| e.abs() <= *g);
-    *problem.weights() = noise::weights(&errors(&resp), &bands, setup.tolerance);
-    let left: Vec<&str> = setup
-        .targets
-        .iter()
-        .zip(problem.weights().iter())
-        .filter(|(_, w)| **w == 0.0)
-        .map(|((r, _), _)| r.key())
-        .collect();
-    let mut history = Vec::new();
-    let runs = || *problem.cache.made.lock().unwrap_or_else(|e| e.into_inner());
-    let report = |it: usize, x: &[f64], resp: &[f64], history: &mut Vec<Iteration>| {
-        let i = Iteration {
-            iteration: it,
-            parameters: x.iter().map(|v| v.exp()).collect(),
-            responses: resp.to_vec(),
-            errors: errors(resp),
-            runs: runs(),
-        };
-        history.push(i.clone());
-        i
-    };
-    progress(&report(0, &x, &resp, &mut history));
-    let noisy = noise::noisy_targets(setup, &spread, spheres);
-    let outcome =
-        |converged, reason, it, history, sensitivity, x: &[f64], resp: Vec<f64>| Outcome {
-            parameters: setup.parameters.clone(),
-            start: start.clone(),
-            end: x.iter().map(|v| v.exp()).collect(),
-            targets: setup.targets.clone(),
-            errors: errors(&resp),
-            responses: resp,
-            spread: spread.clone(),
-            converged,
-            reason,
-            iterations: it,
-            history,
-            sensitivity,
-            runs: runs(),
-            cached_runs: *problem
-                .cache
-                .reused
-                .lock()
-                .unwrap_or_else(|e| e.into_inner()),
-            spheres: setup.spheres,
-            seeds: setup.seeds,
-        };
-    let mut r = problem.residual(&resp);
-    let mut done = reached(&resp);
-    // No Jacobian to take where no step is to be made (the sensitivities are taken at the end).
-    let mut jac = if done {
-        Vec::new()
-    } else {
-        problem.difference_jacobian(&x, &r)?
-    };
-    let mut fresh_jacobian = !done;
-    let mut reason = String::new();
-    let mut it = 0;
-    // Parameters that moved no target: held where they were, the others fitted on.
-    let mut frozen = vec![false; x.len()];
-    let mut frozen_notes = Vec::new();
-    while !done && it < setup.max_iterations {
-        it += 1;
-        for j in freeze_inert(&jac, &mut frozen) {
-            frozen_notes.push(format!(
-                "{} frozen at {:.4} in iteration {it}: it moves no target (every sensitivity \
-                 below {UNFITTABLE_SENSITIVITY} %/%; it may have saturated)",
-                setup.parameters[j].key(),
-                x[j].exp()
-            ));
-        }
-        if frozen.iter().all(|&f| f) {
-            reason = "no parameter moves a target any more: fit other parameters (--fit)".into();
-            break;
-        }
-        if free_step(&jac, &r, TRIAL_STEPS[0].0, &frozen).is_none() {
-            reason =
-                "the sensitivities are singular: two parameters move the responses alike".into();
-            break;
-        }
-        let accepted = match problem.trial_step(reference, &x, &r, &jac, &frozen)? {
-            Trial::OutOfRange(e) => {
-                reason = format!("the step leaves the allowed range: {e}");
-                break;
-            }
-            Trial::Accepted(t) => Some(t),
-            Trial::NoneLower => None,
-        };
-        match accepted {
-            Some((trial, resp_t, r_t)) => {
-                broyden_update(&mut jac, &trial, &x, &r_t, &r);
-                fresh_jacobian = false;
-                x = trial;
-                resp = resp_t;
-                r = r_t;
-                done = reached(&resp);
-                progress(&report(it, &x, &resp, &mut history));
-            }
-            None if !fresh_jacobian => {
-                jac = problem.difference_jacobian(&x, &r)?;
-                fresh_jacobian = true;
-            }
-            None => {
-                reason = format!(
-                    "no step lowers the error any more (best errors {}): a target may lie outside \
-                     what the model reaches with these parameters, or the responses are too noisy \
-                     at {spheres} spheres (more --seeds or --spheres)",
-                    percentages(&errors(&resp))
-                );
-                break;
-            }
-        }
-    }
-    let converged = within(&resp);
-    if converged {
-        reason = format!(
-            "every target within {:.1} % after {it} iterations",
-            100.0 * setup.tolerance
-        );
-    } else if done {
-        // Fitted as far as the packings let it be: the rest is their noise.
-        reason = format!(
-            "every target within the larger of the tolerance and its noise after {it} \
-             iterations (errors {}), not every one within {:.1} %",
-            percentages(&errors(&resp)),
-            100.0 * setup.tolerance
-        );
-    } else if reason.is_empty() {
-        reason = format!(
-            "the iteration budget ({}) is spent with errors {}",
-            setup.max_iterations,
-            percentages(&errors(&resp))
-        );
-    }
-    // The sensitivities as they are, every target weighed (the iteration left some out).
-    let all_weighed = problem.weights().iter().all(|w| *w == 1.0);
-    let sensitivity = if fresh_jacobian && all_weighed {
-        jac
-    } else {
-        *problem.weights() = vec![1.0; setup.targets.len()];
-        problem.difference_jacobian(&x, &problem.residual(&resp))?
-    };
-    // A parameter that no target feels at the solution is not determined there: it may have
-    // saturated on the way (the concrete's compressive scale rose until neither τ_f nor the LCS
-    // limited the UCS, which then failed in tension alone), so any value beyond gives the same
-    // responses. The user should hear so rather than read a fitted value.
-    for j in inert_parameters(&sensitivity, INERT_SENSITIVITY) {
-        reason.push_str(&format!(
-            "; {} moves no target at the solution (every sensitivity below {INERT_SENSITIVITY} \
-                 %/%): the responses no longer depend on it, so its value ({:.4}, from {:.4}) is \
-                 one of many that give them (it may have saturated); calibrate without it (--fit) \
-                 to see whether the others reach the targets alone",
-            setup.parameters[j].key(),
-            x[j].exp(),
-            start[j]
-        ));
-    }
-    for note in frozen_notes {
-        reason.push_str("; ");
-        reason.push_str(&note);
-    }
-    if !left.is_empty() {
-        reason.push_str(&format!(
-            "; left out of the iteration (already inside its noise): {}",
-            left.join(", ")
-        ));
-    }
-    if !noisy.is_empty() {
-        reason.push_str("; ");
-        reason.push_str(&noisy);
-    }
-    Ok(outcome(
-        converged,
-        reason,
-        it,
-        history,
-        sensitivity,
-        &x,
-        resp,
-    ))
 }
 
 /// Relative errors as "+1.2 %, −0.4 %".

@@ -13,6 +13,11 @@ pub(super) struct Problem<'a> {
 }
 
 impl Problem<'_> {
+    /// Runs made so far (not counting those read from the cache).
+    pub(super) fn runs(&self) -> usize {
+        *self.cache.made.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     /// The targets' weights, to read or set.
     pub(super) fn weights(&self) -> std::sync::MutexGuard<'_, Vec<f64>> {
         self.weights.lock().unwrap_or_else(|e| e.into_inner())
@@ -77,7 +82,7 @@ impl Problem<'_> {
                     .collect();
                 let spec = apply(self.spec_of(test), &values)?;
                 for seed in 0..seeds as u64 {
-                    let seed = spec.file.packing.seed + seed;
+                    let seed = spec.file().packing.seed + seed;
                     jobs.push((k, test, spec.clone(), seed));
                 }
             }

@@ -159,8 +159,8 @@ fn a_calibrated_file_holds_exactly_the_values_the_calibration_ran() {
         let read = Specimen::parse(&written, "calibrated.toml").unwrap();
         let json = |s: &Specimen| {
             (
-                serde_json::to_string(&s.file.material).unwrap(),
-                serde_json::to_string(&s.file.model.alpha).unwrap(),
+                serde_json::to_string(&s.file().material).unwrap(),
+                serde_json::to_string(&s.file().model.alpha).unwrap(),
             )
         };
         assert_eq!(json(&read), json(&ran), "{values:?}\n{written}");
@@ -207,7 +207,7 @@ fn calibrated_files_keep_their_comments_and_scale_every_lcs_row() {
 fn an_alpha_factor_is_added_to_a_file_that_leaves_it_at_its_default() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens/cement-ucs.toml");
     let spec = Specimen::load(&path).unwrap();
-    assert_eq!(spec.file.model.alpha_factor, 1.0);
+    assert_eq!(spec.file().model.alpha_factor, 1.0);
     let t = calibrated_text(&spec, &ended_at(&[(Parameter::AlphaFactor, 0.9)]), "").unwrap();
     assert!(
         t.contains("alpha_factor = 0.9  # calibrated (the default was 1)"),
@@ -216,5 +216,5 @@ fn an_alpha_factor_is_added_to_a_file_that_leaves_it_at_its_default() {
     // α itself stays Eq. 22's on each packing.
     assert!(t.contains("alpha = \"from-packing\""), "{t}");
     let read = Specimen::parse(&t, "calibrated.toml").unwrap();
-    assert_eq!(read.file.model.alpha_factor, 0.9);
+    assert_eq!(read.file().model.alpha_factor, 0.9);
 }

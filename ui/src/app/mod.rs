@@ -161,7 +161,7 @@ impl LabApp {
         };
         let spheres = launch
             .spheres
-            .unwrap_or(base.file.packing.spheres.min(DEFAULT_SPHERES));
+            .unwrap_or(base.file().packing.spheres.min(DEFAULT_SPHERES));
         let (confinement, confinement_unit) = base.confinement_in_file_unit();
         let mut app = LabApp {
             specimens,
@@ -169,7 +169,7 @@ impl LabApp {
             spheres,
             confinement,
             confinement_unit,
-            strain_rate_per_s: base.file.loading.axial_strain_rate_per_s,
+            strain_rate_per_s: base.file().loading.axial_strain_rate_per_s,
             run_spec: base.clone(),
             run_spheres: spheres,
             view: ViewSettings::facing(base.test().profile().face_on),
@@ -214,8 +214,8 @@ impl LabApp {
     fn configured(&self) -> Result<Specimen, String> {
         let mpa = self.to_mpa(self.confinement);
         // Only what the user changed is overridden, so an untouched specimen runs as its file.
-        let conf = ((mpa - self.base.confinement * 1e-6).abs() > 1e-12).then_some(mpa);
-        let rate = (self.strain_rate_per_s != self.base.file.loading.axial_strain_rate_per_s)
+        let conf = ((mpa - self.base.confinement() * 1e-6).abs() > 1e-12).then_some(mpa);
+        let rate = (self.strain_rate_per_s != self.base.file().loading.axial_strain_rate_per_s)
             .then_some(self.strain_rate_per_s);
         self.base
             .with_loading(conf, rate)
@@ -257,11 +257,11 @@ impl LabApp {
                 let (c, unit) = s.confinement_in_file_unit();
                 self.confinement = c;
                 self.confinement_unit = unit;
-                self.strain_rate_per_s = s.file.loading.axial_strain_rate_per_s;
+                self.strain_rate_per_s = s.file().loading.axial_strain_rate_per_s;
                 self.spheres = self
                     .launch
                     .spheres
-                    .unwrap_or(s.file.packing.spheres.min(DEFAULT_SPHERES));
+                    .unwrap_or(s.file().packing.spheres.min(DEFAULT_SPHERES));
                 self.view = ViewSettings::facing(s.test().profile().face_on);
                 self.sweep_text = default_sweep(&s);
                 self.record_path = format!("demlab-out/{}.rrd", s.name());
@@ -287,7 +287,7 @@ impl LabApp {
         let (c, unit) = spec.confinement_in_file_unit();
         self.confinement = c;
         self.confinement_unit = unit;
-        self.strain_rate_per_s = spec.file.loading.axial_strain_rate_per_s;
+        self.strain_rate_per_s = spec.file().loading.axial_strain_rate_per_s;
         self.view = ViewSettings::facing(spec.test().profile().face_on);
         self.record_path = format!("demlab-out/{}.rrd", spec.name());
         self.path_text = path.display().to_string();
@@ -394,6 +394,23 @@ impl LabApp {
     }
 
     fn controls(&mut self, ui: &mut egui::Ui) {
+        self.specimen_controls(ui);
+        ui.separator();
+        self.run_controls(ui);
+        ui.separator();
+        self.view_controls(ui);
+        ui.separator();
+        self.output_controls(ui);
+        ui.separator();
+        self.sweep_controls(ui);
+        if !self.message.is_empty() {
+            ui.separator();
+            ui.colored_label(egui::Color32::from_rgb(170, 30, 30), &self.message);
+        }
+    }
+
+    /// The specimen: a file of the folder or any path, and what test it is.
+    fn specimen_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Specimen");
         let current = self.path_text.clone();
         let mut chosen: Option<PathBuf> = None;
@@ -427,9 +444,12 @@ impl LabApp {
         ui.label(format!(
             "{} test · {}",
             self.base.test().label(),
-            self.base.file.description
+            self.base.file().description
         ));
-        ui.separator();
+    }
+
+    /// The run's sphere count, confinement and rate, and Start, Pause, Step, Reset.
+    fn run_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Run");
         egui::Grid::new("loading").num_columns(2).show(ui, |ui| {
             ui.label("spheres");
@@ -457,9 +477,9 @@ impl LabApp {
             ui.end_row();
         });
         let changed = self.configured().ok().is_none_or(|s| {
-            s.confinement != self.run_spec.confinement
-                || s.file.loading.axial_strain_rate_per_s
-                    != self.run_spec.file.loading.axial_strain_rate_per_s
+            s.confinement() != self.run_spec.confinement()
+                || s.file().loading.axial_strain_rate_per_s
+                    != self.run_spec.file().loading.axial_strain_rate_per_s
         }) || self.spheres != self.run_spheres;
         if changed {
             ui.colored_label(
@@ -481,7 +501,10 @@ impl LabApp {
                 self.reset();
             }
         });
-        ui.separator();
+    }
+
+    /// What the 3D view shows: the colour field, the broken bonds, the AE events, the platens, a section, the camera.
+    fn view_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("View");
         egui::ComboBox::from_label("colour")
             .selected_text(self.view.field.title())
@@ -517,7 +540,10 @@ impl LabApp {
             }
         });
         ui.small("drag: orbit · right-drag: pan · wheel: zoom");
-        ui.separator();
+    }
+
+    /// Recording, exports and checkpoints.
+    fn output_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Record & export");
         ui.add(egui::TextEdit::singleline(&mut self.record_path).desired_width(200.0));
         let recording = self.snapshot.as_ref().and_then(|s| s.recording.clone());
@@ -563,7 +589,10 @@ impl LabApp {
         {
             self.save_checkpoint();
         }
-        ui.separator();
+    }
+
+    /// The brittle–ductile sweep: its confinements and sphere count, or why the test has none.
+    fn sweep_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Brittle–ductile sweep");
         if self.base.test().takes_confinement() {
             ui.horizontal(|ui| {
@@ -587,10 +616,6 @@ impl LabApp {
                 "a {} test takes no confinement: open a UCS or triaxial specimen to sweep it",
                 self.base.test().label()
             ));
-        }
-        if !self.message.is_empty() {
-            ui.separator();
-            ui.colored_label(egui::Color32::from_rgb(170, 30, 30), &self.message);
         }
     }
 }

@@ -194,8 +194,7 @@ impl LabApp {
             self.sweep_measures(ui, 0.36 * width, 0.5 * height);
         });
         ui.small(
-            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear); \
-             AE hypocentres as rings, dark early to bright late.",
+            "Sections through the axis, coloured by bond damage; broken bonds red (tension) and blue (shear).",
         );
         let n = self.sweep.len().max(1) as f32;
         let w = (ui.available_width() / n - 8.0).max(60.0);
@@ -222,6 +221,8 @@ impl LabApp {
                             pitch_deg: 0.0,
                             field: ColorField::Damage,
                             show_broken: true,
+                            // The thumbnails show the damage; the hypocentres would cover it.
+                            show_events: false,
                             section: true,
                             // The orbit camera fits the bounding sphere; a tall thumbnail
                             // of a 1:2 cylinder can show it larger.
