@@ -173,6 +173,26 @@ fn a_recorded_run_has_the_entities_frames_and_broken_bonds_of_the_run() {
     assert_eq!(broken.last().unwrap(), &(steps as i64, bt + bs));
     // The crack grows: never fewer broken bonds in a later frame.
     assert!(broken.windows(2).all(|w| w[0].1 <= w[1].1));
+    // The crack surfaces: twelve triangles a broken bond, at the last frame.
+    let discs = c.rows("/specimen/crack_discs", "Mesh3D:triangle_indices");
+    assert_eq!(discs.len() as u64, frames);
+    assert_eq!(discs.last().unwrap(), &(steps as i64, 12 * (bt + bs)));
+    // The acoustic emission: the hypocentres at every frame, all of the catalogue at the last;
+    // each closed event's magnitude once; its rate, energy at every sample.
+    let events = session.ae_events();
+    assert!(!events.is_empty());
+    let hypocentres = c.rows("/specimen/ae_events", "Points3D:positions");
+    assert_eq!(hypocentres.len() as u64, frames);
+    assert_eq!(hypocentres.last().unwrap().1, events.len());
+    let closed = session.ae().unwrap().closed_events().len();
+    assert_eq!(c.rows("/ae/magnitude", "Scalars:scalars").len(), closed);
+    for e in ["/ae/rate", "/ae/cumulative_energy_j"] {
+        assert_eq!(
+            c.rows(e, "Scalars:scalars").len(),
+            session.samples().len(),
+            "{e}"
+        );
+    }
     // One stress value per sample.
     let stress = c.rows("/curves/stress/axial_stress_mpa", "Scalars:scalars");
     assert_eq!(stress.len(), session.samples().len());

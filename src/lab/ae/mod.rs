@@ -69,8 +69,8 @@ pub struct AeSummary {
     /// whose radial gauge describes them: UCS, triaxial).
     pub crack_damage_stress_mpa: Option<f64>,
     pub crack_damage_over_peak: Option<f64>,
-    /// Each reloading of a cycled test: its Felicity ratio and the events below the previous
-    /// maximum (the Kaiser effect).
+    /// Each reloading of a cycled test: its Felicity ratio (in the stress above the
+    /// confinement) and the events below the previous maximum (the Kaiser effect).
     pub ae_reloadings: Vec<Reloading>,
 }
 
@@ -151,14 +151,20 @@ pub fn summarise(
             stats::crack_damage_stress(&up_to_peak)
         })
         .flatten();
+    // The Felicity ratio in the load above the confinement (a triaxial's deviatoric stress),
+    // as cycled triaxial tests report it; the confinement is the loading stage's.
+    let confinement = samples.last().map_or(0.0, |s| s.confinement_mpa);
     let series: Vec<(f64, f64)> = samples
         .iter()
-        .map(|s| (profile.strain_of(s), profile.stress_mpa(s)))
+        .map(|s| (profile.strain_of(s), profile.stress_mpa(s) - confinement))
         .collect();
     // Each event's place among the samples: the first sample at or after it.
     let placed: Vec<(usize, f64)> = events
         .iter()
-        .map(|e| (samples.partition_point(|s| s.step < e.step), e.stress_mpa))
+        .map(|e| {
+            let k = samples.partition_point(|s| s.step < e.step);
+            (k, e.stress_mpa - confinement)
+        })
         .collect();
     AeSummary {
         ae_events: events.len(),

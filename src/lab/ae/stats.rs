@@ -124,13 +124,18 @@ pub fn crack_damage_stress(samples: &[(f64, f64)]) -> Option<f64> {
         .map(|(_, s)| s)
 }
 
+/// Events of a reloading that make its AE onset: a count threshold, as AE systems detect the
+/// Kaiser effect on the onset of significant emission rather than on one stray hit.
+pub const ONSET_EVENTS: usize = 10;
+
 /// One reloading of a cycled test: its Felicity ratio (Kaiser 1950; the Felicity ratio of
 /// Fowler 1977) — the stress at which AE resumes over the previous largest stress.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reloading {
     /// The previous largest test stress [MPa].
     pub previous_max_mpa: f64,
-    /// The stress of the first event of the reloading [MPa] (`None`: it stayed quiet).
+    /// The stress of the reloading's [`ONSET_EVENTS`]th event [MPa] (`None`: it stayed quieter
+    /// than that).
     pub onset_mpa: Option<f64>,
     /// onset / previous maximum: 1 or more where the Kaiser effect holds.
     pub felicity_ratio: Option<f64>,
@@ -157,7 +162,7 @@ pub fn reloadings(samples: &[(f64, f64)], events: &[(usize, f64)]) -> Vec<Reload
                 .filter(|(i, _)| (start..=k).contains(i))
                 .map(|&(_, s)| s)
                 .collect();
-            let onset = during.first().copied();
+            let onset = during.get(ONSET_EVENTS - 1).copied();
             out.push(Reloading {
                 previous_max_mpa: prev_stress,
                 onset_mpa: onset,
@@ -260,17 +265,24 @@ mod tests {
             (2.1, 21.0),
             (2.4, 24.0),
         ];
-        // Events at samples 1 (first loading), 6 and 7 (above the previous maximum).
-        let events = [(1, 20.0), (6, 21.0), (7, 24.0)];
+        // Events at sample 1 (the first loading), then from 21 MPa up (above the previous
+        // maximum): the onset is the tenth of the reloading's.
+        let mut events = vec![(1, 20.0)];
+        events.extend((0..12).map(|k| (6, 21.0 + 0.1 * k as f64)));
         let r = reloadings(&samples, &events);
         assert_eq!(r.len(), 1);
         assert_eq!(r[0].previous_max_mpa, 20.0);
-        assert_eq!(r[0].onset_mpa, Some(21.0));
-        assert!((r[0].felicity_ratio.unwrap() - 1.05).abs() < 1e-12);
+        assert!((r[0].onset_mpa.unwrap() - 21.9).abs() < 1e-12);
+        assert!((r[0].felicity_ratio.unwrap() - 1.095).abs() < 1e-12);
         assert_eq!(r[0].events_below_previous_max, 0);
-        // An event at 13 MPa on the way up: AE before the previous maximum, ratio 0.65.
-        let r = reloadings(&samples, &[(4, 13.0), (6, 21.0)]);
+        // A stray event at 5 MPa does not make the onset; ten from 13 MPa on do: ratio 0.65.
+        let mut early = vec![(4, 5.0)];
+        early.extend((0..9).map(|_| (5, 13.0)));
+        early.extend((0..5).map(|_| (6, 21.0)));
+        let r = reloadings(&samples, &early);
         assert!((r[0].felicity_ratio.unwrap() - 0.65).abs() < 1e-12);
-        assert_eq!(r[0].events_below_previous_max, 1);
+        assert_eq!(r[0].events_below_previous_max, 10);
+        // Quieter than the threshold: no onset.
+        assert_eq!(reloadings(&samples, &events[..5])[0].onset_mpa, None);
     }
 }

@@ -157,6 +157,10 @@ struct OpenEvent {
     region: Vec<(u32, f64)>,
     /// Cracks joined since the sets were last brought up to date.
     dirty: bool,
+    /// The bonds of its boundary and region, sorted, as the tracker's watch counts hold them
+    /// (scratch: counted again after a checkpoint is read).
+    #[serde(skip)]
+    counted: Vec<u32>,
     best_moment: f64,
     best_tensor: MomentTensor,
     best_energy: f64,
@@ -198,7 +202,18 @@ impl OpenEvent {
 struct Scratch {
     breaks: Vec<BondProbe>,
     probes: Vec<BondProbe>,
+    /// The bonds the open events watch, sorted, each once; per bond, how many open events
+    /// watch it and where it is in the list; the bonds newly watched and how many no longer
+    /// are since the list was last made (it changes only when an event gains a crack or
+    /// closes, and is then merged, not sorted again).
     watched: Vec<u32>,
+    watchers: Vec<u16>,
+    place: Vec<u32>,
+    added: Vec<u32>,
+    dropped: usize,
+    union: Vec<u32>,
+    /// The watched bonds' strain energies this step.
+    energies: Vec<f64>,
     stack: Vec<u32>,
     /// Per sphere, the last search that visited it.
     visited: Vec<u32>,
@@ -256,28 +271,37 @@ impl Tracker {
     pub fn after_step(&mut self, world: &mut World) {
         let mut scratch = std::mem::take(&mut self.scratch);
         let step = world.step_count();
-        scratch.watched.clear();
-        for e in &self.open {
-            scratch.watched.extend(e.boundary.iter().map(|w| w.bond));
-            scratch.watched.extend(e.region.iter().map(|r| r.0));
+        if scratch.watchers.len() != world.bond_pairs().len() {
+            // A fresh tracker or one read from a checkpoint: count every open event's bonds.
+            scratch.watchers = vec![0; world.bond_pairs().len()];
+            scratch.place = vec![0; world.bond_pairs().len()];
+            for e in &mut self.open {
+                e.counted.clear();
+                recount(e, &mut scratch);
+            }
         }
-        scratch.watched.sort_unstable();
-        scratch.watched.dedup();
+        update_watched(&mut scratch);
         let mut breaks = std::mem::take(&mut scratch.breaks);
         world.probe_step(&scratch.watched, &mut breaks, &mut scratch.probes);
-        self.watch(world, &scratch.probes);
+        strain_energies(world, &scratch.probes, &mut scratch.energies);
+        self.watch(&scratch.probes, &scratch.energies, &scratch.place);
         for probe in &breaks {
             self.add_crack(world, probe, step, &mut scratch);
         }
         scratch.breaks = breaks;
         for e in self.open.iter_mut().filter(|e| e.dirty) {
             update_sets(e, world, &mut scratch);
+            recount(e, &mut scratch);
         }
         let steps = self.windows.steps;
         let mut k = 0;
         while k < self.open.len() {
             if step - self.open[k].last_crack_step >= steps {
-                let e = self.open.remove(k);
+                let mut e = self.open.remove(k);
+                for &b in &e.counted {
+                    unwatch(b, &mut scratch);
+                }
+                e.counted.clear();
                 self.pending.push(e.close());
                 scratch.spare.push(e);
             } else {
@@ -332,20 +356,16 @@ impl Tracker {
         e.dirty = true;
     }
 
-    /// Take the open events' tensors and energies from the probes of the bonds they watch.
-    fn watch(&mut self, world: &World, probes: &[BondProbe]) {
-        let find = |b: u32| {
-            probes
-                .binary_search_by_key(&b, |p| p.bond)
-                .map(|k| &probes[k])
-                .ok()
-        };
-        let shear_ratio = world.law().shear_ratio();
-        for e in &mut self.open {
+    /// Take the open events' tensors and energies from the probes of the bonds they watch
+    /// (`probes` in the watched list's order), each event on its own (on any thread, the same
+    /// bits).
+    fn watch(&mut self, probes: &[BondProbe], energies: &[f64], place: &[u32]) {
+        use rayon::prelude::*;
+        self.open.par_iter_mut().for_each(|e| {
             let centroid = e.centroid();
             let mut m = [[0.0; 3]; 3];
             for w in &mut e.boundary {
-                let Some(p) = find(w.bond) else { continue };
+                let p = &probes[place[w.bond as usize] as usize];
                 let on_source = if w.source_first { p.force } else { -p.force };
                 match w.baseline {
                     None => w.baseline = Some(on_source),
@@ -361,9 +381,7 @@ impl Tracker {
             }
             let mut change = 0.0;
             for r in &mut e.region {
-                let Some(p) = find(r.0) else { continue };
-                let g = world.bond_geom(r.0 as usize);
-                let energy = strain_energy(p.force, p.normal, g.kn, g.kn * shear_ratio);
+                let energy = energies[place[r.0 as usize] as usize];
                 if r.1.is_nan() {
                     r.1 = energy;
                 } else {
@@ -374,7 +392,7 @@ impl Tracker {
             if change > e.best_energy {
                 e.best_energy = change;
             }
-        }
+        });
     }
 
     /// A sample was taken: the events closed since the last one get their stress and strain
@@ -419,6 +437,127 @@ fn interpolate(a: (u64, f64, f64), b: (u64, f64, f64), step: u64) -> (f64, f64) 
     }
     let t = (step.clamp(a.0, b.0) - a.0) as f64 / (b.0 - a.0) as f64;
     (a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2))
+}
+
+/// One more open event watches bond `b`.
+fn watch_bond(b: u32, s: &mut Scratch) {
+    let n = &mut s.watchers[b as usize];
+    if *n == 0 {
+        s.added.push(b);
+    }
+    *n += 1;
+}
+
+/// One open event fewer watches bond `b`.
+fn unwatch(b: u32, s: &mut Scratch) {
+    let n = &mut s.watchers[b as usize];
+    *n -= 1;
+    if *n == 0 {
+        s.dropped += 1;
+    }
+}
+
+/// `e`'s bonds (its boundary's and its region's) counted again: the ones it gained watched,
+/// the ones it lost no longer.
+fn recount(e: &mut OpenEvent, s: &mut Scratch) {
+    let mut union = std::mem::take(&mut s.union);
+    union.clear();
+    union.extend(e.boundary.iter().map(|w| w.bond));
+    union.extend(e.region.iter().map(|r| r.0));
+    union.sort_unstable();
+    union.dedup();
+    // A merge of the old and new sorted lists.
+    let (mut i, mut j) = (0, 0);
+    let old = std::mem::take(&mut e.counted);
+    while i < old.len() || j < union.len() {
+        match (old.get(i), union.get(j)) {
+            (Some(&a), Some(&b)) if a == b => {
+                i += 1;
+                j += 1;
+            }
+            (Some(&a), Some(&b)) if a < b => {
+                unwatch(a, s);
+                i += 1;
+            }
+            (Some(&a), None) => {
+                unwatch(a, s);
+                i += 1;
+            }
+            (_, Some(&b)) => {
+                watch_bond(b, s);
+                j += 1;
+            }
+            (None, None) => unreachable!(),
+        }
+    }
+    e.counted = union;
+    s.union = old;
+}
+
+/// The watched list after the counts changed: the bonds no event watches any more out, the
+/// new ones merged in (both lists sorted), and each bond's place in it.
+fn update_watched(s: &mut Scratch) {
+    if s.dropped == 0 && s.added.is_empty() {
+        return;
+    }
+    if s.dropped > 0 {
+        let watchers = &s.watchers;
+        s.watched.retain(|&b| watchers[b as usize] > 0);
+        s.dropped = 0;
+    }
+    if !s.added.is_empty() {
+        // A bond added and dropped again since the last update is not watched.
+        let watchers = &s.watchers;
+        s.added.retain(|&b| watchers[b as usize] > 0);
+        s.added.sort_unstable();
+        s.added.dedup();
+        let old = std::mem::take(&mut s.watched);
+        let mut merged = std::mem::take(&mut s.union);
+        merged.clear();
+        let (mut i, mut j) = (0, 0);
+        while i < old.len() || j < s.added.len() {
+            match (old.get(i), s.added.get(j)) {
+                // Dropped and watched again before this update: in both, kept once.
+                (Some(&a), Some(&b)) if a == b => {
+                    merged.push(a);
+                    i += 1;
+                    j += 1;
+                }
+                (Some(&a), Some(&b)) if a < b => {
+                    merged.push(a);
+                    i += 1;
+                }
+                (Some(&a), None) => {
+                    merged.push(a);
+                    i += 1;
+                }
+                (_, Some(&b)) => {
+                    merged.push(b);
+                    j += 1;
+                }
+                (None, None) => unreachable!(),
+            }
+        }
+        s.watched = merged;
+        s.union = old;
+        s.added.clear();
+    }
+    for (k, &b) in s.watched.iter().enumerate() {
+        s.place[b as usize] = k as u32;
+    }
+}
+
+/// The strain energy of each probed bond, once for every event that watches it.
+fn strain_energies(world: &World, probes: &[BondProbe], out: &mut Vec<f64>) {
+    use rayon::prelude::*;
+    let shear_ratio = world.law().shear_ratio();
+    probes
+        .par_iter()
+        .map(|p| {
+            let g = world.bond_geom(p.bond as usize);
+            strain_energy(p.force, p.normal, g.kn, g.kn * shear_ratio)
+        })
+        .collect_into_vec(out);
 }
 
 /// ½ (F_n²/k_n + F_s²/k_s) of a bond's force `f` along and across `normal` [J].

@@ -64,7 +64,8 @@ pub(crate) struct ProbeScratch {
 
 impl World {
     /// After a step: the bonds that broke in it into `breaks` and the bonds `asked` (sorted,
-    /// each once) into `probes`, both in bond order and the same on every rank.
+    /// each once) into `probes`, both in bond order (`probes[k]` is `asked[k]`'s) and the same
+    /// on every rank.
     pub fn probe_step(
         &mut self,
         asked: &[u32],
@@ -97,17 +98,24 @@ impl World {
         }
         scratch.mine.clear();
         let owned = |b: &&u32| own.contains(&(**b as usize));
+        if !self.is_distributed() {
+            // One process: the probes as they are, none through the f64 buffer.
+            breaks.extend(scratch.breaks.iter().map(|&b| self.probe(b)));
+            use rayon::prelude::*;
+            asked
+                .par_iter()
+                .map(|&b| self.probe(b))
+                .collect_into_vec(probes);
+            self.probe_scratch = scratch;
+            return;
+        }
         for &b in scratch.breaks.iter().filter(owned) {
             self.probe(b).push(true, &mut scratch.mine);
         }
         for &b in asked.iter().filter(owned) {
             self.probe(b).push(false, &mut scratch.mine);
         }
-        if self.is_distributed() {
-            self.gather_values(&scratch.mine, &mut scratch.all);
-        } else {
-            std::mem::swap(&mut scratch.mine, &mut scratch.all);
-        }
+        self.gather_values(&scratch.mine, &mut scratch.all);
         // Rank by rank, each its breaks then its bonds asked for: each list in bond order.
         for v in scratch.all.chunks_exact(PROBE_VALUES) {
             match BondProbe::read(v) {
