@@ -9,12 +9,14 @@
 //! - [`csv`]: the sample rows; [`record`]: Rerun recordings (feature `record`); [`vtk`]:
 //!   ParaView files (spheres, bonds, cracks, walls) and their collections.
 //! - [`ae`]: the acoustic-emission catalogue, the fragments and the AE picture;
+//! - [`lammps`]: a packing and its bonds as a LAMMPS data file (`atom_style bpm/sphere`);
 //! - [`sweep`]: the picture of a confinement sweep (sections, strength, localisation).
 
 pub mod ae;
 pub mod csv;
 pub mod curves;
 pub mod frame;
+pub mod lammps;
 pub mod pipeline;
 pub mod plot;
 pub mod raster;

@@ -367,8 +367,12 @@ pub struct PackArgs {
     #[command(flatten)]
     pub packing: PackingChoice,
     /// Output CSV (x,y,z,r,skin in metres).
+    #[arg(long, required_unless_present = "lammps_data")]
+    pub out: Option<PathBuf>,
+    /// Also (or instead) a LAMMPS data file (atom_style bpm/sphere, SI units) of the spheres and
+    /// the bonds demlab makes within beta, for LAMMPS' BPM package, LIGGGHTS or OVITO.
     #[arg(long)]
-    pub out: PathBuf,
+    pub lammps_data: Option<PathBuf>,
 }
 
 impl CommonRun {

@@ -16,8 +16,30 @@ pub fn pack(args: PackArgs) -> Result<()> {
         &spec.envelope(),
         spec.settings().interaction_range,
     );
-    std::fs::write(&args.out, demlab::packing::to_csv(&packing))
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    if let Some(out) = &args.out {
+        std::fs::write(out, demlab::packing::to_csv(&packing))
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    let beta = spec.settings().interaction_range;
+    let bonds = args.lammps_data.as_ref().map(|path| -> Result<usize> {
+        let pairs = demlab::solver::grid::bonded_pairs(&packing.pos, &packing.radius, beta);
+        let title = format!(
+            "demlab: {} packing, {} spheres, seed {}, {} bonds within beta = {beta} (SI units)",
+            spec.name(),
+            packing.pos.len(),
+            args.packing.seed.unwrap_or(spec.file().packing.seed),
+            pairs.len()
+        );
+        let text = demlab::output::lammps::data_file(
+            &title,
+            &packing.pos,
+            &packing.radius,
+            spec.density(),
+            &pairs,
+        );
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(pairs.len())
+    });
     println!("specimen      {}", spec.name());
     println!("spheres       {}", s.spheres);
     println!(
@@ -42,7 +64,17 @@ pub fn pack(args: PackArgs) -> Result<()> {
         .map(|(k, n)| format!("{k}:{n}"))
         .collect();
     println!("N_c histogram {}", hist.join(" "));
-    println!("wrote {}", args.out.display());
+    if let Some(out) = &args.out {
+        println!("wrote {}", out.display());
+    }
+    if let (Some(path), Some(bonds)) = (&args.lammps_data, bonds) {
+        println!(
+            "wrote {} (LAMMPS data, atom_style bpm/sphere: {} atoms, {} bonds)",
+            path.display(),
+            s.spheres,
+            bonds?
+        );
+    }
     Ok(())
 }
 
