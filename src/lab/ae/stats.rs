@@ -145,45 +145,54 @@ pub struct Reloading {
 
 /// The reloadings of a cycled test from its samples (test strain, test stress in time order)
 /// and its events' (time index into the samples, stress): a reloading starts where the strain
-/// turns up again after falling, and ends where it passes the strain it had turned down at.
+/// turns up again after falling and lasts until it falls again (or the test ends), so its
+/// onset may come past the previous maximum (a ratio above 1); the events below the previous
+/// maximum are those before the reloading reaches it (in stress or in strain).
 pub fn reloadings(samples: &[(f64, f64)], events: &[(usize, f64)]) -> Vec<Reloading> {
-    let mut out = Vec::new();
-    let mut max_strain = f64::NEG_INFINITY;
-    let mut max_stress = f64::NEG_INFINITY;
-    // (the sample the reloading started at, the previous maxima).
-    let mut reloading: Option<(usize, f64, f64)> = None;
+    // (start, end, the previous maxima of strain and stress) of each reloading.
+    let mut spans: Vec<(usize, usize, f64, f64)> = Vec::new();
+    let (mut max_strain, mut max_stress) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut falling = false;
     for (k, &(strain, stress)) in samples.iter().enumerate() {
-        if let Some((start, prev_strain, prev_stress)) = reloading
-            && strain >= prev_strain
-        {
-            let during: Vec<f64> = events
-                .iter()
-                .filter(|(i, _)| (start..=k).contains(i))
-                .map(|&(_, s)| s)
-                .collect();
-            let onset = during.get(ONSET_EVENTS - 1).copied();
-            out.push(Reloading {
-                previous_max_mpa: prev_stress,
-                onset_mpa: onset,
-                felicity_ratio: onset.map(|o| o / prev_stress),
-                events_below_previous_max: during.iter().filter(|&&s| s < prev_stress).count(),
-            });
-            reloading = None;
-        }
         if k > 0 {
-            let (last_strain, _) = samples[k - 1];
-            if strain < last_strain {
+            let last = samples[k - 1].0;
+            if strain < last {
+                if let Some(open) = spans.last_mut().filter(|s| s.1 == usize::MAX) {
+                    open.1 = k - 1;
+                }
                 falling = true;
-            } else if falling && strain > last_strain && reloading.is_none() {
-                reloading = Some((k, max_strain, max_stress));
+            } else if falling && strain > last {
+                spans.push((k, usize::MAX, max_strain, max_stress));
                 falling = false;
             }
         }
         max_strain = max_strain.max(strain);
         max_stress = max_stress.max(stress);
     }
-    out
+    spans
+        .into_iter()
+        .map(|(start, end, prev_strain, prev_stress)| {
+            let end = end.min(samples.len().saturating_sub(1));
+            let reached = (start..=end)
+                .find(|&k| samples[k].0 >= prev_strain || samples[k].1 >= prev_stress)
+                .unwrap_or(end);
+            let during: Vec<(usize, f64)> = events
+                .iter()
+                .copied()
+                .filter(|(i, _)| (start..=end).contains(i))
+                .collect();
+            let onset = during.get(ONSET_EVENTS - 1).map(|e| e.1);
+            Reloading {
+                previous_max_mpa: prev_stress,
+                onset_mpa: onset,
+                felicity_ratio: onset.map(|o| o / prev_stress),
+                events_below_previous_max: during
+                    .iter()
+                    .filter(|(i, s)| *i <= reached && *s < prev_stress)
+                    .count(),
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -284,5 +293,14 @@ mod tests {
         assert_eq!(r[0].events_below_previous_max, 10);
         // Quieter than the threshold: no onset.
         assert_eq!(reloadings(&samples, &events[..5])[0].onset_mpa, None);
+        // Quiet to the previous maximum and loud past it: a ratio above 1, nothing below.
+        let mut late = vec![(1, 20.0)];
+        late.extend((0..10).map(|k| (7, 24.0 + 0.01 * k as f64)));
+        let r = reloadings(&samples, &late);
+        assert!(
+            (r[0].felicity_ratio.unwrap() - 24.09 / 20.0).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert_eq!(r[0].events_below_previous_max, 0);
     }
 }

@@ -51,7 +51,7 @@ impl LabApp {
             .legend(Legend::default())
             .x_grid_spacer(strain_grid())
             .x_axis_formatter(strain_label)
-            .height(0.42 * height)
+            .height(0.40 * height)
             .x_axis_label(profile.x_title)
             .y_axis_label("stress [MPa]")
             .show(ui, |p| {
@@ -89,7 +89,7 @@ impl LabApp {
             ui.label(egui::RichText::new("radial and volumetric strain").strong());
             Plot::new("strains")
                 .legend(Legend::default())
-                .height(0.22 * height)
+                .height(0.19 * height)
                 .x_grid_spacer(strain_grid())
                 .x_axis_formatter(strain_label)
                 .x_axis_formatter(strain_label)
@@ -104,7 +104,7 @@ impl LabApp {
                     }
                 });
         }
-        self.ae_plot(ui, 0.18 * height);
+        self.ae_plot(ui, 0.17 * height);
         self.orientation_plot(ui, kind);
     }
 
@@ -128,7 +128,7 @@ impl LabApp {
         let b = demlab::output::ae::sliding_b(events);
         ui.label(
             egui::RichText::new(format!(
-                "acoustic emission: {} events · rate orange, b-value green (right: b × {top:.0}/2)",
+                "acoustic emission: {} events · rate orange, b-value green (b = 2 at {top:.0})",
                 events.len()
             ))
             .strong(),
