@@ -566,6 +566,10 @@ pub struct SpecimenFile {
     pub loading: LoadingSpec,
     #[serde(default)]
     pub acoustic_emission: AcousticEmissionSpec,
+    /// The bond law, if not the paper's: `law = "<keyword>"` and its coefficients
+    /// ([`crate::model::laws`]), read and checked by the law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_law: Option<toml::Table>,
     #[serde(default)]
     pub reference: Vec<ReferenceSpec>,
 }

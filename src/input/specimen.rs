@@ -2,7 +2,7 @@
 
 use super::schema::{AlphaSpec, LcsRow, Quantity, ReferenceSpec, Shape, SpecimenFile, TestKind};
 use super::units::{PSI, PressureUnit};
-use crate::model::LawParams;
+use crate::model::{BondLaw, LawParams};
 use crate::packing::{Envelope, PackRequest};
 use crate::solver::SolverSettings;
 use std::path::Path;
@@ -74,6 +74,8 @@ pub struct Specimen {
     text: String,
     origin: String,
     law: LawParams,
+    /// The bond law (`[bond_law]`; the paper's without it).
+    bond_law: BondLaw,
     settings: SolverSettings,
     alpha: AlphaMode,
     /// ρ [kg/m³].
@@ -227,7 +229,14 @@ impl Specimen {
         let confinement = check_loading(&c, &file)?;
         check_references(&c, &file)?;
         check_acoustic_emission(&c, &file)?;
+        let bond_law = match &file.bond_law {
+            None => BondLaw::Paper,
+            Some(table) => {
+                BondLaw::from_table(table).map_err(|e| c.bad(&e.field, e.value, &e.allowed))?
+            }
+        };
         Ok(Specimen {
+            bond_law,
             density: file.material.density_g_cc * 1000.0,
             text,
             origin: origin.to_string(),
@@ -258,6 +267,13 @@ impl Specimen {
     /// The bond law's constants in SI (Tables 2–6 and the readings the file chose).
     pub fn law(&self) -> &LawParams {
         &self.law
+    }
+
+    /// The bond law the file chose (`[bond_law]`): the paper's, or a registered one with its
+    /// coefficients. With a registered law, [`Specimen::law`]'s material still sets the
+    /// contacts of spheres that were never bonded and the platens'.
+    pub fn bond_law(&self) -> &BondLaw {
+        &self.bond_law
     }
 
     /// The solver's settings in SI (β, ξ, damping, α as the file sets it).

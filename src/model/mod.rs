@@ -13,6 +13,7 @@
 //! - [`shear`]: shear strength (Eq. 42), Coulomb friction (Eq. 45), objective rotation;
 //! - [`bond`]: the full law of a bond, normal then shear then viscous;
 //! - [`contact`]: pairs that were never bonded;
+//! - [`laws`]: the registry of bond laws beyond the paper's (`bpm-rotational`, …);
 //! - [`wall`]: spheres against the rig's platens and cell wall, and the global damping (§6).
 //!
 //! Sign conventions used throughout:
@@ -26,6 +27,7 @@
 pub mod bond;
 pub mod contact;
 pub mod geom;
+pub mod laws;
 pub mod normal;
 pub mod pair;
 pub mod params;
@@ -38,6 +40,7 @@ pub use bond::{
 };
 pub use contact::contact_law;
 pub use geom::BondGeom;
+pub use laws::BondLaw;
 pub use normal::{
     NormalOutcome, compression_envelope, compression_envelope_and_tangent, linear_softening_damage,
     normal_law, secant_factor, shifted_envelope_and_tangent, tangent_at_plastic_compaction,

@@ -18,8 +18,9 @@ use std::path::Path;
 /// springs are kept per chunk for the spheres in touch only (1 held one per sphere); 3: the
 /// law holds the post-failure shear reading; 4: the compression rig holds its lateral-strain
 /// servo; 5: the loading programme says whether it ends at the break, and the session holds
-/// its acoustic emission.
-pub const FORMAT_VERSION: u32 = 5;
+/// its acoustic emission; 6: the world holds its bond law, the bonds a registered law's history
+/// and couples, the spheres their orientations.
+pub const FORMAT_VERSION: u32 = 6;
 const MAGIC: &[u8; 8] = b"DEMLABCK";
 const HEADER: usize = 8 + 4 + 8 + 4;
 

@@ -226,6 +226,7 @@ impl Session {
             specimen.density(),
         );
         let mut world = World::new(particles, *specimen.law(), settings);
+        world.set_bond_law(*specimen.bond_law());
         let rig = rigs::build(&specimen, &mut world);
         let ae = specimen
             .file()
@@ -332,6 +333,9 @@ impl Session {
         {
             return Err(differs("α, β, ξ or the damping reading of [model]"));
         }
+        if saved.bond_law() != specimen.bond_law() {
+            return Err(differs("[bond_law]"));
+        }
         let mut session = Session::from_state(saved, checkpoint.state, options);
         session.state.world.set_law(*specimen.law());
         session
@@ -365,6 +369,22 @@ impl Session {
     /// single process's, bit for bit, on every rank.
     pub fn distribute(&mut self, exchange: std::sync::Arc<dyn crate::solver::Exchange>) {
         self.state.world.distribute(exchange);
+    }
+
+    /// Whether this session can run across ranks: a registered bond law runs in one process
+    /// only (its couples and the spheres' orientations are not exchanged between ranks).
+    pub fn check_distributable(&self) -> Result<(), String> {
+        let law = self.state.world.bond_law();
+        if law.is_paper() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{}: bond_law `{}` runs in one process only; run it without mpirun (threads: \
+                 --threads)",
+                self.specimen.origin(),
+                law.keyword()
+            ))
+        }
     }
 
     pub fn rig(&self) -> &AnyRig {

@@ -5,8 +5,9 @@ use super::constants::BondConstants;
 use super::kinematics::{pair_motion, torque_unit};
 use super::particles::Particles;
 use super::simd::BondKernel;
+use crate::model::laws::{PairBodies, PairIncrement};
 use crate::model::{
-    BondGeom, BondKinematics, BondState, BondStatus, LawParams, bond_law_with_shear_ratio,
+    BondGeom, BondKinematics, BondLaw, BondState, BondStatus, LawParams, bond_law_with_shear_ratio,
     rotate_onto_plane,
 };
 use glam::DVec3;
@@ -25,6 +26,12 @@ pub struct Bonds {
     pub force: Vec<DVec3>,
     /// `d/(r_i + r_j)·n × F`: the torque on i is r_i times this, on j r_j times this.
     pub(crate) torque_unit: Vec<DVec3>,
+    /// A registered law's couple: the torque on i beyond r_i·`torque_unit` (j takes its
+    /// opposite), for laws with bending and twisting springs; empty for the paper's law.
+    pub(crate) couple: Vec<DVec3>,
+    /// A registered law's history of each bond (its reference state,
+    /// [`crate::model::laws::RegisteredLaw::history_at_creation`]); empty for the paper's law.
+    pub(crate) history: Vec<[f64; 4]>,
     /// The bonds that broke in the last evaluation (scratch, not state).
     #[serde(skip)]
     pub(crate) breaks: BreakLog,
@@ -117,8 +124,92 @@ impl Bonds {
             state: vec![BondState::default(); nb],
             force: vec![DVec3::ZERO; nb],
             torque_unit: vec![DVec3::ZERO; nb],
+            couple: Vec::new(),
+            history: Vec::new(),
             breaks: BreakLog::with_capacity(break_log_capacity(nb)),
         }
+    }
+
+    /// Give the bonds to `law`: a registered law's history from the spheres as they are now
+    /// (the bonds' creation) and its couples; none for the paper's law.
+    pub(crate) fn take_law(&mut self, law: &BondLaw, p: &Particles) {
+        if law.is_paper() {
+            self.history = Vec::new();
+            self.couple = Vec::new();
+            return;
+        }
+        self.history = self
+            .pairs
+            .iter()
+            .map(|&[i, j]| law.history_at_creation(&bodies(p, i as usize, j as usize)))
+            .collect();
+        self.couple = vec![DVec3::ZERO; self.len()];
+    }
+
+    /// Evaluate the bonds `range` by a registered law, bond by bond in parallel (each bond's
+    /// result its own: the same bits on any thread count).
+    pub(crate) fn evaluate_registered(
+        &mut self,
+        p: &Particles,
+        contact: &LawParams,
+        law: &BondLaw,
+        dt: f64,
+        step: u64,
+        range: std::ops::Range<usize>,
+    ) {
+        let step = u32::try_from(step).unwrap_or(u32::MAX);
+        let Bonds {
+            pairs,
+            constants,
+            young_modulus,
+            state,
+            force,
+            torque_unit,
+            couple,
+            history,
+            breaks,
+        } = self;
+        let (young, breaks, base) = (*young_modulus, &*breaks, range.start);
+        state[range.clone()]
+            .par_iter_mut()
+            .zip(force[range.clone()].par_iter_mut())
+            .zip(torque_unit[range.clone()].par_iter_mut())
+            .zip(couple[range].par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (((s, f), t), c))| {
+                let b = base + k;
+                let [i, j] = pairs[b];
+                let (i, j) = (i as usize, j as usize);
+                let m = pair_motion(p, i, j, dt);
+                let increment = PairIncrement {
+                    n: m.n,
+                    d: m.d,
+                    normal_vel: m.normal_vel,
+                    shear_increment: m.shear_increment,
+                    twist: m.twist,
+                };
+                let g = constants[b].geom(young);
+                let was = s.status;
+                let loads = law.evaluate(
+                    contact,
+                    &g,
+                    &bodies(p, i, j),
+                    &increment,
+                    &history[b],
+                    s,
+                    dt,
+                );
+                if s.status != was {
+                    s.broken_step = step;
+                    breaks.push(b);
+                }
+                // The two torques as the gather takes them: a moment arm's share by radius
+                // and the couple the rest.
+                let unit = (loads.torque_on_i + loads.torque_on_j) * m.inv_radius_sum;
+                *f = loads.force_on_i;
+                *t = unit;
+                *c = loads.torque_on_i - p.radius[i] * unit;
+            });
     }
 
     /// A log for bonds read back from a checkpoint, which saves none (scratch).
@@ -204,6 +295,7 @@ impl Bonds {
             force,
             torque_unit: tq,
             breaks,
+            ..
         } = self;
         let young = *young_modulus;
         let breaks = &*breaks;
@@ -249,6 +341,18 @@ impl Bonds {
             .enumerate()
             .for_each(|(k, ((s, f), t))| scalar(base + k, s, f, t));
         extra_pass(extras, state, force, tq, scalar);
+    }
+}
+
+/// What a registered law reads of the spheres `i` and `j`.
+#[inline]
+fn bodies(p: &Particles, i: usize, j: usize) -> PairBodies {
+    PairBodies {
+        pos: [p.pos[i], p.pos[j]],
+        vel: [p.vel[i], p.vel[j]],
+        omega: [p.omega[i], p.omega[j]],
+        orientation: [p.orientation_of(i), p.orientation_of(j)],
+        radius: [p.radius[i], p.radius[j]],
     }
 }
 
@@ -438,6 +542,23 @@ impl Adjacency {
                 f64::from_bits(fb.z.to_bits() ^ flip),
             );
             *t += r * tq[b];
+        }
+    }
+
+    /// Add the couples of `p`'s pairs on `p` to `t` (+ on a pair's first sphere, − on its
+    /// second), in partner order; nothing when `couple` is empty.
+    #[inline(always)]
+    pub(crate) fn gather_couples(&self, p: usize, couple: &[DVec3], t: &mut DVec3) {
+        if couple.is_empty() || self.start.is_empty() {
+            return;
+        }
+        for &e in self.entries(p) {
+            let c = couple[(e >> 1) as usize];
+            if e & 1 == 0 {
+                *t += c;
+            } else {
+                *t -= c;
+            }
         }
     }
 

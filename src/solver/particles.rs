@@ -2,7 +2,7 @@
 //! stable particle id. Positions and velocities are f64: strain increments of 1e-9 per step
 //! are far below f32 precision.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 
 /// Spheres of a specimen. Velocities and angular velocities are the half-step values of the
 /// central-difference scheme (Eqs. 6, 9).
@@ -24,6 +24,9 @@ pub struct Particles {
     pub inertia: Vec<f64>,
     /// Lateral skin spheres: those that carry the confining pressure.
     pub skin: Vec<bool>,
+    /// Orientations q_i (identity at the start), integrated only for a bond law that reads
+    /// them ([`crate::model::laws::RegisteredLaw::READS_ORIENTATIONS`]); empty otherwise.
+    pub orientation: Vec<DQuat>,
 }
 
 impl Particles {
@@ -50,6 +53,7 @@ impl Particles {
             mass,
             inertia,
             skin,
+            orientation: Vec::new(),
         }
     }
 
@@ -64,6 +68,31 @@ impl Particles {
     /// Displacement from the start of the run [m].
     pub fn displacement(&self, i: usize) -> DVec3 {
         self.pos[i] - self.initial_pos[i]
+    }
+
+    /// Turn each orientation by this step's spin: q ← exp(½·ω·Δt) ⊗ q with ω the half-step
+    /// spin the integrator just computed (the exact exponential of the rotation vector ω·Δt;
+    /// LAMMPS' `fix nve/bpm/sphere` takes the same rotation by Richardson iteration, equal to
+    /// second order in ω·Δt), renormalised. Nothing when no orientation is kept.
+    pub fn turn_orientations(&mut self, dt: f64) {
+        use rayon::prelude::*;
+        let Particles {
+            orientation, omega, ..
+        } = self;
+        orientation
+            .par_iter_mut()
+            .zip(omega.par_iter())
+            .for_each(|(q, w)| {
+                if *w != DVec3::ZERO {
+                    *q = (DQuat::from_scaled_axis(*w * dt) * *q).normalize();
+                }
+            });
+    }
+
+    /// The orientation of sphere `i` (identity where none is kept).
+    #[inline]
+    pub fn orientation_of(&self, i: usize) -> DQuat {
+        self.orientation.get(i).copied().unwrap_or(DQuat::IDENTITY)
     }
 
     /// Sum of sphere volumes [m³].

@@ -12,6 +12,7 @@
 
 mod distributed;
 mod probe;
+mod time_step;
 
 pub use distributed::Traffic;
 pub use probe::BondProbe;
@@ -29,7 +30,7 @@ use crate::model::wall::{
     PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping,
     shaped_platen_contact,
 };
-use crate::model::{LawParams, reduced_mass};
+use crate::model::{BondLaw, LawParams, reduced_mass};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -113,6 +114,8 @@ pub struct World {
     /// Scratch of the bond probes between steps ([`World::probe_step`]).
     #[serde(skip)]
     probe_scratch: probe::ProbeScratch,
+    /// The bond law: the paper's (its kernels) or a registered one ([`crate::model::laws`]).
+    bond_law: BondLaw,
 }
 
 impl World {
@@ -169,6 +172,7 @@ impl World {
             partition: None,
             tapes: Vec::new(),
             probe_scratch: Default::default(),
+            bond_law: BondLaw::Paper,
             particles,
         };
         world.refresh_contacts();
@@ -303,6 +307,9 @@ impl World {
     /// system), so ω_i² = 2·max(k_t/m_i, k_r/I_i). With damping, Eq. 13 applies with the largest
     /// damping ratio ξ_ij = C_n/(2√(m_ij K_n)) among i's bonds.
     pub fn critical_time_step(&self) -> f64 {
+        if !self.bond_law.is_paper() {
+            return self.registered_law_time_step();
+        }
         let p = &self.particles;
         let ks_ratio = self.law.shear_ratio();
         (0..p.len())
@@ -316,9 +323,9 @@ impl World {
                     let [a, c] = self.bonds.pairs[b];
                     let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
                     let arm = g.d0 * p.radius[i] / (ra + rc);
+                    let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
                     kt += g.kn;
                     kr += g.kn * ks_ratio * arm * arm;
-                    let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
                     zeta = zeta.max(g.cn / (2.0 * (m_ij * g.kn).sqrt()));
                 }
                 zeta = zeta.max(self.settings.local_damping);
@@ -344,11 +351,43 @@ impl World {
         }
     }
 
+    /// Give the bonds to `law` (before the first step): a registered law takes its history
+    /// from the spheres as they are, the spheres' orientations start at identity where it
+    /// reads them, and the time step is the law's stiffnesses'.
+    pub fn set_bond_law(&mut self, law: BondLaw) {
+        self.bond_law = law;
+        let n = self.particles.len();
+        self.particles.orientation = if law.reads_orientations() {
+            vec![glam::DQuat::IDENTITY; n]
+        } else {
+            Vec::new()
+        };
+        self.bonds.take_law(&law, &self.particles);
+        self.dt = self.critical_time_step() * self.settings.time_step_safety;
+    }
+
+    /// The bond law of this world.
+    pub fn bond_law(&self) -> &BondLaw {
+        &self.bond_law
+    }
+
     /// Evaluate every bond once (§5–§8) into the per-bond buffers.
     pub fn evaluate_bonds(&mut self) {
         // The breaks of this pass only (a reader takes them after the step).
         self.bonds.ensure_break_log();
         self.bonds.breaks.clear();
+        if !self.bond_law.is_paper() {
+            let all = 0..self.bonds.len();
+            self.bonds.evaluate_registered(
+                &self.particles,
+                &self.law,
+                &self.bond_law,
+                self.dt,
+                self.step_count + 1,
+                all,
+            );
+            return;
+        }
         let kernel = self.bond_kernel();
         let all = 0..self.bonds.len();
         let (range, extras) = self
@@ -406,6 +445,8 @@ impl World {
             &mut f,
             &mut t,
         );
+        self.bond_adjacency
+            .gather_couples(p, &self.bonds.couple, &mut t);
         let c = &self.contacts;
         c.adjacency
             .gather(p, r, &c.force, &c.torque_unit, &mut f, &mut t);
@@ -432,6 +473,9 @@ impl World {
         let t2 = std::time::Instant::now();
         // (4) §3.2, §6: gather, walls, confinement, damping, integration.
         self.integrate_particles();
+        if !self.particles.orientation.is_empty() {
+            self.particles.turn_orientations(self.dt);
+        }
         let t3 = std::time::Instant::now();
         // A distributed run's spheres and reaction sums to every rank.
         self.exchange_step();
@@ -589,6 +633,7 @@ impl World {
                     let r = radius[i];
                     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
                     bond_adjacency.gather(i, r, &bonds.force, &bonds.torque_unit, &mut f, &mut t);
+                    bond_adjacency.gather_couples(i, &bonds.couple, &mut t);
                     contacts.adjacency.gather(
                         i,
                         r,

@@ -79,16 +79,18 @@ pub fn share(prepared: Option<Session>, options: &RunOptions) -> Result<Session>
         Some(s) => s,
         None => Session::resume(checkpoint::from_bytes(&bytes, "rank 0")?, options)?,
     };
+    session.check_distributable().map_err(anyhow::Error::msg)?;
     session.distribute(e);
     Ok(session)
 }
 
 /// A session every rank built alike (from the same checkpoint file), stepped in parts.
-pub fn distribute(mut session: Session) -> Session {
+pub fn distribute(mut session: Session) -> Result<Session> {
     if let Some(e) = exchange() {
+        session.check_distributable().map_err(anyhow::Error::msg)?;
         session.distribute(e);
     }
-    session
+    Ok(session)
 }
 
 /// An error every rank reached at the same step (an instability, an agreed Ctrl-C): the run

@@ -35,7 +35,7 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
                         ck.state.step()
                     );
                 }
-                ranks::distribute(Session::branch(ck, spec, &opts.run_options())?)
+                ranks::distribute(Session::branch(ck, spec, &opts.run_options())?)?
             }
             // Under MPI rank 0 packs (or reads the cache) and sends the session to the others.
             None => {
@@ -96,7 +96,7 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
         // Every rank reads the same file: the same session, stepped in parts under MPI.
         let session = Session::resume(ck, &opts.run_options())
             .with_context(|| format!("cannot resume {}", args.checkpoint.display()))?;
-        drive(ranks::distribute(session), opts)
+        drive(ranks::distribute(session)?, opts)
     })
 }
 

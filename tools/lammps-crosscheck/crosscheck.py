@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""demlab against LAMMPS on the same bonded specimen (tools/lammps-crosscheck/README.md).
+
+Packs the specimen with demlab, writes it as a LAMMPS data file, runs demlab's direct tension and
+LAMMPS' (in.tension.lmp) on the same spheres, bonds, law, time step and loading, and compares the
+pull against the top's displacement: before the first break, at the peak, and the broken bonds at
+the end. Ends with `crosscheck: elastic X % peak Y % broken Z %`. Standard library only.
+"""
+import csv, math, os, subprocess, sys, tomllib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+COEFFS = ["Kr", "Ks", "Kt", "Kb", "Fcr", "Fcs", "Tct", "Tcb", "gnorm", "gslide", "groll", "gtwist"]
+
+
+def run(cmd, log, env=None):
+    with open(log, "w") as f:
+        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
+    if r.returncode != 0:
+        sys.exit(f"crosscheck: {' '.join(cmd)} failed, see {log}")
+    return open(log).read()
+
+
+def atoms(data):
+    """(z, radius) of each atom of a bpm/sphere data file."""
+    out, inside = [], False
+    for line in open(data):
+        if line.startswith("Atoms"):
+            inside = True
+            continue
+        if inside and line.startswith("Bonds"):
+            break
+        cols = line.split()
+        if inside and len(cols) >= 8:
+            out.append((float(cols[7]), 0.5 * float(cols[3])))
+    return out
+
+
+def interpolate(xs, ys, x):
+    for k in range(1, len(xs)):
+        if xs[k] >= x:
+            t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]) if xs[k] != xs[k - 1] else 0.0
+            return ys[k - 1] + t * (ys[k] - ys[k - 1])
+    return ys[-1]
+
+
+def main():
+    demlab = os.environ.get("DEMLAB", os.path.join(HERE, "../../target/release/demlab"))
+    lmp = os.environ.get(
+        "LMP_BIN", os.path.expanduser("~/.cache/demlab-bench/lammps-bpm/bin/lmp")
+    )
+    spheres = os.environ.get("SPHERES", "2000")
+    out = os.environ.get("OUT", "crosscheck-out")
+    os.makedirs(out, exist_ok=True)
+    spec_path = os.path.join(HERE, "tension.toml")
+    spec = tomllib.load(open(spec_path, "rb"))
+    law = spec["bond_law"]
+    if law.get("after_break") != "none" or spec["model"]["global_damping_translation"] != 0:
+        sys.exit("crosscheck: tension.toml must keep after_break = none and no global damping")
+
+    data = os.path.join(out, "tension.data")
+    run([demlab, "pack", spec_path, "--spheres", spheres, "--lammps-data", data],
+        os.path.join(out, "pack.log"))
+    log = run([demlab, "run", spec_path, "--spheres", spheres, "--no-png", "--sample-every", "50",
+               "--csv", os.path.join(out, "demlab.csv"),
+               "--summary", os.path.join(out, "demlab.json")], os.path.join(out, "demlab.log"))
+    import json
+    dt = json.load(open(os.path.join(out, "demlab.json")))["dt_s"]
+    rows = list(csv.DictReader(open(os.path.join(out, "demlab.csv"))))
+    steps = int(rows[-1]["step"])
+
+    za = atoms(data)
+    zlo = min(z - r for z, r in za)
+    zhi = max(z + r for z, r in za)
+    length = zhi - zlo
+    section = math.pi * (0.5e-3 * spec["geometry"]["diameter_mm"]) ** 2
+    rate = spec["loading"]["axial_strain_rate_per_s"]
+    young = spec["material"]["young_modulus_gpa"] * 1e9
+    density = spec["material"]["density_g_cc"] * 1000.0
+    speed = rate * length
+    tramp = 5.0 * length / math.sqrt(young / density)
+    largest = 2.0 * max(r for _, r in za)
+
+    env = dict(os.environ)
+    lib = os.path.join(os.path.dirname(os.path.dirname(lmp)), "lib")
+    if os.path.isdir(lib):
+        env["LD_LIBRARY_PATH"] = lib + ":" + env.get("LD_LIBRARY_PATH", "")
+    var = {"data": data, "dt": repr(dt), "zlo": repr(zlo), "zhi": repr(zhi), "speed": repr(speed),
+           "tramp": repr(tramp), "steps": str(steps), "every": "50", "cutoff": repr(largest)}
+    var.update({k: repr(float(law[k])) for k in COEFFS})
+    # The numbers as an include file: a negative value after -var would read as a switch.
+    vars_file = os.path.join(out, "vars.lmp")
+    with open(vars_file, "w") as f:
+        for k, v in var.items():
+            f.write(f"variable {k} string {v}\n" if k == "data" else f"variable {k} equal {v}\n")
+    cmd = [lmp, "-in", os.path.join(HERE, "in.tension.lmp"), "-log", os.path.join(out, "lammps.log"),
+           "-screen", "none", "-var", "vars", vars_file]
+    run(cmd, os.path.join(out, "lammps.out"), env)
+
+    # LAMMPS: step time dz ftop fbot intact; the pull is half the ends' difference, as demlab's.
+    lrows, inside, version = [], False, "?"
+    for line in open(os.path.join(out, "lammps.log")):
+        if line.startswith("LAMMPS ("):
+            version = line.strip()
+        cols = line.split()
+        if cols[:2] == ["Step", "v_tt"]:
+            inside = True
+            continue
+        if inside:
+            if cols and cols[0] == "Loop":
+                break
+            if len(cols) == 6:
+                lrows.append([float(c) for c in cols])
+    nbonds = next(int(l.split()[0]) for l in open(data) if l.strip().endswith(" bonds"))
+    l_disp = [r[2] for r in lrows]
+    l_force = [0.5 * (r[4] - r[3]) for r in lrows]
+    l_broken = [nbonds - r[5] for r in lrows]
+
+    d_disp = [-float(r["axial_strain"]) * length for r in rows]
+    d_force = [-float(r["axial_stress_mpa"]) * 1e6 * section for r in rows]
+    d_broken = [int(r["broken_tension"]) + int(r["broken_shear"]) for r in rows]
+
+    def first_break(disp, broken):
+        return next((d for d, b in zip(disp, broken) if b > 0), disp[-1])
+
+    elastic_end = min(first_break(d_disp, d_broken), first_break(l_disp, l_broken))
+    worst, points = 0.0, 0
+    f_scale = max(abs(interpolate(l_disp, l_force, elastic_end)), 1e-30)
+    for d, f in zip(d_disp, d_force):
+        if 0.2 * elastic_end <= d <= elastic_end:
+            fl = interpolate(l_disp, l_force, d)
+            worst = max(worst, abs(f - fl) / f_scale)
+            points += 1
+    peak_d, peak_l = max(d_force), max(l_force)
+    peak = (peak_d - peak_l) / peak_l
+    broken = (d_broken[-1] - l_broken[-1]) / max(l_broken[-1], 1)
+    with open(os.path.join(out, "crosscheck.txt"), "w") as f:
+        f.write(f"{version}\nspheres {len(za)} bonds {nbonds} dt {dt:e} s steps {steps}\n"
+                f"first break: demlab {first_break(d_disp, d_broken):e} m, "
+                f"LAMMPS {first_break(l_disp, l_broken):e} m\n"
+                f"elastic: {points} samples, largest difference {100 * worst:.3f} % of the pull "
+                f"at the first break ({f_scale:.4g} N)\n"
+                f"peak: demlab {peak_d:.5g} N, LAMMPS {peak_l:.5g} N\n"
+                f"broken at the end: demlab {d_broken[-1]}, LAMMPS {l_broken[-1]:.0f}\n")
+    print(open(os.path.join(out, "crosscheck.txt")).read(), end="")
+    print(f"crosscheck: elastic {100 * worst:.2f} % peak {100 * peak:+.2f} % broken {100 * broken:+.2f} %")
+
+
+if __name__ == "__main__":
+    main()
