@@ -144,3 +144,209 @@ fn demlab_and_lammps_pull_the_same_bonded_cylinder_alike() {
     assert!(value("broken").is_finite(), "{out}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The same five bonded spheres in demlab and LAMMPS, displaced and turned off their rest state and
+/// let go (no loading, no breakage, every spring and dashpot of `bpm-rotational` working): after
+/// 3,000 steps the positions, spins and orientations agree. The two codes start alike: demlab's
+/// half-step velocities from rest are a·Δt, so LAMMPS' full-step ones are set to a·Δt/2.
+#[test]
+fn five_spheres_move_alike_in_demlab_and_lammps() {
+    use demlab::model::BondLaw;
+    use demlab::model::laws::bpm_rotational::{AfterBreak, BpmRotational};
+    use demlab::solver::{Particles, SolverSettings, World};
+    use glam::{DQuat, DVec3};
+    let Some((bin, lib)) = lammps() else {
+        eprintln!(
+            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
+        );
+        return;
+    };
+    let r = 1e-3;
+    let rest = vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(2.0 * r, 0.0, 0.0),
+        DVec3::new(r, 1.7 * r, 0.0),
+        DVec3::new(r, 0.6 * r, 1.65 * r),
+        DVec3::new(3.0 * r, 1.7 * r, 0.3 * r),
+    ];
+    let radius = vec![r, 0.9 * r, 1.05 * r, r, 0.95 * r];
+    let density = 1700.0;
+    let law = BpmRotational {
+        kr: 5.9e6,
+        ks: 2.46e6,
+        kt: 1.23,
+        kb: 1.48,
+        fcr: 1e30,
+        fcs: 1e30,
+        tct: 1e30,
+        tcb: 1e30,
+        gnorm: 0.9,
+        gslide: 0.1,
+        groll: 2e-7,
+        gtwist: 2e-7,
+        smooth: true,
+        normalize: false,
+        breaks: true,
+        after_break: AfterBreak::None,
+    };
+    let settings = SolverSettings {
+        global_damping_translation: 0.0,
+        global_damping_rotation: 0.0,
+        interaction_range: 0.2,
+        ..SolverSettings::default()
+    };
+    let n = rest.len();
+    let particles = Particles::new(rest.clone(), radius.clone(), vec![false; n], density);
+    let contact = *demlab::input::default_specimen().law();
+    let mut world = World::new(particles, contact, settings);
+    world.set_bond_law(BondLaw::BpmRotational(law));
+    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|&[i, j]| (i, j)).collect();
+    assert!(pairs.len() >= 6, "{} bonds", pairs.len());
+    // Displacements of a few per cent of the stretch to failure and turns of a few degrees.
+    let shift = [
+        DVec3::new(1e-6, -2e-6, 0.5e-6),
+        DVec3::new(-1.5e-6, 0.5e-6, 1e-6),
+        DVec3::new(0.0, 1e-6, -1e-6),
+        DVec3::new(2e-6, 0.0, 1e-6),
+        DVec3::new(-1e-6, -1e-6, 0.0),
+    ];
+    let turn: [(DVec3, f64); 5] = [
+        (DVec3::new(1.0, 0.0, 0.0), 2.0),
+        (DVec3::new(0.0, 1.0, 1.0), -3.0),
+        (DVec3::new(1.0, 1.0, 0.0), 1.5),
+        (DVec3::new(0.0, 0.0, 1.0), 4.0),
+        (DVec3::new(1.0, -1.0, 1.0), -2.5),
+    ];
+    let dt = 2e-8;
+    let steps = 3000;
+    {
+        let p = world.particles_mut();
+        for k in 0..n {
+            p.pos[k] += shift[k];
+            p.orientation[k] =
+                DQuat::from_axis_angle(turn[k].0.normalize(), turn[k].1.to_radians());
+        }
+    }
+    world.set_dt(dt);
+    for _ in 0..steps {
+        world.step().unwrap();
+    }
+    // demlab keeps the spins at half steps, LAMMPS' dump holds them at the full step: ω^n is
+    // the mean of ω^{n−½} and ω^{n+½} (velocity Verlet and central differences alike).
+    let (pos, orientation, spin_before) = {
+        let p = world.particles();
+        (p.pos.clone(), p.orientation.clone(), p.omega.clone())
+    };
+    world.step().unwrap();
+    let omega: Vec<DVec3> = spin_before
+        .iter()
+        .zip(&world.particles().omega)
+        .map(|(a, b)| 0.5 * (*a + *b))
+        .collect();
+
+    let dir = std::env::temp_dir().join(format!("demlab-five-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = dir.join("five.data");
+    std::fs::write(
+        &data,
+        demlab::output::lammps::data_file("five spheres", &rest, &radius, density, &pairs),
+    )
+    .unwrap();
+    let mut input = format!(
+        "units si\natom_style bpm/sphere\nboundary f f f\n\
+         special_bonds lj 0.0 1.0 1.0 coul 1.0 1.0 1.0\nnewton on off\ncomm_modify vel yes\n\
+         read_data {}\nbond_style bpm/rotational\n\
+         bond_coeff 1 {} {} {} {} 1e30 1e30 1e30 1e30 {} {} {} {}\n\
+         pair_style zero 0.005\npair_coeff * *\nfix 1 all nve/bpm/sphere\ntimestep {dt:e}\n\
+         compute q all property/atom quatw quati quatj quatk\n\
+         compute tq all property/atom tqx tqy tqz\nrun 0\n",
+        data.display(),
+        law.kr,
+        law.ks,
+        law.kt,
+        law.kb,
+        law.gnorm,
+        law.gslide,
+        law.groll,
+        law.gtwist
+    );
+    for k in 0..n {
+        let x = rest[k] + shift[k];
+        let (axis, deg) = (turn[k].0.normalize(), turn[k].1);
+        input += &format!(
+            "set atom {} x {:e} y {:e} z {:e}\nset atom {} quat {:e} {:e} {:e} {:e}\n",
+            k + 1,
+            x.x,
+            x.y,
+            x.z,
+            k + 1,
+            axis.x,
+            axis.y,
+            axis.z,
+            deg
+        );
+    }
+    input += "run 0\n\
+        variable vx atom 0.5*dt*fx/mass\nvariable vy atom 0.5*dt*fy/mass\nvariable vz atom 0.5*dt*fz/mass\n\
+        variable wx atom 0.5*dt*c_tq[1]/(0.4*mass*radius*radius)\n\
+        variable wy atom 0.5*dt*c_tq[2]/(0.4*mass*radius*radius)\n\
+        variable wz atom 0.5*dt*c_tq[3]/(0.4*mass*radius*radius)\n\
+        velocity all set v_vx v_vy v_vz\nset group all omega v_wx v_wy v_wz\n";
+    input += &format!(
+        "run {steps}\nwrite_dump all custom {} id x y z omegax omegay omegaz c_q[1] c_q[2] c_q[3] c_q[4] \
+         modify format float %.17g sort id\n",
+        dir.join("end.dump").display()
+    );
+    std::fs::write(dir.join("five.lmp"), input).unwrap();
+    let mut cmd = Command::new(&bin);
+    cmd.arg("-in")
+        .arg(dir.join("five.lmp"))
+        .args(["-log", "none", "-nocite", "-screen", "none"])
+        .env("OMP_NUM_THREADS", "1");
+    if let Some(lib) = lib {
+        cmd.env("LD_LIBRARY_PATH", lib);
+    }
+    let run = cmd.output().unwrap();
+    assert!(
+        run.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let dump = std::fs::read_to_string(dir.join("end.dump")).unwrap();
+    let rows: Vec<Vec<f64>> = dump
+        .lines()
+        .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
+        .skip(1)
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), n);
+    let (mut dx, mut dw, mut dq, mut moved, mut spin) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (k, row) in rows.iter().enumerate() {
+        let x = DVec3::new(row[1], row[2], row[3]);
+        let w = DVec3::new(row[4], row[5], row[6]);
+        let q = DQuat::from_xyzw(row[8], row[9], row[10], row[7]);
+        dx = dx.max((pos[k] - x).length());
+        moved = moved.max((x - rest[k]).length());
+        dw = dw.max((omega[k] - w).length());
+        spin = spin.max(w.length());
+        dq = dq.max(orientation[k].dot(q).abs().min(1.0).acos() * 2.0);
+    }
+    println!(
+        "five spheres after {steps} steps: position {:.3e} of a displacement {:.3e} m, spin {:.3e} \
+         of {:.3e} rad/s, orientation {:.3e} rad",
+        dx, moved, dw, spin, dq
+    );
+    // Measured: 1.2e-11 m of 5.6e-6 m, 3.3e-2 of 2,045 rad/s, orientations to the dump's digits
+    // (exact exponential map here, Richardson iteration there: second order apart).
+    assert!(
+        dx < 1e-4 * moved,
+        "positions differ by {dx:e} m (moved {moved:e})"
+    );
+    assert!(
+        dw < 1e-3 * spin,
+        "spins differ by {dw:e} rad/s (largest {spin:e})"
+    );
+    assert!(dq < 1e-6, "orientations differ by {dq:e} rad");
+    std::fs::remove_dir_all(&dir).ok();
+}

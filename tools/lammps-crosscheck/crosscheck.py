@@ -51,7 +51,7 @@ def main():
     spheres = os.environ.get("SPHERES", "2000")
     out = os.environ.get("OUT", "crosscheck-out")
     os.makedirs(out, exist_ok=True)
-    spec_path = os.path.join(HERE, "tension.toml")
+    spec_path = os.environ.get("SPEC", os.path.join(HERE, "tension.toml"))
     spec = tomllib.load(open(spec_path, "rb"))
     law = spec["bond_law"]
     if law.get("after_break") != "none" or spec["model"]["global_damping_translation"] != 0:
@@ -87,11 +87,15 @@ def main():
     var = {"data": data, "dt": repr(dt), "zlo": repr(zlo), "zhi": repr(zhi), "speed": repr(speed),
            "tramp": repr(tramp), "steps": str(steps), "every": "50", "cutoff": repr(largest)}
     var.update({k: repr(float(law[k])) for k in COEFFS})
+    # bond_style's options, LAMMPS' defaults where the file gives none (as demlab's).
+    for option, default in (("smooth", True), ("break", True), ("normalize", False)):
+        var[option] = "yes" if law.get(option, default) else "no"
     # The numbers as an include file: a negative value after -var would read as a switch.
     vars_file = os.path.join(out, "vars.lmp")
     with open(vars_file, "w") as f:
         for k, v in var.items():
-            f.write(f"variable {k} string {v}\n" if k == "data" else f"variable {k} equal {v}\n")
+            style = "string" if k in ("data", "smooth", "break", "normalize") else "equal"
+            f.write(f"variable {k} {style} {v}\n")
     cmd = [lmp, "-in", os.path.join(HERE, "in.tension.lmp"), "-log", os.path.join(out, "lammps.log"),
            "-screen", "none", "-var", "vars", vars_file]
     run(cmd, os.path.join(out, "lammps.out"), env)
