@@ -31,6 +31,8 @@ macro_rules! lab_tests {
             DirectTension(direct_tension::DirectTensionRig) {
                 /// Direct tension: a cylinder pulled apart by platens glued to its ends (ISRM).
                 DirectTension "direct-tension" ["dtt"] "direct tension" Cylinder confinement: false [YoungModulusGpa, PoissonRatio],
+                /// Compression between glued platens: the ends neither slide nor turn (a bonded-particle benchmark's loading).
+                GluedCompression "glued-compression" [] "glued-ends compression" Cylinder confinement: false [YoungModulusGpa, PoissonRatio],
             };
         }
     };

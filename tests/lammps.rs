@@ -188,6 +188,7 @@ fn five_spheres_move_alike_in_demlab_and_lammps() {
         normalize: false,
         breaks: true,
         after_break: AfterBreak::None,
+        from_material: false,
     };
     let settings = SolverSettings {
         global_damping_translation: 0.0,

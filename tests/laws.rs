@@ -67,10 +67,19 @@ fn bpm_rotational_pulls_a_cylinder_apart_with_the_same_bits_on_any_thread_count(
 
 #[test]
 fn a_bpm_coefficient_out_of_range_is_refused_naming_it() {
-    let text = specimen_text("cement-direct-tension-bpm").replace("Kr = 5.9e6", "Kr = -1.0");
-    let e = Specimen::parse(&text, "bad.toml").unwrap_err().to_string();
-    assert!(e.contains("bad.toml") && e.contains("bond_law.Kr"), "{e}");
-    let text = specimen_text("cement-direct-tension-bpm").replace("Kr = 5.9e6", "Kx = 5.9e6");
-    let e = Specimen::parse(&text, "bad.toml").unwrap_err().to_string();
+    let good = specimen_text("cement-direct-tension-bpm");
+    let refused = |text: String| Specimen::parse(&text, "bad.toml").unwrap_err().to_string();
+    // A dashpot above critical, a spring given where the material sets each bond's, a field
+    // the law does not have.
+    let e = refused(good.replace("gnorm = 0.9", "gnorm = 1.5"));
+    assert!(
+        e.contains("bad.toml") && e.contains("bond_law.gnorm"),
+        "{e}"
+    );
+    let e = refused(good.replace("from_material = true", "from_material = true\nKr = 5.9e6"));
+    assert!(e.contains("bond_law.Kr"), "{e}");
+    let e = refused(good.replace("from_material = true", "from_material = true\nKx = 5.9e6"));
     assert!(e.contains("Kx"), "{e}");
+    let e = refused(good.replace("from_material = true\n", "Kr = -1.0\n"));
+    assert!(e.contains("bond_law"), "{e}");
 }

@@ -353,6 +353,7 @@ fn bodies(p: &Particles, i: usize, j: usize) -> PairBodies {
         omega: [p.omega[i], p.omega[j]],
         orientation: [p.orientation_of(i), p.orientation_of(j)],
         radius: [p.radius[i], p.radius[j]],
+        mass: [p.mass[i], p.mass[j]],
     }
 }
 

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""demlab against LAMMPS on the same bonded specimen (tools/lammps-crosscheck/README.md).
+"""demlab against LAMMPS on the same bonded specimen (docs/laws.md).
 
-Packs the specimen with demlab, writes it as a LAMMPS data file, runs demlab's direct tension and
-LAMMPS' (in.tension.lmp) on the same spheres, bonds, law, time step and loading, and compares the
-pull against the top's displacement: before the first break, at the peak, and the broken bonds at
-the end. Ends with `crosscheck: elastic X % peak Y % broken Z %`. Standard library only.
+For each case (tension.toml: glued ends pulled apart; compression.toml: pushed together) packs the
+specimen with demlab, writes it as a LAMMPS data file, runs demlab's test and LAMMPS'
+(in.crosscheck.lmp) on the same spheres, bonds, law, time step and loading, and compares the load
+against the top's displacement: before the first break, at the peak, and the broken bonds at the end.
+Prints a line a case and ends with `crosscheck: elastic X % peak Y % broken Z %`, each the larger of
+the two cases' in size. CASES=tension,compression (the default) picks them, SPEC one file instead.
+Standard library only.
 """
 import csv, math, os, subprocess, sys, tomllib
 
@@ -43,21 +46,17 @@ def interpolate(xs, ys, x):
     return ys[-1]
 
 
-def main():
-    demlab = os.environ.get("DEMLAB", os.path.join(HERE, "../../target/release/demlab"))
-    lmp = os.environ.get(
-        "LMP_BIN", os.path.expanduser("~/.cache/demlab-bench/lammps-bpm/bin/lmp")
-    )
-    spheres = os.environ.get("SPHERES", "2000")
-    out = os.environ.get("OUT", "crosscheck-out")
+def run_case(spec_path, out, demlab, lmp, spheres):
+    """The figures of one specimen: (elastic, peak, broken) as fractions."""
     os.makedirs(out, exist_ok=True)
-    spec_path = os.environ.get("SPEC", os.path.join(HERE, "tension.toml"))
     spec = tomllib.load(open(spec_path, "rb"))
+    # +1: the load is a pull (direct tension); -1: a push (glued compression).
+    sense = -1.0 if spec["test"] == "glued-compression" else 1.0
     law = spec["bond_law"]
     if law.get("after_break") != "none" or spec["model"]["global_damping_translation"] != 0:
-        sys.exit("crosscheck: tension.toml must keep after_break = none and no global damping")
+        sys.exit(f"crosscheck: {spec_path} must keep after_break = none and no global damping")
 
-    data = os.path.join(out, "tension.data")
+    data = os.path.join(out, "specimen.data")
     run([demlab, "pack", spec_path, "--spheres", spheres, "--lammps-data", data],
         os.path.join(out, "pack.log"))
     log = run([demlab, "run", spec_path, "--spheres", spheres, "--no-png", "--sample-every", "50",
@@ -76,7 +75,7 @@ def main():
     rate = spec["loading"]["axial_strain_rate_per_s"]
     young = spec["material"]["young_modulus_gpa"] * 1e9
     density = spec["material"]["density_g_cc"] * 1000.0
-    speed = rate * length
+    speed = sense * rate * length
     tramp = 5.0 * length / math.sqrt(young / density)
     largest = 2.0 * max(r for _, r in za)
 
@@ -85,7 +84,7 @@ def main():
     if os.path.isdir(lib):
         env["LD_LIBRARY_PATH"] = lib + ":" + env.get("LD_LIBRARY_PATH", "")
     var = {"data": data, "dt": repr(dt), "zlo": repr(zlo), "zhi": repr(zhi), "speed": repr(speed),
-           "tramp": repr(tramp), "steps": str(steps), "every": "50", "cutoff": repr(largest)}
+           "tramp": repr(tramp), "steps": str(steps + steps // 5 + 1000), "every": "50", "cutoff": repr(largest)}
     var.update({k: repr(float(law[k])) for k in COEFFS})
     # bond_style's options, LAMMPS' defaults where the file gives none (as demlab's).
     for option, default in (("smooth", True), ("break", True), ("normalize", False)):
@@ -96,7 +95,7 @@ def main():
         for k, v in var.items():
             style = "string" if k in ("data", "smooth", "break", "normalize") else "equal"
             f.write(f"variable {k} {style} {v}\n")
-    cmd = [lmp, "-in", os.path.join(HERE, "in.tension.lmp"), "-log", os.path.join(out, "lammps.log"),
+    cmd = [lmp, "-in", os.path.join(HERE, "in.crosscheck.lmp"), "-log", os.path.join(out, "lammps.log"),
            "-screen", "none", "-var", "vars", vars_file]
     run(cmd, os.path.join(out, "lammps.out"), env)
 
@@ -115,12 +114,13 @@ def main():
             if len(cols) == 6:
                 lrows.append([float(c) for c in cols])
     nbonds = next(int(l.split()[0]) for l in open(data) if l.strip().endswith(" bonds"))
-    l_disp = [r[2] for r in lrows]
-    l_force = [0.5 * (r[4] - r[3]) for r in lrows]
+    # The test's own sense: extension and pull, or shortening and push.
+    l_disp = [sense * r[2] for r in lrows]
+    l_force = [sense * 0.5 * (r[4] - r[3]) for r in lrows]
     l_broken = [nbonds - r[5] for r in lrows]
 
-    d_disp = [-float(r["axial_strain"]) * length for r in rows]
-    d_force = [-float(r["axial_stress_mpa"]) * 1e6 * section for r in rows]
+    d_disp = [-sense * float(r["axial_strain"]) * length for r in rows]
+    d_force = [-sense * float(r["axial_stress_mpa"]) * 1e6 * section for r in rows]
     d_broken = [int(r["broken_tension"]) + int(r["broken_shear"]) for r in rows]
 
     def first_break(disp, broken):
@@ -136,7 +136,19 @@ def main():
             points += 1
     peak_d, peak_l = max(d_force), max(l_force)
     peak = (peak_d - peak_l) / peak_l
-    broken = (d_broken[-1] - l_broken[-1]) / max(l_broken[-1], 1)
+    # The broken bonds when each code's own load has halved past its peak: a snap's cascade runs
+    # at different moments in the two codes (a sensitive instability), so the same step catches
+    # them at different points of it, and after it the released halves ring and break more. LAMMPS
+    # runs a fifth longer than demlab so that it gets there too.
+    fraction = 0.5
+
+    def at_the_end(force, broken):
+        k = force.index(max(force))
+        return next((b for f, b in zip(force[k:], broken[k:]) if f < fraction * force[k]),
+                    broken[-1])
+
+    end_d, end_l = at_the_end(d_force, d_broken), at_the_end(l_force, l_broken)
+    broken = (end_d - end_l) / max(end_l, 1)
     with open(os.path.join(out, "crosscheck.txt"), "w") as f:
         f.write(f"{version}\nspheres {len(za)} bonds {nbonds} dt {dt:e} s steps {steps}\n"
                 f"first break: demlab {first_break(d_disp, d_broken):e} m, "
@@ -144,9 +156,31 @@ def main():
                 f"elastic: {points} samples, largest difference {100 * worst:.3f} % of the pull "
                 f"at the first break ({f_scale:.4g} N)\n"
                 f"peak: demlab {peak_d:.5g} N, LAMMPS {peak_l:.5g} N\n"
-                f"broken at the end: demlab {d_broken[-1]}, LAMMPS {l_broken[-1]:.0f}\n")
+                f"broken where the load fell below {fraction:g} of its peak: demlab {end_d}, "
+                f"LAMMPS {end_l:.0f}\n")
     print(open(os.path.join(out, "crosscheck.txt")).read(), end="")
-    print(f"crosscheck: elastic {100 * worst:.2f} % peak {100 * peak:+.2f} % broken {100 * broken:+.2f} %")
+    print(f"crosscheck ({spec['test']}): elastic {100 * worst:.2f} % peak {100 * peak:+.2f} % "
+          f"broken {100 * broken:+.2f} %")
+    return worst, peak, broken
+
+
+def main():
+    demlab = os.environ.get("DEMLAB", os.path.join(HERE, "../../target/release/demlab"))
+    lmp = os.environ.get(
+        "LMP_BIN", os.path.expanduser("~/.cache/demlab-bench/lammps-bpm/bin/lmp")
+    )
+    spheres = os.environ.get("SPHERES", "2000")
+    out = os.environ.get("OUT", "crosscheck-out")
+    if "SPEC" in os.environ:
+        specs = [os.environ["SPEC"]]
+    else:
+        cases = os.environ.get("CASES", "tension,compression").split(",")
+        specs = [os.path.join(HERE, f"{c}.toml") for c in cases]
+    figures = [run_case(p, os.path.join(out, os.path.basename(p)[:-5]), demlab, lmp, spheres)
+               for p in specs]
+    largest = [max((f[k] for f in figures), key=abs) for k in range(3)]
+    print(f"crosscheck: elastic {100 * largest[0]:.2f} % peak {100 * largest[1]:+.2f} % "
+          f"broken {100 * largest[2]:+.2f} %")
 
 
 if __name__ == "__main__":

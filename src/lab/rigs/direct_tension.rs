@@ -14,6 +14,12 @@
 //!
 //! Signs: the sample keeps the lab's convention (compression positive), so the axial stress
 //! and strain are negative; the profile's stress and strain are the tension and the extension.
+//!
+//! The same rig pushes the glued platens together for `test = "glued-compression"`: a
+//! compression whose ends cannot slide or turn (no platen friction to choose), the loading a
+//! bonded-particle code's benchmark imposes by moving its end layers at a set speed — how
+//! `tools/lammps-crosscheck` compresses the same cylinder in demlab and LAMMPS. Its stress and
+//! strain are the lab's (compression positive).
 
 use super::{LabTest, Rig, RigCore, base_sample};
 use crate::input::{Specimen, TestKind};
@@ -44,6 +50,14 @@ pub struct DirectTensionRig {
     readings: Vec<[f64; 3]>,
     /// Loaded section π·R² [m²].
     section: f64,
+    /// +1 pulling the platens apart (direct tension), −1 pushing them together (glued
+    /// compression).
+    #[serde(default = "pulling")]
+    pull: f64,
+}
+
+fn pulling() -> f64 {
+    1.0
 }
 
 /// Two rings of spheres about a quarter and three quarters of the length, whose mean axial
@@ -114,6 +128,9 @@ const PROFILE: TestProfile = TestProfile {
     ..TestProfile::axial(&[])
 };
 
+/// Glued-ends compression: the lab's axial stress and strain.
+const COMPRESSION_PROFILE: TestProfile = TestProfile::axial(&[]);
+
 impl LabTest for DirectTensionRig {
     fn new(spec: &Specimen, world: &mut World) -> DirectTensionRig {
         let mut core = RigCore::new(
@@ -146,25 +163,38 @@ impl LabTest for DirectTensionRig {
             readings: Vec::new(),
             core,
             section: PI * env.radius * env.radius,
+            pull: if spec.test() == TestKind::GluedCompression {
+                -1.0
+            } else {
+                1.0
+            },
         }
     }
 
-    fn profile_of(_: TestKind) -> &'static TestProfile {
-        &PROFILE
+    fn profile_of(kind: TestKind) -> &'static TestProfile {
+        if kind == TestKind::GluedCompression {
+            &COMPRESSION_PROFILE
+        } else {
+            &PROFILE
+        }
     }
 }
 
 impl Rig for DirectTensionRig {
     fn kind(&self) -> TestKind {
-        TestKind::DirectTension
+        if self.pull > 0.0 {
+            TestKind::DirectTension
+        } else {
+            TestKind::GluedCompression
+        }
     }
 
     fn core(&self) -> &RigCore {
         &self.core
     }
 
-    /// Pull: the platens part at the file's strain rate (reached over five transits), and
-    /// stand still when the test is done.
+    /// Pull (or push): the platens part (or close) at the file's strain rate (reached over five
+    /// transits), and stand still when the test is done.
     fn drive(&mut self, world: &mut World) {
         let core = &self.core;
         world.boundary_mut().set_confining_pressure(0.0);
@@ -172,7 +202,7 @@ impl Rig for DirectTensionRig {
             Stage::Done => core.platens.stop(world),
             _ => {
                 let ramp = (core.stage_time(world) / core.accel_time).min(1.0);
-                core.platens.drive(world, -core.platens.speed() * ramp);
+                core.platens.drive(world, -self.pull * core.platens.speed() * ramp);
             }
         }
     }
@@ -190,10 +220,12 @@ impl Rig for DirectTensionRig {
             self.gauge.strain(world),
             platens.load(world) / self.section,
         );
+        // In the test's own sense: extension and tension for a pull, shortening and
+        // compression for a push.
         self.readings.push([
-            self.extensometer.strain(world),
-            s.radial_strain,
-            -s.axial_stress_mpa,
+            self.pull * self.extensometer.strain(world),
+            self.pull * s.radial_strain,
+            -self.pull * s.axial_stress_mpa,
         ]);
         self.core.programme.observe(&s);
         s
@@ -219,10 +251,12 @@ impl Rig for DirectTensionRig {
         summary.young_modulus_gpa = e.map(|v| v / 1e9);
         summary.poisson_ratio = nu;
         let figures = &mut summary.figures;
-        figures.insert(
-            "strength_over_bond_tensile_strength".into(),
-            summary.peak_stress_mpa * 1e6 / spec.law().tensile_strength,
-        );
+        if self.pull > 0.0 {
+            figures.insert(
+                "strength_over_bond_tensile_strength".into(),
+                summary.peak_stress_mpa * 1e6 / spec.law().tensile_strength,
+            );
+        }
         if let Some(c) = self.crack(world) {
             figures.insert("crack_height_fraction".into(), c.height_fraction);
             figures.insert("crack_tilt_deg".into(), c.tilt_deg);

@@ -55,28 +55,28 @@ fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 pub struct BpmRotational {
     /// K_r, normal stiffness [N/m] (N with `normalize`).
-    #[serde(rename = "Kr")]
+    #[serde(rename = "Kr", default)]
     pub kr: f64,
     /// K_s, shear stiffness [N/m] (N with `normalize`).
-    #[serde(rename = "Ks")]
+    #[serde(rename = "Ks", default)]
     pub ks: f64,
     /// K_t, twisting stiffness [N·m/rad].
-    #[serde(rename = "Kt")]
+    #[serde(rename = "Kt", default)]
     pub kt: f64,
     /// K_b, bending stiffness [N·m/rad].
-    #[serde(rename = "Kb")]
+    #[serde(rename = "Kb", default)]
     pub kb: f64,
     /// F_cr, critical normal (tensile) force [N].
-    #[serde(rename = "Fcr")]
+    #[serde(rename = "Fcr", default)]
     pub fcr: f64,
     /// F_cs, critical shear force [N].
-    #[serde(rename = "Fcs")]
+    #[serde(rename = "Fcs", default)]
     pub fcs: f64,
     /// T_ct, critical twisting moment [N·m].
-    #[serde(rename = "Tct")]
+    #[serde(rename = "Tct", default)]
     pub tct: f64,
     /// T_cb, critical bending moment [N·m].
-    #[serde(rename = "Tcb")]
+    #[serde(rename = "Tcb", default)]
     pub tcb: f64,
     /// γ_norm, normal damping [N·s/m].
     pub gnorm: f64,
@@ -98,6 +98,12 @@ pub struct BpmRotational {
     /// What a broken bond does (LAMMPS: whatever the pair style does).
     #[serde(default)]
     pub after_break: AfterBreak,
+    /// The springs and strengths of each bond from `[material]` and the bond's own section
+    /// instead of the file's numbers, and the four dashpots read as fractions of each mode's
+    /// critical damping ([`BpmRotational::for_bond`]): demlab's mapping, not a LAMMPS option
+    /// (LAMMPS takes it as one bond type a bond).
+    #[serde(default)]
+    pub from_material: bool,
 }
 
 /// `v` scaled to unit length, or zero (a zero vector has no direction: the terms it would
@@ -169,6 +175,51 @@ fn bend_and_twist(q21: DQuat) -> (f64, f64, f64, f64) {
 }
 
 impl BpmRotational {
+    /// The coefficients of one bond read as a beam of its section (`from_material`): the
+    /// bond's Ā (Eq. 21) and d0 (Eq. 17) with E0, ν, σ_t^f and τ_f of `[material]`:
+    /// K_r = E0·Ā/d0 (the paper's K_n, Eq. 30), K_s = K_r/(2(1 + ν)) (Eq. 36), K_b = E0·I/d0,
+    /// K_t = G·J/d0 with I = Ā²/(4π), J = 2I, G = E0/(2(1 + ν)) (a circular section of area
+    /// Ā, radius r̃ = √(Ā/π)); F_cr = σ_t^f·Ā, F_cs = τ_f·Ā (Eq. 42 without friction),
+    /// T_cb = σ_t^f·I/r̃, T_ct = τ_f·J/r̃ (the moments that bring the section's edge to the
+    /// strengths). The dashpots γ_norm, γ_slide, γ_roll, γ_twist are then fractions ξ of each
+    /// mode's critical damping on the pair: 2ξ·√(m_ij·K) with the reduced mass m_ij for the
+    /// normal and sliding modes, 2ξ·√(I_ij·K) with the reduced inertia I_ij (I = 0.4·m·r²) for
+    /// rolling and twisting — one ratio on every pair, as the paper's ξ (Eq. 27), where LAMMPS'
+    /// one dashpot a bond type over-damps the smallest spheres. Otherwise `self`.
+    pub fn for_bond(&self, material: &LawParams, g: &BondGeom, b: &PairBodies) -> BpmRotational {
+        if !self.from_material {
+            return *self;
+        }
+        let reduced = |x: f64, y: f64| x * y / (x + y);
+        let m_ij = reduced(b.mass[0], b.mass[1]);
+        let spin = |k: usize| 0.4 * b.mass[k] * b.radius[k] * b.radius[k];
+        let i_ij = reduced(spin(0), spin(1));
+        let young = material.young_modulus;
+        let shear_modulus = young / (2.0 * (1.0 + material.poisson_ratio));
+        let inertia = g.area * g.area / (4.0 * std::f64::consts::PI);
+        let polar = 2.0 * inertia;
+        let radius = (g.area / std::f64::consts::PI).sqrt();
+        let kr = young * g.area / g.d0;
+        let ks = kr * material.shear_ratio();
+        let kb = young * inertia / g.d0;
+        let kt = shear_modulus * polar / g.d0;
+        BpmRotational {
+            kr,
+            ks,
+            kb,
+            kt,
+            gnorm: 2.0 * self.gnorm * (m_ij * kr).sqrt(),
+            gslide: 2.0 * self.gslide * (m_ij * ks).sqrt(),
+            groll: 2.0 * self.groll * (i_ij * kb).sqrt(),
+            gtwist: 2.0 * self.gtwist * (i_ij * kt).sqrt(),
+            fcr: material.tensile_strength * g.area,
+            fcs: material.shear_strength * g.area,
+            tcb: material.tensile_strength * inertia / radius,
+            tct: material.shear_strength * polar / radius,
+            ..*self
+        }
+    }
+
     /// The elastic loads of an intact bond with reference `r0` (x_i − x_j at creation) at the
     /// spheres' present positions and orientations.
     pub fn elastic(&self, bodies: &PairBodies, r0: DVec3) -> ElasticLoads {
@@ -246,8 +297,13 @@ impl BpmRotational {
     }
 }
 
-/// The paper's frictional contact for a failed bond (what demlab gives never-bonded spheres),
-/// with the bond's K_n and C_n and its spring kept in the state.
+/// The paper's frictional contact for a failed bond, with the bond's K_n and C_n and its
+/// spring kept in the state, compressed from the bond's rest distance d0 as the paper's broken
+/// bonds are (§7: no tension, compression from d0). Not from touching: demlab's packings overlap
+/// at rest (up to `max_overlap` of a radius), and from r_i + r_j a bond broken in its overlap
+/// would push its spheres apart with K_n times that overlap — hundreds of bond strengths.
+/// Measured: the 2,000-sphere cement UCS with these coefficients burst at 2.5 MPa so, every bond
+/// broken within one transit.
 fn contact_after_break(
     contact: &LawParams,
     g: &BondGeom,
@@ -261,7 +317,7 @@ fn contact_after_break(
         contact,
         g.kn,
         g.cn,
-        ri + rj - m.d,
+        g.d0 - m.d,
         m.normal_vel,
         spring,
         m.shear_increment,
@@ -280,6 +336,63 @@ impl RegisteredLaw for BpmRotational {
     const READS_ORIENTATIONS: bool = true;
 
     fn check(&self) -> Result<(), LawFieldError> {
+        if self.from_material {
+            let given = [
+                ("Kr", self.kr),
+                ("Ks", self.ks),
+                ("Kt", self.kt),
+                ("Kb", self.kb),
+                ("Fcr", self.fcr),
+                ("Fcs", self.fcs),
+                ("Tct", self.tct),
+                ("Tcb", self.tcb),
+            ];
+            if let Some((name, v)) = given.iter().find(|(_, v)| *v != 0.0) {
+                return Err(LawFieldError {
+                    field: format!("bond_law.{name}"),
+                    value: v.to_string(),
+                    allowed: "left out with from_material = true (each bond's comes from \
+                              [material] and its section)"
+                        .into(),
+                });
+            }
+            if self.normalize {
+                return Err(LawFieldError {
+                    field: "bond_law.normalize".into(),
+                    value: "true".into(),
+                    allowed: "false with from_material = true (K_r is E0·Ā/d0 already)".into(),
+                });
+            }
+            let probe = BpmRotational {
+                from_material: false,
+                kr: 1.0,
+                ks: 1.0,
+                kt: 1.0,
+                kb: 1.0,
+                fcr: 1.0,
+                fcs: 1.0,
+                tct: 1.0,
+                tcb: 1.0,
+                ..*self
+            };
+            // The dashpots as fractions of critical.
+            probe.check()?;
+            let ratios = [
+                ("gnorm", self.gnorm),
+                ("gslide", self.gslide),
+                ("groll", self.groll),
+                ("gtwist", self.gtwist),
+            ];
+            if let Some((name, v)) = ratios.iter().find(|(_, v)| *v > 1.0) {
+                return Err(LawFieldError {
+                    field: format!("bond_law.{name}"),
+                    value: v.to_string(),
+                    allowed: "a fraction of critical damping, 0 to 1, with from_material = true"
+                        .into(),
+                });
+            }
+            return Ok(());
+        }
         let fields = [
             ("Kr", self.kr, false),
             ("Ks", self.ks, true),
@@ -332,9 +445,10 @@ impl RegisteredLaw for BpmRotational {
                 AfterBreak::None => PairLoads::default(),
             };
         }
+        let law = self.for_bond(contact, geom, bodies);
         let r0 = DVec3::new(history[1], history[2], history[3]);
-        let mut loads = self.elastic(bodies, r0);
-        if self.breaks && loads.breaking >= 1.0 {
+        let mut loads = law.elastic(bodies, r0);
+        if law.breaks && loads.breaking >= 1.0 {
             // As LAMMPS: the breaking step applies nothing.
             let status = if loads.tensile {
                 BondStatus::BrokenTension
@@ -345,8 +459,8 @@ impl RegisteredLaw for BpmRotational {
             state.shear_disp = DVec3::ZERO;
             return PairLoads::default();
         }
-        self.damp(bodies, &mut loads);
-        let scale = if self.smooth {
+        law.damp(bodies, &mut loads);
+        let scale = if law.smooth {
             let b2 = loads.breaking * loads.breaking;
             1.0 - b2 * b2
         } else {
@@ -359,20 +473,21 @@ impl RegisteredLaw for BpmRotational {
         }
     }
 
-    fn stiffness(&self, _geom: &BondGeom, bodies: &PairBodies) -> LawStiffness {
+    fn stiffness(&self, contact: &LawParams, geom: &BondGeom, bodies: &PairBodies) -> LawStiffness {
+        let law = self.for_bond(contact, geom, bodies);
         let r0 = (bodies.pos[0] - bodies.pos[1]).length();
-        let (kr, ks) = if self.normalize {
-            (self.kr / r0, self.ks / r0)
+        let (kr, ks) = if law.normalize {
+            (law.kr / r0, law.ks / r0)
         } else {
-            (self.kr, self.ks)
+            (law.kr, law.ks)
         };
         LawStiffness {
             normal: kr,
             shear: ks,
-            bending: self.kb,
-            twisting: self.kt,
-            dashpot: self.gnorm.max(self.gslide),
-            rotational_dashpot: self.groll.max(self.gtwist) + self.gslide * 0.25 * r0 * r0,
+            bending: law.kb,
+            twisting: law.kt,
+            dashpot: law.gnorm.max(law.gslide),
+            rotational_dashpot: law.groll.max(law.gtwist) + law.gslide * 0.25 * r0 * r0,
         }
     }
 }

@@ -45,6 +45,8 @@ pub struct PairBodies {
     /// them.
     pub orientation: [DQuat; 2],
     pub radius: [f64; 2],
+    /// Masses [kg].
+    pub mass: [f64; 2],
 }
 
 /// The pair's relative motion as the paper's law measures it (Eqs. 26, 34), for a law that
@@ -127,8 +129,8 @@ pub trait RegisteredLaw:
         dt: f64,
     ) -> PairLoads;
 
-    /// The stiffnesses of an intact bond (for the time step).
-    fn stiffness(&self, geom: &BondGeom, bodies: &PairBodies) -> LawStiffness;
+    /// The stiffnesses of an intact bond (for the time step); `contact` as for `evaluate`.
+    fn stiffness(&self, contact: &LawParams, geom: &BondGeom, bodies: &PairBodies) -> LawStiffness;
 }
 
 macro_rules! make_bond_law {
@@ -237,10 +239,15 @@ macro_rules! make_bond_law {
             }
 
             /// A registered law's stiffnesses (none for the paper's: the solver knows them).
-            pub fn stiffness(&self, geom: &BondGeom, bodies: &PairBodies) -> Option<LawStiffness> {
+            pub fn stiffness(
+                &self,
+                contact: &LawParams,
+                geom: &BondGeom,
+                bodies: &PairBodies,
+            ) -> Option<LawStiffness> {
                 match self {
                     BondLaw::Paper => None,
-                    $(BondLaw::$variant(l) => Some(l.stiffness(geom, bodies)),)+
+                    $(BondLaw::$variant(l) => Some(l.stiffness(contact, geom, bodies)),)+
                 }
             }
         }

@@ -51,8 +51,9 @@ impl World {
                         omega: [DVec3::ZERO; 2],
                         orientation: [DQuat::IDENTITY; 2],
                         radius: [p.radius[a], p.radius[c]],
+                        mass: [p.mass[a], p.mass[c]],
                     };
-                    let Some(k) = self.bond_law.stiffness(&g, &bodies) else {
+                    let Some(k) = self.bond_law.stiffness(&self.law, &g, &bodies) else {
                         continue;
                     };
                     let half = 0.5 * g.d0;

@@ -23,6 +23,7 @@ fn law() -> BpmRotational {
         normalize: false,
         breaks: true,
         after_break: AfterBreak::None,
+        from_material: false,
     }
 }
 
@@ -34,6 +35,7 @@ fn bodies(xj: DVec3, qi: DQuat, qj: DQuat) -> PairBodies {
         omega: [DVec3::ZERO; 2],
         orientation: [qi, qj],
         radius: [1e-3; 2],
+        mass: [7e-6; 2],
     }
 }
 
@@ -237,4 +239,83 @@ fn coefficients_out_of_range_name_the_field() {
     };
     assert_eq!(bad.check().unwrap_err().field, "bond_law.groll");
     assert!(law().check().is_ok());
+}
+
+#[test]
+fn a_broken_bond_pushes_only_when_closer_than_its_rest_distance() {
+    // The spheres overlap at rest (d0 < r_i + r_j, as demlab's packings do): broken, the bond
+    // is the paper's contact from d0, so at d0 it carries nothing and closer it pushes K_n·δ.
+    let law = BpmRotational {
+        after_break: AfterBreak::Contact,
+        ..law()
+    };
+    let geom = BondGeom {
+        d0: 0.95 * D0,
+        area: 1e-6,
+        kn: 3.0e6,
+        cn: 0.0,
+    };
+    let contact = *crate::input::default_specimen().law();
+    let at = |d: f64| {
+        let mut s = BondState {
+            status: BondStatus::BrokenTension,
+            ..BondState::default()
+        };
+        let inc = PairIncrement {
+            n: DVec3::Z,
+            d,
+            normal_vel: 0.0,
+            shear_increment: DVec3::ZERO,
+            twist: 0.0,
+        };
+        let b = bodies(DVec3::new(0.0, 0.0, d), DQuat::IDENTITY, DQuat::IDENTITY);
+        law.evaluate(&contact, &geom, &b, &inc, &[0.0; 4], &mut s, 1e-7)
+    };
+    assert_eq!(at(0.95 * D0).force_on_i, DVec3::ZERO);
+    let delta = 1e-7;
+    let f = at(0.95 * D0 - delta).force_on_i;
+    // On i, away from j (−z).
+    assert!((f.z + 3.0e6 * delta).abs() < 1e-9, "{f}");
+}
+
+#[test]
+fn from_material_makes_each_bond_a_beam_of_its_section() {
+    let material = *crate::input::default_specimen().law();
+    let law = BpmRotational {
+        kr: 0.0,
+        ks: 0.0,
+        kt: 0.0,
+        kb: 0.0,
+        fcr: 0.0,
+        fcs: 0.0,
+        tct: 0.0,
+        tcb: 0.0,
+        from_material: true,
+        ..law()
+    };
+    assert!(law.check().is_ok());
+    let r = 1e-3;
+    let area = std::f64::consts::PI * r * r;
+    let g = BondGeom {
+        d0: 2.0 * r,
+        area,
+        kn: crate::model::normal_stiffness(area, material.young_modulus, 2.0 * r),
+        cn: 0.0,
+    };
+    let pair = bodies(DVec3::new(0.0, 0.0, D0), DQuat::IDENTITY, DQuat::IDENTITY);
+    let b = law.for_bond(&material, &g, &pair);
+    // K_r is the paper's K_n; the bending spring E0·(π r⁴/4)/d0; F_cr = σ_t·πr².
+    assert!((b.kr - g.kn).abs() <= 1e-12 * g.kn);
+    let kb = material.young_modulus * std::f64::consts::PI * r.powi(4) / 4.0 / (2.0 * r);
+    assert!((b.kb - kb).abs() <= 1e-9 * kb, "{} against {kb}", b.kb);
+    assert!((b.fcr - material.tensile_strength * area).abs() <= 1e-9 * b.fcr);
+    let tcb = material.tensile_strength * std::f64::consts::PI * r.powi(3) / 4.0;
+    assert!((b.tcb - tcb).abs() <= 1e-9 * tcb);
+    let given = BpmRotational { kr: 1.0, ..law };
+    assert_eq!(given.check().unwrap_err().field, "bond_law.Kr");
+    // The normal dashpot a fraction of the pair's critical: 2ξ√(m_ij K_r), m_ij = m/2.
+    let c = 2.0 * law.gnorm * (3.5e-6 * b.kr).sqrt();
+    assert!((b.gnorm - c).abs() <= 1e-12 * c, "{} against {c}", b.gnorm);
+    let over = BpmRotational { groll: 1.5, ..law };
+    assert_eq!(over.check().unwrap_err().field, "bond_law.groll");
 }
