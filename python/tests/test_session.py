@@ -197,3 +197,15 @@ def test_the_acoustic_emission_and_the_fragments_are_arrays(tmp_path, small_ucs,
     assert f["of_sphere"].shape == (len(s),)
     assert f["mass_kg"][0] == f["mass_kg"].max() and f["spheres"].sum() == len(s)
     assert s.summary()["fragments"] == len(f["mass_kg"])
+
+
+def test_another_bond_law_runs_from_python():
+    # A file whose [bond_law] is LAMMPS' bpm/rotational runs through the same Session: nothing
+    # in the package names a law.
+    spec = demlab.Specimen.load(SPECIMENS / "cement-direct-tension-bpm.toml")
+    spec.spheres = 400
+    with demlab.Session(spec, threads=1) as s:
+        s.run()
+        summary = s.summary()
+    assert summary["finished"]
+    assert summary["broken_bonds_tension"] + summary["broken_bonds_shear"] > 0
