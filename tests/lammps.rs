@@ -351,3 +351,168 @@ fn five_spheres_move_alike_in_demlab_and_lammps() {
     assert!(dq < 1e-6, "orientations differ by {dq:e} rad");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A sudden small stretch of one end of the cross-check's 800-sphere cylinder (glued ends, the
+/// bonds elastic) reaches the other end at the same step in demlab and LAMMPS: the elastic wave
+/// through the same bonds, masses and time loop (measured: step 239 in both; a bar wave of E0
+/// would take 344).
+#[test]
+fn a_sudden_stretch_reaches_the_far_end_at_the_same_step() {
+    use demlab::input::Specimen;
+    use demlab::model::wall::PlatenShape;
+    use demlab::solver::{Hold, Particles, PlaneWall, World};
+    use glam::DVec3;
+    let Some((bin, lib)) = lammps() else {
+        eprintln!(
+            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
+        );
+        return;
+    };
+    let spec = Specimen::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tools/lammps-crosscheck/tension.toml"
+    )))
+    .unwrap();
+    let packing = demlab::packing::pack(&spec.pack_request(Some(800), None)).unwrap();
+    let (pos, radius) = (packing.pos.clone(), packing.radius.clone());
+    let particles = Particles::new(packing.pos, packing.radius, packing.skin, spec.density());
+    let mut world = World::new(particles, *spec.law(), *spec.settings());
+    let demlab::model::BondLaw::BpmRotational(law) = *spec.bond_law() else {
+        panic!("tension.toml is the bpm-rotational cross-check")
+    };
+    // Elastic in both codes: LAMMPS takes `break no` only with `smooth no`.
+    let law = demlab::model::laws::bpm_rotational::BpmRotational {
+        breaks: false,
+        smooth: false,
+        ..law
+    };
+    world.set_bond_law(demlab::model::BondLaw::BpmRotational(law));
+    let lo = (0..pos.len())
+        .map(|i| pos[i].z - radius[i])
+        .fold(f64::INFINITY, f64::min);
+    let hi = (0..pos.len())
+        .map(|i| pos[i].z + radius[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let plane = |z: f64, normal: DVec3| PlaneWall {
+        point: DVec3::new(0.0, 0.0, z),
+        normal,
+        velocity: DVec3::ZERO,
+        friction: 0.3,
+        shape: PlatenShape::Flat,
+    };
+    world
+        .boundary_mut()
+        .set_platens(vec![plane(lo, DVec3::Z), plane(hi, -DVec3::Z)]);
+    let held = (0..pos.len())
+        .map(|i| {
+            if pos[i].z - lo <= 2.0 * radius[i] {
+                Hold::GluedBottom
+            } else if hi - pos[i].z <= 2.0 * radius[i] {
+                Hold::GluedTop
+            } else {
+                Hold::Free
+            }
+        })
+        .collect();
+    world.boundary_mut().set_held(held, DVec3::Z);
+    let dt = world.dt();
+    // The top layer jumps by 10 nm in the first step (0.2 % of the bonds' stretch to failure).
+    let jump = 1e-8;
+    let steps = 600;
+    let mut bottom = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let v = if k == 0 { jump / dt } else { 0.0 };
+        world
+            .boundary_mut()
+            .set_platen_velocity(1, DVec3::new(0.0, 0.0, v));
+        world.step().unwrap();
+        bottom.push(world.reactions().plane_force[0].z);
+    }
+
+    let dir = std::env::temp_dir().join(format!("demlab-wave-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|&[i, j]| (i, j)).collect();
+    std::fs::write(
+        dir.join("wave.data"),
+        demlab::output::lammps::data_file("wave", &pos, &radius, spec.density(), &pairs),
+    )
+    .unwrap();
+    // LAMMPS: the top displaced before step 1 (demlab moves it during step 1), then both ends
+    // held (`fix move` defined after the jump: it holds the atoms where it finds them); the
+    // bottom's force every step. LAMMPS' forces at rest are not zero but ~1e-3 N over the end
+    // (its reference vector is stored as a unit vector and a length, so acos(r0·rb/…) of a bond at
+    // rest is √ε, not 0): the arrival is read at 5 % of the largest force, far above it.
+    let input = format!(
+        "units si\natom_style bpm/sphere\nboundary f f f\n\
+         special_bonds lj 0.0 1.0 1.0 coul 1.0 1.0 1.0\nnewton on off\ncomm_modify vel yes\n\
+         read_data {data}\nbond_style bpm/rotational break no smooth no\n\
+         bond_coeff 1 {} {} {} {} {} {} {} {} {} {} {} {}\n\
+         pair_style zero 0.005\npair_coeff * *\n\
+         variable isbot atom \"z - ({lo:e}) <= 2.0*radius\"\nvariable istop atom \"({hi:e}) - z <= 2.0*radius\"\n\
+         group bottom variable isbot\ngroup top variable istop\ngroup ends union bottom top\n\
+         group mobile subtract all ends\nfix 1 mobile nve/bpm/sphere\ntimestep {dt:e}\nrun 0\n\
+         displace_atoms top move 0.0 0.0 {jump:e} units box\n\
+         fix hold ends move linear 0.0 0.0 0.0\n\
+         variable fb equal fcm(bottom,z)\nthermo_style custom step v_fb\n\
+         thermo_modify norm no format float %.17g\nthermo 1\nrun {}\n",
+        law.kr,
+        law.ks,
+        law.kt,
+        law.kb,
+        law.fcr,
+        law.fcs,
+        law.tct,
+        law.tcb,
+        law.gnorm,
+        law.gslide,
+        law.groll,
+        law.gtwist,
+        steps - 1,
+        data = dir.join("wave.data").display(),
+    );
+    std::fs::write(dir.join("wave.lmp"), input).unwrap();
+    let mut cmd = Command::new(&bin);
+    cmd.arg("-in")
+        .arg(dir.join("wave.lmp"))
+        .args(["-log", "none", "-nocite"])
+        .env("OMP_NUM_THREADS", "1");
+    if let Some(lib) = lib {
+        cmd.env("LD_LIBRARY_PATH", lib);
+    }
+    let run = cmd.output().unwrap();
+    let log = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{log}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // The last run's thermo rows: LAMMPS' row k holds the forces after k steps from the jump,
+    // demlab's sample k those of its step k + 1 (the jump made in its first step).
+    let rows: Vec<f64> = log
+        .split("Step")
+        .last()
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map_while(|l| {
+            let c: Vec<&str> = l.split_whitespace().collect();
+            (c.len() == 2).then(|| c[1].parse::<f64>().ok()).flatten()
+        })
+        .collect();
+    assert!(rows.len() >= steps - 1, "{} LAMMPS rows", rows.len());
+    let arrival = |f: &[f64]| {
+        let largest = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        f.iter().position(|v| v.abs() > 0.05 * largest).unwrap()
+    };
+    let (ours, theirs) = (arrival(&bottom), arrival(&rows));
+    let transit = (hi - lo) / (spec.law().young_modulus / spec.density()).sqrt() / dt;
+    println!(
+        "the stretch reaches the far end after {ours} steps in demlab, {theirs} in LAMMPS \
+         (a bar wave of E0 would take {transit:.0})"
+    );
+    assert!(
+        (ours as i64 - theirs as i64).abs() <= 2,
+        "demlab {ours} against LAMMPS {theirs} steps"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
