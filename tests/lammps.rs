@@ -18,6 +18,37 @@ fn lammps() -> Option<(PathBuf, Option<PathBuf>)> {
     bin.exists().then(|| (bin, Some(venv.join("lib"))))
 }
 
+/// [`lammps`], or `None` after saying the test is skipped.
+fn lammps_or_skip() -> Option<(PathBuf, Option<PathBuf>)> {
+    let found = lammps();
+    if found.is_none() {
+        eprintln!(
+            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
+        );
+    }
+    found
+}
+
+/// Run LAMMPS on `input` (one thread, no log file); its screen output, the run having succeeded.
+fn run_lammps(bin: &Path, lib: Option<PathBuf>, input: &Path) -> String {
+    let mut cmd = Command::new(bin);
+    cmd.arg("-in")
+        .arg(input)
+        .args(["-log", "none", "-nocite"])
+        .env("OMP_NUM_THREADS", "1");
+    if let Some(lib) = lib {
+        cmd.env("LD_LIBRARY_PATH", lib);
+    }
+    let run = cmd.output().unwrap();
+    let log = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(
+        run.status.success(),
+        "{log}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    log
+}
+
 #[test]
 fn lammps_reads_the_packing_and_its_bonds() {
     let dir = std::env::temp_dir().join(format!("demlab-lammps-{}", std::process::id()));
@@ -49,10 +80,7 @@ fn lammps_reads_the_packing_and_its_bonds() {
         .expect("the bond count is printed");
     let text = std::fs::read_to_string(&data).unwrap();
     assert!(text.contains("500 atoms") && text.contains(&format!("{bonds} bonds")));
-    let Some((bin, lib)) = lammps() else {
-        eprintln!(
-            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
-        );
+    let Some((bin, lib)) = lammps_or_skip() else {
         std::fs::remove_dir_all(&dir).ok();
         return;
     };
@@ -72,21 +100,7 @@ fn lammps_reads_the_packing_and_its_bonds() {
         ),
     )
     .unwrap();
-    let mut cmd = Command::new(&bin);
-    cmd.args(["-in"])
-        .arg(&input)
-        .args(["-log", "none", "-nocite"])
-        .env("OMP_NUM_THREADS", "1");
-    if let Some(lib) = lib {
-        cmd.env("LD_LIBRARY_PATH", lib);
-    }
-    let run = cmd.output().unwrap();
-    let log = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{log}{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let log = run_lammps(&bin, lib, &input);
     // The thermo line of step 0: 500 atoms, each bond counted at both its atoms.
     let row: Vec<&str> = log
         .lines()
@@ -106,10 +120,7 @@ fn lammps_reads_the_packing_and_its_bonds() {
 /// codes by −30 % (800 spheres) to +22 % (2,000), an open question in docs/laws.md.
 #[test]
 fn demlab_and_lammps_pull_the_same_bonded_cylinder_alike() {
-    let Some((bin, _)) = lammps() else {
-        eprintln!(
-            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
-        );
+    let Some((bin, _)) = lammps_or_skip() else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("demlab-crosscheck-{}", std::process::id()));
@@ -155,10 +166,7 @@ fn five_spheres_move_alike_in_demlab_and_lammps() {
     use demlab::model::laws::bpm_rotational::{AfterBreak, BpmRotational};
     use demlab::solver::{Particles, SolverSettings, World};
     use glam::{DQuat, DVec3};
-    let Some((bin, lib)) = lammps() else {
-        eprintln!(
-            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
-        );
+    let Some((bin, lib)) = lammps_or_skip() else {
         return;
     };
     let r = 1e-3;
@@ -299,21 +307,7 @@ fn five_spheres_move_alike_in_demlab_and_lammps() {
         dir.join("end.dump").display()
     );
     std::fs::write(dir.join("five.lmp"), input).unwrap();
-    let mut cmd = Command::new(&bin);
-    cmd.arg("-in")
-        .arg(dir.join("five.lmp"))
-        .args(["-log", "none", "-nocite", "-screen", "none"])
-        .env("OMP_NUM_THREADS", "1");
-    if let Some(lib) = lib {
-        cmd.env("LD_LIBRARY_PATH", lib);
-    }
-    let run = cmd.output().unwrap();
-    assert!(
-        run.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&run.stdout),
-        String::from_utf8_lossy(&run.stderr)
-    );
+    run_lammps(&bin, lib, &dir.join("five.lmp"));
     let dump = std::fs::read_to_string(dir.join("end.dump")).unwrap();
     let rows: Vec<Vec<f64>> = dump
         .lines()
@@ -362,10 +356,7 @@ fn a_sudden_stretch_reaches_the_far_end_at_the_same_step() {
     use demlab::model::wall::PlatenShape;
     use demlab::solver::{Hold, Particles, PlaneWall, World};
     use glam::DVec3;
-    let Some((bin, lib)) = lammps() else {
-        eprintln!(
-            "skipped: no LAMMPS with BPM (set LMP_BIN, or run ../shared/bench/ratio.sh once)"
-        );
+    let Some((bin, lib)) = lammps_or_skip() else {
         return;
     };
     let spec = Specimen::load(Path::new(concat!(
@@ -471,21 +462,7 @@ fn a_sudden_stretch_reaches_the_far_end_at_the_same_step() {
         data = dir.join("wave.data").display(),
     );
     std::fs::write(dir.join("wave.lmp"), input).unwrap();
-    let mut cmd = Command::new(&bin);
-    cmd.arg("-in")
-        .arg(dir.join("wave.lmp"))
-        .args(["-log", "none", "-nocite"])
-        .env("OMP_NUM_THREADS", "1");
-    if let Some(lib) = lib {
-        cmd.env("LD_LIBRARY_PATH", lib);
-    }
-    let run = cmd.output().unwrap();
-    let log = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{log}{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let log = run_lammps(&bin, lib, &dir.join("wave.lmp"));
     // The last run's thermo rows: LAMMPS' row k holds the forces after k steps from the jump,
     // demlab's sample k those of its step k + 1 (the jump made in its first step).
     let rows: Vec<f64> = log

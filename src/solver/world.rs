@@ -355,6 +355,10 @@ impl World {
     /// from the spheres as they are, the spheres' orientations start at identity where it
     /// reads them, and the time step is the law's stiffnesses'.
     pub fn set_bond_law(&mut self, law: BondLaw) {
+        // The law `new` made (the paper's) needs nothing more: no second time-step pass.
+        if law == self.bond_law {
+            return;
+        }
         self.bond_law = law;
         let n = self.particles.len();
         self.particles.orientation = if law.reads_orientations() {

@@ -336,64 +336,15 @@ impl RegisteredLaw for BpmRotational {
     const READS_ORIENTATIONS: bool = true;
 
     fn check(&self) -> Result<(), LawFieldError> {
-        if self.from_material {
-            let given = [
-                ("Kr", self.kr),
-                ("Ks", self.ks),
-                ("Kt", self.kt),
-                ("Kb", self.kb),
-                ("Fcr", self.fcr),
-                ("Fcs", self.fcs),
-                ("Tct", self.tct),
-                ("Tcb", self.tcb),
-            ];
-            if let Some((name, v)) = given.iter().find(|(_, v)| *v != 0.0) {
-                return Err(LawFieldError {
-                    field: format!("bond_law.{name}"),
-                    value: v.to_string(),
-                    allowed: "left out with from_material = true (each bond's comes from \
-                              [material] and its section)"
-                        .into(),
-                });
-            }
-            if self.normalize {
-                return Err(LawFieldError {
-                    field: "bond_law.normalize".into(),
-                    value: "true".into(),
-                    allowed: "false with from_material = true (K_r is E0·Ā/d0 already)".into(),
-                });
-            }
-            let probe = BpmRotational {
-                from_material: false,
-                kr: 1.0,
-                ks: 1.0,
-                kt: 1.0,
-                kb: 1.0,
-                fcr: 1.0,
-                fcs: 1.0,
-                tct: 1.0,
-                tcb: 1.0,
-                ..*self
-            };
-            // The dashpots as fractions of critical.
-            probe.check()?;
-            let ratios = [
-                ("gnorm", self.gnorm),
-                ("gslide", self.gslide),
-                ("groll", self.groll),
-                ("gtwist", self.gtwist),
-            ];
-            if let Some((name, v)) = ratios.iter().find(|(_, v)| *v > 1.0) {
-                return Err(LawFieldError {
-                    field: format!("bond_law.{name}"),
-                    value: v.to_string(),
-                    allowed: "a fraction of critical damping, 0 to 1, with from_material = true"
-                        .into(),
-                });
-            }
-            return Ok(());
-        }
-        let fields = [
+        let bad = |name: &str, v: f64, allowed: &str| {
+            Err(LawFieldError {
+                field: format!("bond_law.{name}"),
+                value: v.to_string(),
+                allowed: allowed.into(),
+            })
+        };
+        // The springs and strengths (whether 0 may stand for "none"), then the dashpots.
+        let springs = [
             ("Kr", self.kr, false),
             ("Ks", self.ks, true),
             ("Kt", self.kt, true),
@@ -402,24 +353,50 @@ impl RegisteredLaw for BpmRotational {
             ("Fcs", self.fcs, false),
             ("Tct", self.tct, false),
             ("Tcb", self.tcb, false),
-            ("gnorm", self.gnorm, true),
-            ("gslide", self.gslide, true),
-            ("groll", self.groll, true),
-            ("gtwist", self.gtwist, true),
         ];
-        for (name, v, zero_allowed) in fields {
-            let ok = v.is_finite() && (v > 0.0 || (zero_allowed && v == 0.0));
-            if !ok {
-                return Err(LawFieldError {
-                    field: format!("bond_law.{name}"),
-                    value: v.to_string(),
-                    allowed: if zero_allowed {
-                        "a finite number >= 0 (SI)".into()
-                    } else {
-                        "a finite number > 0 (SI; a large one, e.g. 1e30, never reached)".into()
-                    },
-                });
+        let dashpots = [
+            ("gnorm", self.gnorm),
+            ("gslide", self.gslide),
+            ("groll", self.groll),
+            ("gtwist", self.gtwist),
+        ];
+        if self.from_material {
+            if let Some(&(name, v, _)) = springs.iter().find(|(_, v, _)| *v != 0.0) {
+                return bad(
+                    name,
+                    v,
+                    "left out with from_material = true (each bond's comes from [material] \
+                     and its section)",
+                );
             }
+            if self.normalize {
+                return bad(
+                    "normalize",
+                    1.0,
+                    "false with from_material = true (K_r is E0·Ā/d0 already)",
+                );
+            }
+            if let Some(&(name, v)) = dashpots.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+                return bad(
+                    name,
+                    v,
+                    "a fraction of critical damping, 0 to 1, with from_material = true",
+                );
+            }
+            return Ok(());
+        }
+        for (name, v, zero_allowed) in springs {
+            if !(v.is_finite() && (v > 0.0 || (zero_allowed && v == 0.0))) {
+                let allowed = if zero_allowed {
+                    "a finite number >= 0 (SI)"
+                } else {
+                    "a finite number > 0 (SI; a large one, e.g. 1e30, never reached)"
+                };
+                return bad(name, v, allowed);
+            }
+        }
+        if let Some(&(name, v)) = dashpots.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            return bad(name, v, "a finite number >= 0 (SI)");
         }
         Ok(())
     }
