@@ -160,6 +160,13 @@ mod mpi_ranks {
             inner.world.all_gather_varcount_into(mine, &mut partition);
         }
 
+        fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]) {
+            let inner = &mut *self.lock();
+            layout(&inner.world, counts, &mut inner.counts, &mut inner.displs);
+            let mut partition = PartitionMut::new(all, &inner.counts[..], &inner.displs[..]);
+            inner.world.all_gather_varcount_into(mine, &mut partition);
+        }
+
         fn all_to_all_values(
             &self,
             send: &[f64],

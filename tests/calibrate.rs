@@ -58,6 +58,7 @@ fn a_calibration_recovers_the_parameters_that_made_its_targets() {
         cache: Some(dir.join("cache.jsonl")),
         // The targets come from the file's own packing: the packings' noise is not in them.
         check_noise: false,
+        ranks: demlab::study::farm::StudyRanks::one_process(),
     };
     let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
     eprintln!(
@@ -108,6 +109,7 @@ fn bad_calibrations_are_refused_with_the_reason() {
         cache: None,
         // Refused before any run.
         check_noise: false,
+        ranks: demlab::study::farm::StudyRanks::one_process(),
     };
     let refused = |s: &Setup, needle: &str| {
         let e = calibrate(s, |_| {}).map(|_| ()).unwrap_err().to_string();
@@ -171,6 +173,7 @@ fn a_usc_calibration_recovers_the_lcs_scale_that_made_its_plateau() {
         cache: None,
         // The target comes from the file's own packing: the packings' noise is not in it.
         check_noise: false,
+        ranks: demlab::study::farm::StudyRanks::one_process(),
     };
     let o = calibrate(&setup, |it| eprintln!("{it:?}")).unwrap();
     assert!(o.converged, "{}", o.reason);

@@ -1,6 +1,7 @@
 //! `mpirun -np 1|2|3|4 demlab run …` gives the single process's CSV, summary and end state byte
 //! for byte, and a checkpoint written on two ranks resumed on three gives the uninterrupted
-//! run (issue 29). Built only with the `mpi` feature (`cargo test --release --features mpi
+//! run (issue 29); the studies (sweep, validate, calibrate) on two ranks give the single
+//! process's tables and files (issue 38). Built only with the `mpi` feature (`cargo test --release --features mpi
 //! --test mpi`, which `.ci/run` runs); it needs `mpirun` (Open MPI) on the PATH.
 #![cfg(feature = "mpi")]
 
@@ -22,6 +23,17 @@ fn scratch() -> PathBuf {
 
 /// `demlab args` in one process (`ranks` 0) or under `mpirun -np ranks`.
 fn demlab(ranks: usize, args: &[&str]) {
+    let out = demlab_output(ranks, args);
+    assert!(
+        out.status.success(),
+        "demlab {args:?} on {ranks} ranks failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// What `demlab args` printed and how it exited, in one process (`ranks` 0) or on `ranks`.
+fn demlab_output(ranks: usize, args: &[&str]) -> std::process::Output {
     let mut cmd = if ranks == 0 {
         Command::new(DEMLAB)
     } else {
@@ -34,15 +46,8 @@ fn demlab(ranks: usize, args: &[&str]) {
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot start {cmd:?} (is Open MPI installed?): {e}"));
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    cmd.output()
+        .unwrap_or_else(|e| panic!("cannot start {cmd:?} (is Open MPI installed?): {e}"))
 }
 
 /// What a run left: its CSV, its summary without the wall time, and the end state's bytes.
@@ -183,4 +188,140 @@ fn ctrl_c_to_mpirun_stops_every_rank_and_keeps_the_outputs() {
         text.lines().next().unwrap().split(',').count(),
         "the CSV's last row is whole"
     );
+}
+
+/// A file's text without its wall times (a summary's `wall_s`, a calibrated file's "in N s").
+fn without_wall_times(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.contains("\"wall_s\""))
+        .map(|l| match l.find(" runs in ") {
+            Some(at) => {
+                let tail = l[at..].find(" s").map_or("", |e| &l[at + e..]);
+                format!("{}{tail}", &l[..at])
+            }
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The files of two folders, every one the same but the wall times.
+fn same_files(a: &Path, b: &Path) -> usize {
+    let mut names: Vec<_> = std::fs::read_dir(a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    for name in &names {
+        let (x, y) = (a.join(name), b.join(name));
+        if name.to_string_lossy().ends_with(".png") {
+            assert!(
+                std::fs::read(&x).unwrap() == std::fs::read(&y).unwrap(),
+                "{name:?} differs"
+            );
+        } else if name.to_string_lossy().ends_with(".jsonl") {
+            // The calibration's cache: one line a run, in the order the runs ended.
+            let lines = |p: &Path| {
+                let mut v: Vec<String> = std::fs::read_to_string(p)
+                    .unwrap()
+                    .lines()
+                    .map(String::from)
+                    .collect();
+                v.sort();
+                v
+            };
+            assert_eq!(lines(&x), lines(&y), "{name:?} differs");
+        } else {
+            assert_eq!(
+                without_wall_times(&x),
+                without_wall_times(&y),
+                "{name:?} differs"
+            );
+        }
+    }
+    names.len()
+}
+
+#[test]
+fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
+    let root = scratch().join("studies");
+    let specimens = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
+    let (one, two) = (root.join("one"), root.join("two"));
+    // A sweep: each confinement one rank's run, the table and picture rank 0's.
+    for (ranks, dir) in [(0, &one), (2, &two)] {
+        let out = dir.join("sweep").display().to_string();
+        demlab(
+            ranks,
+            &[
+                "sweep",
+                &specimen().display().to_string(),
+                "--confinement-psi",
+                "0,1000,4000",
+                "--spheres",
+                "400",
+                "--out",
+                &out,
+            ],
+        );
+    }
+    assert_eq!(
+        same_files(&one.join("sweep"), &two.join("sweep")),
+        3 * 3 + 2
+    );
+    // A validation: each file on each seed one run, merged by file.
+    for (ranks, dir) in [(0, &one), (2, &two)] {
+        let json = dir.join("validation.json").display().to_string();
+        demlab(
+            ranks,
+            &[
+                "validate",
+                "--specimens",
+                &specimens.display().to_string(),
+                "--only",
+                "shale",
+                "--spheres-scale",
+                "0.015",
+                "--seeds",
+                "2",
+                "--json",
+                &json,
+            ],
+        );
+    }
+    assert_eq!(
+        without_wall_times(&one.join("validation.json")),
+        without_wall_times(&two.join("validation.json"))
+    );
+    // A calibration: each evaluation's runs across the ranks, every rank iterating alike.
+    let mut exits = Vec::new();
+    for (ranks, dir) in [(0, &one), (2, &two)] {
+        let out = dir.join("calibrated").display().to_string();
+        let bts = specimens.join("cement-bts.toml").display().to_string();
+        let o = demlab_output(
+            ranks,
+            &[
+                "calibrate",
+                "--bts",
+                &bts,
+                "--spheres",
+                "300",
+                "--seeds",
+                "2",
+                "--max-iterations",
+                "1",
+                "--out",
+                &out,
+            ],
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(
+            stdout.contains("iteration  1"),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        exits.push(o.status.success());
+    }
+    assert_eq!(exits[0], exits[1], "the same exit");
+    assert!(same_files(&one.join("calibrated"), &two.join("calibrated")) > 3);
 }

@@ -124,6 +124,7 @@ pub fn calibrate<'py>(
         max_iterations,
         cache,
         check_noise: true,
+        ranks: demlab::study::farm::StudyRanks::one_process(),
     };
     let pool = pool(threads)?;
     // The iterations are reported after the run: the study holds no Python objects while

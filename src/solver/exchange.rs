@@ -20,6 +20,9 @@ pub trait Exchange: Send + Sync + std::fmt::Debug {
     /// Every rank's `mine` concatenated in rank order into `all`; `counts` are the lengths
     /// (as [`Exchange::all_gather_count`] gave them), `all` their sum long.
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]);
+    /// The same for bytes (a study's results, encoded): every rank's `mine` concatenated in
+    /// rank order into `all`, `counts` the lengths.
+    fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]);
     /// Personal messages: `send` holds, in rank order, `send_counts[r]` values for rank r;
     /// `recv` receives, in rank order, `recv_counts[r]` values from rank r (both sides know
     /// the counts).
@@ -60,6 +63,8 @@ struct Shared {
     /// Each rank's entries of `max_each`.
     lists: Vec<Mutex<Vec<u64>>>,
     bytes: Mutex<Vec<u8>>,
+    /// Each rank's bytes of `all_gather_bytes`.
+    byte_slots: Vec<Mutex<Vec<u8>>>,
 }
 
 impl ThreadRanks {
@@ -72,6 +77,7 @@ impl ThreadRanks {
             mail: (0..ranks * ranks).map(|_| Mutex::new(Vec::new())).collect(),
             numbers: Mutex::new(vec![0; ranks]),
             lists: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
+            byte_slots: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
             bytes: Mutex::new(Vec::new()),
         });
         (0..ranks)
@@ -80,6 +86,25 @@ impl ThreadRanks {
                 shared: shared.clone(),
             })
             .collect()
+    }
+
+    /// Every rank's `mine` through its slot of `slots` into `all`, in rank order.
+    fn all_gather<T: Copy>(
+        &self,
+        slots: &[Mutex<Vec<T>>],
+        mine: &[T],
+        counts: &[usize],
+        all: &mut [T],
+    ) {
+        post(&slots[self.rank], mine);
+        self.shared.barrier.wait();
+        let mut at = 0;
+        for (r, &n) in counts.iter().enumerate() {
+            let slot = slots[r].lock().unwrap_or_else(|e| e.into_inner());
+            all[at..at + n].copy_from_slice(&slot[..n]);
+            at += n;
+        }
+        self.shared.barrier.wait();
     }
 
     /// Every rank's `mine` into `each` (no allocation: the count exchange runs every step).
@@ -117,17 +142,11 @@ impl Exchange for ThreadRanks {
     }
 
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
-        post(&self.shared.values[self.rank], mine);
-        self.shared.barrier.wait();
-        let mut at = 0;
-        for (r, &n) in counts.iter().enumerate() {
-            let slot = self.shared.values[r]
-                .lock()
-                .unwrap_or_else(|e| e.into_inner());
-            all[at..at + n].copy_from_slice(&slot[..n]);
-            at += n;
-        }
-        self.shared.barrier.wait();
+        self.all_gather(&self.shared.values, mine, counts, all);
+    }
+
+    fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]) {
+        self.all_gather(&self.shared.byte_slots, mine, counts, all);
     }
 
     fn all_to_all_values(

@@ -3,6 +3,7 @@
 use crate::input::{AlphaMode, Quantity, SPHERE_RANGE, Specimen, SpecimenError};
 use crate::lab::Summary;
 use crate::session::{RunOptions, Session, SessionError};
+use crate::study::farm::{RankError, StudyRanks};
 use std::path::Path;
 
 /// The paper's tests, in the order of its §10.
@@ -69,7 +70,7 @@ impl SphereCounts {
 }
 
 /// One row of the validation table.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Row {
     pub specimen: String,
     /// Whether the test is one of the paper's ([`PAPER_TESTS`]) or demlab's own
@@ -118,6 +119,8 @@ pub enum ValidateError {
         scale: f64,
         count: usize,
     },
+    #[error(transparent)]
+    Rank(#[from] RankError),
 }
 
 /// Run one specimen file to its end; returns its summary.
@@ -233,13 +236,15 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
 /// Validate every paper test found in `dir`, then demlab's own ([`DEMLAB_TESTS`]) (those
 /// containing `only`, if given; the tests whose file the folder lacks are skipped) on `seeds`
 /// packings each (the file's seed and the next ones), calling `on_row` for each row as it
-/// completes.
+/// completes. Across `ranks`, each run (a file on a seed) is made by one rank and the rows come
+/// at the end, the same on every rank (but `wall_s`).
 pub fn validate(
     dir: &Path,
     counts: SphereCounts,
     alpha: Option<AlphaMode>,
     only: Option<&str>,
     seeds: usize,
+    ranks: &StudyRanks,
     mut on_row: impl FnMut(&Row),
 ) -> Result<Vec<Row>, ValidateError> {
     // Every file is read and every count checked before the first run, so a bad file or
@@ -270,6 +275,9 @@ pub fn validate(
             })?;
         tests.push((spec, spheres));
     }
+    if ranks.ranks() > 1 {
+        return validate_across(&tests, alpha, seeds.max(1), ranks, on_row);
+    }
     let mut all = Vec::new();
     for (spec, spheres) in tests {
         let first_seed = spec.file().packing.seed;
@@ -279,6 +287,44 @@ pub fn validate(
             runs.push(rows_for(&spec, &summary));
         }
         for r in merge_seeds(&runs) {
+            on_row(&r);
+            all.push(r);
+        }
+    }
+    Ok(all)
+}
+
+/// The validation's runs (each file on each seed) made across `ranks`, then merged by file as
+/// in one process.
+fn validate_across(
+    tests: &[(Specimen, Option<usize>)],
+    alpha: Option<AlphaMode>,
+    seeds: usize,
+    ranks: &StudyRanks,
+    mut on_row: impl FnMut(&Row),
+) -> Result<Vec<Row>, ValidateError> {
+    let runs: Vec<(usize, u64)> = (0..tests.len())
+        .flat_map(|t| (0..seeds as u64).map(move |k| (t, k)))
+        .collect();
+    // A run's cost grows as N^(4/3): N spheres over a number of steps that grows as 1/dt,
+    // which falls as the spheres' size, N^(-1/3).
+    let costs: Vec<f64> = runs
+        .iter()
+        .map(|&(t, _)| {
+            let (spec, spheres) = &tests[t];
+            (spheres.unwrap_or(spec.file().packing.spheres) as f64).powf(4.0 / 3.0)
+        })
+        .collect();
+    let rows = ranks.map(&costs, |i| -> Result<Vec<Row>, ValidateError> {
+        let (t, k) = runs[i];
+        let (spec, spheres) = &tests[t];
+        let seed = spec.file().packing.seed + k;
+        let summary = run_to_end(spec.clone(), *spheres, Some(seed), alpha)?;
+        Ok(rows_for(spec, &summary))
+    })?;
+    let mut all = Vec::new();
+    for by_seed in rows.chunks(seeds) {
+        for r in merge_seeds(by_seed) {
             on_row(&r);
             all.push(r);
         }

@@ -11,27 +11,48 @@ use std::time::Instant;
 
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let setup = setup(&args)?;
-    let pool = crate::thread_pool(args.threads)?;
+    let pool = crate::thread_pool(crate::ranks::default_threads(args.threads))?;
     let t0 = Instant::now();
     let names: Vec<&str> = setup.parameters.iter().map(|p| p.key()).collect();
-    println!(
-        "calibrating {} on {} at {}, {} seeds: targets {}",
-        names.join(", "),
-        [&args.ucs, &args.bts, &args.usc]
-            .iter()
-            .filter_map(|p| p.as_ref().map(|p| p.display().to_string()))
-            .collect::<Vec<_>>()
-            .join(" and "),
-        args.spheres,
-        args.seeds,
-        setup
-            .targets
-            .iter()
-            .map(|(r, v)| format!("{}={v}", r.key()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let outcome = pool.install(|| run(&setup, |it| print_iteration(&setup, it, t0)))?;
+    // Across ranks every rank iterates alike on the gathered runs; rank 0 prints and writes.
+    let root = setup.ranks.is_root();
+    if root {
+        println!(
+            "calibrating {} on {} at {}, {} seeds: targets {}",
+            names.join(", "),
+            [&args.ucs, &args.bts, &args.usc]
+                .iter()
+                .filter_map(|p| p.as_ref().map(|p| p.display().to_string()))
+                .collect::<Vec<_>>()
+                .join(" and "),
+            args.spheres,
+            args.seeds,
+            setup
+                .targets
+                .iter()
+                .map(|(r, v)| format!("{}={v}", r.key()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let outcome = pool
+        .install(|| {
+            run(&setup, |it| {
+                if root {
+                    print_iteration(&setup, it, t0)
+                }
+            })
+        })
+        .map_err(|e| crate::ranks::alike(e.into()))?;
+    if !root {
+        // The outcome is rank 0's too: the same exit.
+        if !outcome.converged {
+            return Err(crate::ranks::alike(anyhow::anyhow!(
+                "the calibration did not converge (rank 0 wrote the drafts)"
+            )));
+        }
+        return Ok(());
+    }
     let secs = t0.elapsed().as_secs_f64();
     print_tables(&outcome);
     println!(
@@ -61,13 +82,14 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         args.out.join("calibration.json").display()
     );
     // A script must not take a draft for a calibration.
-    anyhow::ensure!(
-        outcome.converged,
-        "the calibration did not converge: the {} files written to {} are drafts (their \
-         header says NOT converged), not calibrated files",
-        written.len(),
-        args.out.display()
-    );
+    if !outcome.converged {
+        return Err(crate::ranks::alike(anyhow::anyhow!(
+            "the calibration did not converge: the {} files written to {} are drafts (their \
+             header says NOT converged), not calibrated files",
+            written.len(),
+            args.out.display()
+        )));
+    }
     Ok(())
 }
 
@@ -144,6 +166,7 @@ fn setup(args: &CalibrateArgs) -> Result<Setup> {
         max_iterations: args.max_iterations,
         cache: Some(args.out.join("runs.jsonl")),
         check_noise: true,
+        ranks: crate::ranks::study_ranks(),
     };
     Ok(setup)
 }

@@ -195,35 +195,51 @@ pub fn affine(args: AffineArgs) -> Result<()> {
 
 pub fn validate(args: ValidateArgs) -> Result<()> {
     use demlab::study::validate::{TABLE_HEADER, TABLE_RULE, table_row};
-    let pool = crate::thread_pool(args.threads)?;
+    let pool = crate::thread_pool(crate::ranks::default_threads(args.threads))?;
+    let ranks = crate::ranks::study_ranks();
+    let root = ranks.is_root();
     let t0 = Instant::now();
     // The header comes with the first row, so a file or count refused before any run prints
     // the message alone.
     let mut header_printed = false;
-    let rows = pool.install(|| {
-        demlab::study::validate::validate(
-            &args.specimens,
-            args.sphere_counts(),
-            args.alpha,
-            args.only.as_deref(),
-            args.seeds as usize,
-            |r| {
-                if !header_printed {
-                    println!("{TABLE_HEADER}");
-                    println!("{TABLE_RULE}");
-                    header_printed = true;
-                }
-                println!("{}", table_row(r));
-                if let Some(why) = &r.stopped {
-                    eprintln!("{}: stopped early: {why}", r.specimen);
-                }
-            },
-        )
-    })?;
+    let rows = pool
+        .install(|| {
+            demlab::study::validate::validate(
+                &args.specimens,
+                args.sphere_counts(),
+                args.alpha,
+                args.only.as_deref(),
+                args.seeds as usize,
+                &ranks,
+                |r| {
+                    if !root {
+                        return;
+                    }
+                    if !header_printed {
+                        println!("{TABLE_HEADER}");
+                        println!("{TABLE_RULE}");
+                        header_printed = true;
+                    }
+                    println!("{}", table_row(r));
+                    if let Some(why) = &r.stopped {
+                        eprintln!("{}: stopped early: {why}", r.specimen);
+                    }
+                },
+            )
+        })
+        .map_err(|e| crate::ranks::alike(e.into()))?;
+    if !root {
+        return Ok(());
+    }
     println!(
-        "\n{} rows in {:.0} s",
+        "\n{} rows in {:.0} s{}",
         rows.len(),
-        t0.elapsed().as_secs_f64()
+        t0.elapsed().as_secs_f64(),
+        if ranks.ranks() > 1 {
+            format!(" on {} ranks", ranks.ranks())
+        } else {
+            String::new()
+        }
     );
     if let Some(path) = &args.json {
         std::fs::write(path, serde_json::to_string_pretty(&rows)?)

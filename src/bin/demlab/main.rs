@@ -36,17 +36,25 @@ fn main() {
 
 fn dispatch(cli: Cli) -> Result<()> {
     choose_bond_kernel()?;
-    // Only a run, a resumed run and the bench step one world across ranks; the others would
-    // run once per rank and write the same files at once.
+    // A run, a resumed run and the bench step one world across ranks; the studies hand their
+    // runs out to them (study::farm). The others would run once per rank and write the same
+    // files at once.
     let distributed = matches!(
         cli.command,
-        None | Some(Command::Run(_) | Command::Resume(_) | Command::Bench(_))
+        None | Some(
+            Command::Run(_)
+                | Command::Resume(_)
+                | Command::Bench(_)
+                | Command::Validate(_)
+                | Command::Sweep(_)
+                | Command::Calibrate(_)
+        )
     );
     let (_, ranks) = ranks::rank();
     anyhow::ensure!(
         distributed || ranks == 1,
-        "this command does not run across MPI ranks (run, resume and bench do): start it \
-         without mpirun, or with -np 1"
+        "this command does not run across MPI ranks (run, resume, bench, validate, sweep and \
+         calibrate do): start it without mpirun, or with -np 1"
     );
     match cli.command {
         None => {

@@ -43,6 +43,11 @@ pub fn default_threads(threads: Option<usize>) -> Option<usize> {
     threads.or(exchange().map(|_| 1))
 }
 
+/// The ranks a study (validate, sweep, calibrate) hands its runs to.
+pub fn study_ranks() -> demlab::study::farm::StudyRanks {
+    demlab::study::farm::StudyRanks::new(exchange())
+}
+
 /// Rank 0's `value` on every rank.
 pub fn from_root(value: u64) -> u64 {
     match exchange() {
@@ -105,6 +110,17 @@ impl std::fmt::Display for Collective {
 }
 
 impl std::error::Error for Collective {}
+
+/// An error every rank of a study reached alike (a file refused before the runs, a run that
+/// failed and was gathered, a calibration that did not converge): ended on every rank with
+/// no `MPI_Abort`. In one process, the error itself.
+pub fn alike(e: anyhow::Error) -> anyhow::Error {
+    if rank().1 > 1 {
+        anyhow::Error::new(Collective(format!("{e:#}")))
+    } else {
+        e
+    }
+}
 
 /// After an error on one rank: end every rank (the others would wait in the next
 /// collective). In one process, nothing.

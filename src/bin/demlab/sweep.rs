@@ -38,97 +38,38 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let pool = crate::thread_pool(args.threads)?;
+    let pool = crate::thread_pool(crate::ranks::default_threads(args.threads))?;
+    // Across mpirun's ranks each confinement is one rank's run (the higher confinements,
+    // longer, spread first); its files are written by that rank, the table and picture by
+    // rank 0 from every run's row and sections, gathered.
+    let ranks = crate::ranks::study_ranks();
+    let costs: Vec<f64> = values.iter().map(|v| 1.0 + v).collect();
+    let runs = ranks
+        .map(&costs, |i| {
+            pool.install(|| one_run(&args, &base, unit, values[i]))
+                .map_err(|e| format!("{e:#}"))
+        })
+        .map_err(|e| crate::ranks::alike(e.into()))?;
+    if !ranks.is_root() {
+        return Ok(());
+    }
     let mut panels = Vec::new();
     let mut table = String::from(
         "confinement,unit,peak_stress_mpa,strain_at_peak,damage_localisation,damage_band_centre,\
          damage_band_dilation,damage_core_share,broken_bonds_tension,broken_bonds_shear,steps,\
          ae_events,ae_b_value,ae_largest_event_energy_share,stopped_reason\n",
     );
-    for &v in &values {
-        let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
-        let label = format!("{v} {}", unit.label());
-        let stem = format!("{}-{v}{}", spec.name(), unit.label());
-        let t0 = Instant::now();
-        eprintln!("{label}: packing and running {} ...", spec.name());
-        let options = OutputOptions {
-            csv: Some(args.out.join(format!("{stem}.csv"))),
-            summary: Some(args.out.join(format!("{stem}.json"))),
-            ..OutputOptions::default()
-        };
-        let run = RunOptions {
-            spheres: args.spheres,
-            seed: args.seed,
-            sample_every: Some(50),
-            ..RunOptions::default()
-        };
-        let session = pool.install(|| -> Result<Session> {
-            let mut session = Session::new(spec, &run)?;
-            let mut outputs = Outputs::create(options, &session)?;
-            // An unstable run keeps its rows and says why in its summary.
-            while let Ok(Progress::Running) = session.advance(outputs.chunk(&session, 1000)) {
-                outputs.update(&session)?;
-            }
-            outputs.finish(&session)?;
-            Ok(session)
-        })?;
-        let section = pool
-            .install(|| render_now(&session, args.field, true, Some(SECTION_SIZE), false, false));
-        // The hypocentres on the section of the specimen in grey (its fragments), by time.
-        let hypocentres = pool.install(|| {
-            render_now(
-                &session,
-                demlab::output::render::ColorField::Fragment,
-                true,
-                Some(SECTION_SIZE),
-                false,
-                true,
-            )
-        });
-        let path = args.out.join(format!("{stem}_section.png"));
-        section
-            .save(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        let s = session.summary();
-        eprintln!(
-            "{label}: peak {:.2} MPa at strain {:.4}, broken bonds {} / {}, densest third {}, {:.0} s",
-            s.peak_stress_mpa,
-            s.strain_at_peak,
-            s.broken_bonds_tension,
-            s.broken_bonds_shear,
-            s.damage_localisation
-                .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
-            t0.elapsed().as_secs_f64()
-        );
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
-        let ae = s.acoustic_emission.as_ref();
-        writeln!(
-            table,
-            "{v},{},{:.4},{:.6},{},{},{},{},{},{},{},{},{},{},{}",
-            unit.label(),
-            s.peak_stress_mpa,
-            s.strain_at_peak,
-            opt(s.damage_localisation),
-            opt(s.damage_band_centre),
-            opt(s.damage_band_dilation),
-            opt(s.damage_core_share),
-            s.broken_bonds_tension,
-            s.broken_bonds_shear,
-            s.steps,
-            ae.map_or(0, |a| a.ae_events),
-            opt(ae.and_then(|a| a.ae_b_value)),
-            opt(ae.and_then(|a| a.ae_largest_event_energy_share)),
-            s.stopped_reason.clone().unwrap_or_default()
-        )?;
+    for (run, &v) in runs.into_iter().zip(&values) {
+        table += &run.row;
         panels.push(SweepPanel {
-            label,
-            section,
-            hypocentres,
+            label: format!("{v} {}", unit.label()),
+            section: run.section.image()?,
+            hypocentres: run.hypocentres.image()?,
             confinement: v,
-            peak_stress_mpa: s.peak_stress_mpa,
-            localisation: s.damage_localisation,
-            b_value: ae.and_then(|a| a.ae_b_value),
-            largest_event_share: ae.and_then(|a| a.ae_largest_event_energy_share),
+            peak_stress_mpa: run.peak_stress_mpa,
+            localisation: run.localisation,
+            b_value: run.b_value,
+            largest_event_share: run.largest_event_share,
         });
     }
     let csv = args.out.join("sweep.csv");
@@ -149,4 +90,124 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         png.display()
     );
     Ok(())
+}
+
+/// One confinement's run as the sweep's table and picture need it, sent from the rank that
+/// made it to rank 0.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SweepRun {
+    /// Its row of sweep.csv.
+    row: String,
+    section: Picture,
+    hypocentres: Picture,
+    peak_stress_mpa: f64,
+    localisation: Option<f64>,
+    b_value: Option<f64>,
+    largest_event_share: Option<f64>,
+}
+
+/// An RGB picture's pixels, to send.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Picture {
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
+}
+
+impl Picture {
+    fn of(image: image::RgbImage) -> Picture {
+        Picture {
+            width: image.width(),
+            height: image.height(),
+            rgb: image.into_raw(),
+        }
+    }
+
+    fn image(self) -> Result<image::RgbImage> {
+        image::RgbImage::from_raw(self.width, self.height, self.rgb)
+            .context("a section sent between ranks has the wrong size")
+    }
+}
+
+/// The run at confinement `v` (in `unit`): its CSV, summary and section written into the
+/// sweep's folder, its row and pictures returned.
+fn one_run(args: &SweepArgs, base: &Specimen, unit: PressureUnit, v: f64) -> Result<SweepRun> {
+    let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
+    let label = format!("{v} {}", unit.label());
+    let stem = format!("{}-{v}{}", spec.name(), unit.label());
+    let t0 = Instant::now();
+    eprintln!("{label}: packing and running {} ...", spec.name());
+    let options = OutputOptions {
+        csv: Some(args.out.join(format!("{stem}.csv"))),
+        summary: Some(args.out.join(format!("{stem}.json"))),
+        ..OutputOptions::default()
+    };
+    let run = RunOptions {
+        spheres: args.spheres,
+        seed: args.seed,
+        sample_every: Some(50),
+        ..RunOptions::default()
+    };
+    let mut session = Session::new(spec, &run)?;
+    let mut outputs = Outputs::create(options, &session)?;
+    // An unstable run keeps its rows and says why in its summary.
+    while let Ok(Progress::Running) = session.advance(outputs.chunk(&session, 1000)) {
+        outputs.update(&session)?;
+    }
+    outputs.finish(&session)?;
+    let section = render_now(&session, args.field, true, Some(SECTION_SIZE), false, false);
+    // The hypocentres on the section of the specimen in grey (its fragments), by time.
+    let hypocentres = render_now(
+        &session,
+        demlab::output::render::ColorField::Fragment,
+        true,
+        Some(SECTION_SIZE),
+        false,
+        true,
+    );
+    let path = args.out.join(format!("{stem}_section.png"));
+    section
+        .save(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let s = session.summary();
+    eprintln!(
+        "{label}: peak {:.2} MPa at strain {:.4}, broken bonds {} / {}, densest third {}, {:.0} s",
+        s.peak_stress_mpa,
+        s.strain_at_peak,
+        s.broken_bonds_tension,
+        s.broken_bonds_shear,
+        s.damage_localisation
+            .map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
+        t0.elapsed().as_secs_f64()
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+    let ae = s.acoustic_emission.as_ref();
+    let mut row = String::new();
+    writeln!(
+        row,
+        "{v},{},{:.4},{:.6},{},{},{},{},{},{},{},{},{},{},{}",
+        unit.label(),
+        s.peak_stress_mpa,
+        s.strain_at_peak,
+        opt(s.damage_localisation),
+        opt(s.damage_band_centre),
+        opt(s.damage_band_dilation),
+        opt(s.damage_core_share),
+        s.broken_bonds_tension,
+        s.broken_bonds_shear,
+        s.steps,
+        ae.map_or(0, |a| a.ae_events),
+        opt(ae.and_then(|a| a.ae_b_value)),
+        opt(ae.and_then(|a| a.ae_largest_event_energy_share)),
+        s.stopped_reason.clone().unwrap_or_default()
+    )?;
+    Ok(SweepRun {
+        row,
+        section: Picture::of(section),
+        hypocentres: Picture::of(hypocentres),
+        peak_stress_mpa: s.peak_stress_mpa,
+        localisation: s.damage_localisation,
+        b_value: ae.and_then(|a| a.ae_b_value),
+        largest_event_share: ae.and_then(|a| a.ae_largest_event_energy_share),
+    })
 }

@@ -37,7 +37,9 @@ pub(super) struct Cache {
 }
 
 impl Cache {
-    pub(super) fn open(path: Option<&Path>) -> Result<Cache, CalibrateError> {
+    /// The cache at `path`, read; appended to only where `writes` (rank 0 of a calibration
+    /// across ranks: the ranks read one file and one writes it).
+    pub(super) fn open(path: Option<&Path>, writes: bool) -> Result<Cache, CalibrateError> {
         let mut runs = HashMap::new();
         if let Some(p) = path
             && let Ok(text) = std::fs::read_to_string(p)
@@ -54,7 +56,7 @@ impl Cache {
         Ok(Cache {
             earlier: Mutex::new(runs.keys().cloned().collect()),
             runs: Mutex::new(runs),
-            file: path.map(Path::to_path_buf),
+            file: path.filter(|_| writes).map(Path::to_path_buf),
             made: Mutex::new(0),
             reused: Mutex::new(0),
         })

@@ -20,6 +20,7 @@
 //! where it stopped. At the solution the Jacobian is taken again by differences and reported
 //! as sensitivities (% change of each response per % change of each parameter).
 
+use super::farm::StudyRanks;
 use super::validate::{ValidateError, run_to_end};
 use crate::input::{AlphaMode, AlphaSpec, Quantity, Specimen, SpecimenError, TestKind};
 use crate::lab::Summary;
@@ -250,6 +251,9 @@ pub struct Setup {
     /// only where the targets were made on the calibration's own packings (its tests), whose
     /// noise they share.
     pub check_noise: bool,
+    /// The ranks the runs of each evaluation are handed out to (study::farm): one process,
+    /// or `mpirun`'s, every rank iterating alike on the gathered responses.
+    pub ranks: StudyRanks,
 }
 
 impl Setup {

@@ -12,7 +12,7 @@ pub fn calibrate(
     check(setup)?;
     let problem = Problem {
         setup,
-        cache: Cache::open(setup.cache.as_deref())?,
+        cache: Cache::open(setup.cache.as_deref(), setup.ranks.is_root())?,
         packing_alpha: packing_alpha(setup)?,
         weights: Mutex::new(vec![1.0; setup.targets.len()]),
     };

@@ -69,7 +69,6 @@ impl Problem<'_> {
         points: &[Vec<f64>],
         seeds: usize,
     ) -> Result<Vec<Vec<Vec<f64>>>, CalibrateError> {
-        use std::sync::atomic::{AtomicUsize, Ordering};
         let s = self.setup;
         let mut jobs = Vec::new();
         for (k, p) in points.iter().enumerate() {
@@ -87,49 +86,39 @@ impl Problem<'_> {
                 }
             }
         }
-        // Workers of our own, each with a pool of one thread for its runs' parallel loops: a
-        // rayon worker that calls `install` on another pool keeps taking work of its own while
-        // it waits, so runs started from a parallel iterator all ran at once (twelve on two
-        // cores for a difference Jacobian), and none finished — none was cached — until all did.
-        let workers = rayon::current_num_threads().clamp(1, jobs.len().max(1));
-        let next = AtomicUsize::new(0);
-        type Slot = Mutex<Option<Result<(usize, TestKind, RunResult), CalibrateError>>>;
-        let slots: Vec<Slot> = (0..jobs.len()).map(|_| Mutex::new(None)).collect();
-        let run_one = |pool: &rayon::ThreadPool, job: &(usize, TestKind, Specimen, u64)| {
-            let (k, test, spec, seed) = job;
-            let key = Cache::key(spec, s.spheres, *seed);
-            if let Some(r) = self.cache.get(&key) {
-                return Ok((*k, *test, r));
-            }
-            let summary =
-                pool.install(|| run_to_end(spec.clone(), s.spheres, Some(*seed), None))?;
+        // What an earlier run left in the cache first (every rank reads the same cache, so
+        // every rank counts the same reuses); the others are made across the ranks, each rank
+        // its share (study::farm), and gathered.
+        let keys: Vec<String> = jobs
+            .iter()
+            .map(|(_, _, spec, seed)| Cache::key(spec, s.spheres, *seed))
+            .collect();
+        let mut found: Vec<Option<RunResult>> = keys.iter().map(|k| self.cache.get(k)).collect();
+        let missing: Vec<usize> = (0..jobs.len()).filter(|&i| found[i].is_none()).collect();
+        // Every run of a calibration has the same count: one share each, in turn.
+        let mine = s.ranks.mine(&vec![1.0; missing.len()]);
+        let made = self.make_runs(&mine, |m| {
+            let (_, _, spec, seed) = &jobs[missing[m]];
+            let summary = run_to_end(spec.clone(), s.spheres, Some(*seed), None)?;
             let r = RunResult::from(&summary);
-            self.cache.put(key, r)?;
-            Ok((*k, *test, r))
-        };
-        std::thread::scope(|scope| {
-            for _ in 0..workers {
-                scope.spawn(|| {
-                    let pool = rayon::ThreadPoolBuilder::new()
-                        .num_threads(1)
-                        .build()
-                        .map_err(|e| CalibrateError::Setup(e.to_string()));
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(job) = jobs.get(i) else { break };
-                        let result = match &pool {
-                            Ok(pool) => run_one(pool, job),
-                            Err(e) => Err(CalibrateError::Setup(e.to_string())),
-                        };
-                        *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-                    }
-                });
-            }
+            self.cache.put(keys[missing[m]].clone(), r)?;
+            Ok(r)
         });
-        let results = slots.into_iter().map(|slot| {
-            slot.into_inner()
-                .unwrap_or_else(|e| e.into_inner())
-                .unwrap_or_else(|| Err(CalibrateError::Setup("a run was not made".into())))
+        let made = s
+            .ranks
+            .gather(missing.len(), made)
+            .map_err(ValidateError::from)?;
+        let own: std::collections::HashSet<usize> = mine.iter().copied().collect();
+        for (m, r) in made.into_iter().enumerate() {
+            // The other ranks' runs into this rank's cache (rank 0 writes them to its file).
+            if !own.contains(&m) {
+                self.cache.put(keys[missing[m]].clone(), r)?;
+            }
+            found[missing[m]] = Some(r);
+        }
+        let results = jobs.iter().zip(found).map(|((k, test, _, _), r)| {
+            r.map(|r| (*k, *test, r))
+                .ok_or_else(|| CalibrateError::Setup("a run was not made".into()))
         });
         let mut sums = vec![HashMap::<TestKind, Vec<RunResult>>::new(); points.len()];
         for r in results {
@@ -155,6 +144,55 @@ impl Problem<'_> {
                     .collect()
             })
             .collect())
+    }
+
+    /// `run` for each of `runs` (indices of a batch) on this process's threads, a run a thread,
+    /// each result as it comes (by index; an error ends the batch's list there).
+    fn make_runs(
+        &self,
+        runs: &[usize],
+        run: impl Fn(usize) -> Result<RunResult, CalibrateError> + Sync,
+    ) -> Vec<(usize, Result<RunResult, String>)> {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        // Workers of our own, each with a pool of one thread for its runs' parallel loops: a
+        // rayon worker that calls `install` on another pool keeps taking work of its own while
+        // it waits, so runs started from a parallel iterator all ran at once (twelve on two
+        // cores for a difference Jacobian), and none finished — none was cached — until all did.
+        let workers = rayon::current_num_threads().clamp(1, runs.len().max(1));
+        let next = AtomicUsize::new(0);
+        type Slot = Mutex<Option<Result<RunResult, String>>>;
+        let slots: Vec<Slot> = (0..runs.len()).map(|_| Mutex::new(None)).collect();
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|| {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(&m) = runs.get(i) else { break };
+                        let result = match &pool {
+                            Ok(pool) => pool.install(|| run(m)).map_err(|e| e.to_string()),
+                            Err(e) => Err(e.to_string()),
+                        };
+                        *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                    }
+                });
+            }
+        });
+        let mut made = Vec::with_capacity(runs.len());
+        for (slot, &m) in slots.into_iter().zip(runs) {
+            match slot.into_inner().unwrap_or_else(|e| e.into_inner()) {
+                Some(Ok(r)) => made.push((m, Ok(r))),
+                Some(Err(e)) => {
+                    made.push((m, Err(e)));
+                    break;
+                }
+                None => {
+                    made.push((m, Err("a run was not made".into())));
+                    break;
+                }
+            }
+        }
+        made
     }
 
     /// The first of [`TRIAL_STEPS`] from `x` (log parameters, residual `r`) that lowers the

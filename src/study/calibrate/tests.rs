@@ -97,6 +97,7 @@ fn a_tolerance_inside_the_packings_noise_is_said_with_the_seeds_that_resolve_it(
         max_iterations: 12,
         cache: None,
         check_noise: true,
+        ranks: crate::study::farm::StudyRanks::one_process(),
     };
     // One packing scatters the UCS by 3 % (the mean of one seed by ±6 %: out), the modulus
     // by 0.5 % (±1 %: in).
