@@ -125,3 +125,12 @@ fn a_triaxial_and_a_brazilian_test_on_three_ranks_are_the_single_process_runs() 
     ranks_give_the_single_process_bits("cement-triaxial-500psi", 800, 13_000, &[3]);
     ranks_give_the_single_process_bits("cement-bts", 800, 31_000, &[3]);
 }
+
+#[test]
+fn a_direct_tension_and_a_uniaxial_strain_test_on_two_ranks_are_the_single_process_runs() {
+    // Their gauges (the extensometer's rings, the lateral wall's strain) are read by ordered
+    // reductions at the samples, with no whole-world gather (issue 38); the direct tension to
+    // its break, the USC into its compaction.
+    ranks_give_the_single_process_bits("cement-direct-tension", 800, 12_000, &[2]);
+    ranks_give_the_single_process_bits("cement-usc", 800, 10_000, &[2]);
+}

@@ -169,17 +169,18 @@ impl RadialGauge {
         }
     }
 
-    /// −mean(Δρ/ρ0); 0 without gauge spheres.
+    /// −mean(Δρ/ρ0); 0 without gauge spheres. An ordered reduction: a distributed world's
+    /// ranks each read their own spheres (World::ordered_sum).
     pub fn strain(&self, world: &World) -> f64 {
         if self.spheres.is_empty() {
             return 0.0;
         }
-        let p = world.particles();
-        let sum: f64 = self
-            .spheres
-            .iter()
-            .map(|&(i, r0)| (p.pos[i].truncate().length() - r0) / r0)
-            .sum();
+        let g = &self.spheres;
+        let sum = world.ordered_sum(
+            g.len(),
+            |k| g[k].0,
+            |k, x| (x.truncate().length() - g[k].1) / g[k].1,
+        );
         -sum / self.spheres.len() as f64
     }
 }

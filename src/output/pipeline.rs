@@ -199,6 +199,21 @@ impl Outputs {
         })
     }
 
+    /// Whether [`Outputs::update`] reads the world between the chunks of a run (a recording,
+    /// PNG or ParaView frames, a census, periodic checkpoints), not only the samples: a
+    /// distributed run that asks none of them leaves its world unsynchronised between chunks
+    /// ([`Session::set_whole_after_advance`]).
+    pub fn reads_world_between_chunks(&self) -> bool {
+        let o = &self.options;
+        o.record.is_some()
+            || o.census.is_some()
+            || o.vtk.is_some()
+            || o.checkpoint.as_ref().is_some_and(|c| c.every.is_some())
+            || o.png
+                .as_ref()
+                .is_some_and(|p| p.every.is_some() || !p.sequence.is_empty())
+    }
+
     /// The most steps a caller should run before the next update so that periodic outputs
     /// (PNG frames, ParaView frames, checkpoints) land on their steps (at most `default`).
     pub fn chunk(&self, session: &Session, default: u64) -> u64 {

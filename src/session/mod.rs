@@ -176,6 +176,10 @@ pub struct Session {
     rig_seconds: f64,
     /// Of the run's time, in the acoustic emission's tracking [s].
     ae_seconds: f64,
+    /// Bring a distributed world whole at the end of every [`Session::advance`] (the default:
+    /// whoever reads the session next sees every sphere); off, only [`Session::synchronise`]
+    /// does.
+    whole_after_advance: bool,
 }
 
 impl Session {
@@ -257,6 +261,7 @@ impl Session {
             max_strain: options.max_strain,
             rig_seconds: 0.0,
             ae_seconds: 0.0,
+            whole_after_advance: true,
         })
     }
 
@@ -356,6 +361,7 @@ impl Session {
             max_strain: options.max_strain,
             rig_seconds: 0.0,
             ae_seconds: 0.0,
+            whole_after_advance: true,
         }
     }
 
@@ -369,6 +375,24 @@ impl Session {
     /// single process's, bit for bit, on every rank.
     pub fn distribute(&mut self, exchange: std::sync::Arc<dyn crate::solver::Exchange>) {
         self.state.world.distribute(exchange);
+    }
+
+    /// Whether [`Session::advance`] leaves a distributed world whole (the default) or as its
+    /// steps left it — each rank's own spheres, bonds and contacts current, the others' not —
+    /// for a caller that reads only the samples between chunks (a run writing its CSV and
+    /// summary) and calls [`Session::synchronise`] before anything else reads the world
+    /// (reading it stale panics rather than giving wrong numbers). In one process, nothing.
+    pub fn set_whole_after_advance(&mut self, whole: bool) {
+        self.whole_after_advance = whole;
+        if whole {
+            self.state.world.synchronise();
+        }
+    }
+
+    /// Bring a distributed world whole on every rank (a collective: every rank calls it at
+    /// the same step). Cheap when it is whole already; nothing in one process.
+    pub fn synchronise(&mut self) {
+        self.state.world.synchronise();
     }
 
     /// Whether this session can run across ranks: a registered bond law runs in one process
@@ -439,8 +463,11 @@ impl Session {
             let step = self.state.world.step_count();
             if step.is_multiple_of(self.state.sample_every) || self.state.rig.finished() {
                 let t = Instant::now();
-                // A distributed world's histories to every rank before the rig reads them.
-                self.state.world.synchronise();
+                // A rig measures by ordered reductions (Rig::measure); the orientation study
+                // reads every bond, so a distributed world is brought whole for it alone.
+                if self.state.orientation_bins.is_some() {
+                    self.state.world.synchronise();
+                }
                 self.take_sample();
                 self.rig_seconds += t.elapsed().as_secs_f64();
             }
@@ -453,8 +480,11 @@ impl Session {
         if matches!(result, Ok(Progress::Running)) && self.finished() {
             result = Ok(Progress::Finished);
         }
-        // Whoever reads the session next (outputs, a summary) sees the whole world.
-        self.state.world.synchronise();
+        // Whoever reads the session next (outputs, a summary) sees the whole world, unless the
+        // caller reads only the samples until it synchronises.
+        if self.whole_after_advance {
+            self.state.world.synchronise();
+        }
         self.state.run_seconds += t0.elapsed().as_secs_f64();
         result
     }

@@ -12,6 +12,7 @@
 
 mod distributed;
 mod probe;
+mod reduce;
 mod time_step;
 
 pub use distributed::Traffic;

@@ -155,6 +155,11 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         .max_axial_strain
         .min(opts.max_strain.unwrap_or(f64::INFINITY));
     let interrupted = interrupt_flag();
+    // A distributed run whose outputs read only the samples between chunks (its CSV; the
+    // summary and end pictures come after the synchronisation below) is not gathered whole
+    // every chunk: its samples are ordered reductions (issue 38). Rank 0's outputs decide.
+    let whole = ranks::from_root(u64::from(outputs.reads_world_between_chunks())) != 0;
+    session.set_whole_after_advance(whole);
     let outcome = loop {
         // Every rank steps as far as rank 0's outputs ask.
         let r = session.advance(ranks::from_root(outputs.chunk(&session, 200)));
@@ -164,7 +169,7 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
             bar.set_position((1000.0 * (strain / strain_goal).clamp(0.0, 1.0)) as u64);
             bar.set_message(format!(
                 "{} spheres | step {} | strain {:.4} | stress {:.2} MPa | broken {} | {:?}",
-                session.world().particles().len(),
+                session.world().sphere_count(),
                 s.step,
                 strain,
                 kind.profile().stress_mpa(s),
@@ -183,6 +188,9 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         }
     };
     bar.finish_and_clear();
+    // Every rank at the same step (the loop ends alike on every rank): the world whole for
+    // the summary and the end outputs.
+    session.set_whole_after_advance(true);
     let report = outputs.finish(&session)?;
     if !ranks::is_root() {
         // Rank 0 reports how the run ended (an instability stops every rank alike).
@@ -226,6 +234,18 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     }
     for line in report {
         println!("{line}");
+    }
+    if let Some(t) = session.world().traffic() {
+        // Rank 0's share of the exchange: the steps' ghosts and the synchronisations for the
+        // outputs (samples take ordered reductions only).
+        println!(
+            "rank 0 of {}: exchange {:.1} s of the run, {:.1} kB a step to the ghosts' ranks, {:.1} MB \
+             gathered whole (contact refreshes, outputs)",
+            ranks::rank().1,
+            t.exchange_s,
+            t.step_bytes_sent as f64 / t.steps.max(1) as f64 / 1e3,
+            t.sync_bytes_sent as f64 / 1e6
+        );
     }
     if let Err(e) = outcome {
         // Every rank stopped here alike (an instability, Ctrl-C): an end of the run, not a

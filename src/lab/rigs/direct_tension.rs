@@ -88,10 +88,11 @@ impl Extensometer {
         e
     }
 
+    /// The rings' mean heights apart (ordered reductions: a distributed world's ranks each
+    /// read their own spheres).
     fn distance(&self, world: &World) -> f64 {
-        let p = world.particles();
         let mean = |set: &[usize]| {
-            set.iter().map(|&i| p.pos[i].z).sum::<f64>() / set.len().max(1) as f64
+            world.ordered_sum(set.len(), |k| set[k], |_, x| x.z) / set.len().max(1) as f64
         };
         mean(&self.upper) - mean(&self.lower)
     }

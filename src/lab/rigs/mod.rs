@@ -24,7 +24,10 @@ pub trait Rig {
     /// reactions and the time; a stage that reads the spheres or the bonds calls
     /// `world.synchronise()` first (in a distributed run every rank takes the same branch).
     fn drive(&mut self, world: &mut World);
-    /// Measure the state after a step and move the programme on.
+    /// Measure the state after a step and move the programme on. It reads the boundary, the
+    /// reactions and what the world gives by ordered reductions (`World::ordered_sum` for a
+    /// gauge, `broken_counts`, `contacts_in_touch`): a distributed world is not brought to
+    /// every rank for a sample (reading its spheres or bonds directly here panics there).
     fn measure(&mut self, world: &World) -> Sample;
     /// Factor by which the skin's raw areas were scaled to carry the confinement (0: none).
     fn confinement_area_factor(&self) -> f64 {
@@ -246,7 +249,8 @@ fn drive_platen(platens: &Platens, world: &mut World, stage: Stage, t: f64, acce
 /// The sample every rig shares: step, time, strains, axial and deviatoric stress against the
 /// confining pressure, broken bonds, contacts.
 fn base_sample(world: &World, axial_strain: f64, radial_strain: f64, axial_stress: f64) -> Sample {
-    let (bt, bs) = world.bonds().broken_counts();
+    // Counts and walls only: what a distributed world gives at a sample without synchronising.
+    let (bt, bs) = world.broken_counts();
     let pressure = world.boundary().confining_pressure();
     Sample {
         step: world.step_count(),
@@ -259,7 +263,7 @@ fn base_sample(world: &World, axial_strain: f64, radial_strain: f64, axial_stres
         confinement_mpa: pressure / 1e6,
         broken_tension: bt,
         broken_shear: bs,
-        contacts: world.contacts().in_touch(),
+        contacts: world.contacts_in_touch(),
         ..Sample::default()
     }
 }

@@ -143,6 +143,14 @@ fn extras(pairs: &[[u32; 2]], own: &Range<usize>) -> Vec<u32> {
 }
 
 impl Partition {
+    pub(super) fn exchange(&self) -> &dyn Exchange {
+        &*self.exchange
+    }
+
+    pub(super) fn ranks(&self) -> usize {
+        self.bounds.len() - 1
+    }
+
     pub(super) fn owned(&self) -> Range<usize> {
         self.bounds[self.rank]..self.bounds[self.rank + 1]
     }

@@ -1,0 +1,103 @@
+//! What a sample reads of the world, by ordered reductions (issue 38): a rig's gauges, the
+//! broken bonds and the contacts in touch, without bringing the whole world to every rank.
+//!
+//! In one process each is the plain loop over the arrays. In a distributed world each rank
+//! reads only what it owns (its spheres, its range of the bonds and of the contacts, all
+//! current after a step): counts are summed across the ranks (integers, exact in any order);
+//! a sum of floats is gathered as its terms, in the order one process adds them (the spheres'
+//! ranges follow the ranks), and added in that order on every rank, so the bits are the single
+//! process's. A gauge's terms are a few hundred values (the skin's N^(2/3)), against the nine
+//! values a sphere and fifteen a bond that [`World::synchronise`] sends for the whole world.
+
+use super::World;
+use crate::model::BondStatus;
+use glam::DVec3;
+
+impl World {
+    /// How many spheres the world has (readable on a distributed world at any time).
+    pub fn sphere_count(&self) -> usize {
+        self.particles.len()
+    }
+
+    /// `Σ_k term(k, x_{sphere(k)})` over `k` in `0..count`, added in the order of `k` as one
+    /// process adds them; `sphere(k)` must ascend with `k` (a gauge's spheres, in the
+    /// packing's order). Every rank of a distributed world gets the same bits, each having
+    /// computed the terms of its own spheres.
+    pub fn ordered_sum(
+        &self,
+        count: usize,
+        sphere: impl Fn(usize) -> usize,
+        term: impl Fn(usize, DVec3) -> f64,
+    ) -> f64 {
+        let pos = &self.particles.pos;
+        let Some(part) = self.partition.as_deref() else {
+            return (0..count).map(|k| term(k, pos[sphere(k)])).sum();
+        };
+        let own = part.owned();
+        debug_assert!((1..count).all(|k| sphere(k - 1) < sphere(k)), "ascending");
+        // The terms of this rank's spheres: a contiguous run of k, as the spheres ascend.
+        let first = first_at_or_above(count, &sphere, own.start);
+        let end = first_at_or_above(count, &sphere, own.end);
+        let mine: Vec<f64> = (first..end).map(|k| term(k, pos[sphere(k)])).collect();
+        let mut counts = vec![0; part.ranks()];
+        part.exchange().all_gather_count(mine.len(), &mut counts);
+        let mut all = vec![0.0; counts.iter().sum()];
+        part.exchange().all_gather_values(&mine, &counts, &mut all);
+        all.into_iter().sum()
+    }
+
+    /// The bonds broken in tension and in shear (Fig. 7), counted by their owners.
+    pub fn broken_counts(&self) -> (usize, usize) {
+        let Some(part) = self.partition.as_deref() else {
+            return self.bonds.broken_counts();
+        };
+        let (own, _) = part.bonds();
+        let (mut t, mut s) = (0, 0);
+        for st in &self.bonds.state[own] {
+            match st.status {
+                BondStatus::BrokenTension => t += 1,
+                BondStatus::BrokenShear => s += 1,
+                BondStatus::Intact => {}
+            }
+        }
+        (self.sum_over_ranks(t), self.sum_over_ranks(s))
+    }
+
+    /// Contacts in touch (a non-zero force) between spheres never bonded, counted by their
+    /// owners.
+    pub fn contacts_in_touch(&self) -> usize {
+        let Some(part) = self.partition.as_deref() else {
+            return self.contacts.in_touch();
+        };
+        let (own, _) = part.contacts();
+        let mine = self.contacts.force[own]
+            .iter()
+            .filter(|f| **f != DVec3::ZERO)
+            .count();
+        self.sum_over_ranks(mine)
+    }
+
+    /// The sum of every rank's `mine` (in one process, `mine`).
+    fn sum_over_ranks(&self, mine: usize) -> usize {
+        let Some(part) = self.partition.as_deref() else {
+            return mine;
+        };
+        let mut counts = vec![0; part.ranks()];
+        part.exchange().all_gather_count(mine, &mut counts);
+        counts.iter().sum()
+    }
+}
+
+/// The first `k` in `0..count` whose `sphere(k)` is `bound` or more (`sphere` ascending).
+fn first_at_or_above(count: usize, sphere: &impl Fn(usize) -> usize, bound: usize) -> usize {
+    let (mut lo, mut hi) = (0, count);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if sphere(mid) < bound {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
