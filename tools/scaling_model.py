@@ -6,8 +6,13 @@ Per step, on each rank owning n = N/R spheres:
   compute   n * c                                   c: the one-core particle-step cost
   ghosts    m * alpha + g * 72 B / beta             g = k * n^(2/3) spheres, m neighbours
   reduce    3 * ceil(log2 R) * alpha                the maxima, the counts, the wall sums
-  sync      ((R - 1) * alpha + N * s / beta) / S    the whole world gathered every S steps
-and the speed-up is N*c over that sum.
+  sample    (5 * ceil(log2 R) * alpha + G * 8 B / beta) / S
+                                                    a sample's ordered reductions every S steps:
+                                                    the counts and a gauge's G = 2 N^(2/3) terms
+  refresh   ((R - 1) * alpha + N * 72 B / beta) / F every sphere gathered for a contact
+                                                    search every F steps
+and the speed-up is N*c over that sum. Before issue 38 a sample gathered the whole world:
+  ((R - 1) * alpha + N * 620 B / beta) / S          (old_sample, printed beside for comparison)
 """
 import math
 
@@ -16,31 +21,43 @@ ALPHA = 2e-6    # s per message: a typical InfiniBand/Omni-Path latency with MPI
 BETA = 10e9     # B/s per link: HDR InfiniBand is 12.5 GB/s a direction
 K = 6.0         # ghosts = K * n^(2/3): six faces of a compact piece, one sphere deep (measured 1.0 per cut face)
 M = 26          # neighbours of a piece in 3D
-S_BYTES = 620   # bytes a sphere in a synchronisation: its state, 4.5 bonds of 15 values, contacts
+S_BYTES = 620   # bytes a sphere in a whole-world synchronisation: its state, 4.5 bonds of 15 values, contacts
+F = 364         # steps between contact refreshes: the 8,000-sphere cement UCS to its end, 91 in 33,100
 
 
 def step_time(n_total, ranks, sample_every):
     n = n_total / ranks
+    log_r = math.ceil(math.log2(ranks))
     compute = n * C
     ghosts = 0.0 if ranks == 1 else min(M, ranks - 1) * ALPHA + K * n ** (2 / 3) * 72 / BETA
-    reduce = 0.0 if ranks == 1 else 3 * math.ceil(math.log2(ranks)) * ALPHA
-    sync = 0.0 if ranks == 1 else ((ranks - 1) * ALPHA + n_total * S_BYTES / BETA) / sample_every
-    return compute, ghosts, reduce, sync
+    reduce = 0.0 if ranks == 1 else 3 * log_r * ALPHA
+    gauge = 2 * n_total ** (2 / 3)
+    sample = 0.0 if ranks == 1 else (5 * log_r * ALPHA + gauge * 8 / BETA) / sample_every
+    refresh = 0.0 if ranks == 1 else ((ranks - 1) * ALPHA + n_total * 72 / BETA) / F
+    return compute, ghosts, reduce, sample, refresh
+
+
+def old_sample(n_total, ranks, sample_every):
+    return 0.0 if ranks == 1 else ((ranks - 1) * ALPHA + n_total * S_BYTES / BETA) / sample_every
 
 
 def main():
-    print("| spheres | ranks | sample every | compute ms | ghosts ms | reductions ms | sync ms | speed-up | efficiency |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| spheres | ranks | sample every | compute ms | ghosts ms | reductions ms | sample ms | refresh ms "
+          "| speed-up | efficiency | before: gather ms, efficiency |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for n_total in (1e6, 1e8):
         for ranks in (16, 128, 1024):
             for every in (50, 1000):
                 parts = step_time(n_total, ranks, every)
                 total = sum(parts)
                 speedup = n_total * C / total
+                old = old_sample(n_total, ranks, every)
+                old_total = sum(parts[:3]) + parts[4] + old
+                old_eff = n_total * C / old_total / ranks
                 print(
                     f"| {n_total:.0e} | {ranks} | {every} | "
                     + " | ".join(f"{1e3 * p:.3f}" for p in parts)
-                    + f" | {speedup:.0f} | {100 * speedup / ranks:.0f} % |"
+                    + f" | {speedup:.0f} | {100 * speedup / ranks:.0f} % | {1e3 * old:.3f}, {100 * old_eff:.0f} % |"
                 )
 
 

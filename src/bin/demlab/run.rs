@@ -240,11 +240,14 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         // outputs (samples take ordered reductions only).
         println!(
             "rank 0 of {}: exchange {:.1} s of the run, {:.1} kB a step to the ghosts' ranks, {:.1} MB \
-             gathered whole (contact refreshes, outputs)",
+             in gathers besides ({} contact refreshes of its {} spheres, the acoustic emission's \
+             probes of the cracking bonds, the outputs' synchronisations)",
             ranks::rank().1,
             t.exchange_s,
             t.step_bytes_sent as f64 / t.steps.max(1) as f64 / 1e3,
-            t.sync_bytes_sent as f64 / 1e6
+            t.sync_bytes_sent as f64 / 1e6,
+            t.refresh_gathers,
+            session.world().sphere_count().div_ceil(ranks::rank().1)
         );
     }
     if let Err(e) = outcome {

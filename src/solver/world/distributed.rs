@@ -61,8 +61,11 @@ impl Term {
 pub struct Traffic {
     /// Values this rank sent (8 bytes each) in the steps' exchanges.
     pub step_bytes_sent: u64,
-    /// Bytes sent in the synchronisations for samples and outputs.
+    /// Bytes sent in the whole-world gathers: the contact refreshes' spheres, the
+    /// synchronisations for outputs, the acoustic emission's probes.
     pub sync_bytes_sent: u64,
+    /// Of those, the contact refreshes' gathers of every sphere (their count).
+    pub refresh_gathers: u64,
     /// Wall-clock time in the exchanges (waiting for the slowest rank included) [s].
     pub exchange_s: f64,
     /// Steps exchanged.
@@ -406,6 +409,7 @@ impl World {
         }
         gather(part);
         part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+        part.traffic.refresh_gathers += 1;
         let mut at = 0;
         for r in 0..part.bounds.len() - 1 {
             at = read_rank_spheres(part, p, r, at);
