@@ -74,6 +74,17 @@ fn run(s: &mut Session) {
 
 /// `name` in one process, then as `ranks` threads from the same start: the same bits.
 fn ranks_give_the_single_process_bits(name: &str, spheres: usize, steps: u64, ranks: &[usize]) {
+    ranks_in_blocks_give_the_single_process_bits(name, spheres, steps, ranks, None);
+}
+
+/// The same, the synchronisations moved in blocks of `block` spheres (their default if `None`).
+fn ranks_in_blocks_give_the_single_process_bits(
+    name: &str,
+    spheres: usize,
+    steps: u64,
+    ranks: &[usize],
+    block: Option<usize>,
+) {
     let mut single = Session::new(specimen(name), &options(spheres, steps)).unwrap();
     let start = checkpoint::to_bytes(&single).unwrap();
     run(&mut single);
@@ -93,6 +104,9 @@ fn ranks_give_the_single_process_bits(name: &str, spheres: usize, steps: u64, ra
                         let ck = checkpoint::from_bytes(start, "rank 0").unwrap();
                         let mut s = Session::resume(ck, &options(spheres, steps)).unwrap();
                         s.distribute(Arc::new(rank) as Arc<dyn Exchange>);
+                        if let Some(b) = block {
+                            s.set_sync_block(b);
+                        }
                         run(&mut s);
                         let traffic = s.world().traffic().unwrap();
                         assert!(traffic.steps > 0 && traffic.step_bytes_sent > 0);
@@ -117,6 +131,13 @@ fn a_breaking_ucs_on_one_to_four_ranks_is_the_single_process_run() {
     // 2,000 spheres: two chunks of 1,024, so three and four ranks share chunks (the reaction
     // sums' tapes) and every rank has bonds to two others.
     ranks_give_the_single_process_bits("cement-ucs", 2000, 16_000, &[1, 2, 3, 4]);
+}
+
+#[test]
+fn a_synchronisation_in_blocks_of_one_chunk_gives_the_same_bits() {
+    // 2,000 spheres in blocks of 1,024 on three ranks: the middle rank's spheres in two
+    // blocks, a chunk shared by two ranks inside a block (its platen springs in parts).
+    ranks_in_blocks_give_the_single_process_bits("cement-ucs", 2000, 16_000, &[3], Some(1000));
 }
 
 #[test]

@@ -395,6 +395,12 @@ impl Session {
         self.state.world.synchronise();
     }
 
+    /// A distributed world's synchronisations in blocks of about `spheres` spheres
+    /// ([`World::set_sync_block`]; the bits do not change).
+    pub fn set_sync_block(&mut self, spheres: usize) {
+        self.state.world.set_sync_block(spheres);
+    }
+
     /// Whether this session can run across ranks: a registered bond law runs in one process
     /// only (its couples and the spheres' orientations are not exchanged between ranks).
     pub fn check_distributable(&self) -> Result<(), String> {

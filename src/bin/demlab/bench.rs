@@ -23,13 +23,15 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             sample_every: Some(u64::MAX),
             ..RunOptions::default()
         };
-        // Under MPI rank 0 packs and sends the session; every rank steps its part.
+        // Under MPI rank 0 packs, the others build the same session from its cached packing;
+        // every rank steps its part.
         let prepared = if ranks::is_root() {
-            Some(Session::new(spec, &options)?)
+            Some(Session::new(spec.clone(), &options)?)
         } else {
             None
         };
-        let mut session = ranks::share(prepared, &options)?;
+        let rebuild = || Ok(Session::new(spec, &options)?);
+        let mut session = ranks::share(prepared, rebuild, &options)?;
         let setup = t0.elapsed().as_secs_f64();
         let before = session.world().stage_times();
         let rig_before = session.rig_seconds();

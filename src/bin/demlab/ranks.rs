@@ -71,22 +71,68 @@ pub fn any(flag: bool) -> bool {
 
 /// The session rank 0 prepared (`prepared`: `Some` there, `None` elsewhere) on every rank, each
 /// stepping its part of it. In one process, `prepared` itself.
-pub fn share(prepared: Option<Session>, options: &RunOptions) -> Result<Session> {
+///
+/// The other ranks build it themselves with `rebuild` once rank 0 has (its packing is then in
+/// the cache, and a session is a pure function of its file and options), so no rank holds the
+/// session twice: sending it as a checkpoint's bytes held the bytes beside the world on every
+/// rank (a peak of twice a process's memory, three times on rank 0; issue 38). The ranks then
+/// compare a fingerprint of their world and rig, streamed through a hash; if any differs
+/// (a cache another rank cannot read, say), rank 0's session is sent as before.
+pub fn share(
+    prepared: Option<Session>,
+    rebuild: impl FnOnce() -> Result<Session>,
+    options: &RunOptions,
+) -> Result<Session> {
     let Some(e) = exchange() else {
         return prepared.ok_or_else(|| anyhow::anyhow!("no session was prepared"));
     };
-    let mut bytes = match &prepared {
-        Some(s) => checkpoint::to_bytes(s).map_err(anyhow::Error::msg)?,
-        None => Vec::new(),
-    };
-    e.broadcast(&mut bytes);
+    // Rank 0 has built it (and cached its packing) when this returns.
+    e.broadcast(&mut vec![1]);
     let mut session = match prepared {
         Some(s) => s,
-        None => Session::resume(checkpoint::from_bytes(&bytes, "rank 0")?, options)?,
+        None => rebuild()?,
     };
+    let print = fingerprint(&session);
+    let differs = e.max(print) != print || e.max(!print) != !print;
+    if e.max(u64::from(differs)) != 0 {
+        let mut bytes = if e.rank() == 0 {
+            checkpoint::to_bytes(&session).map_err(anyhow::Error::msg)?
+        } else {
+            Vec::new()
+        };
+        e.broadcast(&mut bytes);
+        if e.rank() != 0 {
+            session = Session::resume(checkpoint::from_bytes(&bytes, "rank 0")?, options)?;
+        }
+    }
     session.check_distributable().map_err(anyhow::Error::msg)?;
     session.distribute(e);
     Ok(session)
+}
+
+/// A hash of the session's world and rig (their checkpoint encoding, streamed: no copy).
+fn fingerprint(session: &Session) -> u64 {
+    struct Fnv(u64);
+    impl std::io::Write for Fnv {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            for b in bytes {
+                self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+            }
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    // An encoding that fails leaves a hash the others' will not match: the session is sent.
+    let world = postcard::to_io(session.world(), &mut h).is_ok();
+    let rig = postcard::to_io(session.rig(), &mut h).is_ok();
+    if world && rig {
+        h.0
+    } else {
+        std::process::id().into()
+    }
 }
 
 /// A session every rank built alike (from the same checkpoint file), stepped in parts.

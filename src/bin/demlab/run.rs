@@ -37,14 +37,16 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
                 }
                 ranks::distribute(Session::branch(ck, spec, &opts.run_options())?)?
             }
-            // Under MPI rank 0 packs (or reads the cache) and sends the session to the others.
+            // Under MPI rank 0 packs (or reads the cache), then the others build the same
+            // session from the cached packing.
             None => {
                 let prepared = if ranks::is_root() {
-                    Some(prepare(spec, opts)?)
+                    Some(prepare(spec.clone(), opts)?)
                 } else {
                     None
                 };
-                ranks::share(prepared, &opts.run_options())?
+                let rebuild = || Ok(Session::new(spec, &opts.run_options())?);
+                ranks::share(prepared, rebuild, &opts.run_options())?
             }
         };
         drive(session, opts)

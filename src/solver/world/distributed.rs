@@ -106,6 +106,8 @@ pub(crate) struct Partition {
     /// Some rank's bonds broke in the last step (the step's maxima carry it, so a reader of
     /// the breaks needs no collective of its own when none did).
     broke_anywhere: bool,
+    /// Spheres a synchronisation moves in one gather (a multiple of [`CHUNK`]).
+    sync_block: usize,
 }
 
 /// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
@@ -274,9 +276,19 @@ impl World {
             chunk_partials: Vec::new(),
             traffic: Traffic::default(),
             broke_anywhere: false,
+            sync_block: SYNC_BLOCK,
         };
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
+    }
+
+    /// Move a synchronisation in blocks of about `spheres` spheres (rounded up to whole chunks
+    /// of [`CHUNK`]; [`SYNC_BLOCK`] by default): fewer collectives against smaller buffers.
+    /// The bits do not change. Nothing in one process.
+    pub fn set_sync_block(&mut self, spheres: usize) {
+        if let Some(part) = self.partition.as_deref_mut() {
+            part.sync_block = spheres.div_ceil(CHUNK).max(1) * CHUNK;
+        }
     }
 
     /// (rank, ranks) of a distributed world; (0, 1) in one process.
@@ -466,8 +478,13 @@ impl World {
     }
 
     /// Bring the bonds', contacts' and platen springs' histories of every rank to every rank:
-    /// the world is then the single process's, for whatever reads it between steps (samples,
-    /// summaries, outputs, checkpoints). Cheap when nothing stepped since the last call.
+    /// the world is then the single process's, for whatever reads it between steps (outputs,
+    /// summaries, checkpoints). Cheap when nothing stepped since the last call.
+    ///
+    /// In blocks of [`SYNC_BLOCK`] spheres (each rank's part of a block, with the bonds and
+    /// contacts whose first sphere lies there and the block's platen springs), one gather a
+    /// block: the buffers hold a block's state, not the world's (some 650 B a sphere: at 300,000
+    /// spheres the whole world's buffers doubled a rank's memory; issue 38).
     pub fn synchronise(&mut self) {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
@@ -476,92 +493,136 @@ impl World {
             return;
         }
         let t0 = Instant::now();
-        let own = part.owned();
-        let (b, c) = (&mut self.bonds, &mut self.contacts);
-        let p = &mut self.particles;
-        part.send.clear();
-        for i in own.clone() {
-            push_sphere(&mut part.send, p, i);
-        }
-        for k in part.bond_bounds[part.rank]..part.bond_bounds[part.rank + 1] {
-            let s = &b.state[k];
-            part.send.extend_from_slice(&s.shear_disp.to_array());
-            part.send.extend_from_slice(&[
-                s.plastic_compaction,
-                s.damage_normal,
-                s.damage_shear,
-                s.envelope_shift,
-                f64::from(s.broken_step),
-                f64::from(s.status as u8),
-            ]);
-            part.send.extend_from_slice(&b.force[k].to_array());
-            part.send.extend_from_slice(&b.torque_unit[k].to_array());
-        }
-        for k in part.contact_bounds[part.rank]..part.contact_bounds[part.rank + 1] {
-            for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
-                part.send.extend_from_slice(&v.to_array());
-            }
-        }
-        let springs = &mut self.boundary.platen_springs;
-        for (chunk, _) in pieces(own) {
-            part.send.push(springs[chunk].len() as f64);
-            for s in &springs[chunk] {
-                part.send
-                    .extend_from_slice(&[f64::from(s.index), f64::from(s.platen)]);
-                part.send.extend_from_slice(&s.shear.to_array());
-            }
-        }
-        gather(part);
-        part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
-        let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
-        let mut at = 0;
-        for r in 0..part.bounds.len() - 1 {
-            at = read_rank_spheres(part, p, r, at);
-            for k in part.bond_bounds[r]..part.bond_bounds[r + 1] {
-                let v = &part.recv[at..at + BOND_VALUES];
-                let s = &mut b.state[k];
-                s.shear_disp = vec3(&v[0..3]);
-                s.plastic_compaction = v[3];
-                s.damage_normal = v[4];
-                s.damage_shear = v[5];
-                s.envelope_shift = v[6];
-                s.broken_step = v[7] as u32;
-                s.status = match v[8] as u8 {
-                    1 => BondStatus::BrokenTension,
-                    2 => BondStatus::BrokenShear,
-                    _ => BondStatus::Intact,
-                };
-                b.force[k] = vec3(&v[9..12]);
-                b.torque_unit[k] = vec3(&v[12..15]);
-                at += BOND_VALUES;
-            }
-            for k in part.contact_bounds[r]..part.contact_bounds[r + 1] {
-                let v = &part.recv[at..at + CONTACT_VALUES];
-                c.shear[k] = vec3(&v[0..3]);
-                c.force[k] = vec3(&v[3..6]);
-                c.torque_unit[k] = vec3(&v[6..9]);
-                at += CONTACT_VALUES;
-            }
-            for (chunk, piece) in pieces(part.bounds[r]..part.bounds[r + 1]) {
-                let count = part.recv[at] as usize;
-                at += 1;
-                let list = &mut springs[chunk];
-                // A chunk's parts come in sphere order: the first part starts the list.
-                if piece.start == chunk * CHUNK {
-                    list.clear();
-                }
-                for s in part.recv[at..at + SPRING_VALUES * count].chunks_exact(SPRING_VALUES) {
-                    list.push(PlatenSpring {
-                        index: s[0] as u32,
-                        platen: s[1] as u32,
-                        shear: vec3(&s[2..5]),
-                    });
-                }
-                at += SPRING_VALUES * count;
-            }
+        let n = self.particles.len();
+        let size = part.sync_block;
+        for lo in (0..n).step_by(size) {
+            let block = lo..(lo + size).min(n);
+            synchronise_block(
+                part,
+                &mut self.particles,
+                &mut self.bonds,
+                &mut self.contacts,
+                &mut self.boundary.platen_springs,
+                block,
+            );
         }
         part.stale = false;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+    }
+}
+
+/// Spheres a synchronisation moves in one gather (a multiple of [`CHUNK`], so a chunk's platen
+/// springs travel in one block): some 20 MB of buffers at 650 B a sphere.
+const SYNC_BLOCK: usize = 32 * CHUNK;
+
+/// The part of `a` inside `b` (empty where they do not meet).
+fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
+    let lo = a.start.max(b.start);
+    lo..a.end.min(b.end).max(lo)
+}
+
+/// The pairs (sorted by their first sphere) whose first sphere lies in `spheres`.
+fn pairs_of(pairs: &[[u32; 2]], spheres: &Range<usize>) -> Range<usize> {
+    pairs.partition_point(|p| (p[0] as usize) < spheres.start)
+        ..pairs.partition_point(|p| (p[0] as usize) < spheres.end)
+}
+
+/// One block of [`World::synchronise`]: every rank's spheres of `block`, the bonds and
+/// contacts whose first sphere is one of them, and the block's platen springs, to every rank.
+fn synchronise_block(
+    part: &mut Partition,
+    p: &mut crate::solver::Particles,
+    b: &mut crate::solver::Bonds,
+    c: &mut crate::solver::Contacts,
+    springs: &mut [Vec<PlatenSpring>],
+    block: Range<usize>,
+) {
+    let own = within(&part.owned(), &block);
+    part.send.clear();
+    for i in own.clone() {
+        push_sphere(&mut part.send, p, i);
+    }
+    for k in pairs_of(&b.pairs, &own) {
+        let s = &b.state[k];
+        part.send.extend_from_slice(&s.shear_disp.to_array());
+        part.send.extend_from_slice(&[
+            s.plastic_compaction,
+            s.damage_normal,
+            s.damage_shear,
+            s.envelope_shift,
+            f64::from(s.broken_step),
+            f64::from(s.status as u8),
+        ]);
+        part.send.extend_from_slice(&b.force[k].to_array());
+        part.send.extend_from_slice(&b.torque_unit[k].to_array());
+    }
+    for k in pairs_of(&c.pairs, &own) {
+        for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
+            part.send.extend_from_slice(&v.to_array());
+        }
+    }
+    for (chunk, _) in pieces(own) {
+        part.send.push(springs[chunk].len() as f64);
+        for s in &springs[chunk] {
+            part.send
+                .extend_from_slice(&[f64::from(s.index), f64::from(s.platen)]);
+            part.send.extend_from_slice(&s.shear.to_array());
+        }
+    }
+    gather(part);
+    part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+    let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+    let mut at = 0;
+    for r in 0..part.bounds.len() - 1 {
+        let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);
+        for i in theirs.clone() {
+            if r != part.rank {
+                read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
+            }
+            at += SPHERE_VALUES;
+        }
+        for k in pairs_of(&b.pairs, &theirs) {
+            let v = &part.recv[at..at + BOND_VALUES];
+            let s = &mut b.state[k];
+            s.shear_disp = vec3(&v[0..3]);
+            s.plastic_compaction = v[3];
+            s.damage_normal = v[4];
+            s.damage_shear = v[5];
+            s.envelope_shift = v[6];
+            s.broken_step = v[7] as u32;
+            s.status = match v[8] as u8 {
+                1 => BondStatus::BrokenTension,
+                2 => BondStatus::BrokenShear,
+                _ => BondStatus::Intact,
+            };
+            b.force[k] = vec3(&v[9..12]);
+            b.torque_unit[k] = vec3(&v[12..15]);
+            at += BOND_VALUES;
+        }
+        for k in pairs_of(&c.pairs, &theirs) {
+            let v = &part.recv[at..at + CONTACT_VALUES];
+            c.shear[k] = vec3(&v[0..3]);
+            c.force[k] = vec3(&v[3..6]);
+            c.torque_unit[k] = vec3(&v[6..9]);
+            at += CONTACT_VALUES;
+        }
+        for (chunk, piece) in pieces(theirs) {
+            let count = part.recv[at] as usize;
+            at += 1;
+            let list = &mut springs[chunk];
+            // A chunk's parts come in sphere order: the first part starts the list.
+            if piece.start == chunk * CHUNK {
+                list.clear();
+            }
+            for s in part.recv[at..at + SPRING_VALUES * count].chunks_exact(SPRING_VALUES) {
+                list.push(PlatenSpring {
+                    index: s[0] as u32,
+                    platen: s[1] as u32,
+                    shear: vec3(&s[2..5]),
+                });
+            }
+            at += SPRING_VALUES * count;
+        }
     }
 }
 
