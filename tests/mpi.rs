@@ -325,3 +325,57 @@ fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
     assert_eq!(exits[0], exits[1], "the same exit");
     assert!(same_files(&one.join("calibrated"), &two.join("calibrated")) > 3);
 }
+
+/// Debian's python (VTK's package installs there), else the first `python3`; `None` without
+/// VTK (an error where CI asks for it).
+fn python_with_vtk() -> Option<&'static str> {
+    let python = if Path::new("/usr/bin/python3").exists() {
+        "/usr/bin/python3"
+    } else {
+        "python3"
+    };
+    let ok = Command::new(python)
+        .args(["-c", "import vtk"])
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(
+        ok || std::env::var_os("DEMLAB_REQUIRE_VTK").is_none(),
+        "DEMLAB_REQUIRE_VTK is set but `{python} -c 'import vtk'` fails"
+    );
+    ok.then_some(python)
+}
+
+#[test]
+fn paraview_pieces_on_two_ranks_read_back_as_the_single_process_frames() {
+    let Some(python) = python_with_vtk() else {
+        eprintln!("VTK's python module is missing: install python3-vtk9 to run this test");
+        return;
+    };
+    let root = scratch().join("pieces");
+    let (one, two) = (root.join("one"), root.join("two"));
+    for (ranks, dir) in [(0, &one), (2, &two)] {
+        let mut args = run_args(dir, "ucs", &["--max-steps", "16000", "--vtk-every", "8000"]);
+        args.extend(["--vtk".to_string(), dir.join("vtk").display().to_string()]);
+        demlab(ranks, &strs(&args));
+    }
+    // The pieces and the parallel files rank 0 writes beside them; the collections name the
+    // parallel files.
+    assert!(two.join("vtk/cement-ucs_spheres_00016000_1.vtp").exists());
+    let pvd = std::fs::read_to_string(two.join("vtk/cement-ucs.pvd")).unwrap();
+    assert!(pvd.contains("cement-ucs_bonds_00008000.pvtp"), "{pvd}");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/compare_vtk_pieces.py");
+    let out = Command::new(python)
+        .arg(script)
+        .arg(one.join("vtk"))
+        .arg(two.join("vtk"))
+        .args(["cement-ucs", "00000000", "00008000", "00016000"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{said}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(said.contains("cracks 00016000"), "{said}");
+}

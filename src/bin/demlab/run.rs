@@ -130,12 +130,17 @@ fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
 
 /// Run the session to its end (or a stop rule, an instability, Ctrl-C) with its outputs.
 fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
-    // Under MPI rank 0 writes every output (the world is whole on every rank between
-    // advances, so the files are the single process's); the others write nothing.
+    // Under MPI rank 0 writes every output but the ParaView frames (the world is whole on
+    // every rank when they are read, so the files are the single process's); each rank writes
+    // its pieces of the frames.
     let options = if ranks::is_root() {
         opts.output_options(session.specimen.name())
     } else {
-        OutputOptions::default()
+        // The others write their pieces of the ParaView frames, nothing else.
+        OutputOptions {
+            vtk: opts.output_options(session.specimen.name()).vtk,
+            ..OutputOptions::default()
+        }
     };
     let csv_path = options.csv.clone().unwrap_or_default();
     let mut outputs = Outputs::create(options, &session)?;

@@ -19,6 +19,18 @@ impl World {
         self.particles.len()
     }
 
+    /// The spheres this rank owns (all of them in one process): a range of the packing's order.
+    pub fn owned_spheres(&self) -> std::ops::Range<usize> {
+        self.partition
+            .as_deref()
+            .map_or(0..self.particles.len(), |p| p.owned())
+    }
+
+    /// The bonds this rank owns, those whose first sphere is its own (all in one process).
+    pub fn owned_bonds(&self) -> std::ops::Range<usize> {
+        self.own_bonds()
+    }
+
     /// `Σ_k term(k, x_{sphere(k)})` over `k` in `0..count`, added in the order of `k` as one
     /// process adds them; `sphere(k)` must ascend with `k` (a gauge's spheres, in the
     /// packing's order). Every rank of a distributed world gets the same bits, each having

@@ -25,11 +25,19 @@
 //! `<name>.pvd` indexes the frames by simulated time, `<name>_by_strain.pvd` by axial strain
 //! (for tests whose strain only grows), both rewritten after every frame so an interrupted run
 //! leaves a readable collection.
+//!
+//! A distributed run (`mpirun`) writes each layer in pieces, one a rank ([`pieces`]):
+//! `<name>_<layer>_<step>_<rank>.vtp` with the rank's own spheres and bonds, and rank 0's
+//! `<name>_<layer>_<step>.pvtp` (VTK's parallel PolyData) naming them; the collections index
+//! the `.pvtp` files, so ParaView opens the same `.pvd` and shows the same picture.
+
+mod pieces;
 
 use super::frame::{broken_bonds, outline};
 use crate::model::BondStatus;
 use crate::session::Session;
 use glam::DVec3;
+use pieces::Part;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -269,6 +277,8 @@ struct Entry {
 pub struct VtkSeries {
     options: VtkOptions,
     name: String,
+    /// Ranks of the run (1 in one process: whole files, no pieces).
+    ranks: usize,
     entries: Vec<Entry>,
     next_step: u64,
 }
@@ -279,6 +289,7 @@ impl VtkSeries {
         std::fs::create_dir_all(&options.dir)?;
         Ok(VtkSeries {
             name: session.specimen.name().to_string(),
+            ranks: session.world().rank().1,
             options,
             entries: Vec::new(),
             next_step: 0,
@@ -311,8 +322,14 @@ impl VtkSeries {
         Ok(())
     }
 
+    /// A frame's file of `layer`: the `.vtp` in one process, the `.pvtp` naming the ranks'
+    /// pieces in a distributed run.
     fn file(&self, layer: &str, step: u64) -> String {
-        format!("{}_{layer}_{step:08}.vtp", self.name)
+        if self.ranks > 1 {
+            format!("{}_{layer}_{step:08}.pvtp", self.name)
+        } else {
+            format!("{}_{layer}_{step:08}.vtp", self.name)
+        }
     }
 
     fn write_frame(&mut self, session: &Session) -> std::io::Result<()> {
@@ -330,20 +347,40 @@ impl VtkSeries {
                 Array::f64s("stress_mpa", 1, [stress]),
             ]
         };
+        let part = Part::of(session.world());
         let layers = [
-            spheres(session),
-            bonds(session),
-            cracks(session),
-            crack_discs(session),
-            events(session),
-            walls(session),
+            spheres(session, &part),
+            bonds(session, &part),
+            cracks(session, &part),
+            crack_discs(session, &part),
+            events(session, &part),
+            walls(session, &part),
         ];
         for (layer, mut data) in LAYERS.iter().zip(layers) {
             data.field_data = field();
-            let path = self.options.dir.join(self.file(layer, step));
-            data.write(&path, self.options.encoding)?;
+            if part.ranks > 1 {
+                let piece = |rank: usize| format!("{}_{layer}_{step:08}_{rank}.vtp", self.name);
+                data.write(
+                    &self.options.dir.join(piece(part.rank)),
+                    self.options.encoding,
+                )?;
+                if part.rank == 0 {
+                    let all: Vec<String> = (0..part.ranks).map(piece).collect();
+                    let path = self.options.dir.join(self.file(layer, step));
+                    pieces::write_parallel(&data, &path, &all)?;
+                }
+            } else {
+                let path = self.options.dir.join(self.file(layer, step));
+                data.write(&path, self.options.encoding)?;
+            }
         }
         self.entries.push(Entry { time, strain, step });
+        // The collections are rank 0's (the others write their pieces only).
+        if part.rank != 0 {
+            let every = self.options.every.max(1);
+            self.next_step = (step / every + 1) * every;
+            return Ok(());
+        }
         let every = self.options.every.max(1);
         self.next_step = (step / every + 1) * every;
         self.write_collection(&format!("{}.pvd", self.name), |e| e.time)?;
@@ -373,7 +410,7 @@ impl VtkSeries {
     }
 }
 
-fn spheres(session: &Session) -> PolyData {
+fn spheres(session: &Session, part: &Part) -> PolyData {
     let w = session.world();
     let p = w.particles();
     let n = p.len();
@@ -383,44 +420,60 @@ fn spheres(session: &Session) -> PolyData {
             broken[i as usize] += 1;
         }
     }
+    let own = part.spheres.clone();
     let mut verts = Cells::default();
-    for i in 0..n {
+    for i in 0..own.len() {
         verts.push([i]);
     }
+    let damage = w.particle_damage();
+    let stress = w.particle_axial_stress(1.0 - session.packing().porosity);
+    let fragments = session.fragments();
     PolyData {
-        points: p.pos.clone(),
+        points: p.pos[own.clone()].to_vec(),
         verts,
         point_data: vec![
-            Array::f64s("radius", 1, p.radius.iter().copied()),
-            Array::f32s("damage", w.particle_damage().iter().map(|d| *d as f32)),
-            Array::vectors("displacement", (0..n).map(|i| p.displacement(i))),
-            Array::vectors("velocity", p.vel.iter().copied()),
+            Array::f64s("radius", 1, p.radius[own.clone()].iter().copied()),
+            Array::f32s("damage", damage[own.clone()].iter().map(|d| *d as f32)),
+            Array::vectors("displacement", own.clone().map(|i| p.displacement(i))),
+            Array::vectors("velocity", p.vel[own.clone()].iter().copied()),
             Array::f32s(
                 "axial_stress_mpa",
-                w.particle_axial_stress(1.0 - session.packing().porosity)
-                    .iter()
-                    .map(|s| (s * 1e-6) as f32),
+                stress[own.clone()].iter().map(|s| (s * 1e-6) as f32),
             ),
-            Array::i64s("broken_bonds", broken),
+            Array::i64s("broken_bonds", broken[own.clone()].iter().copied()),
             Array::i64s(
                 "fragment",
-                session.fragments().of_sphere.iter().map(|&k| k as i64),
+                fragments.of_sphere[own.clone()].iter().map(|&k| k as i64),
             ),
-            Array::i64s("id", 0..n as i64),
+            Array::i64s("id", own.start as i64..own.end as i64),
         ],
         ..PolyData::default()
     }
 }
 
-fn bonds(session: &Session) -> PolyData {
+fn bonds(session: &Session, part: &Part) -> PolyData {
     let w = session.world();
     let (p, b) = (w.particles(), w.bonds());
+    let own = part.bonds.clone();
     let mut lines = Cells::default();
-    let mut state = Vec::with_capacity(b.len());
-    let mut normal_force = Vec::with_capacity(b.len());
-    let mut shear_force = Vec::with_capacity(b.len());
-    for (k, &[i, j]) in b.pairs.iter().enumerate() {
-        lines.push([i as usize, j as usize]);
+    let mut state = Vec::with_capacity(own.len());
+    let mut normal_force = Vec::with_capacity(own.len());
+    let mut shear_force = Vec::with_capacity(own.len());
+    // One process: the lines join the spheres' centres, all of them the points; a rank's
+    // piece: two points a bond, as its bonds reach spheres of other ranks.
+    let mut points = if part.ranks > 1 {
+        Vec::with_capacity(2 * own.len())
+    } else {
+        p.pos.clone()
+    };
+    for k in own.clone() {
+        let [i, j] = b.pairs[k];
+        if part.ranks > 1 {
+            lines.push([points.len(), points.len() + 1]);
+            points.extend([p.pos[i as usize], p.pos[j as usize]]);
+        } else {
+            lines.push([i as usize, j as usize]);
+        }
         let s = &b.state[k];
         state.push(match s.status {
             BondStatus::Intact if s.damage_normal > 0.0 || s.damage_shear > 0.0 => 1,
@@ -435,19 +488,20 @@ fn bonds(session: &Session) -> PolyData {
         normal_force.push(fn_);
         shear_force.push((f - fn_ * n).length());
     }
+    let st = &b.state[own];
     PolyData {
-        points: p.pos.clone(),
+        points,
         lines,
         cell_data: vec![
             Array::u8s("state", state),
-            Array::f64s("damage_normal", 1, b.state.iter().map(|s| s.damage_normal)),
-            Array::f64s("damage_shear", 1, b.state.iter().map(|s| s.damage_shear)),
+            Array::f64s("damage_normal", 1, st.iter().map(|s| s.damage_normal)),
+            Array::f64s("damage_shear", 1, st.iter().map(|s| s.damage_shear)),
             Array::f64s("normal_force_n", 1, normal_force),
             Array::f64s("shear_force_n", 1, shear_force),
             Array::f64s(
                 "plastic_compaction",
                 1,
-                b.state.iter().map(|s| s.plastic_compaction),
+                st.iter().map(|s| s.plastic_compaction),
             ),
         ],
         ..PolyData::default()
@@ -466,14 +520,14 @@ struct Broken {
     step: u32,
 }
 
-/// The broken bonds of the session's world, in bond order.
-fn broken(session: &Session) -> Vec<Broken> {
+/// The broken bonds of `part`, in bond order.
+fn broken(session: &Session, part: &Part) -> Vec<Broken> {
     let w = session.world();
     let (p, b) = (w.particles(), w.bonds());
-    b.state
+    b.state[part.bonds.clone()]
         .iter()
-        .enumerate()
-        .filter_map(|(k, s)| {
+        .zip(part.bonds.clone())
+        .filter_map(|(s, k)| {
             let mode = match s.status {
                 BondStatus::Intact => return None,
                 BondStatus::BrokenTension => 1,
@@ -493,10 +547,10 @@ fn broken(session: &Session) -> Vec<Broken> {
         .collect()
 }
 
-fn cracks(session: &Session) -> PolyData {
+fn cracks(session: &Session, part: &Part) -> PolyData {
     let mut d = PolyData::default();
     let (mut mode, mut normal, mut size, mut step) = (vec![], vec![], vec![], vec![]);
-    for c in broken(session) {
+    for c in broken(session, part) {
         d.verts.push([d.points.len()]);
         d.points.push(c.contact);
         mode.push(c.mode);
@@ -516,10 +570,10 @@ fn cracks(session: &Session) -> PolyData {
 /// Sides of a crack disc.
 const DISC_SIDES: usize = 12;
 
-fn crack_discs(session: &Session) -> PolyData {
+fn crack_discs(session: &Session, part: &Part) -> PolyData {
     let mut d = PolyData::default();
     let (mut mode, mut step, mut radius) = (vec![], vec![], vec![]);
-    for c in broken(session) {
+    for c in broken(session, part) {
         let (u, v) = c.branch.normalize_or_zero().any_orthonormal_pair();
         let rc = c.radii.0.min(c.radii.1);
         let first = d.points.len();
@@ -540,8 +594,13 @@ fn crack_discs(session: &Session) -> PolyData {
     d
 }
 
-fn events(session: &Session) -> PolyData {
-    let events = session.ae_events();
+/// The hypocentres: rank 0's piece (the catalogue is the same on every rank).
+fn events(session: &Session, part: &Part) -> PolyData {
+    let events = if part.rank == 0 {
+        session.ae_events()
+    } else {
+        Vec::new()
+    };
     let mut d = PolyData::default();
     for (k, e) in events.iter().enumerate() {
         d.verts.push([k]);
@@ -568,9 +627,13 @@ fn events(session: &Session) -> PolyData {
     d
 }
 
-fn walls(session: &Session) -> PolyData {
+/// The platens and the outline: rank 0's piece.
+fn walls(session: &Session, part: &Part) -> PolyData {
     let w = session.world();
     let mut d = PolyData::default();
+    if part.rank != 0 {
+        return d;
+    }
     let env = session.specimen.envelope();
     let half = 1.2 * env.radius;
     let p = w.particles();
