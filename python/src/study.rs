@@ -44,7 +44,15 @@ pub fn validate<'py>(
     let rows = py
         .detach(|| {
             pool.install(|| {
-                validation::validate(&specimens, counts, alpha, only.as_deref(), seeds, |_| {})
+                validation::validate(
+                    &specimens,
+                    counts,
+                    alpha,
+                    only.as_deref(),
+                    seeds,
+                    &demlab::study::farm::StudyRanks::one_process(),
+                    |_| {},
+                )
             })
         })
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
