@@ -125,6 +125,43 @@ pub fn to_bytes(session: &Session) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
+/// A 64-bit FNV-1a hash of `session`'s world and rig, their checkpoint encoding streamed
+/// through it (no copy of the state): what the ranks of a distributed run compare to know they
+/// built the same session. An encoding that fails gives this process's id, which another's
+/// will not match.
+pub fn fingerprint(session: &Session) -> u64 {
+    let mut h = Fnv1a::default();
+    let world = postcard::to_io(session.world(), &mut h).is_ok();
+    let rig = postcard::to_io(session.rig(), &mut h).is_ok();
+    if world && rig {
+        h.0
+    } else {
+        std::process::id().into()
+    }
+}
+
+/// 64-bit FNV-1a as a writer: a hash stable across builds and platforms (std's is not).
+pub(crate) struct Fnv1a(pub(crate) u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Fnv1a(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Write for Fnv1a {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+        }
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 /// Read and check a checkpoint: magic, version, length and checksum before decoding.
 pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
     let mut bytes = Vec::new();

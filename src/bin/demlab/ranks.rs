@@ -92,9 +92,12 @@ pub fn share(
         Some(s) => s,
         None => rebuild()?,
     };
-    let print = fingerprint(&session);
-    let differs = e.max(print) != print || e.max(!print) != !print;
-    if e.max(u64::from(differs)) != 0 {
+    // The largest and (as the largest complement) the smallest fingerprint: every rank sees
+    // them apart when any two ranks differ.
+    let print = checkpoint::fingerprint(&session);
+    let mut extremes = [print, !print];
+    e.max_each(&mut extremes);
+    if extremes[0] != !extremes[1] {
         let mut bytes = if e.rank() == 0 {
             checkpoint::to_bytes(&session).map_err(anyhow::Error::msg)?
         } else {
@@ -108,31 +111,6 @@ pub fn share(
     session.check_distributable().map_err(anyhow::Error::msg)?;
     session.distribute(e);
     Ok(session)
-}
-
-/// A hash of the session's world and rig (their checkpoint encoding, streamed: no copy).
-fn fingerprint(session: &Session) -> u64 {
-    struct Fnv(u64);
-    impl std::io::Write for Fnv {
-        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
-            for b in bytes {
-                self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-            }
-            Ok(bytes.len())
-        }
-        fn flush(&mut self) -> std::io::Result<()> {
-            Ok(())
-        }
-    }
-    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
-    // An encoding that fails leaves a hash the others' will not match: the session is sent.
-    let world = postcard::to_io(session.world(), &mut h).is_ok();
-    let rig = postcard::to_io(session.rig(), &mut h).is_ok();
-    if world && rig {
-        h.0
-    } else {
-        std::process::id().into()
-    }
 }
 
 /// A session every rank built alike (from the same checkpoint file), stepped in parts.

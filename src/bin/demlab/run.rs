@@ -254,7 +254,7 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
             t.step_bytes_sent as f64 / t.steps.max(1) as f64 / 1e3,
             t.sync_bytes_sent as f64 / 1e6,
             t.refresh_gathers,
-            session.world().sphere_count().div_ceil(ranks::rank().1)
+            session.world().owned_spheres().len()
         );
     }
     if let Err(e) = outcome {

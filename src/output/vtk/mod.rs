@@ -375,14 +375,12 @@ impl VtkSeries {
             }
         }
         self.entries.push(Entry { time, strain, step });
-        // The collections are rank 0's (the others write their pieces only).
-        if part.rank != 0 {
-            let every = self.options.every.max(1);
-            self.next_step = (step / every + 1) * every;
-            return Ok(());
-        }
         let every = self.options.every.max(1);
         self.next_step = (step / every + 1) * every;
+        // The collections are rank 0's (the others write their pieces only).
+        if part.rank != 0 {
+            return Ok(());
+        }
         self.write_collection(&format!("{}.pvd", self.name), |e| e.time)?;
         self.write_collection(&format!("{}_by_strain.pvd", self.name), |e| e.strain)
     }

@@ -113,7 +113,9 @@ impl Cache {
 
 /// 64-bit FNV-1a: a stable hash for cache keys (std's hasher is not stable across builds).
 pub(super) fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    use std::io::Write;
+    let mut h = crate::session::checkpoint::Fnv1a::default();
+    // Writing to the hash cannot fail.
+    let _ = h.write_all(bytes);
+    h.0
 }
