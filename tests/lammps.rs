@@ -115,9 +115,9 @@ fn lammps_reads_the_packing_and_its_bonds() {
 }
 
 /// `tools/lammps-crosscheck`: demlab's `bpm-rotational` and LAMMPS' `bpm/rotational` pull the same
-/// 800-sphere cylinder apart; the pull before the first break within 1 %, the peak within 3 %. The
-/// broken bonds at the end are printed, not held to 5 %: the snap's cascade differs between the
-/// codes by −30 % (800 spheres) to +22 % (2,000), an open question in docs/laws.md.
+/// 800-sphere cylinder apart and push it together; the load before the first break within 1 %, the
+/// peak within 3 %, the broken bonds where the load has halved within 5 % (measured: 0.10 %,
+/// −0.02 %, −0.78 %; docs/laws.md).
 #[test]
 fn demlab_and_lammps_pull_the_same_bonded_cylinder_alike() {
     let Some((bin, _)) = lammps_or_skip() else {
@@ -152,7 +152,7 @@ fn demlab_and_lammps_pull_the_same_bonded_cylinder_alike() {
     };
     assert!(value("elastic") < 1.0, "{out}");
     assert!(value("peak").abs() < 3.0, "{out}");
-    assert!(value("broken").is_finite(), "{out}");
+    assert!(value("broken").abs() < 5.0, "{out}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -7,6 +7,8 @@ specimen with demlab, writes it as a LAMMPS data file, runs demlab's test and LA
 against the top's displacement: before the first break, at the peak, and the broken bonds at the end.
 Prints a line a case and ends with `crosscheck: elastic X % peak Y % broken Z %`, each the larger of
 the two cases' in size. CASES=tension,compression (the default) picks them, SPEC one file instead.
+REPEATS=K runs each case K times in both codes, the loading rate of run k times 1 + 1e-9 k, and
+compares the broken counts' means against their scatter (ensemble()).
 Standard library only.
 """
 import csv, math, os, subprocess, sys, tomllib
@@ -46,9 +48,26 @@ def interpolate(xs, ys, x):
     return ys[-1]
 
 
-def run_case(spec_path, out, demlab, lmp, spheres):
-    """The figures of one specimen: (elastic, peak, broken) as fractions."""
+def perturbed(spec_path, out, factor):
+    """A copy of the specimen file in `out` with its loading rate times `factor` (1 + 1e-9 k): the
+    same test to nine digits, whose last bits differ from the first step on."""
+    lines = open(spec_path).read().splitlines(keepends=True)
+    key = "axial_strain_rate_per_s"
+    for n, line in enumerate(lines):
+        if line.split("=")[0].strip() == key:
+            value = float(line.split("=")[1].split("#")[0])
+            lines[n] = f"{key} = {value * factor!r}\n"
+    path = os.path.join(out, os.path.basename(spec_path))
+    open(path, "w").write("".join(lines))
+    return path
+
+
+def run_case(spec_path, out, demlab, lmp, spheres, factor=1.0):
+    """The figures of one specimen: (elastic, peak, broken) as fractions, and the two codes' broken
+    counts where each load has halved past its peak."""
     os.makedirs(out, exist_ok=True)
+    if factor != 1.0:
+        spec_path = perturbed(spec_path, out, factor)
     spec = tomllib.load(open(spec_path, "rb"))
     # +1: the load is a pull (direct tension); -1: a push (glued compression).
     sense = -1.0 if spec["test"] == "glued-compression" else 1.0
@@ -161,7 +180,34 @@ def run_case(spec_path, out, demlab, lmp, spheres):
     print(open(os.path.join(out, "crosscheck.txt")).read(), end="")
     print(f"crosscheck ({spec['test']}): elastic {100 * worst:.2f} % peak {100 * peak:+.2f} % "
           f"broken {100 * broken:+.2f} %")
-    return worst, peak, broken
+    return worst, peak, broken, end_d, end_l
+
+
+def spread(counts):
+    """Mean and sample standard deviation."""
+    mean = sum(counts) / len(counts)
+    var = sum((c - mean) ** 2 for c in counts) / max(len(counts) - 1, 1)
+    return mean, math.sqrt(var)
+
+
+def ensemble(spec_path, out, demlab, lmp, spheres, repeats):
+    """The broken count's own scatter: the case run `repeats` times in both codes, the loading rate
+    of run k times 1 + 1e-9 k (a perturbation far below any measured difference). If the two codes'
+    counts differ by what one code's runs differ among themselves, the count past the snap is a
+    chaotic quantity and the codes agree within its scatter; the means are then what compares."""
+    runs = [run_case(spec_path, os.path.join(out, f"run{k}"), demlab, lmp, spheres, 1.0 + 1e-9 * k)
+            for k in range(repeats)]
+    d_mean, d_sd = spread([r[3] for r in runs])
+    l_mean, l_sd = spread([r[4] for r in runs])
+    # The difference of the means against its standard error.
+    se = math.sqrt((d_sd ** 2 + l_sd ** 2) / repeats)
+    line = (f"ensemble ({os.path.basename(spec_path)[:-5]}, {repeats} runs a code): broken demlab "
+            f"{d_mean:.1f} +- {d_sd:.1f}, LAMMPS {l_mean:.1f} +- {l_sd:.1f}; means "
+            f"{100 * (d_mean - l_mean) / l_mean:+.2f} % apart ({(d_mean - l_mean) / max(se, 1e-30):+.2f} "
+            f"standard errors); one code's scatter {100 * d_sd / d_mean:.1f} % (demlab), "
+            f"{100 * l_sd / l_mean:.1f} % (LAMMPS)")
+    print(line)
+    return runs[0][:3], (d_mean - l_mean) / l_mean
 
 
 def main():
@@ -176,7 +222,14 @@ def main():
     else:
         cases = os.environ.get("CASES", "tension,compression").split(",")
         specs = [os.path.join(HERE, f"{c}.toml") for c in cases]
-    figures = [run_case(p, os.path.join(out, os.path.basename(p)[:-5]), demlab, lmp, spheres)
+    repeats = int(os.environ.get("REPEATS", "1"))
+    if repeats > 1:
+        results = [ensemble(p, os.path.join(out, os.path.basename(p)[:-5]), demlab, lmp, spheres,
+                            repeats) for p in specs]
+        largest = max((r[1] for r in results), key=abs)
+        print(f"crosscheck ensemble: broken means {100 * largest:+.2f} % apart")
+        return
+    figures = [run_case(p, os.path.join(out, os.path.basename(p)[:-5]), demlab, lmp, spheres)[:3]
                for p in specs]
     largest = [max((f[k] for f in figures), key=abs) for k in range(3)]
     print(f"crosscheck: elastic {100 * largest[0]:.2f} % peak {100 * largest[1]:+.2f} % "
