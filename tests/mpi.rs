@@ -113,8 +113,16 @@ fn a_checkpoint_written_on_two_ranks_resumed_on_three_is_the_uninterrupted_run()
     let dir = scratch().join("resume");
     std::fs::create_dir_all(&dir).unwrap();
     demlab(0, &strs(&run_args(&dir, "whole", &[])));
-    // Stopped after 8,000 steps (bonds breaking: the peak comes near 11,000).
-    demlab(2, &strs(&run_args(&dir, "first", &["--max-steps", "8000"])));
+    // Stopped after 8,000 steps (bonds breaking: the peak comes near 11,000), with checkpoints on
+    // the way: the world is synchronised at those steps only (a stale world panics on writing).
+    demlab(
+        2,
+        &strs(&run_args(
+            &dir,
+            "first",
+            &["--max-steps", "8000", "--checkpoint-every", "3000"],
+        )),
+    );
     let ck = dir.join("first.ck").display().to_string();
     let mut resume: Vec<String> = vec!["resume".into(), ck, "--threads".into(), "1".into()];
     for (flag, ext) in [

@@ -199,19 +199,37 @@ impl Outputs {
         })
     }
 
-    /// Whether [`Outputs::update`] reads the world between the chunks of a run (a recording,
-    /// PNG or ParaView frames, a census, periodic checkpoints), not only the samples: a
-    /// distributed run that asks none of them leaves its world unsynchronised between chunks
-    /// ([`Session::set_whole_after_advance`]).
-    pub fn reads_world_between_chunks(&self) -> bool {
-        let o = &self.options;
-        o.record.is_some()
-            || o.census.is_some()
-            || o.vtk.is_some()
-            || o.checkpoint.as_ref().is_some_and(|c| c.every.is_some())
-            || o.png
-                .as_ref()
-                .is_some_and(|p| p.every.is_some() || !p.sequence.is_empty())
+    /// Whether [`Outputs::update`] at `session`'s step reads the whole world, not only the
+    /// samples: a recording's, a ParaView or a PNG frame due now, a checkpoint due now, the
+    /// section of the sequence whose strain the last sample passed, a census row for a new
+    /// sample. A distributed run synchronises its world before such an update only
+    /// ([`Session::set_whole_after_advance`] off): the CSV and the acoustic emission read
+    /// samples and reductions (issue 38).
+    pub fn reads_world_now(&self, session: &Session) -> bool {
+        let step = session.world().step_count();
+        #[cfg(feature = "record")]
+        if self.recorder.as_ref().is_some_and(|r| r.frame_due(step)) {
+            return true;
+        }
+        let sequence_due = self.options.png.as_ref().is_some_and(|png| {
+            png.sequence
+                .get(self.sequence.len())
+                .zip(session.latest())
+                .is_some_and(|(&target, s)| {
+                    session.specimen.test().profile().strain_of(s) >= target
+                })
+        });
+        // Only rank 0 writes the census: its counts read every bond, not a collective.
+        let census_due = self
+            .census
+            .as_ref()
+            .zip(session.latest())
+            .is_some_and(|((_, last), s)| s.step != *last);
+        self.vtk.as_ref().is_some_and(|v| v.frame_due(step))
+            || census_due
+            || (self.options.checkpoint.is_some() && step >= self.next_checkpoint)
+            || (self.options.png.is_some() && step >= self.next_png)
+            || sequence_due
     }
 
     /// The most steps a caller should run before the next update so that periodic outputs

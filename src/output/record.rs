@@ -303,11 +303,17 @@ impl Recorder {
             .set_time_sequence(STRAIN_TIMELINE, (strain * 1e6).round() as i64);
     }
 
+    /// Whether the particles' frame is due at `step` (the only part of an update that reads the
+    /// world beyond the samples and the acoustic emission).
+    pub fn frame_due(&self, step: u64) -> bool {
+        step >= self.next_frame_step
+    }
+
     /// Log what is new since the last call: every new sample, and the particles if a frame
     /// is due (every `options.every` steps, and always at the first call).
     pub fn update(&mut self, session: &Session) -> Result<(), RecordError> {
         self.log_samples(session)?;
-        if session.world().step_count() >= self.next_frame_step {
+        if self.frame_due(session.world().step_count()) {
             self.log_frame(session)?;
         }
         Ok(())

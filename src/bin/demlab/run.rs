@@ -162,14 +162,17 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         .max_axial_strain
         .min(opts.max_strain.unwrap_or(f64::INFINITY));
     let interrupted = interrupt_flag();
-    // A distributed run whose outputs read only the samples between chunks (its CSV; the
-    // summary and end pictures come after the synchronisation below) is not gathered whole
-    // every chunk: its samples are ordered reductions (issue 38). Rank 0's outputs decide.
-    let whole = ranks::from_root(u64::from(outputs.reads_world_between_chunks())) != 0;
-    session.set_whole_after_advance(whole);
+    // A distributed run is not gathered whole every chunk: its samples are ordered reductions,
+    // and the world is synchronised only before an update whose outputs read it (a frame, a
+    // checkpoint, a picture due at that step; issue 38). Rank 0's outputs decide. In one
+    // process a synchronisation is nothing.
+    session.set_whole_after_advance(false);
     let outcome = loop {
         // Every rank steps as far as rank 0's outputs ask.
         let r = session.advance(ranks::from_root(outputs.chunk(&session, 200)));
+        if ranks::from_root(u64::from(outputs.reads_world_now(&session))) != 0 {
+            session.synchronise();
+        }
         outputs.update(&session)?;
         if let Some(s) = session.latest() {
             let strain = kind.profile().strain_of(s);

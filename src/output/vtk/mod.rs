@@ -305,9 +305,14 @@ impl VtkSeries {
         self.entries.len()
     }
 
-    /// Write a frame if one is due (step 0, then every `every` steps).
+    /// Whether a frame is due at `step` (step 0, then every `every` steps).
+    pub fn frame_due(&self, step: u64) -> bool {
+        step >= self.next_step
+    }
+
+    /// Write a frame if one is due ([`VtkSeries::frame_due`]).
     pub fn update(&mut self, session: &Session) -> std::io::Result<()> {
-        if session.world().step_count() >= self.next_step {
+        if self.frame_due(session.world().step_count()) {
             self.write_frame(session)?;
         }
         Ok(())
