@@ -155,3 +155,69 @@ fn a_direct_tension_and_a_uniaxial_strain_test_on_two_ranks_are_the_single_proce
     ranks_give_the_single_process_bits("cement-direct-tension", 800, 12_000, &[2]);
     ranks_give_the_single_process_bits("cement-usc", 800, 10_000, &[2]);
 }
+
+#[test]
+fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_state() {
+    use demlab::session::pieces;
+    // 2,000 spheres on three ranks (chunks of 1,024 shared: the platen springs in parts), past
+    // the first breaks, written by each rank from its own part with no synchronisation.
+    let (spheres, steps) = (2000, 16_000);
+    let dir = std::env::temp_dir().join(format!("demlab-pieces-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut single = Session::new(specimen("cement-ucs"), &options(spheres, steps)).unwrap();
+    let start = checkpoint::to_bytes(&single).unwrap();
+    run(&mut single);
+    let whole = dir.join("single.ck");
+    checkpoint::write(&whole, &single).unwrap();
+    let in_pieces = dir.join("ranks.ck");
+    std::thread::scope(|scope| {
+        for rank in ThreadRanks::new(3) {
+            let (start, in_pieces) = (&start, &in_pieces);
+            scope.spawn(move || {
+                let ck = checkpoint::from_bytes(start, "rank 0").unwrap();
+                let mut s = Session::resume(ck, &options(spheres, steps)).unwrap();
+                s.distribute(Arc::new(rank) as Arc<dyn Exchange>);
+                s.set_whole_after_advance(false);
+                run(&mut s);
+                pieces::write(in_pieces, &s).unwrap();
+                // And from the world made whole (each chunk's springs then on every rank).
+                s.synchronise();
+                pieces::write(&in_pieces.with_file_name("whole.ck"), &s).unwrap();
+            });
+        }
+    });
+    let resumed = |path: &Path| {
+        Session::resume(checkpoint::read(path).unwrap(), &RunOptions::default()).unwrap()
+    };
+    let (a, b) = (resumed(&whole), resumed(&in_pieces));
+    let c = resumed(&dir.join("whole.ck"));
+    assert!(
+        postcard::to_stdvec(a.world()).unwrap() == postcard::to_stdvec(c.world()).unwrap(),
+        "the pieces of a synchronised world put together differ from the single process's"
+    );
+    let broken = a.world().bonds().broken_counts();
+    assert!(
+        broken.0 + broken.1 > 20,
+        "past the first breaks: {broken:?}"
+    );
+    assert!(
+        postcard::to_stdvec(a.world()).unwrap() == postcard::to_stdvec(b.world()).unwrap(),
+        "the world put together from its pieces differs from the single process's"
+    );
+    assert_eq!(outcome(&a), outcome(&b));
+
+    // A piece missing, or one of another checkpoint, is refused with its file named.
+    let second = dir.join("ranks.ck.1");
+    let kept = std::fs::read(&second).unwrap();
+    std::fs::remove_file(&second).unwrap();
+    let err = checkpoint::read(&in_pieces).err().unwrap().to_string();
+    assert!(err.contains("ranks.ck.1"), "{err}");
+    std::fs::write(&second, &kept).unwrap();
+    std::fs::copy(dir.join("ranks.ck.0"), &second).unwrap();
+    let err = checkpoint::read(&in_pieces).err().unwrap().to_string();
+    assert!(
+        err.contains("ranks.ck.1") && err.contains("rank 0 of 3"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -200,11 +200,11 @@ impl Outputs {
     }
 
     /// Whether [`Outputs::update`] at `session`'s step reads the whole world, not only the
-    /// samples: a recording's, a ParaView or a PNG frame due now, a checkpoint due now, the
-    /// section of the sequence whose strain the last sample passed, a census row for a new
-    /// sample. A distributed run synchronises its world before such an update only
-    /// ([`Session::set_whole_after_advance`] off): the CSV and the acoustic emission read
-    /// samples and reductions (issue 38).
+    /// samples: a recording's, a ParaView or a PNG frame due now, the section of the sequence
+    /// whose strain the last sample passed, a census row for a new sample. A distributed run
+    /// synchronises its world before such an update only ([`Session::set_whole_after_advance`]
+    /// off): the CSV and the acoustic emission read samples and reductions, and its checkpoints
+    /// are written in pieces, each rank its own part (issue 38).
     pub fn reads_world_now(&self, session: &Session) -> bool {
         let step = session.world().step_count();
         #[cfg(feature = "record")]
@@ -227,7 +227,6 @@ impl Outputs {
             .is_some_and(|((_, last), s)| s.step != *last);
         self.vtk.as_ref().is_some_and(|v| v.frame_due(step))
             || census_due
-            || (self.options.checkpoint.is_some() && step >= self.next_checkpoint)
             || (self.options.png.is_some() && step >= self.next_png)
             || sequence_due
     }
@@ -296,7 +295,7 @@ impl Outputs {
         if let Some(c) = &self.options.checkpoint
             && step >= self.next_checkpoint
         {
-            crate::session::checkpoint::write(&c.path, session)?;
+            write_checkpoint(&c.path, session)?;
             self.next_checkpoint = next_due(c.every, step);
         }
         if let Some(png) = &self.options.png
@@ -358,12 +357,23 @@ impl Outputs {
             csv.flush().map_err(io_error(&path))?;
         }
         if let Some(c) = &self.options.checkpoint {
-            let bytes = crate::session::checkpoint::write(&c.path, session)?;
+            let bytes = write_checkpoint(&c.path, session)?;
+            let ranks = session.world().rank().1;
             report.push(format!(
-                "wrote the checkpoint {} at step {} ({:.1} MB)",
+                "wrote the checkpoint {} at step {} ({:.1} MB{})",
                 c.path.display(),
                 session.world().step_count(),
-                bytes as f64 / 1e6
+                bytes as f64 / 1e6,
+                if ranks > 1 {
+                    format!(
+                        " on this rank: the manifest and its piece; {} pieces {}.0 … .{}",
+                        ranks,
+                        c.path.display(),
+                        ranks - 1
+                    )
+                } else {
+                    String::new()
+                }
             ));
         }
         if let Some(mut v) = self.vtk.take() {
@@ -504,6 +514,17 @@ impl Outputs {
 }
 
 /// The first multiple of `every` after `step` (never, without a period).
+/// A checkpoint of `session` at `path`: one file in one process; a manifest and a piece a rank
+/// in a distributed run (a collective: every rank's outputs hold the checkpoint's option).
+/// Returns the bytes this process wrote.
+fn write_checkpoint(path: &Path, session: &Session) -> Result<u64, OutputError> {
+    Ok(if session.world().rank().1 > 1 {
+        crate::session::pieces::write(path, session)?
+    } else {
+        crate::session::checkpoint::write(path, session)?
+    })
+}
+
 fn next_due(every: Option<u64>, step: u64) -> u64 {
     match every {
         Some(k) if k > 0 => (step / k + 1) * k,

@@ -8,7 +8,8 @@
 //! walls and their springs, the rig (stage, platens, servo, loading programme), the samples
 //! and the orientation study so far. f64s are stored as their 8 bytes, so a resumed run is bit
 //! for bit the one that was interrupted. A checkpoint is written aside and renamed into place,
-//! so a crash mid-write never leaves a broken one.
+//! so a crash mid-write never leaves a broken one. A distributed run writes a manifest and one
+//! piece a rank instead ([`super::pieces`]), which [`read`] puts together.
 
 use super::{Session, SessionState};
 use std::io::{Read, Write};
@@ -53,6 +54,10 @@ pub enum CheckpointError {
     Corrupted { path: String },
     #[error("{path}: cannot decode the checkpoint: {message}")]
     Decode { path: String, message: String },
+    #[error(
+        "{path}: rank {rank} could not write its piece of the checkpoint (its own message says why)"
+    )]
+    OtherRank { path: String, rank: usize },
 }
 
 /// What a checkpoint holds, read back.
@@ -81,29 +86,40 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
 }
 
 /// Write `session`'s state to `path` (through a temporary file renamed into place); returns
-/// the file's size in bytes.
+/// the file's size in bytes. One process's checkpoint, or a distributed world's after a
+/// synchronisation; a distributed run writes [`super::pieces::write`] instead.
 pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     let bytes = to_bytes(session).map_err(|message| CheckpointError::Decode {
         path: path.display().to_string(),
         message,
     })?;
+    write_atomically(path, &bytes)?;
+    Ok(bytes.len() as u64)
+}
+
+/// `bytes` into `path` through a temporary file renamed into place, so a crash mid-write never
+/// leaves a broken file.
+pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
     {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    // Beside the file, named after the whole name (pieces `x.ck.0`, `x.ck.1` of one process's
+    // rank threads must not share one).
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(".tmp.{}", std::process::id()));
+    let tmp = path.with_file_name(name);
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
-        f.write_all(&bytes).map_err(io(&tmp))?;
+        f.write_all(bytes).map_err(io(&tmp))?;
         let f = f.into_inner().map_err(|e| CheckpointError::Io {
             path: tmp.display().to_string(),
             source: e.into_error(),
         })?;
         f.sync_all().map_err(io(&tmp))?;
     }
-    std::fs::rename(&tmp, path).map_err(io(path))?;
-    Ok(bytes.len() as u64)
+    std::fs::rename(&tmp, path).map_err(io(path))
 }
 
 /// A checkpoint of `session` as the bytes [`write`] puts in its file (what a distributed
@@ -116,13 +132,18 @@ pub fn to_bytes(session: &Session) -> Result<Vec<u8>, String> {
         state: session.state(),
     };
     let payload = postcard::to_stdvec(&file).map_err(|e| e.to_string())?;
+    Ok(frame(MAGIC, &payload))
+}
+
+/// `payload` behind the header: `magic`, the format version, the payload's length and CRC-32.
+pub(super) fn frame(magic: &[u8; 8], payload: &[u8]) -> Vec<u8> {
     let mut bytes = Vec::with_capacity(HEADER + payload.len());
-    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(magic);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-    bytes.extend_from_slice(&payload);
-    Ok(bytes)
+    bytes.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    bytes
 }
 
 /// A 64-bit FNV-1a hash of `session`'s world and rig, their checkpoint encoding streamed
@@ -162,19 +183,51 @@ impl Write for Fnv1a {
     }
 }
 
-/// Read and check a checkpoint: magic, version, length and checksum before decoding.
+/// Read and check a checkpoint: magic, version, length and checksum before decoding. A
+/// distributed run's checkpoint (a manifest and one piece a rank, [`super::pieces`]) is read
+/// whole, its pieces put back in rank order: it resumes on any rank count.
 pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+    let bytes = read_file(path)?;
+    if bytes.starts_with(super::pieces::MANIFEST_MAGIC) {
+        return super::pieces::read(path, &bytes);
+    }
+    from_bytes(&bytes, &path.display().to_string())
+}
+
+/// A file's bytes.
+pub(super) fn read_file(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
         .map_err(io(path))?;
-    from_bytes(&bytes, &path.display().to_string())
+    Ok(bytes)
 }
 
 /// Check and decode a checkpoint's bytes (`name` says where they came from in errors).
 pub fn from_bytes(bytes: &[u8], name: &str) -> Result<Checkpoint, CheckpointError> {
+    decode(unframe(bytes, MAGIC, name)?, name)
+}
+
+/// A postcard payload decoded, its errors naming `name`.
+pub(super) fn decode<'a, T: serde::Deserialize<'a>>(
+    payload: &'a [u8],
+    name: &str,
+) -> Result<T, CheckpointError> {
+    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        path: name.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The payload behind [`frame`]'s header, checked: `magic`, the version, the length, the
+/// checksum (`name` says where the bytes came from in errors).
+pub(super) fn unframe<'a>(
+    bytes: &'a [u8],
+    magic: &[u8; 8],
+    name: &str,
+) -> Result<&'a [u8], CheckpointError> {
     let name = || name.to_string();
-    if bytes.len() < 8 || &bytes[..8] != MAGIC {
+    if bytes.len() < 8 || &bytes[..8] != magic {
         return Err(CheckpointError::NotACheckpoint { path: name() });
     }
     if bytes.len() < HEADER {
@@ -209,8 +262,5 @@ pub fn from_bytes(bytes: &[u8], name: &str) -> Result<Checkpoint, CheckpointErro
     if crc32fast::hash(payload) != crc {
         return Err(CheckpointError::Corrupted { path: name() });
     }
-    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
-        path: name(),
-        message: e.to_string(),
-    })
+    Ok(payload)
 }

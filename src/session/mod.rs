@@ -9,6 +9,7 @@
 mod alpha;
 pub mod checkpoint;
 pub mod live;
+pub mod pieces;
 
 pub use alpha::Calibration;
 

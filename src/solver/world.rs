@@ -11,6 +11,7 @@
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
 mod distributed;
+mod part_values;
 mod probe;
 mod reduce;
 mod time_step;

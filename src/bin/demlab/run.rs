@@ -130,15 +130,15 @@ fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
 
 /// Run the session to its end (or a stop rule, an instability, Ctrl-C) with its outputs.
 fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
-    // Under MPI rank 0 writes every output but the ParaView frames (the world is whole on
-    // every rank when they are read, so the files are the single process's); each rank writes
-    // its pieces of the frames.
+    // Under MPI rank 0 writes every output but the ParaView frames and the checkpoints, which
+    // every rank writes in pieces (its own spheres; rank 0 the files that name the pieces).
     let options = if ranks::is_root() {
         opts.output_options(session.specimen.name())
     } else {
-        // The others write their pieces of the ParaView frames, nothing else.
+        let all = opts.output_options(session.specimen.name());
         OutputOptions {
-            vtk: opts.output_options(session.specimen.name()).vtk,
+            vtk: all.vtk,
+            checkpoint: all.checkpoint,
             ..OutputOptions::default()
         }
     };

@@ -29,8 +29,7 @@
 //! so the traffic is the ends' chunks, not the specimen's. The largest move and speed (for the
 //! contact refresh and the stability check) are maxima, exact in any order: one reduction.
 
-use super::{CHUNK, Partial, World};
-use crate::model::BondStatus;
+use super::{CHUNK, Partial, World, part_values};
 use crate::solver::boundary::PlatenSpring;
 use crate::solver::exchange::Exchange;
 use glam::DVec3;
@@ -123,13 +122,9 @@ pub(super) fn pieces(range: Range<usize>) -> impl Iterator<Item = (usize, Range<
 
 /// Values a rank sends per sphere (x, u̇, ω), per chunk touching a wall (its index, the sums,
 /// the tape's length) and per tape term.
-const SPHERE_VALUES: usize = 9;
+pub(super) const SPHERE_VALUES: usize = 9;
 const PIECE_VALUES: usize = 9;
 const TERM_VALUES: usize = 4;
-/// Per bond (state, force, torque unit), contact (spring, force, torque unit), platen spring.
-const BOND_VALUES: usize = 15;
-const CONTACT_VALUES: usize = 9;
-const SPRING_VALUES: usize = 5;
 
 fn first_index_at_or_above(pairs: &[[u32; 2]], bounds: &[usize]) -> Vec<usize> {
     bounds
@@ -158,6 +153,11 @@ impl Partition {
 
     pub(super) fn owned(&self) -> Range<usize> {
         self.bounds[self.rank]..self.bounds[self.rank + 1]
+    }
+
+    /// The spheres rank `r` owns.
+    pub(super) fn owned_by(&self, r: usize) -> Range<usize> {
+        self.bounds[r]..self.bounds[r + 1]
     }
 
     pub(super) fn bonds(&self) -> (Range<usize>, &[u32]) {
@@ -231,14 +231,14 @@ impl Partition {
 }
 
 /// x, u̇, ω of sphere `i` onto `out`.
-fn push_sphere(out: &mut Vec<f64>, p: &crate::solver::Particles, i: usize) {
+pub(super) fn push_sphere(out: &mut Vec<f64>, p: &crate::solver::Particles, i: usize) {
     for v in [p.pos[i], p.vel[i], p.omega[i]] {
         out.extend_from_slice(&v.to_array());
     }
 }
 
 /// Sphere `i`'s x, u̇, ω from `v` (nine values).
-fn read_sphere(v: &[f64], p: &mut crate::solver::Particles, i: usize) {
+pub(super) fn read_sphere(v: &[f64], p: &mut crate::solver::Particles, i: usize) {
     p.pos[i] = DVec3::new(v[0], v[1], v[2]);
     p.vel[i] = DVec3::new(v[3], v[4], v[5]);
     p.omega[i] = DVec3::new(v[6], v[7], v[8]);
@@ -521,12 +521,6 @@ fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
     lo..a.end.min(b.end).max(lo)
 }
 
-/// The pairs (sorted by their first sphere) whose first sphere lies in `spheres`.
-fn pairs_of(pairs: &[[u32; 2]], spheres: &Range<usize>) -> Range<usize> {
-    pairs.partition_point(|p| (p[0] as usize) < spheres.start)
-        ..pairs.partition_point(|p| (p[0] as usize) < spheres.end)
-}
-
 /// One block of [`World::synchronise`]: every rank's spheres of `block`, the bonds and
 /// contacts whose first sphere is one of them, and the block's platen springs, to every rank.
 fn synchronise_block(
@@ -539,90 +533,15 @@ fn synchronise_block(
 ) {
     let own = within(&part.owned(), &block);
     part.send.clear();
-    for i in own.clone() {
-        push_sphere(&mut part.send, p, i);
-    }
-    for k in pairs_of(&b.pairs, &own) {
-        let s = &b.state[k];
-        part.send.extend_from_slice(&s.shear_disp.to_array());
-        part.send.extend_from_slice(&[
-            s.plastic_compaction,
-            s.damage_normal,
-            s.damage_shear,
-            s.envelope_shift,
-            f64::from(s.broken_step),
-            f64::from(s.status as u8),
-        ]);
-        part.send.extend_from_slice(&b.force[k].to_array());
-        part.send.extend_from_slice(&b.torque_unit[k].to_array());
-    }
-    for k in pairs_of(&c.pairs, &own) {
-        for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
-            part.send.extend_from_slice(&v.to_array());
-        }
-    }
-    for (chunk, _) in pieces(own) {
-        part.send.push(springs[chunk].len() as f64);
-        for s in &springs[chunk] {
-            part.send
-                .extend_from_slice(&[f64::from(s.index), f64::from(s.platen)]);
-            part.send.extend_from_slice(&s.shear.to_array());
-        }
-    }
+    part_values::pack(p, b, c, springs, own, &mut part.send);
     gather(part);
     part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
-    let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
     let mut at = 0;
     for r in 0..part.bounds.len() - 1 {
         let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);
-        for i in theirs.clone() {
-            if r != part.rank {
-                read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
-            }
-            at += SPHERE_VALUES;
-        }
-        for k in pairs_of(&b.pairs, &theirs) {
-            let v = &part.recv[at..at + BOND_VALUES];
-            let s = &mut b.state[k];
-            s.shear_disp = vec3(&v[0..3]);
-            s.plastic_compaction = v[3];
-            s.damage_normal = v[4];
-            s.damage_shear = v[5];
-            s.envelope_shift = v[6];
-            s.broken_step = v[7] as u32;
-            s.status = match v[8] as u8 {
-                1 => BondStatus::BrokenTension,
-                2 => BondStatus::BrokenShear,
-                _ => BondStatus::Intact,
-            };
-            b.force[k] = vec3(&v[9..12]);
-            b.torque_unit[k] = vec3(&v[12..15]);
-            at += BOND_VALUES;
-        }
-        for k in pairs_of(&c.pairs, &theirs) {
-            let v = &part.recv[at..at + CONTACT_VALUES];
-            c.shear[k] = vec3(&v[0..3]);
-            c.force[k] = vec3(&v[3..6]);
-            c.torque_unit[k] = vec3(&v[6..9]);
-            at += CONTACT_VALUES;
-        }
-        for (chunk, piece) in pieces(theirs) {
-            let count = part.recv[at] as usize;
-            at += 1;
-            let list = &mut springs[chunk];
-            // A chunk's parts come in sphere order: the first part starts the list.
-            if piece.start == chunk * CHUNK {
-                list.clear();
-            }
-            for s in part.recv[at..at + SPRING_VALUES * count].chunks_exact(SPRING_VALUES) {
-                list.push(PlatenSpring {
-                    index: s[0] as u32,
-                    platen: s[1] as u32,
-                    shear: vec3(&s[2..5]),
-                });
-            }
-            at += SPRING_VALUES * count;
-        }
+        // This rank's own spheres are current: kept, their values stepped over.
+        let spheres = r != part.rank;
+        at = part_values::unpack(p, b, c, springs, theirs, &part.recv, at, spheres);
     }
 }
 

@@ -89,8 +89,23 @@ impl World {
         self.sum_over_ranks(mine)
     }
 
+    /// The spheres rank `r` owns (in one process, rank 0 all of them).
+    pub fn spheres_of_rank(&self, r: usize) -> std::ops::Range<usize> {
+        self.partition
+            .as_deref()
+            .map_or(0..self.particles.len(), |p| p.owned_by(r))
+    }
+
+    /// The largest of every rank's `mine` (in one process, `mine`): also what tells every rank
+    /// that one of them failed, or what rank 0 holds (the others giving 0).
+    pub fn max_over_ranks(&self, mine: u64) -> u64 {
+        self.partition
+            .as_deref()
+            .map_or(mine, |p| p.exchange().max(mine))
+    }
+
     /// The sum of every rank's `mine` (in one process, `mine`).
-    fn sum_over_ranks(&self, mine: usize) -> usize {
+    pub fn sum_over_ranks(&self, mine: usize) -> usize {
         let Some(part) = self.partition.as_deref() else {
             return mine;
         };

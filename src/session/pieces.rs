@@ -1,0 +1,218 @@
+//! Checkpoints in pieces (issue 38): under `mpirun` each rank writes its own part of the world
+//! — its spheres, the bonds and contacts whose first sphere is its own, their platen springs
+//! ([`World::own_piece`]) — to `<checkpoint>.<rank>`, and rank 0 the manifest at the
+//! checkpoint's own path: the session's state as rank 0 holds it (rig, samples, acoustic
+//! emission, the other ranks' spheres out of date) and the pieces' names and ranges. No rank
+//! gathers the world to write it, as LAMMPS' `write_restart` with one file a processor and a base
+//! file does.
+//!
+//! [`read`] takes the manifest, reads every piece and puts it back in rank order
+//! ([`World::apply_piece`]): the session is whole, the writer's bit for bit, and resumes on any
+//! rank count (re-partitioned as it is distributed again) or in one process. Every piece holds
+//! the manifest's id (rank 0's clock when it was written, agreed by every rank) and step: a piece
+//! left by another checkpoint of the same name is refused with its file named. Each file has the
+//! checkpoint's header (magic, version, length, CRC-32) and is written aside and renamed into
+//! place; the manifest comes last, once every rank has its piece in place.
+
+use super::checkpoint::{self, CheckpointError};
+use super::{Session, SessionState};
+use crate::solver::World;
+use std::path::{Path, PathBuf};
+
+/// A manifest's magic (a whole checkpoint's is `DEMLABCK`).
+pub(super) const MANIFEST_MAGIC: &[u8; 8] = b"DEMLABCM";
+const PIECE_MAGIC: &[u8; 8] = b"DEMLABCP";
+
+#[derive(serde::Serialize)]
+struct ManifestRef<'a> {
+    demlab_version: &'a str,
+    specimen_origin: &'a str,
+    specimen_text: &'a str,
+    id: u64,
+    pieces: Vec<PieceRef>,
+    state: &'a SessionState,
+}
+
+#[derive(serde::Deserialize)]
+struct Manifest {
+    demlab_version: String,
+    specimen_origin: String,
+    specimen_text: String,
+    id: u64,
+    pieces: Vec<PieceRef>,
+    state: SessionState,
+}
+
+/// A piece as the manifest names it: its file (beside the manifest) and its spheres.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct PieceRef {
+    file: String,
+    spheres: [u64; 2],
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Piece {
+    id: u64,
+    step: u64,
+    rank: u32,
+    ranks: u32,
+    spheres: [u64; 2],
+    values: Vec<f64>,
+}
+
+/// Rank `rank`'s piece of the checkpoint at `path`: `<path>.<rank>`.
+fn piece_path(path: &Path, rank: usize) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(".{rank}"));
+    path.with_file_name(name)
+}
+
+fn name_of(path: &Path) -> String {
+    path.file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Write `session`'s checkpoint at `path` as a manifest and one piece a rank: a collective,
+/// every rank of the distributed world calls it at the same step (in one process it writes one
+/// piece and the manifest). Returns the bytes this rank wrote. A rank that fails says why; the
+/// others say which rank failed, and no manifest is written.
+pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
+    let world = session.world();
+    let (rank, ranks) = world.rank();
+    let clock = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(1, |d| d.as_nanos() as u64);
+    let id = world.max_over_ranks(if rank == 0 { clock } else { 0 });
+    let (own, values) = world.own_piece();
+    let piece = Piece {
+        id,
+        step: world.step_count(),
+        rank: rank as u32,
+        ranks: ranks as u32,
+        spheres: [own.start as u64, own.end as u64],
+        values,
+    };
+    let own_path = piece_path(path, rank);
+    let mine = postcard::to_stdvec(&piece)
+        .map_err(|e| CheckpointError::Decode {
+            path: own_path.display().to_string(),
+            message: e.to_string(),
+        })
+        .map(|payload| checkpoint::frame(PIECE_MAGIC, &payload))
+        .and_then(|bytes| checkpoint::write_atomically(&own_path, &bytes).map(|()| bytes.len()));
+    agree(world, path, rank, mine.is_err())?;
+    let mut written = mine? as u64;
+    if rank == 0 {
+        let pieces = (0..ranks)
+            .map(|r| {
+                let s = world.spheres_of_rank(r);
+                PieceRef {
+                    file: name_of(&piece_path(path, r)),
+                    spheres: [s.start as u64, s.end as u64],
+                }
+            })
+            .collect();
+        let manifest = ManifestRef {
+            demlab_version: env!("CARGO_PKG_VERSION"),
+            specimen_origin: session.specimen.origin(),
+            specimen_text: session.specimen.text(),
+            id,
+            pieces,
+            state: session.state(),
+        };
+        let result = postcard::to_stdvec(&manifest)
+            .map_err(|e| CheckpointError::Decode {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
+            .map(|payload| checkpoint::frame(MANIFEST_MAGIC, &payload))
+            .and_then(|bytes| checkpoint::write_atomically(path, &bytes).map(|()| bytes.len()));
+        agree(world, path, 0, result.is_err())?;
+        written += result? as u64;
+    } else {
+        agree(world, path, 0, false)?;
+    }
+    Ok(written)
+}
+
+/// Whether every rank succeeded (a collective): `Ok` if none failed, this rank's own error left
+/// to the caller, another rank's named.
+fn agree(world: &World, path: &Path, rank: usize, failed: bool) -> Result<(), CheckpointError> {
+    // The lowest failing rank: every rank sends ranks − rank if it failed.
+    let (_, ranks) = world.rank();
+    let worst = world.max_over_ranks(if failed { (ranks - rank) as u64 } else { 0 });
+    if worst == 0 || failed {
+        return Ok(());
+    }
+    Err(CheckpointError::OtherRank {
+        path: path.display().to_string(),
+        rank: ranks - worst as usize,
+    })
+}
+
+/// Read the checkpoint whose manifest is `bytes` (read from `path`) and its pieces beside it.
+pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, CheckpointError> {
+    let name = path.display().to_string();
+    let payload = checkpoint::unframe(bytes, MANIFEST_MAGIC, &name)?;
+    let mut manifest: Manifest = checkpoint::decode(payload, &name)?;
+    let step = manifest.state.step();
+    let ranks = manifest.pieces.len();
+    // The pieces tile the spheres in order, so every sphere is put back once.
+    let spheres = manifest.state.world.sphere_count() as u64;
+    let mut next = 0;
+    for p in &manifest.pieces {
+        if p.spheres[0] != next || p.spheres[1] < p.spheres[0] {
+            return Err(CheckpointError::Decode {
+                path: name,
+                message: format!("its pieces do not cover the spheres in order (at sphere {next})"),
+            });
+        }
+        next = p.spheres[1];
+    }
+    if next != spheres {
+        return Err(CheckpointError::Decode {
+            path: name,
+            message: format!("its pieces cover {next} of its {spheres} spheres"),
+        });
+    }
+    for (r, p) in manifest.pieces.iter().enumerate() {
+        let piece_file = path.with_file_name(&p.file);
+        let piece_name = piece_file.display().to_string();
+        let bytes = checkpoint::read_file(&piece_file)?;
+        let piece: Piece = checkpoint::decode(
+            checkpoint::unframe(&bytes, PIECE_MAGIC, &piece_name)?,
+            &piece_name,
+        )?;
+        let refuse = |message: String| CheckpointError::Decode {
+            path: piece_name.clone(),
+            message,
+        };
+        if piece.id != manifest.id || piece.step != step {
+            return Err(refuse(format!(
+                "a piece of another checkpoint (step {}, the manifest {name} is at step {step})",
+                piece.step
+            )));
+        }
+        if piece.rank as usize != r || piece.ranks as usize != ranks || piece.spheres != p.spheres {
+            return Err(refuse(format!(
+                "rank {} of {} with spheres {:?}, where the manifest names rank {r} of {ranks} \
+                 with {:?}",
+                piece.rank, piece.ranks, piece.spheres, p.spheres
+            )));
+        }
+        let range = p.spheres[0] as usize..p.spheres[1] as usize;
+        manifest
+            .state
+            .world
+            .apply_piece(range, &piece.values)
+            .map_err(refuse)?;
+    }
+    Ok(checkpoint::Checkpoint {
+        demlab_version: manifest.demlab_version,
+        specimen_origin: manifest.specimen_origin,
+        specimen_text: manifest.specimen_text,
+        state: manifest.state,
+    })
+}
