@@ -239,11 +239,22 @@ impl PySession {
             let (pool, session) = (&self.pool, &mut self.session);
             let result = py.detach(|| pool.install(|| session.advance(n)));
             self.update()?;
-            if let Some(callback) = progress {
-                callback.call1((self.progress_dict(py)?,))?;
-            }
-            if let Err(e) = py.check_signals() {
-                self.session.stop("interrupted (Ctrl-C)");
+            // Ctrl-C is mostly raised inside the callback (Python code runs the signal's
+            // handler there): a callback's exception stops the run with its outputs finished,
+            // as a signal seen between chunks does.
+            let callback = match progress {
+                Some(callback) => self
+                    .progress_dict(py)
+                    .and_then(|d| callback.call1((d,)).map(|_| ())),
+                None => Ok(()),
+            };
+            if let Err(e) = callback.and_then(|()| py.check_signals()) {
+                let reason = if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) {
+                    "interrupted (Ctrl-C)".to_string()
+                } else {
+                    format!("the progress callback raised {e}")
+                };
+                self.session.stop(&reason);
                 self.finish()?;
                 return Err(e);
             }
@@ -544,7 +555,10 @@ impl PySession {
             "moment_magnitude",
             f(|e| e.moment_magnitude).into_pyarray(py),
         )?;
-        d.set_item("isotropic", f(|e| e.decomposition.isotropic).into_pyarray(py))?;
+        d.set_item(
+            "isotropic",
+            f(|e| e.decomposition.isotropic).into_pyarray(py),
+        )?;
         d.set_item("clvd", f(|e| e.decomposition.clvd).into_pyarray(py))?;
         d.set_item(
             "double_couple",

@@ -139,9 +139,19 @@ import sys, demlab
 spec = demlab.Specimen.load(sys.argv[1])
 spec.spheres = 2000
 s = demlab.Session(spec, threads=1, csv=sys.argv[2], summary=sys.argv[3])
-print("stepping", flush=True)
+chunks = []
+
+
+def progress(_):
+    # Said once the run is well under way (five chunks stepped, samples written), so the
+    # signal finds it running whatever the machine's load.
+    chunks.append(True)
+    if len(chunks) == 5:
+        print("stepping", flush=True)
+
+
 try:
-    s.run()
+    s.run(progress=progress)
 except KeyboardInterrupt:
     print("interrupted at", s.step_count, flush=True)
     raise
@@ -159,10 +169,10 @@ def test_ctrl_c_stops_the_run_and_keeps_its_outputs(tmp_path):
         env=dict(os.environ),
     )
     assert p.stdout.readline().strip() == "stepping"
-    time.sleep(1.0)
+    time.sleep(0.2)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
-    assert p.returncode != 0
+    assert p.returncode != 0, f"the run went on to its end:\n{out}\n{err}"
     assert "KeyboardInterrupt" in err
     assert "interrupted at" in out
     rows = csv.read_text().splitlines()
