@@ -141,7 +141,7 @@ pub fn sweep_picture(title: &str, unit: &str, panels: &[SweepPanel]) -> RgbImage
             line("b-value", [0.15, 0.5, 0.25], |p| p.b_value),
         ),
         (
-            "acoustic emission: the largest event",
+            "acoustic emission: largest event",
             "share of the energy [%]",
             line("largest event's share", [0.6, 0.3, 0.7], |p| {
                 p.largest_event_share.map(|v| 100.0 * v)

@@ -125,6 +125,40 @@ pub(super) fn draw_profile_strip(
     }
 }
 
+/// Colour swatches with their labels from `y0` down, in centred rows that fit the picture's
+/// width (a narrow section, as a sweep's, takes two rows rather than labels drawn over each
+/// other).
+fn draw_swatches(img: &mut RgbImage, items: &[(&str, [f64; 3])], y0: u32) {
+    const SWATCH: u32 = 16;
+    const GAP: u32 = 14;
+    // The font is 8 pixels a character at scale 1.
+    let width = |label: &str| SWATCH + 6 + 8 * label.len() as u32;
+    let room = img.width().saturating_sub(8).max(1);
+    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut used = 0;
+    for (k, (label, _)) in items.iter().enumerate() {
+        let wanted = width(label) + if used > 0 { GAP } else { 0 };
+        if used > 0 && used + wanted > room {
+            rows.push(Vec::new());
+            used = 0;
+        }
+        used += width(label) + if used > 0 { GAP } else { 0 };
+        rows.last_mut().expect("a row").push(k);
+    }
+    for (r, row) in rows.iter().enumerate() {
+        let total: u32 = row.iter().map(|&k| width(items[k].0)).sum::<u32>()
+            + GAP * (row.len() as u32).saturating_sub(1);
+        let mut x = img.width().saturating_sub(total) / 2;
+        let y = y0 + 16 * r as u32;
+        for &k in row {
+            let (label, c) = items[k];
+            fill_rect(img, x, y, SWATCH, 12, to_rgb(c));
+            draw_text(img, x + SWATCH + 6, y + 2, label, INK, 1);
+            x += width(label) + GAP;
+        }
+    }
+}
+
 pub(super) fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f64) {
     let (w, h) = img.dimensions();
     let bar_w = (w as f64 * 0.5) as u32;
@@ -138,21 +172,14 @@ pub(super) fn draw_legend(img: &mut RgbImage, field: ColorField, lo: f64, hi: f6
                 ("3rd", fragment_color(2)),
                 ("4th", fragment_color(3)),
             ];
-            let step = bar_w / 4;
-            for (k, (label, c)) in items.iter().enumerate() {
-                let x = x0 + k as u32 * step;
-                fill_rect(img, x, y0, 16, 12, to_rgb(*c));
-                draw_text(img, x + 22, y0 + 2, label, INK, 1);
-            }
+            draw_swatches(img, &items, y0);
         }
         ColorField::BrokenMode => {
-            let items = [("intact", INTACT), ("tension", TENSION), ("shear", SHEAR)];
-            let step = bar_w / 3;
-            for (k, (label, c)) in items.iter().enumerate() {
-                let x = x0 + k as u32 * step;
-                fill_rect(img, x, y0, 16, 12, to_rgb(*c));
-                draw_text(img, x + 22, y0 + 2, label, INK, 1);
-            }
+            draw_swatches(
+                img,
+                &[("intact", INTACT), ("tension", TENSION), ("shear", SHEAR)],
+                y0,
+            );
         }
         _ => {
             for dx in 0..bar_w {
