@@ -16,14 +16,31 @@ use demlab::input::Specimen;
 /// The specimen `cargo run` uses with no arguments: the cement UCS at a small sphere count.
 const DEFAULT_SPHERES: usize = 4000;
 
+/// The error and its causes, each said once: a message that holds its cause's text already
+/// (`"{path}: {source}"`) is not followed by it again.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let said = cause.to_string();
+        if text.contains(&said) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&said);
+    }
+    text
+}
+
 fn main() {
     let cli = Cli::parse();
     if let Err(e) = ranks::launch().and_then(|()| dispatch(cli)) {
         let (rank, ranks) = ranks::rank();
         if ranks > 1 {
-            eprintln!("error (rank {rank} of {ranks}): {e:#}");
+            eprintln!("error (rank {rank} of {ranks}): {}", message(&e));
         } else {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
         }
         if e.downcast_ref::<ranks::Collective>().is_none() {
             ranks::abort_all(1);
