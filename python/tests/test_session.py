@@ -135,7 +135,10 @@ def test_bad_arguments_raise(small_ucs):
 
 
 INTERRUPTED = """
-import sys, demlab
+import signal, sys, demlab
+# Python's Ctrl-C handler, even where this runs under a shell's background job (which starts
+# its commands with SIGINT ignored, and Python then leaves it ignored).
+signal.signal(signal.SIGINT, signal.default_int_handler)
 spec = demlab.Specimen.load(sys.argv[1])
 spec.spheres = 2000
 s = demlab.Session(spec, threads=1, csv=sys.argv[2], summary=sys.argv[3])
