@@ -295,7 +295,7 @@ impl Outputs {
         if let Some(c) = &self.options.checkpoint
             && step >= self.next_checkpoint
         {
-            write_checkpoint(&c.path, session)?;
+            crate::session::checkpoint::write(&c.path, session)?;
             self.next_checkpoint = next_due(c.every, step);
         }
         if let Some(png) = &self.options.png
@@ -357,7 +357,7 @@ impl Outputs {
             csv.flush().map_err(io_error(&path))?;
         }
         if let Some(c) = &self.options.checkpoint {
-            let bytes = write_checkpoint(&c.path, session)?;
+            let bytes = crate::session::checkpoint::write(&c.path, session)?;
             let ranks = session.world().rank().1;
             report.push(format!(
                 "wrote the checkpoint {} at step {} ({:.1} MB{})",
@@ -514,17 +514,6 @@ impl Outputs {
 }
 
 /// The first multiple of `every` after `step` (never, without a period).
-/// A checkpoint of `session` at `path`: one file in one process; a manifest and a piece a rank
-/// in a distributed run (a collective: every rank's outputs hold the checkpoint's option).
-/// Returns the bytes this process wrote.
-fn write_checkpoint(path: &Path, session: &Session) -> Result<u64, OutputError> {
-    Ok(if session.world().rank().1 > 1 {
-        crate::session::pieces::write(path, session)?
-    } else {
-        crate::session::checkpoint::write(path, session)?
-    })
-}
-
 fn next_due(every: Option<u64>, step: u64) -> u64 {
     match every {
         Some(k) if k > 0 => (step / k + 1) * k,

@@ -86,9 +86,13 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
 }
 
 /// Write `session`'s state to `path` (through a temporary file renamed into place); returns
-/// the file's size in bytes. One process's checkpoint, or a distributed world's after a
-/// synchronisation; a distributed run writes [`super::pieces::write`] instead.
+/// the bytes this process wrote. A distributed world's checkpoint is a manifest and a piece a
+/// rank ([`super::pieces::write`]: a collective, every rank calls it at the same step), so no
+/// rank writes another's part out of date.
 pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
+    if session.world().rank().1 > 1 {
+        return super::pieces::write(path, session);
+    }
     let bytes = to_bytes(session).map_err(|message| CheckpointError::Decode {
         path: path.display().to_string(),
         message,

@@ -94,16 +94,9 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
         spheres: [own.start as u64, own.end as u64],
         values,
     };
-    let own_path = piece_path(path, rank);
-    let mine = postcard::to_stdvec(&piece)
-        .map_err(|e| CheckpointError::Decode {
-            path: own_path.display().to_string(),
-            message: e.to_string(),
-        })
-        .map(|payload| checkpoint::frame(PIECE_MAGIC, &payload))
-        .and_then(|bytes| checkpoint::write_atomically(&own_path, &bytes).map(|()| bytes.len()));
+    let mine = write_framed(&piece_path(path, rank), PIECE_MAGIC, &piece);
     agree(world, path, rank, mine.is_err())?;
-    let mut written = mine? as u64;
+    let mut written = mine?;
     if rank == 0 {
         let pieces = (0..ranks)
             .map(|r| {
@@ -122,19 +115,29 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
             pieces,
             state: session.state(),
         };
-        let result = postcard::to_stdvec(&manifest)
-            .map_err(|e| CheckpointError::Decode {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })
-            .map(|payload| checkpoint::frame(MANIFEST_MAGIC, &payload))
-            .and_then(|bytes| checkpoint::write_atomically(path, &bytes).map(|()| bytes.len()));
+        let result = write_framed(path, MANIFEST_MAGIC, &manifest);
         agree(world, path, 0, result.is_err())?;
-        written += result? as u64;
+        written += result?;
     } else {
         agree(world, path, 0, false)?;
     }
     Ok(written)
+}
+
+/// `value` encoded behind the checkpoint's header with `magic`, written into `path` aside and
+/// renamed into place; returns the file's size.
+fn write_framed(
+    path: &Path,
+    magic: &[u8; 8],
+    value: &impl serde::Serialize,
+) -> Result<u64, CheckpointError> {
+    let payload = postcard::to_stdvec(value).map_err(|e| CheckpointError::Decode {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let bytes = checkpoint::frame(magic, &payload);
+    checkpoint::write_atomically(path, &bytes)?;
+    Ok(bytes.len() as u64)
 }
 
 /// Whether every rank succeeded (a collective): `Ok` if none failed, this rank's own error left

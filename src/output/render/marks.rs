@@ -133,22 +133,21 @@ fn draw_swatches(img: &mut RgbImage, items: &[(&str, [f64; 3])], y0: u32) {
     const GAP: u32 = 14;
     // The font is 8 pixels a character at scale 1.
     let width = |label: &str| SWATCH + 6 + 8 * label.len() as u32;
-    let room = img.width().saturating_sub(8).max(1);
-    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
-    let mut used = 0;
+    let room = img.width().saturating_sub(8);
+    // Rows of (items, width), filled in turn while they fit.
+    let mut rows: Vec<(Vec<usize>, u32)> = Vec::new();
     for (k, (label, _)) in items.iter().enumerate() {
-        let wanted = width(label) + if used > 0 { GAP } else { 0 };
-        if used > 0 && used + wanted > room {
-            rows.push(Vec::new());
-            used = 0;
+        let w = width(label);
+        match rows.last_mut() {
+            Some((row, used)) if *used + GAP + w <= room => {
+                row.push(k);
+                *used += GAP + w;
+            }
+            _ => rows.push((vec![k], w)),
         }
-        used += width(label) + if used > 0 { GAP } else { 0 };
-        rows.last_mut().expect("a row").push(k);
     }
-    for (r, row) in rows.iter().enumerate() {
-        let total: u32 = row.iter().map(|&k| width(items[k].0)).sum::<u32>()
-            + GAP * (row.len() as u32).saturating_sub(1);
-        let mut x = img.width().saturating_sub(total) / 2;
+    for (r, (row, total)) in rows.iter().enumerate() {
+        let mut x = img.width().saturating_sub(*total) / 2;
         let y = y0 + 16 * r as u32;
         for &k in row {
             let (label, c) = items[k];

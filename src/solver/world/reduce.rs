@@ -105,7 +105,7 @@ impl World {
     }
 
     /// The sum of every rank's `mine` (in one process, `mine`).
-    pub fn sum_over_ranks(&self, mine: usize) -> usize {
+    fn sum_over_ranks(&self, mine: usize) -> usize {
         let Some(part) = self.partition.as_deref() else {
             return mine;
         };
