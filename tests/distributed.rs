@@ -107,7 +107,14 @@ fn ranks_in_blocks_give_the_single_process_bits(
                         if let Some(b) = block {
                             s.set_sync_block(b);
                         }
+                        // On two ranks the world is read by reductions only until the end,
+                        // each rank with its own bonds stored (issue 38); on the others it is
+                        // made whole after every advance, the bonds stored whole and back.
+                        let whole = r != 2;
+                        s.set_whole_after_advance(whole);
                         run(&mut s);
+                        assert_eq!(s.world().stores_every_bond(), whole || r == 1);
+                        s.synchronise();
                         let traffic = s.world().traffic().unwrap();
                         assert!(traffic.steps > 0 && traffic.step_bytes_sent > 0);
                         outcome(&s)
@@ -131,6 +138,56 @@ fn a_breaking_ucs_on_one_to_four_ranks_is_the_single_process_run() {
     // 2,000 spheres: two chunks of 1,024, so three and four ranks share chunks (the reaction
     // sums' tapes) and every rank has bonds to two others.
     ranks_give_the_single_process_bits("cement-ucs", 2000, 16_000, &[1, 2, 3, 4]);
+}
+
+#[test]
+fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_made_whole() {
+    // Each rank makes its session storing its own bonds only (issue 38), steps it read by
+    // reductions alone, and at the end only rank 0 takes the whole world.
+    let (spheres, steps) = (2000, 16_000);
+    let mut single = Session::new(specimen("cement-ucs"), &options(spheres, steps)).unwrap();
+    run(&mut single);
+    let expected = outcome(&single);
+    let ranks = 3;
+    let ends: Vec<(Option<Outcome>, bool)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::new(ranks)
+            .into_iter()
+            .map(|exchange| {
+                scope.spawn(move || {
+                    let rank = exchange.rank();
+                    let made = RunOptions {
+                        stored_for_rank: Some((rank, ranks)),
+                        ..options(spheres, steps)
+                    };
+                    let mut s = Session::new(specimen("cement-ucs"), &made).unwrap();
+                    assert!(!s.world().stores_every_bond(), "made with its own bonds");
+                    assert_eq!(s.world().bond_pairs(), single_pairs(spheres));
+                    s.distribute(Arc::new(exchange) as Arc<dyn Exchange>);
+                    s.set_whole_after_advance(false);
+                    run(&mut s);
+                    s.synchronise_on_root();
+                    let whole = s.world().stores_every_bond();
+                    ((rank == 0).then(|| outcome(&s)), whole)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert!(ends[0].0.as_ref() == Some(&expected), "rank 0's end state");
+    assert_eq!(
+        ends.iter().map(|e| e.1).collect::<Vec<_>>(),
+        [true, false, false],
+        "only rank 0 whole"
+    );
+}
+
+/// The bond pairs of the single process's cement UCS of `spheres` spheres.
+fn single_pairs(spheres: usize) -> &'static [[u32; 2]] {
+    static PAIRS: std::sync::OnceLock<Vec<[u32; 2]>> = std::sync::OnceLock::new();
+    PAIRS.get_or_init(|| {
+        let s = Session::new(specimen("cement-ucs"), &options(spheres, 0)).unwrap();
+        s.world().bond_pairs().to_vec()
+    })
 }
 
 #[test]
@@ -160,7 +217,9 @@ fn a_direct_tension_and_a_uniaxial_strain_test_on_two_ranks_are_the_single_proce
 fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_state() {
     use demlab::session::pieces;
     // 2,000 spheres on three ranks (chunks of 1,024 shared: the platen springs in parts), past
-    // the first breaks, written by each rank from its own part with no synchronisation.
+    // the first breaks, written by each rank from its own part. A rank steps with its own bonds
+    // stored, so the manifest's bonds are made whole by a synchronisation first (each chunk's
+    // springs then on every rank: a piece takes its own spheres' only).
     let (spheres, steps) = (2000, 16_000);
     let dir = std::env::temp_dir().join(format!("demlab-pieces-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -179,10 +238,9 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
                 s.distribute(Arc::new(rank) as Arc<dyn Exchange>);
                 s.set_whole_after_advance(false);
                 run(&mut s);
-                pieces::write(in_pieces, &s).unwrap();
-                // And from the world made whole (each chunk's springs then on every rank).
+                assert!(!s.world().stores_every_bond(), "its own bonds only");
                 s.synchronise();
-                pieces::write(&in_pieces.with_file_name("whole.ck"), &s).unwrap();
+                pieces::write(in_pieces, &s).unwrap();
             });
         }
     });
@@ -190,11 +248,6 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
         Session::resume(checkpoint::read(path).unwrap(), &RunOptions::default()).unwrap()
     };
     let (a, b) = (resumed(&whole), resumed(&in_pieces));
-    let c = resumed(&dir.join("whole.ck"));
-    assert!(
-        postcard::to_stdvec(a.world()).unwrap() == postcard::to_stdvec(c.world()).unwrap(),
-        "the pieces of a synchronised world put together differ from the single process's"
-    );
     let broken = a.world().bonds().broken_counts();
     assert!(
         broken.0 + broken.1 > 20,

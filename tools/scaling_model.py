@@ -13,6 +13,13 @@ Per step, on each rank owning n = N/R spheres:
                                                     search every F steps
 and the speed-up is N*c over that sum. Before issue 38 a sample gathered the whole world:
   ((R - 1) * alpha + N * 620 B / beta) / S          (old_sample, printed beside for comparison)
+
+And the arrays a rank holds while it steps (fitted to `demlab bench` at 300,000 and 10^6 spheres on 2 and 4
+ranks, docs/parallel.md):
+  now       N * 249 B + N * 768 B / R               every sphere, the contacts and the topology on every
+                                                    rank; the bonds it evaluates alone
+  cut       N * 950 B / R + 5 * k * n^(2/3) * 153 B the spheres cut to the owned ones and ghosts too (what
+                                                    one process holds, shared out, and the extras' bonds)
 """
 import math
 
@@ -23,6 +30,9 @@ K = 6.0         # ghosts = K * n^(2/3): six faces of a compact piece, one sphere
 M = 26          # neighbours of a piece in 3D
 S_BYTES = 620   # bytes a sphere in a whole-world synchronisation: its state, 4.5 bonds of 15 values, contacts
 F = 364         # steps between contact refreshes: the 8,000-sphere cement UCS to its end, 91 in 33,100
+REPLICATED = 249  # B a sphere every rank holds: spheres 121, contacts ~40, topology 84, walls (fit, docs/parallel.md)
+BONDS = 768       # B a sphere of stored bonds (5 bonds of 153 B), shared out over the ranks (fit)
+WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)
 
 
 def step_time(n_total, ranks, sample_every):
@@ -61,5 +71,29 @@ def main():
                 )
 
 
+def rank_bytes(n_total, ranks):
+    """(now, with the spheres cut too) bytes a rank holds while it steps."""
+    n = n_total / ranks
+    now = n_total * REPLICATED + n_total * BONDS / ranks if ranks > 1 else n_total * WHOLE
+    extras = 0.0 if ranks == 1 else 5 * K * n ** (2 / 3) * 153
+    cut = n_total * WHOLE / ranks + extras
+    return now, cut
+
+
+def memory():
+    print()
+    print("| spheres | ranks | a rank now GB | fraction of one process | with the spheres cut GB | fraction |")
+    print("|---|---|---|---|---|---|")
+    for n_total in (1e6, 1e8):
+        for ranks in (1, 4, 16, 128, 1024):
+            now, cut = rank_bytes(n_total, ranks)
+            whole = n_total * WHOLE
+            print(
+                f"| {n_total:.0e} | {ranks} | {now / 1e9:.3f} | {now / whole:.2f} | {cut / 1e9:.3f} | "
+                f"{cut / whole:.3f} |"
+            )
+
+
 if __name__ == "__main__":
     main()
+    memory()

@@ -156,7 +156,7 @@ pub(super) fn frame(magic: &[u8; 8], payload: &[u8]) -> Vec<u8> {
 /// will not match.
 pub fn fingerprint(session: &Session) -> u64 {
     let mut h = Fnv1a::default();
-    let world = postcard::to_io(session.world(), &mut h).is_ok();
+    let world = session.world().fingerprint_into(&mut h);
     let rig = postcard::to_io(session.rig(), &mut h).is_ok();
     if world && rig {
         h.0

@@ -67,6 +67,12 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// Stop at the first sample at or beyond this axial strain.
     pub max_strain: Option<f64>,
+    /// (rank, ranks): make the world as that rank of a distributed run stores it, its own
+    /// bonds only ([`World::new_for_rank`], issue 38); the session must then be distributed
+    /// over an exchange of that rank and count ([`Session::distribute`]) before it steps. The
+    /// paper's bond law only: a registered law's world is made whole (and refused across ranks
+    /// by [`Session::check_distributable`]).
+    pub stored_for_rank: Option<(usize, usize)>,
 }
 
 /// The bond orientation study (Fig. 11) at two points of the loading curve.
@@ -230,7 +236,12 @@ impl Session {
             packing.skin,
             specimen.density(),
         );
-        let mut world = World::new(particles, *specimen.law(), settings);
+        let mut world = match options.stored_for_rank {
+            Some((rank, ranks)) if ranks > 1 && specimen.bond_law().is_paper() => {
+                World::new_for_rank(particles, *specimen.law(), settings, rank, ranks)
+            }
+            _ => World::new(particles, *specimen.law(), settings),
+        };
         world.set_bond_law(*specimen.bond_law());
         let rig = rigs::build(&specimen, &mut world);
         let ae = specimen
@@ -394,6 +405,13 @@ impl Session {
     /// the same step). Cheap when it is whole already; nothing in one process.
     pub fn synchronise(&mut self) {
         self.state.world.synchronise();
+    }
+
+    /// Bring a distributed world whole on rank 0 only ([`World::synchronise_on_root`]): for
+    /// the end of a run whose other ranks read nothing of it (a collective; nothing in one
+    /// process).
+    pub fn synchronise_on_root(&mut self) {
+        self.state.world.synchronise_on_root();
     }
 
     /// A distributed world's synchronisations in blocks of about `spheres` spheres
@@ -713,8 +731,17 @@ pub fn available_memory() -> Option<f64> {
 
 /// The process's peak resident memory so far (`VmHWM`, Linux) [B].
 pub fn peak_resident_memory() -> Option<f64> {
+    proc_status_bytes("VmHWM:")
+}
+
+/// This process' resident memory now [bytes] (Linux; `None` elsewhere).
+pub fn resident_memory() -> Option<f64> {
+    proc_status_bytes("VmRSS:")
+}
+
+fn proc_status_bytes(field: &str) -> Option<f64> {
     let text = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = text.lines().find(|l| l.starts_with(field))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0)
 }

@@ -81,6 +81,12 @@ fn name_of(path: &Path) -> String {
 pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     let world = session.world();
     let (rank, ranks) = world.rank();
+    // The manifest holds the world's fixed part, the bonds' constants with it: a caller
+    // synchronises first (the output pipeline does).
+    assert!(
+        world.stores_every_bond(),
+        "a distributed world's checkpoint is written after World::synchronise"
+    );
     let clock = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(1, |d| d.as_nanos() as u64);

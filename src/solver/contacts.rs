@@ -1,7 +1,7 @@
 //! Frictional contacts between spheres that were never bonded (§4.3, Eq. 45): a candidate list
 //! refreshed within a Verlet skin, each contact evaluated once per step.
 
-use super::bonds::{Adjacency, Bonds};
+use super::bonds::Adjacency;
 use super::grid::find_pairs_where;
 use super::kinematics::{pair_motion, torque_unit};
 use super::particles::Particles;
@@ -31,7 +31,7 @@ impl Contacts {
     pub(crate) fn refresh(
         &mut self,
         p: &Particles,
-        bonds: &Bonds,
+        bond_pairs: &[[u32; 2]],
         bond_adjacency: &Adjacency,
         model: &InterfaceModel,
         skin: f64,
@@ -44,7 +44,7 @@ impl Contacts {
             &p.pos,
             2.0 * r_max + skin,
             |i, j| radius[i] + radius[j] + skin,
-            |i, j| !bond_adjacency.connects(&bonds.pairs, i, j),
+            |i, j| !bond_adjacency.connects(bond_pairs, i, j),
         )
         .into_iter()
         .map(|(i, j)| [i, j])

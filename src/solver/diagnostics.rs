@@ -97,27 +97,13 @@ impl World {
             .collect()
     }
 
-    /// Bytes held by the bond arrays and their adjacency (capacity).
-    pub fn bond_memory_bytes(&self) -> usize {
-        fn cap<T>(v: &Vec<T>) -> usize {
-            v.capacity() * std::mem::size_of::<T>()
-        }
-        let b = self.bonds();
-        cap(&b.pairs)
-            + cap(&b.constants)
-            + cap(&b.state)
-            + cap(&b.force)
-            + cap(&b.torque_unit)
-            + self.bond_adjacency_bytes()
-    }
-
-    /// Bytes held by the particle, bond, contact and wall arrays (capacity, not length).
+    /// Bytes held by the particle, bond, contact and wall arrays (capacity, not length): on a
+    /// rank of a distributed world, what it stores now, current or not.
     pub fn memory_bytes(&self) -> usize {
         fn cap<T>(v: &Vec<T>) -> usize {
             v.capacity() * std::mem::size_of::<T>()
         }
-        let p = self.particles();
-        let b = self.bonds();
+        let p = self.stored_particles();
         cap(&p.pos)
             + cap(&p.initial_pos)
             + cap(&p.vel)
@@ -126,13 +112,8 @@ impl World {
             + cap(&p.mass)
             + cap(&p.inertia)
             + cap(&p.skin)
-            + cap(&b.pairs)
-            + cap(&b.constants)
-            + cap(&b.state)
-            + cap(&b.force)
-            + cap(&b.torque_unit)
-            + self.contacts().memory_bytes()
-            + self.bond_adjacency_bytes()
+            + self.bond_memory_bytes()
+            + self.stored_contacts().memory_bytes()
             + self.boundary().memory_bytes()
     }
 }

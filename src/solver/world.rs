@@ -10,6 +10,8 @@
 //! depends on the thread count: each interaction is computed once and gathered per particle
 //! without atomics, and reductions (wall reactions, maxima) go through fixed-size chunks.
 
+mod bond_storage;
+mod create;
 mod distributed;
 mod part_values;
 mod probe;
@@ -23,7 +25,6 @@ use super::bonds::{Adjacency, Bonds};
 use super::boundary::{
     Boundary, Hold, MAX_PLATENS, PARTICLE_CHUNK, PlatenSpring, WallReactions, confining_force,
 };
-use super::constants::BondConstants;
 use super::contacts::Contacts;
 use super::particles::Particles;
 use super::settings::SolverSettings;
@@ -32,7 +33,7 @@ use crate::model::wall::{
     PlatenPlane, SphereMotion, WallSpring, cylinder_wall_contact, global_damping,
     shaped_platen_contact,
 };
-use crate::model::{BondLaw, LawParams, reduced_mass};
+use crate::model::{BondLaw, LawParams};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -118,70 +119,13 @@ pub struct World {
     probe_scratch: probe::ProbeScratch,
     /// The bond law: the paper's (its kernels) or a registered one ([`crate::model::laws`]).
     bond_law: BondLaw,
+    /// How a world made for a rank ([`World::new_for_rank`]) stores its bonds, until
+    /// [`World::distribute`] hands it to the partition.
+    #[serde(skip)]
+    pending_storage: Option<Box<bond_storage::BondStorage>>,
 }
 
 impl World {
-    /// Create the bonds (Eq. 16) and their constants (Eqs. 17, 21, 30) for a packing at rest.
-    pub fn new(particles: Particles, law: LawParams, settings: SolverSettings) -> World {
-        let n = particles.len();
-        let pairs = super::grid::bonded_pairs(
-            &particles.pos,
-            &particles.radius,
-            settings.interaction_range,
-        );
-        let model = settings.interface_model(&law);
-        let constants = pairs
-            .iter()
-            .map(|&(i, j)| {
-                let (i, j) = (i as usize, j as usize);
-                // A bond's length is its initial centre distance d0 (Eq. 17).
-                let d0 = particles.pos[i].distance(particles.pos[j]);
-                BondConstants::of(&model.interface(
-                    particles.radius[i],
-                    particles.radius[j],
-                    particles.mass[i],
-                    particles.mass[j],
-                    d0,
-                ))
-            })
-            .collect();
-        // The collect reuses the search's buffer (the candidates within reach before the
-        // bond-range filter): give back what the filter removed.
-        let mut pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
-        pairs.shrink_to_fit();
-        let bond_adjacency = Adjacency::of_pairs(n, &pairs);
-        let r_min = particles
-            .radius
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        let mut world = World {
-            bonds: Bonds::new(pairs, constants, model.young_modulus),
-            bond_adjacency,
-            contacts: Contacts::default(),
-            law,
-            settings,
-            boundary: Boundary::free(n),
-            reactions: WallReactions::default(),
-            dt: 0.0,
-            time: 0.0,
-            step_count: 0,
-            partials: Vec::new(),
-            platen_springs_next: Vec::new(),
-            times: StageTimes::default(),
-            bond_kernel: None,
-            r_min: if r_min.is_finite() { r_min } else { 0.0 },
-            partition: None,
-            tapes: Vec::new(),
-            probe_scratch: Default::default(),
-            bond_law: BondLaw::Paper,
-            particles,
-        };
-        world.refresh_contacts();
-        world.dt = world.critical_time_step() * settings.time_step_safety;
-        world
-    }
-
     pub fn particles(&self) -> &Particles {
         self.check_whole("spheres");
         &self.particles
@@ -203,16 +147,6 @@ impl World {
         &self.particles.mass
     }
 
-    /// The bonds' pairs (fixed at creation: any rank, any time).
-    pub fn bond_pairs(&self) -> &[[u32; 2]] {
-        &self.bonds.pairs
-    }
-
-    /// Bond `b`'s constants (fixed at creation: any rank, any time).
-    pub fn bond_geom(&self, b: usize) -> crate::model::BondGeom {
-        self.bonds.geom(b)
-    }
-
     /// The particle state, to set initial conditions or a prescribed motion between steps.
     pub fn particles_mut(&mut self) -> &mut Particles {
         &mut self.particles
@@ -220,6 +154,11 @@ impl World {
 
     pub fn bonds(&self) -> &Bonds {
         self.check_whole("bonds");
+        assert!(
+            self.stores_every_bond(),
+            "the bonds of a world made for a rank were read before World::distribute and \
+             World::synchronise"
+        );
         &self.bonds
     }
 
@@ -301,49 +240,22 @@ impl World {
         self.law.young_modulus * PI * r
     }
 
-    /// Critical time step from each particle's own eigenproblem (Eqs. 12–14).
-    ///
-    /// For particle i the translational stiffness is Σ K_n over its bonds plus one wall, and
-    /// the rotational one Σ K_s·a² (a: the arm to the contact point). Neighbours can move in
-    /// opposition, which doubles the stiffness seen by i (the Gershgorin bound of the assembled
-    /// system), so ω_i² = 2·max(k_t/m_i, k_r/I_i). With damping, Eq. 13 applies with the largest
-    /// damping ratio ξ_ij = C_n/(2√(m_ij K_n)) among i's bonds.
-    pub fn critical_time_step(&self) -> f64 {
-        if !self.bond_law.is_paper() {
-            return self.registered_law_time_step();
-        }
-        let p = &self.particles;
-        let ks_ratio = self.law.shear_ratio();
-        (0..p.len())
-            .into_par_iter()
-            .map(|i| {
-                let mut kt = self.wall_stiffness(p.radius[i]);
-                let mut kr = 0.0;
-                let mut zeta: f64 = 0.0;
-                for b in self.bonds_of(i) {
-                    let g = self.bonds.geom(b);
-                    let [a, c] = self.bonds.pairs[b];
-                    let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
-                    let arm = g.d0 * p.radius[i] / (ra + rc);
-                    let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
-                    kt += g.kn;
-                    kr += g.kn * ks_ratio * arm * arm;
-                    zeta = zeta.max(g.cn / (2.0 * (m_ij * g.kn).sqrt()));
-                }
-                zeta = zeta.max(self.settings.local_damping);
-                let omega2 = 2.0 * (kt / p.mass[i]).max(kr / p.inertia[i]);
-                2.0 / omega2.sqrt() * ((1.0 + zeta * zeta).sqrt() - zeta)
-            })
-            .reduce(|| f64::INFINITY, f64::min)
-    }
-
     /// Rebuild the frictional-contact candidates (§4.3).
     fn refresh_contacts(&mut self) {
         let skin = self.settings.contact_skin * self.r_min;
         let model = self.settings.interface_model(&self.law);
+        // The whole topology: a rank that stores its own bonds keeps every pair beside them.
+        let storage = match self.partition.as_deref() {
+            Some(p) => Some(&p.storage),
+            None => self.pending_storage.as_deref(),
+        };
+        let bond_pairs = match storage {
+            Some(s) if !s.whole => &s.all_pairs,
+            _ => &self.bonds.pairs,
+        };
         self.contacts.refresh(
             &self.particles,
-            &self.bonds,
+            bond_pairs,
             &self.bond_adjacency,
             &model,
             skin,
@@ -395,11 +307,12 @@ impl World {
             return;
         }
         let kernel = self.bond_kernel();
+        // A rank that stores its own bonds evaluates every stored one (bond_storage).
         let all = 0..self.bonds.len();
-        let (range, extras) = self
-            .partition
-            .as_deref()
-            .map_or((all, &[][..]), |p| p.bonds());
+        let (range, extras) = match self.partition.as_deref() {
+            Some(p) if p.storage.whole => p.bonds(),
+            _ => (all, &[][..]),
+        };
         self.bonds.evaluate_part(
             &self.particles,
             &self.law,
@@ -441,6 +354,7 @@ impl World {
 
     /// Net force and torque of bonds and contacts on particle `p` from the last evaluation.
     pub fn interaction_force(&self, p: usize) -> (DVec3, DVec3) {
+        self.check_whole("bonds");
         let r = self.particles.radius[p];
         let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
         self.bond_adjacency.gather(
@@ -466,6 +380,12 @@ impl World {
         // (1) §4.3: the contact list is refreshed at the end of the previous step when
         // someone used half the skin (below), so it is current here.
         // (2)–(3) §5–§8: each interaction once.
+        assert!(
+            self.pending_storage.is_none(),
+            "a world made for a rank steps once distributed"
+        );
+        // A distributed world's rank steps with its own bonds stored (bond_storage).
+        self.store_own_bonds();
         let t0 = std::time::Instant::now();
         self.evaluate_bonds();
         let t1 = std::time::Instant::now();
@@ -586,7 +506,11 @@ impl World {
         let pressure = *confining_pressure;
         let center = *confinement_center;
         let (confinement_area, bonds, contacts) = (&*confinement_area, &*bonds, &*contacts);
-        let bond_adjacency = &*bond_adjacency;
+        // The stored bonds' adjacency where a rank stores its own only (bond_storage).
+        let bond_adjacency = match partition.as_deref() {
+            Some(p) if !p.storage.whole => &p.storage.adjacency,
+            _ => &*bond_adjacency,
+        };
         if platen_springs_next.len() != platen_springs.len() {
             // The first step (or the first after a checkpoint is read): size the scratch.
             platen_springs_next.resize(platen_springs.len(), Vec::new());
@@ -780,11 +704,5 @@ impl World {
             })
             .collect_into_vec(partials);
         std::mem::swap(platen_springs, platen_springs_next);
-    }
-}
-
-impl World {
-    pub(crate) fn bond_adjacency_bytes(&self) -> usize {
-        self.bond_adjacency.memory_bytes()
     }
 }

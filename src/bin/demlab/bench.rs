@@ -4,7 +4,7 @@
 use crate::args::BenchArgs;
 use crate::ranks;
 use anyhow::Result;
-use demlab::session::{RunOptions, Session, peak_resident_memory};
+use demlab::session::{RunOptions, Session, peak_resident_memory, resident_memory};
 use std::time::Instant;
 
 /// Packs (or loads the cached packing), creates the bonds, then times exactly the step loop of
@@ -18,11 +18,11 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     pool.install(|| -> Result<()> {
         let spec = demlab::input::default_specimen();
         let t0 = Instant::now();
-        let options = RunOptions {
+        let options = ranks::for_this_rank(RunOptions {
             spheres: Some(args.spheres),
             sample_every: Some(u64::MAX),
             ..RunOptions::default()
-        };
+        });
         // Under MPI rank 0 packs, the others build the same session from its cached packing;
         // every rank steps its part.
         let prepared = if ranks::is_root() {
@@ -35,9 +35,26 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         let setup = t0.elapsed().as_secs_f64();
         let before = session.world().stage_times();
         let rig_before = session.rig_seconds();
+        // The world as it is stored while it steps: each rank of a distributed run holds its
+        // own bonds until something reads the whole (issue 38).
+        session.set_whole_after_advance(false);
         let t1 = Instant::now();
         session.advance(args.steps)?;
         let wall = t1.elapsed().as_secs_f64();
+        let stored = (
+            session.world().memory_bytes() as f64,
+            session.world().bond_memory_bytes() as f64,
+            resident_memory(),
+            peak_resident_memory(),
+        );
+        // The largest of the ranks' (every rank's own arrays).
+        let largest = (
+            ranks::max(stored.0 as u64) as f64,
+            ranks::max(stored.2.unwrap_or(0.0) as u64) as f64,
+            ranks::max(stored.3.unwrap_or(0.0) as u64) as f64,
+        );
+        // Rank 0 prints from the whole world; the others keep their own parts.
+        session.synchronise_on_root();
         // The largest subdomain surface: the ghosts of the rank that reads the most.
         let ghosts = ranks::max(session.world().traffic().map_or(0, |t| t.ghosts as u64));
         if !ranks::is_root() {
@@ -114,13 +131,26 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "bond-steps/s       {:.3e}",
             nb as f64 * args.steps as f64 / wall
         );
-        let bytes = w.memory_bytes() as f64;
+        let (bytes, bond_bytes, resident, peak_stepping) = stored;
         println!(
             "memory (arrays)    {:.1} MB: {:.0} B per sphere, {:.0} B per bond",
             bytes / 1e6,
             bytes / n as f64,
-            w.bond_memory_bytes() as f64 / nb.max(1) as f64
+            bond_bytes / nb.max(1) as f64
         );
+        if w.rank().1 > 1 {
+            println!(
+                "  as stored        rank 0 {:.1} MB, the largest rank {:.1} MB of arrays; resident \
+                 after the steps rank 0 {:.1} MB, the largest rank {:.1} MB; peak before the \
+                 world is made whole rank 0 {:.1} MB, the largest rank {:.1} MB",
+                bytes / 1e6,
+                largest.0 / 1e6,
+                resident.unwrap_or(0.0) / 1e6,
+                largest.1 / 1e6,
+                peak_stepping.unwrap_or(0.0) / 1e6,
+                largest.2 / 1e6
+            );
+        }
         if let Some(peak) = peak_resident_memory() {
             println!(
                 "peak resident      {:.1} MB ({:.0} B per sphere)",

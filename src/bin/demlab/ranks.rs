@@ -48,6 +48,16 @@ pub fn study_ranks() -> demlab::study::farm::StudyRanks {
     demlab::study::farm::StudyRanks::new(exchange())
 }
 
+/// `options` for a session this rank makes to step its part of (issue 38): under MPI the
+/// world stores only the rank's bonds from the start ([`RunOptions::stored_for_rank`]).
+pub fn for_this_rank(options: RunOptions) -> RunOptions {
+    let (rank, ranks) = rank();
+    RunOptions {
+        stored_for_rank: (ranks > 1).then_some((rank, ranks)),
+        ..options
+    }
+}
+
 /// Rank 0's `value` on every rank.
 pub fn from_root(value: u64) -> u64 {
     match exchange() {
@@ -98,6 +108,15 @@ pub fn share(
     let mut extremes = [print, !print];
     e.max_each(&mut extremes);
     if extremes[0] != !extremes[1] {
+        // Worlds made for their ranks hold their own bonds only: none can send the whole.
+        anyhow::ensure!(
+            session.world().stores_every_bond(),
+            "the ranks made different sessions from the same file (rank {} of {}): is the \
+             packing cache {} the same on every node? Set DEMLAB_CACHE to a shared directory",
+            e.rank(),
+            e.ranks(),
+            demlab::packing::cache_dir().display()
+        );
         let mut bytes = if e.rank() == 0 {
             checkpoint::to_bytes(&session).map_err(anyhow::Error::msg)?
         } else {

@@ -8,7 +8,7 @@ use demlab::input::Specimen;
 use demlab::lab::Rig;
 use demlab::output::{OutputOptions, Outputs};
 use demlab::session::checkpoint;
-use demlab::session::{Progress, Session};
+use demlab::session::{Progress, RunOptions, Session};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
 
@@ -40,13 +40,15 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
             // Under MPI rank 0 packs (or reads the cache), then the others build the same
             // session from the cached packing.
             None => {
+                // Each rank makes the world with its own bonds stored only (issue 38).
+                let options = ranks::for_this_rank(opts.run_options());
                 let prepared = if ranks::is_root() {
-                    Some(prepare(spec.clone(), opts)?)
+                    Some(prepare(spec.clone(), opts, &options)?)
                 } else {
                     None
                 };
-                let rebuild = || Ok(Session::new(spec, &opts.run_options())?);
-                ranks::share(prepared, rebuild, &opts.run_options())?
+                let rebuild = || Ok(Session::new(spec, &options)?);
+                ranks::share(prepared, rebuild, &options)?
             }
         };
         drive(session, opts)
@@ -103,11 +105,11 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
 }
 
 /// Pack, bond and place the rig, and say what came out.
-fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
+fn prepare(spec: Specimen, opts: &CommonRun, options: &RunOptions) -> Result<Session> {
     let spheres = opts.spheres.unwrap_or(spec.file().packing.spheres);
     eprintln!("packing {spheres} spheres for {} ...", spec.name());
     let t0 = Instant::now();
-    let session = Session::new(spec, &opts.run_options())?;
+    let session = Session::new(spec, options)?;
     let p = session.packing();
     let (alpha, alpha_mode) = session.alpha();
     eprintln!(
@@ -122,7 +124,7 @@ fn prepare(spec: Specimen, opts: &CommonRun) -> Result<Session> {
         p.coordination,
         alpha,
         alpha_mode.label(),
-        session.world().bonds().len(),
+        session.world().bond_pairs().len(),
         session.world().dt()
     );
     Ok(session)
@@ -143,6 +145,15 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         }
     };
     let csv_path = options.csv.clone().unwrap_or_default();
+    // Whether every rank writes a piece of the world (a ParaView frame, a checkpoint).
+    let pieces = options.vtk.is_some() || options.checkpoint.is_some();
+    // A world made for its rank stores the rank's own bonds only (issue 38): whole where the
+    // outputs' first update reads it — on rank 0 alone unless every rank writes a piece.
+    if pieces {
+        session.synchronise();
+    } else {
+        session.synchronise_on_root();
+    }
     let mut outputs = Outputs::create(options, &session)?;
     outputs.update(&session)?;
     let bar = if ranks::is_root() {
@@ -199,8 +210,13 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     };
     bar.finish_and_clear();
     // Every rank at the same step (the loop ends alike on every rank): the world whole for
-    // the summary and the end outputs.
-    session.set_whole_after_advance(true);
+    // the summary and the end outputs — on rank 0 alone unless every rank writes a piece (a
+    // ParaView frame, a checkpoint), so the others never hold the whole world (issue 38).
+    if pieces {
+        session.set_whole_after_advance(true);
+    } else {
+        session.synchronise_on_root();
+    }
     let report = outputs.finish(&session)?;
     if !ranks::is_root() {
         // Rank 0 reports how the run ended (an instability stops every rank alike).

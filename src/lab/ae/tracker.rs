@@ -554,8 +554,8 @@ fn strain_energies(world: &World, probes: &[BondProbe], out: &mut Vec<f64>) {
     probes
         .par_iter()
         .map(|p| {
-            let g = world.bond_geom(p.bond as usize);
-            strain_energy(p.force, p.normal, g.kn, g.kn * shear_ratio)
+            let kn = p.normal_stiffness;
+            strain_energy(p.force, p.normal, kn, kn * shear_ratio)
         })
         .collect_into_vec(out);
 }

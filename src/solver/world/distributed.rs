@@ -29,6 +29,7 @@
 //! so the traffic is the ends' chunks, not the specimen's. The largest move and speed (for the
 //! contact refresh and the stability check) are maxima, exact in any order: one reduction.
 
+use super::bond_storage::BondStorage;
 use super::{CHUNK, Partial, World, part_values};
 use crate::solver::boundary::PlatenSpring;
 use crate::solver::exchange::Exchange;
@@ -80,10 +81,6 @@ pub(crate) struct Partition {
     rank: usize,
     /// The first sphere of each rank, and the count: ranks + 1 entries.
     bounds: Vec<usize>,
-    /// The first bond of each rank (the bonds whose first sphere it owns), and the count.
-    bond_bounds: Vec<usize>,
-    /// Bonds whose second sphere is this rank's and whose first is a lower rank's.
-    bond_extras: Vec<u32>,
     contact_bounds: Vec<usize>,
     contact_extras: Vec<u32>,
     /// Other ranks' spheres (but the ghosts) and histories are out of date here.
@@ -107,6 +104,8 @@ pub(crate) struct Partition {
     broke_anywhere: bool,
     /// Spheres a synchronisation moves in one gather (a multiple of [`CHUNK`]).
     sync_block: usize,
+    /// Which bonds this rank stores now ([`super::bond_storage`]).
+    pub(super) storage: BondStorage,
 }
 
 /// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
@@ -126,15 +125,20 @@ pub(super) const SPHERE_VALUES: usize = 9;
 const PIECE_VALUES: usize = 9;
 const TERM_VALUES: usize = 4;
 
-fn first_index_at_or_above(pairs: &[[u32; 2]], bounds: &[usize]) -> Vec<usize> {
+pub(super) fn first_index_at_or_above(pairs: &[[u32; 2]], bounds: &[usize]) -> Vec<usize> {
     bounds
         .iter()
         .map(|&b| pairs.partition_point(|p| (p[0] as usize) < b))
         .collect()
 }
 
+/// The first sphere of each of `ranks` ranks of `n` spheres, and `n`: the decomposition.
+pub(super) fn rank_bounds(n: usize, ranks: usize) -> Vec<usize> {
+    (0..=ranks).map(|r| n * r / ranks).collect()
+}
+
 /// The pairs whose second sphere lies in `own` and whose first lies below it.
-fn extras(pairs: &[[u32; 2]], own: &Range<usize>) -> Vec<u32> {
+pub(super) fn extras(pairs: &[[u32; 2]], own: &Range<usize>) -> Vec<u32> {
     let below = pairs.partition_point(|p| (p[0] as usize) < own.start);
     (0..below)
         .filter(|&k| own.contains(&(pairs[k][1] as usize)))
@@ -151,6 +155,19 @@ impl Partition {
         self.bounds.len() - 1
     }
 
+    pub(super) fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Every rank's `mine` concatenated in rank order into `all` (counted as synchronisation
+    /// traffic).
+    pub(super) fn gather_into(&mut self, mine: &[f64], all: &mut Vec<f64>) {
+        self.exchange.all_gather_count(mine.len(), &mut self.counts);
+        all.resize(self.counts.iter().sum(), 0.0);
+        self.exchange.all_gather_values(mine, &self.counts, all);
+        self.traffic.sync_bytes_sent += 8 * mine.len() as u64;
+    }
+
     pub(super) fn owned(&self) -> Range<usize> {
         self.bounds[self.rank]..self.bounds[self.rank + 1]
     }
@@ -160,11 +177,9 @@ impl Partition {
         self.bounds[r]..self.bounds[r + 1]
     }
 
+    /// This rank's own bonds (a range of the bond list) and its extras (ascending).
     pub(super) fn bonds(&self) -> (Range<usize>, &[u32]) {
-        (
-            self.bond_bounds[self.rank]..self.bond_bounds[self.rank + 1],
-            &self.bond_extras,
-        )
+        (self.storage.own.clone(), &self.storage.extras)
     }
 
     pub(super) fn contacts(&self) -> (Range<usize>, &[u32]) {
@@ -253,17 +268,37 @@ impl World {
         let ranks = exchange.ranks();
         let rank = exchange.rank();
         assert!(rank < ranks, "rank {rank} of {ranks}");
-        let bounds: Vec<usize> = (0..=ranks).map(|r| n * r / ranks).collect();
-        let own = bounds[rank]..bounds[rank + 1];
+        let bounds = rank_bounds(n, ranks);
+        let storage = match self.pending_storage.take() {
+            Some(s) => {
+                // Made for this rank: its bonds are stored already.
+                assert_eq!(
+                    s.built_for,
+                    (rank, ranks),
+                    "a world made for one rank distributed as another"
+                );
+                *s
+            }
+            None => {
+                let pairs = &self.bonds.pairs;
+                let firsts = first_index_at_or_above(pairs, &bounds);
+                BondStorage {
+                    whole: true,
+                    own: firsts[rank]..firsts[rank + 1],
+                    extras: extras(pairs, &(bounds[rank]..bounds[rank + 1])),
+                    built_for: (rank, ranks),
+                    ..BondStorage::default()
+                }
+            }
+        };
         let mut partition = Partition {
-            bond_bounds: first_index_at_or_above(&self.bonds.pairs, &bounds),
-            bond_extras: extras(&self.bonds.pairs, &own),
             contact_bounds: Vec::new(),
             contact_extras: Vec::new(),
             exchange,
             rank,
             bounds,
-            stale: false,
+            // A world made for its rank holds its own bonds only: the others' are to be gathered.
+            stale: !storage.whole,
             send_lists: Vec::new(),
             recv_lists: Vec::new(),
             send_counts: Vec::new(),
@@ -277,6 +312,7 @@ impl World {
             traffic: Traffic::default(),
             broke_anywhere: false,
             sync_block: SYNC_BLOCK,
+            storage,
         };
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
@@ -458,10 +494,7 @@ impl World {
             all.extend_from_slice(mine);
             return;
         };
-        part.exchange.all_gather_count(mine.len(), &mut part.counts);
-        all.resize(part.counts.iter().sum(), 0.0);
-        part.exchange.all_gather_values(mine, &part.counts, all);
-        part.traffic.sync_bytes_sent += 8 * mine.len() as u64;
+        part.gather_into(mine, all);
     }
 
     /// Panic if a distributed world is read between steps without [`World::synchronise`]:
@@ -486,13 +519,34 @@ impl World {
     /// block: the buffers hold a block's state, not the world's (some 650 B a sphere: at 300,000
     /// spheres the whole world's buffers doubled a rank's memory; issue 38).
     pub fn synchronise(&mut self) {
+        self.synchronise_to(true);
+    }
+
+    /// [`World::synchronise`] for rank 0 alone: the others send their parts and keep their
+    /// storage (their own bonds, the others' spheres stale), so only rank 0 ever holds the
+    /// whole world — for the end of a run whose other ranks write nothing of it (the summary,
+    /// the CSV, the pictures are rank 0's; a ParaView frame or a checkpoint needs every rank's
+    /// [`World::synchronise`]). Every rank calls it at the same step. Nothing in one process.
+    pub fn synchronise_on_root(&mut self) {
+        self.synchronise_to(false);
+    }
+
+    fn synchronise_to(&mut self, everyone: bool) {
+        let Some(rank) = self
+            .partition
+            .as_deref()
+            .filter(|p| p.stale)
+            .map(|p| p.rank)
+        else {
+            return;
+        };
+        let keep = everyone || rank == 0;
+        let t0 = Instant::now();
+        // Each rank stores its own bonds while it steps: every bond's place back first.
+        self.store_every_bond(keep);
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
-        if !part.stale {
-            return;
-        }
-        let t0 = Instant::now();
         let n = self.particles.len();
         let size = part.sync_block;
         for lo in (0..n).step_by(size) {
@@ -504,16 +558,17 @@ impl World {
                 &mut self.contacts,
                 &mut self.boundary.platen_springs,
                 block,
+                keep,
             );
         }
-        part.stale = false;
+        part.stale = !keep;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
 }
 
 /// Spheres a synchronisation moves in one gather (a multiple of [`CHUNK`], so a chunk's platen
 /// springs travel in one block): some 20 MB of buffers at 650 B a sphere.
-const SYNC_BLOCK: usize = 32 * CHUNK;
+pub(super) const SYNC_BLOCK: usize = 32 * CHUNK;
 
 /// The part of `a` inside `b` (empty where they do not meet).
 fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
@@ -522,7 +577,8 @@ fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
 }
 
 /// One block of [`World::synchronise`]: every rank's spheres of `block`, the bonds and
-/// contacts whose first sphere is one of them, and the block's platen springs, to every rank.
+/// contacts whose first sphere is one of them, and the block's platen springs, to every rank
+/// (kept by this one if `keep`).
 fn synchronise_block(
     part: &mut Partition,
     p: &mut crate::solver::Particles,
@@ -530,12 +586,16 @@ fn synchronise_block(
     c: &mut crate::solver::Contacts,
     springs: &mut [Vec<PlatenSpring>],
     block: Range<usize>,
+    keep: bool,
 ) {
     let own = within(&part.owned(), &block);
     part.send.clear();
     part_values::pack(p, b, c, springs, own, &mut part.send);
     gather(part);
     part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+    if !keep {
+        return;
+    }
     let mut at = 0;
     for r in 0..part.bounds.len() - 1 {
         let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);

@@ -20,11 +20,14 @@ pub struct BondProbe {
     /// Unit normal from the first sphere to the second.
     pub normal: DVec3,
     pub status: BondStatus,
+    /// The bond's normal stiffness K_n (Eq. 30) [N/m]: a rank reads the constants of the
+    /// bonds it stores only, so the probe carries it.
+    pub normal_stiffness: f64,
 }
 
-/// f64s a probe travels as between ranks: its bond, force, contact point, normal, status
-/// and whether it is a break (1) or a bond asked for (0).
-const PROBE_VALUES: usize = 12;
+/// f64s a probe travels as between ranks: its bond, force, contact point, normal, status,
+/// stiffness and whether it is a break (1) or a bond asked for (0).
+const PROBE_VALUES: usize = 13;
 
 impl BondProbe {
     fn push(&self, broke: bool, out: &mut Vec<f64>) {
@@ -33,6 +36,7 @@ impl BondProbe {
         out.extend_from_slice(&self.contact.to_array());
         out.extend_from_slice(&self.normal.to_array());
         out.push(f64::from(self.status as u8));
+        out.push(self.normal_stiffness);
         out.push(f64::from(u8::from(broke)));
     }
 
@@ -49,8 +53,9 @@ impl BondProbe {
                 2 => BondStatus::BrokenShear,
                 _ => BondStatus::Intact,
             },
+            normal_stiffness: v[11],
         };
-        (probe, v[11] != 0.0)
+        (probe, v[12] != 0.0)
     }
 }
 
@@ -88,13 +93,18 @@ impl World {
             let step = u32::try_from(self.step_count).unwrap_or(u32::MAX);
             scratch.breaks.clear();
             scratch.breaks.extend(
-                own.clone()
+                self.own_bonds_stored()
                     .filter(|&b| {
                         let s = &self.bonds.state[b];
                         s.status.is_broken() && s.broken_step == step
                     })
                     .map(|b| b as u32),
             );
+        }
+        // The log and the states speak of stored bonds: their places in the whole list (in
+        // the same order, as the stored list keeps the whole's).
+        for b in &mut scratch.breaks {
+            *b = self.whole_bond(*b as usize);
         }
         scratch.mine.clear();
         let owned = |b: &&u32| own.contains(&(**b as usize));
@@ -129,15 +139,19 @@ impl World {
     /// Bond `b` now (one of this rank's, whose spheres it has).
     fn probe(&self, b: u32) -> BondProbe {
         let p = &self.particles;
-        let [i, j] = self.bonds.pairs[b as usize];
+        let k = self
+            .stored_bond(b as usize)
+            .expect("a rank probes the bonds it stores");
+        let [i, j] = self.bonds.pairs[k];
         let (xi, xj) = (p.pos[i as usize], p.pos[j as usize]);
         let (ri, rj) = (p.radius[i as usize], p.radius[j as usize]);
         BondProbe {
             bond: b,
-            force: self.bonds.force[b as usize],
+            force: self.bonds.force[k],
             contact: xi + (xj - xi) * (ri / (ri + rj)),
             normal: (xj - xi).normalize_or_zero(),
-            status: self.bonds.state[b as usize].status,
+            status: self.bonds.state[k].status,
+            normal_stiffness: self.bonds.geom(k).kn,
         }
     }
 }

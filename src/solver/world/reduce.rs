@@ -60,12 +60,11 @@ impl World {
 
     /// The bonds broken in tension and in shear (Fig. 7), counted by their owners.
     pub fn broken_counts(&self) -> (usize, usize) {
-        let Some(part) = self.partition.as_deref() else {
+        if !self.is_distributed() {
             return self.bonds.broken_counts();
-        };
-        let (own, _) = part.bonds();
+        }
         let (mut t, mut s) = (0, 0);
-        for st in &self.bonds.state[own] {
+        for st in &self.bonds.state[self.own_bonds_stored()] {
             match st.status {
                 BondStatus::BrokenTension => t += 1,
                 BondStatus::BrokenShear => s += 1,

@@ -1,0 +1,329 @@
+//! Each rank of a distributed world stores only the bonds it evaluates (issue 38).
+//!
+//! The bonds are some 150 bytes each and five a sphere: four fifths of a world's arrays. A rank
+//! evaluates the bonds whose first sphere is its own (its range of the sorted bond list) and
+//! those whose second is its own and first a lower rank's (its extras, evaluated on both ranks
+//! with the same inputs); every bond a rank's spheres gather is one of these. So while it steps,
+//! a rank keeps those alone, *stored* in the bond list's order — the extras, then the own range
+//! — so that the stored pairs stay sorted by their first sphere and every pass written for the
+//! whole list (the vector bond pass, the pieces' pack) runs over them unchanged, with the same
+//! bits (each bond's step reads its pair and its own history only, and a sphere's gather takes
+//! its bonds in partner order, which the stored list keeps).
+//!
+//! What stays on every rank is the topology: every bond's pair and the spheres' whole bond
+//! adjacency (16 bytes a bond), which the contact search reads to leave bonded pairs out and
+//! the acoustic emission's neighbourhoods walk. A synchronisation ([`World::synchronise`])
+//! stores every bond again — the other ranks' constants and histories gathered, block by block —
+//! so that whatever reads the world between steps sees the single process's; the next step
+//! drops back to the own bonds, in place (no second copy of the arrays at any time).
+
+use super::World;
+use super::distributed::SYNC_BLOCK;
+use crate::solver::bonds::Adjacency;
+use crate::solver::constants::BondConstants;
+use std::ops::Range;
+
+/// How a rank stores its bonds.
+#[derive(Clone, Debug, Default)]
+pub(super) struct BondStorage {
+    /// Whether every bond is stored now (after [`World::synchronise`], or before the first step);
+    /// else only the rank's extras and own range.
+    pub whole: bool,
+    /// Every bond's pair while only the rank's are stored (empty while every bond is: the
+    /// bonds' own list is then the whole).
+    pub all_pairs: Vec<[u32; 2]>,
+    /// The stored bonds' adjacency of this rank's spheres (entries index the stored list), for
+    /// the particle pass's gather.
+    pub adjacency: Adjacency,
+    /// The rank's own bonds (those whose first sphere is its own): a range of the bond list.
+    pub own: Range<usize>,
+    /// The rank's extras: the bonds whose second sphere is its own and first a lower rank's,
+    /// ascending (all below `own`).
+    pub extras: Vec<u32>,
+    /// (rank, ranks) it was made for.
+    pub built_for: (usize, usize),
+}
+
+/// Keep the entries of `v` at `extras` (ascending), then those at `own`, at the front, in that
+/// order, and free the rest. Nothing for an empty `v` (the arrays a law does not use).
+fn keep_stored<T: Copy>(v: &mut Vec<T>, extras: &[u32], own: &Range<usize>) {
+    if v.is_empty() {
+        return;
+    }
+    // Extra k moves down to k from extras[k] ≥ k: the later extras' places lie above.
+    for (k, &g) in extras.iter().enumerate() {
+        v[k] = v[g as usize];
+    }
+    // The extras are below the own range, so there are at most own.start of them.
+    let e = extras.len();
+    v.copy_within(own.clone(), e);
+    v.truncate(e + own.len());
+    v.shrink_to_fit();
+}
+
+/// The inverse of [`keep_stored`]: the stored entries back at their places in a vector of
+/// `len` (the others hold leftovers the synchronisation overwrites).
+fn restore_places<T: Copy>(v: &mut Vec<T>, extras: &[u32], own: &Range<usize>, len: usize) {
+    if v.is_empty() {
+        return;
+    }
+    let e = extras.len();
+    v.resize(len, v[0]);
+    v.copy_within(e..e + own.len(), own.start);
+    // From the last: extra k goes up to extras[k] ≥ k, above every earlier extra's place.
+    for k in (0..e).rev() {
+        v[extras[k] as usize] = v[k];
+    }
+}
+
+impl World {
+    /// The bonds' pairs (fixed at creation: any rank, any time).
+    pub fn bond_pairs(&self) -> &[[u32; 2]] {
+        self.all_bond_pairs()
+    }
+
+    /// Bond `b`'s constants (fixed at creation: any time; on a rank of a distributed world that
+    /// stores only its own bonds, one of those, else it panics).
+    pub fn bond_geom(&self, b: usize) -> crate::model::BondGeom {
+        let k = self.stored_bond(b).unwrap_or_else(|| {
+            panic!("bond {b} is another rank's: its constants are not stored on this one")
+        });
+        self.bonds.geom(k)
+    }
+
+    /// Whether this rank stores only its own bonds now (never in one process).
+    pub(super) fn stores_own_bonds_only(&self) -> bool {
+        self.own_storage().is_some()
+    }
+
+    /// Whether every bond is stored here (always in one process; on a rank of a distributed
+    /// world, between a synchronisation and the next step).
+    pub fn stores_every_bond(&self) -> bool {
+        !self.stores_own_bonds_only()
+    }
+
+    /// Bytes held by the bond arrays stored here, the topology beside them and the
+    /// adjacencies (capacity).
+    pub fn bond_memory_bytes(&self) -> usize {
+        fn cap<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let b = &self.bonds;
+        let storage = self.partition.as_deref().map_or(0, |p| {
+            cap(&p.storage.all_pairs) + p.storage.adjacency.memory_bytes()
+        });
+        cap(&b.pairs)
+            + cap(&b.constants)
+            + cap(&b.state)
+            + cap(&b.force)
+            + cap(&b.torque_unit)
+            + cap(&b.couple)
+            + cap(&b.history)
+            + self.bond_adjacency.memory_bytes()
+            + storage
+    }
+
+    /// The sphere arrays as stored, for measuring them (a distributed world's other ranks'
+    /// entries may be out of date: [`World::particles`] reads them current).
+    pub(crate) fn stored_particles(&self) -> &crate::solver::Particles {
+        &self.particles
+    }
+
+    /// The contacts as stored (see [`World::stored_particles`]).
+    pub(crate) fn stored_contacts(&self) -> &crate::solver::Contacts {
+        &self.contacts
+    }
+
+    /// Stream into `out` what every rank of a freshly made distributed world holds alike (the
+    /// spheres, every bond's pair, the contacts, walls, law, settings and clock; not the bond
+    /// arrays, which a rank made by [`World::new_for_rank`] holds for its own bonds only): the
+    /// ranks compare its hash to know they made the same world. `false` if an encoding failed.
+    pub fn fingerprint_into(&self, out: &mut impl std::io::Write) -> bool {
+        let mut ok = postcard::to_io(&self.particles, &mut *out).is_ok();
+        ok &= postcard::to_io(self.all_bond_pairs(), &mut *out).is_ok();
+        ok &= postcard::to_io(&self.contacts, &mut *out).is_ok();
+        ok &= postcard::to_io(&self.boundary, &mut *out).is_ok();
+        ok &= postcard::to_io(&self.law, &mut *out).is_ok();
+        ok &= postcard::to_io(&self.settings, &mut *out).is_ok();
+        ok &= postcard::to_io(&(self.dt, self.time, self.step_count), &mut *out).is_ok();
+        ok &= postcard::to_io(&self.bond_law, &mut *out).is_ok();
+        ok
+    }
+
+    /// How this rank stores its bonds (none in one process): after [`World::distribute`] its
+    /// partition's, before it that of a world made for a rank ([`World::new_for_rank`]).
+    pub(super) fn bond_storage(&self) -> Option<&BondStorage> {
+        match self.partition.as_deref() {
+            Some(p) => Some(&p.storage),
+            None => self.pending_storage.as_deref(),
+        }
+    }
+
+    /// The storage if it holds the rank's bonds only.
+    fn own_storage(&self) -> Option<&BondStorage> {
+        self.bond_storage().filter(|s| !s.whole)
+    }
+
+    /// Every bond's pair: the bonds' own list, or the topology a rank keeps beside its own.
+    pub(super) fn all_bond_pairs(&self) -> &[[u32; 2]] {
+        self.own_storage()
+            .map_or(&self.bonds.pairs, |s| &s.all_pairs)
+    }
+
+    /// The stored indices of the bonds this rank owns (its range of the bond list).
+    pub(super) fn own_bonds_stored(&self) -> Range<usize> {
+        match self.bond_storage() {
+            None => 0..self.bonds.len(),
+            Some(s) if s.whole => s.own.clone(),
+            Some(s) => s.extras.len()..self.bonds.len(),
+        }
+    }
+
+    /// Where bond `b` (an index of the whole bond list) is stored here; `None` if it is not.
+    pub(super) fn stored_bond(&self, b: usize) -> Option<usize> {
+        match self.own_storage() {
+            Some(s) if s.own.contains(&b) => Some(s.extras.len() + b - s.own.start),
+            Some(s) => s.extras.binary_search(&(b as u32)).ok(),
+            None => (b < self.bonds.len()).then_some(b),
+        }
+    }
+
+    /// The index in the whole bond list of the stored bond `k`.
+    pub(super) fn whole_bond(&self, k: usize) -> u32 {
+        match self.own_storage() {
+            Some(s) => match s.extras.get(k) {
+                Some(&g) => g,
+                None => (s.own.start + k - s.extras.len()) as u32,
+            },
+            None => k as u32,
+        }
+    }
+
+    /// Store this rank's bonds only (the first step after a synchronisation or the
+    /// distribution): each array compacted in place, the whole pairs kept as the topology.
+    pub(super) fn store_own_bonds(&mut self) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        // One rank stores every bond anyway: no second copy of the pairs.
+        if !part.storage.whole || part.ranks() == 1 {
+            return;
+        }
+        let st = &mut part.storage;
+        let (own, extras) = (&st.own, &st.extras[..]);
+        let b = &mut self.bonds;
+        let mut pairs: Vec<[u32; 2]> = extras.iter().map(|&g| b.pairs[g as usize]).collect();
+        pairs.extend_from_slice(&b.pairs[own.clone()]);
+        if st.adjacency.is_empty() {
+            // The topology does not change: the stored list's adjacency once.
+            st.adjacency = Adjacency::of_pairs(self.particles.len(), &pairs);
+        }
+        st.all_pairs = std::mem::replace(&mut b.pairs, pairs);
+        keep_stored(&mut b.constants, extras, own);
+        keep_stored(&mut b.state, extras, own);
+        keep_stored(&mut b.force, extras, own);
+        keep_stored(&mut b.torque_unit, extras, own);
+        keep_stored(&mut b.couple, extras, own);
+        keep_stored(&mut b.history, extras, own);
+        part.storage.whole = false;
+    }
+
+    /// Store every bond again (a synchronisation's first part) if `keep`: the stored entries
+    /// back at their places, the pairs from the topology, the other ranks' constants gathered
+    /// block by block (the histories and forces come with the synchronisation's blocks after
+    /// this). A rank that does not keep them sends its own constants only.
+    pub(super) fn store_every_bond(&mut self, keep: bool) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        if part.storage.whole {
+            return;
+        }
+        let b = &mut self.bonds;
+        let st = &mut part.storage;
+        let (own, e) = (st.own.clone(), st.extras.len());
+        // Where this rank's own bond g is stored while the constants travel: at g − shift.
+        let shift = if keep {
+            b.pairs = std::mem::take(&mut st.all_pairs);
+            let len = b.pairs.len();
+            let extras = &st.extras[..];
+            restore_places(&mut b.constants, extras, &own, len);
+            restore_places(&mut b.state, extras, &own, len);
+            restore_places(&mut b.force, extras, &own, len);
+            restore_places(&mut b.torque_unit, extras, &own, len);
+            restore_places(&mut b.couple, extras, &own, len);
+            restore_places(&mut b.history, extras, &own, len);
+            st.whole = true;
+            0
+        } else {
+            own.start - e
+        };
+        // The constants of the bonds whose first sphere lies in each block, from their owners.
+        let n = self.particles.len();
+        let (mut mine, mut all) = (Vec::new(), Vec::new());
+        for lo in (0..n).step_by(SYNC_BLOCK) {
+            let block = lo..(lo + SYNC_BLOCK).min(n);
+            // The bonds whose first sphere is one of rank r's in the block.
+            let pairs = if keep {
+                &b.pairs
+            } else {
+                &part.storage.all_pairs
+            };
+            let first = |x: usize| pairs.partition_point(|q| (q[0] as usize) < x);
+            let ranges: Vec<Range<usize>> = (0..part.ranks())
+                .map(|r| {
+                    let s = part.owned_by(r);
+                    let (lo, hi) = (s.start.max(block.start), s.end.min(block.end));
+                    first(lo)..first(hi.max(lo))
+                })
+                .collect();
+            // Within the own range (an empty one where the block misses this rank's spheres).
+            let clamp = |k: usize| k.clamp(own.start, own.end);
+            let ours = clamp(ranges[part.rank()].start)..clamp(ranges[part.rank()].end);
+            mine.clear();
+            for c in &b.constants[ours.start - shift..ours.end - shift] {
+                mine.extend_from_slice(&[c.d0, c.area, c.cn]);
+            }
+            part.gather_into(&mine, &mut all);
+            if !keep {
+                continue;
+            }
+            let mut at = 0;
+            for range in ranges {
+                for c in &mut b.constants[range] {
+                    *c = BondConstants {
+                        d0: all[at],
+                        area: all[at + 1],
+                        cn: all[at + 2],
+                    };
+                    at += 3;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stored_entries_go_back_to_their_places() {
+        let whole: Vec<u32> = (0..20).map(|k| 100 + k).collect();
+        let extras = [1u32, 4, 5, 9];
+        let own = 12..17;
+        let mut v = whole.clone();
+        keep_stored(&mut v, &extras, &own);
+        assert_eq!(v, [101, 104, 105, 109, 112, 113, 114, 115, 116]);
+        restore_places(&mut v, &extras, &own, whole.len());
+        for &g in extras.iter().chain(&[12, 13, 14, 15, 16]) {
+            assert_eq!(v[g as usize], whole[g as usize], "bond {g}");
+        }
+        // Without extras, and an own range at the start.
+        let mut w = whole.clone();
+        keep_stored(&mut w, &[], &(0..3));
+        assert_eq!(w, [100, 101, 102]);
+        restore_places(&mut w, &[], &(0..3), 20);
+        assert_eq!(&w[..3], &whole[..3]);
+    }
+}

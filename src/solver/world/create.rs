@@ -1,0 +1,203 @@
+//! A world's creation: the bonds of a packing at rest (Eq. 16) with their constants (Eqs. 17,
+//! 21, 30) and the critical time step (Eqs. 12–14) — the whole world, or the part of it a rank
+//! of a distributed run stores (its own bonds beside every bond's pair: issue 38), which never
+//! holds the other ranks' bond arrays, not even while it is made.
+
+use super::bond_storage::BondStorage;
+use super::distributed::{extras, first_index_at_or_above, rank_bounds};
+use super::{StageTimes, World};
+use crate::model::{BondGeom, BondLaw, LawParams, reduced_mass};
+use crate::solver::bonds::{Adjacency, Bonds};
+use crate::solver::boundary::{Boundary, WallReactions};
+use crate::solver::constants::BondConstants;
+use crate::solver::contacts::Contacts;
+use crate::solver::particles::Particles;
+use crate::solver::settings::SolverSettings;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+impl World {
+    /// Create the bonds (Eq. 16) and their constants (Eqs. 17, 21, 30) for a packing at rest.
+    pub fn new(particles: Particles, law: LawParams, settings: SolverSettings) -> World {
+        World::create(particles, law, settings, None)
+    }
+
+    /// The world rank `rank` of `ranks` steps, made with only the bonds it evaluates stored
+    /// (its own and its extras, [`super::bond_storage`]) beside every bond's pair: the same
+    /// world as [`World::new`]'s, distributed, without a rank ever holding every bond's
+    /// arrays. It must be distributed over an exchange of that rank and count
+    /// ([`World::distribute`]) before it steps or its bonds are read; until then it reads as
+    /// [`World::new`]'s but for the bonds. The paper's bond law only (a registered law is
+    /// given to a whole world: [`World::set_bond_law`]).
+    pub fn new_for_rank(
+        particles: Particles,
+        law: LawParams,
+        settings: SolverSettings,
+        rank: usize,
+        ranks: usize,
+    ) -> World {
+        assert!(rank < ranks, "rank {rank} of {ranks}");
+        World::create(particles, law, settings, Some((rank, ranks)))
+    }
+
+    fn create(
+        particles: Particles,
+        law: LawParams,
+        settings: SolverSettings,
+        part: Option<(usize, usize)>,
+    ) -> World {
+        let n = particles.len();
+        let pairs = crate::solver::grid::bonded_pairs(
+            &particles.pos,
+            &particles.radius,
+            settings.interaction_range,
+        );
+        let model = settings.interface_model(&law);
+        let constants: Vec<BondConstants> = pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (i, j) = (i as usize, j as usize);
+                // A bond's length is its initial centre distance d0 (Eq. 17).
+                let d0 = particles.pos[i].distance(particles.pos[j]);
+                BondConstants::of(&model.interface(
+                    particles.radius[i],
+                    particles.radius[j],
+                    particles.mass[i],
+                    particles.mass[j],
+                    d0,
+                ))
+            })
+            .collect();
+        // The collect reuses the search's buffer (the candidates within reach before the
+        // bond-range filter): give back what the filter removed.
+        let mut pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
+        pairs.shrink_to_fit();
+        let bond_adjacency = Adjacency::of_pairs(n, &pairs);
+        let r_min = particles
+            .radius
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let young = model.young_modulus;
+        // The time step reads every sphere's bonds: from the whole constants, before a rank
+        // keeps its own.
+        let dt = part.map(|_| {
+            critical_step(&particles, &law, &settings, &bond_adjacency, &pairs, |b| {
+                constants[b].geom(young)
+            })
+        });
+        let (bonds, pending) = match part {
+            None => (Bonds::new(pairs, constants, young), None),
+            Some((rank, ranks)) => {
+                let bounds = rank_bounds(n, ranks);
+                let own_spheres = bounds[rank]..bounds[rank + 1];
+                let firsts = first_index_at_or_above(&pairs, &bounds);
+                let own = firsts[rank]..firsts[rank + 1];
+                let extras = extras(&pairs, &own_spheres);
+                let stored = || extras.iter().map(|&g| g as usize).chain(own.clone());
+                let stored_pairs: Vec<[u32; 2]> = stored().map(|b| pairs[b]).collect();
+                let stored_constants = stored().map(|b| constants[b]).collect();
+                drop(constants);
+                let storage = BondStorage {
+                    whole: false,
+                    adjacency: Adjacency::of_pairs(n, &stored_pairs),
+                    all_pairs: pairs,
+                    own,
+                    extras,
+                    built_for: (rank, ranks),
+                };
+                let bonds = Bonds::new(stored_pairs, stored_constants, young);
+                (bonds, Some(Box::new(storage)))
+            }
+        };
+        let mut world = World {
+            bonds,
+            bond_adjacency,
+            contacts: Contacts::default(),
+            law,
+            settings,
+            boundary: Boundary::free(n),
+            reactions: WallReactions::default(),
+            dt: 0.0,
+            time: 0.0,
+            step_count: 0,
+            partials: Vec::new(),
+            platen_springs_next: Vec::new(),
+            times: StageTimes::default(),
+            bond_kernel: None,
+            r_min: if r_min.is_finite() { r_min } else { 0.0 },
+            partition: None,
+            tapes: Vec::new(),
+            probe_scratch: Default::default(),
+            bond_law: BondLaw::Paper,
+            pending_storage: pending,
+            particles,
+        };
+        world.refresh_contacts();
+        world.dt = dt.unwrap_or_else(|| world.critical_time_step()) * settings.time_step_safety;
+        world
+    }
+
+    /// Critical time step from each particle's own eigenproblem (Eqs. 12–14).
+    ///
+    /// For particle i the translational stiffness is Σ K_n over its bonds plus one wall, and
+    /// the rotational one Σ K_s·a² (a: the arm to the contact point). Neighbours can move in
+    /// opposition, which doubles the stiffness seen by i (the Gershgorin bound of the assembled
+    /// system), so ω_i² = 2·max(k_t/m_i, k_r/I_i). With damping, Eq. 13 applies with the largest
+    /// damping ratio ξ_ij = C_n/(2√(m_ij K_n)) among i's bonds.
+    pub fn critical_time_step(&self) -> f64 {
+        if !self.bond_law.is_paper() {
+            return self.registered_law_time_step();
+        }
+        // It reads every sphere's bonds.
+        self.check_whole("bonds");
+        assert!(
+            self.stores_every_bond(),
+            "the critical time step of a world that stores a rank's bonds only"
+        );
+        critical_step(
+            &self.particles,
+            &self.law,
+            &self.settings,
+            &self.bond_adjacency,
+            &self.bonds.pairs,
+            |b| self.bonds.geom(b),
+        )
+    }
+}
+
+/// [`World::critical_time_step`] of the spheres `p` with bonds `pairs` (their adjacency
+/// `adjacency`) whose constants `geom` gives.
+fn critical_step(
+    p: &Particles,
+    law: &LawParams,
+    settings: &SolverSettings,
+    adjacency: &Adjacency,
+    pairs: &[[u32; 2]],
+    geom: impl Fn(usize) -> BondGeom + Sync,
+) -> f64 {
+    let ks_ratio = law.shear_ratio();
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            // A sphere against a rigid wall: the bond of Eq. 30 with the wall as the other,
+            // rigid half (length r, area π r²).
+            let mut kt = law.young_modulus * PI * p.radius[i];
+            let mut kr = 0.0;
+            let mut zeta: f64 = 0.0;
+            for b in adjacency.pairs_of(i) {
+                let g = geom(b);
+                let [a, c] = pairs[b];
+                let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
+                let arm = g.d0 * p.radius[i] / (ra + rc);
+                let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
+                kt += g.kn;
+                kr += g.kn * ks_ratio * arm * arm;
+                zeta = zeta.max(g.cn / (2.0 * (m_ij * g.kn).sqrt()));
+            }
+            zeta = zeta.max(settings.local_damping);
+            let omega2 = 2.0 * (kt / p.mass[i]).max(kr / p.inertia[i]);
+            2.0 / omega2.sqrt() * ((1.0 + zeta * zeta).sqrt() - zeta)
+        })
+        .reduce(|| f64::INFINITY, f64::min)
+}
