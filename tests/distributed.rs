@@ -217,9 +217,8 @@ fn a_direct_tension_and_a_uniaxial_strain_test_on_two_ranks_are_the_single_proce
 fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_state() {
     use demlab::session::pieces;
     // 2,000 spheres on three ranks (chunks of 1,024 shared: the platen springs in parts), past
-    // the first breaks, written by each rank from its own part. A rank steps with its own bonds
-    // stored, so the manifest's bonds are made whole by a synchronisation first (each chunk's
-    // springs then on every rank: a piece takes its own spheres' only).
+    // the first breaks, written by each rank from its own part with no synchronisation (its
+    // own bonds stored only), and again once the world is made whole.
     let (spheres, steps) = (2000, 16_000);
     let dir = std::env::temp_dir().join(format!("demlab-pieces-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -239,8 +238,10 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
                 s.set_whole_after_advance(false);
                 run(&mut s);
                 assert!(!s.world().stores_every_bond(), "its own bonds only");
-                s.synchronise();
                 pieces::write(in_pieces, &s).unwrap();
+                // And from the world made whole (each chunk's springs then on every rank).
+                s.synchronise();
+                pieces::write(&in_pieces.with_file_name("whole.ck"), &s).unwrap();
             });
         }
     });
@@ -248,6 +249,11 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
         Session::resume(checkpoint::read(path).unwrap(), &RunOptions::default()).unwrap()
     };
     let (a, b) = (resumed(&whole), resumed(&in_pieces));
+    let c = resumed(&dir.join("whole.ck"));
+    assert!(
+        postcard::to_stdvec(a.world()).unwrap() == postcard::to_stdvec(c.world()).unwrap(),
+        "the pieces of a synchronised world put together differ from the single process's"
+    );
     let broken = a.world().bonds().broken_counts();
     assert!(
         broken.0 + broken.1 > 20,

@@ -203,9 +203,8 @@ impl Outputs {
     /// samples: a recording's, a ParaView or a PNG frame due now, the section of the sequence
     /// whose strain the last sample passed, a census row for a new sample. A distributed run
     /// synchronises its world before such an update only ([`Session::set_whole_after_advance`]
-    /// off): the CSV and the acoustic emission read samples and reductions. A checkpoint due
-    /// reads it too: each rank writes its own part, but rank 0's manifest holds the bonds'
-    /// constants, which a rank stores for its own bonds only while it steps (issue 38).
+    /// off): the CSV and the acoustic emission read samples and reductions, and its checkpoints
+    /// are written in pieces, each rank its own part (issue 38).
     pub fn reads_world_now(&self, session: &Session) -> bool {
         let step = session.world().step_count();
         #[cfg(feature = "record")]
@@ -226,9 +225,7 @@ impl Outputs {
             .as_ref()
             .zip(session.latest())
             .is_some_and(|((_, last), s)| s.step != *last);
-        let checkpoint_due = self.options.checkpoint.is_some() && step >= self.next_checkpoint;
         self.vtk.as_ref().is_some_and(|v| v.frame_due(step))
-            || checkpoint_due
             || census_due
             || (self.options.png.is_some() && step >= self.next_png)
             || sequence_due

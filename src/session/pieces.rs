@@ -1,5 +1,6 @@
 //! Checkpoints in pieces (issue 38): under `mpirun` each rank writes its own part of the world
-//! — its spheres, the bonds and contacts whose first sphere is its own, their platen springs
+//! — its spheres, the bonds and contacts whose first sphere is its own (the bonds' pairs and
+//! constants too, as a rank stores its own bonds only), their platen springs
 //! ([`World::own_piece`]) — to `<checkpoint>.<rank>`, and rank 0 the manifest at the
 //! checkpoint's own path: the session's state as rank 0 holds it (rig, samples, acoustic
 //! emission, the other ranks' spheres out of date) and the pieces' names and ranges. No rank
@@ -57,6 +58,11 @@ struct Piece {
     rank: u32,
     ranks: u32,
     spheres: [u64; 2],
+    /// The pairs of the bonds whose first sphere is one of the piece's, and their constants
+    /// (d0, Ā, C_n): a rank stores only its own bonds' while it steps, so the manifest's copy
+    /// of the world has not every bond's, and the pieces in rank order are the bond list.
+    bond_pairs: Vec<[u32; 2]>,
+    bond_constants: Vec<[f64; 3]>,
     values: Vec<f64>,
 }
 
@@ -81,23 +87,20 @@ fn name_of(path: &Path) -> String {
 pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     let world = session.world();
     let (rank, ranks) = world.rank();
-    // The manifest holds the world's fixed part, the bonds' constants with it: a caller
-    // synchronises first (the output pipeline does).
-    assert!(
-        world.stores_every_bond(),
-        "a distributed world's checkpoint is written after World::synchronise"
-    );
     let clock = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(1, |d| d.as_nanos() as u64);
     let id = world.max_over_ranks(if rank == 0 { clock } else { 0 });
     let (own, values) = world.own_piece();
+    let (bond_pairs, bond_constants) = world.own_bond_topology();
     let piece = Piece {
         id,
         step: world.step_count(),
         rank: rank as u32,
         ranks: ranks as u32,
         spheres: [own.start as u64, own.end as u64],
+        bond_pairs,
+        bond_constants,
         values,
     };
     let mine = write_framed(&piece_path(path, rank), PIECE_MAGIC, &piece);
@@ -186,6 +189,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, 
             message: format!("its pieces cover {next} of its {spheres} spheres"),
         });
     }
+    let mut pieces = Vec::with_capacity(ranks);
     for (r, p) in manifest.pieces.iter().enumerate() {
         let piece_file = path.with_file_name(&p.file);
         let piece_name = piece_file.display().to_string();
@@ -211,12 +215,31 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, 
                 piece.rank, piece.ranks, piece.spheres, p.spheres
             )));
         }
-        let range = p.spheres[0] as usize..p.spheres[1] as usize;
-        manifest
-            .state
-            .world
+        pieces.push((piece_name, piece));
+    }
+    // The bond list is the pieces' bonds in rank order (each piece's are those of its spheres).
+    let world = &mut manifest.state.world;
+    world
+        .replace_bonds(
+            pieces
+                .iter()
+                .flat_map(|(_, p)| p.bond_pairs.iter().copied()),
+            pieces
+                .iter()
+                .flat_map(|(_, p)| p.bond_constants.iter().copied()),
+        )
+        .map_err(|message| CheckpointError::Decode {
+            path: name.clone(),
+            message,
+        })?;
+    for (piece_name, piece) in &pieces {
+        let range = piece.spheres[0] as usize..piece.spheres[1] as usize;
+        world
             .apply_piece(range, &piece.values)
-            .map_err(refuse)?;
+            .map_err(|message| CheckpointError::Decode {
+                path: piece_name.clone(),
+                message,
+            })?;
     }
     Ok(checkpoint::Checkpoint {
         demlab_version: manifest.demlab_version,

@@ -223,6 +223,11 @@ impl Bonds {
         self.pairs.len()
     }
 
+    /// E0 the stiffnesses were made with [Pa].
+    pub fn young_modulus(&self) -> f64 {
+        self.young_modulus
+    }
+
     /// Bond `b`'s constants as the law takes them (Eqs. 17, 21, 27–30).
     #[inline]
     pub fn geom(&self, b: usize) -> BondGeom {
@@ -492,6 +497,11 @@ impl Adjacency {
             fill[j as usize] += 1;
         }
         Adjacency { start, entries }
+    }
+
+    /// How many entries it holds: two a pair.
+    pub fn entry_count(&self) -> usize {
+        self.entries.len()
     }
 
     /// Whether it was never made (an adjacency of no particles).

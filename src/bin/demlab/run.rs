@@ -145,11 +145,12 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         }
     };
     let csv_path = options.csv.clone().unwrap_or_default();
-    // Whether every rank writes a piece of the world (a ParaView frame, a checkpoint).
-    let pieces = options.vtk.is_some() || options.checkpoint.is_some();
+    // Whether every rank writes a piece of ParaView frames, read from the whole world (a
+    // checkpoint's piece is the rank's own part, current after any step).
+    let frames_in_pieces = options.vtk.is_some();
     // A world made for its rank stores the rank's own bonds only (issue 38): whole where the
-    // outputs' first update reads it — on rank 0 alone unless every rank writes a piece.
-    if pieces {
+    // outputs' first update reads it — on rank 0 alone unless every rank writes frames.
+    if frames_in_pieces {
         session.synchronise();
     } else {
         session.synchronise_on_root();
@@ -210,9 +211,9 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     };
     bar.finish_and_clear();
     // Every rank at the same step (the loop ends alike on every rank): the world whole for
-    // the summary and the end outputs — on rank 0 alone unless every rank writes a piece (a
-    // ParaView frame, a checkpoint), so the others never hold the whole world (issue 38).
-    if pieces {
+    // the summary and the end outputs — on rank 0 alone unless every rank writes a piece of a
+    // ParaView frame), so the others never hold the whole world (issue 38).
+    if frames_in_pieces {
         session.set_whole_after_advance(true);
     } else {
         session.synchronise_on_root();

@@ -19,7 +19,7 @@
 
 use super::World;
 use super::distributed::SYNC_BLOCK;
-use crate::solver::bonds::Adjacency;
+use crate::solver::bonds::{Adjacency, Bonds};
 use crate::solver::constants::BondConstants;
 use std::ops::Range;
 
@@ -132,6 +132,56 @@ impl World {
     /// The contacts as stored (see [`World::stored_particles`]).
     pub(crate) fn stored_contacts(&self) -> &crate::solver::Contacts {
         &self.contacts
+    }
+
+    /// The pairs and constants (d0, Ā, C_n) of the bonds this rank owns, in order: what its
+    /// piece of a checkpoint carries of them ([`crate::session::pieces`]), readable after any
+    /// step. In one process, every bond's.
+    pub fn own_bond_topology(&self) -> (Vec<[u32; 2]>, Vec<[f64; 3]>) {
+        let own = self.own_bonds_stored();
+        let b = &self.bonds;
+        let constants = b.constants[own.clone()]
+            .iter()
+            .map(|c| [c.d0, c.area, c.cn])
+            .collect();
+        (b.pairs[own].to_vec(), constants)
+    }
+
+    /// Make the bonds anew from every bond's pair and constants (d0, Ā, C_n), in the bond
+    /// list's order, with no history yet (the pieces of a checkpoint bring it,
+    /// [`World::apply_piece`]). Refused unless they are this world's bonds: as many as its
+    /// adjacency holds, each pair of two of its spheres, sorted.
+    pub fn replace_bonds(
+        &mut self,
+        pairs: impl Iterator<Item = [u32; 2]>,
+        constants: impl Iterator<Item = [f64; 3]>,
+    ) -> Result<(), String> {
+        let pairs: Vec<[u32; 2]> = pairs.collect();
+        let constants: Vec<BondConstants> = constants
+            .map(|[d0, area, cn]| BondConstants { d0, area, cn })
+            .collect();
+        let n = self.particles.len();
+        let expected = self.bond_adjacency.entry_count() / 2;
+        if pairs.len() != expected || constants.len() != pairs.len() {
+            return Err(format!(
+                "its pieces hold {} bonds ({} constants) where the world has {expected}",
+                pairs.len(),
+                constants.len()
+            ));
+        }
+        if let Some(k) = (0..pairs.len()).find(|&k| {
+            let [i, j] = pairs[k];
+            i >= j || j as usize >= n || (k > 0 && pairs[k - 1] >= pairs[k])
+        }) {
+            return Err(format!(
+                "its bond {k} ({:?}) is not a sorted pair of its {n} spheres",
+                pairs[k]
+            ));
+        }
+        let young = self.bonds.young_modulus();
+        self.bonds = Bonds::new(pairs, constants, young);
+        self.bond_adjacency = Adjacency::of_pairs(n, &self.bonds.pairs);
+        Ok(())
     }
 
     /// Stream into `out` what every rank of a freshly made distributed world holds alike (the
