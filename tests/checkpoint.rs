@@ -184,3 +184,19 @@ fn a_branch_takes_the_new_loading_and_refuses_another_packing() {
     assert!(err.contains("[packing]"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_checkpoint_file_holds_the_bytes_of_its_encoding() {
+    // The file is written by streaming the encoding (no copy of the state held): the same
+    // bytes as the encoding made in memory, which a distributed run's ranks compare.
+    let mut s = Session::new(specimen("cement-ucs"), &options(500)).unwrap();
+    s.advance(300).unwrap();
+    let path = scratch("streamed").join("run.ck");
+    let written = checkpoint::write(&path, &s).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(written, bytes.len() as u64);
+    assert!(
+        bytes == checkpoint::to_bytes(&s).unwrap(),
+        "the streamed file differs"
+    );
+}

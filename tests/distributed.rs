@@ -264,6 +264,24 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
         "the world put together from its pieces differs from the single process's"
     );
     assert_eq!(outcome(&a), outcome(&b));
+    // Read for 2 ranks, each storing its own bonds only, and made whole: the same world.
+    let expected = postcard::to_stdvec(a.world()).unwrap();
+    std::thread::scope(|scope| {
+        for exchange in ThreadRanks::new(2) {
+            let (in_pieces, expected) = (&in_pieces, &expected);
+            scope.spawn(move || {
+                let ck = checkpoint::read_for_rank(in_pieces, exchange.rank(), 2).unwrap();
+                let mut s = Session::resume(ck, &RunOptions::default()).unwrap();
+                assert!(
+                    !s.world().stores_every_bond(),
+                    "read with its own bonds only"
+                );
+                s.distribute(Arc::new(exchange) as Arc<dyn Exchange>);
+                s.synchronise();
+                assert!(postcard::to_stdvec(s.world()).unwrap() == *expected);
+            });
+        }
+    });
 
     // A piece missing, or one of another checkpoint, is refused with its file named.
     let second = dir.join("ranks.ck.1");
@@ -278,5 +296,15 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
         err.contains("ranks.ck.1") && err.contains("rank 0 of 3"),
         "{err}"
     );
+    // A piece damaged on disk (read streamed, its CRC checked first) is refused, named.
+    let mut damaged = kept.clone();
+    let middle = damaged.len() / 2;
+    damaged[middle] ^= 0x40;
+    std::fs::write(&second, &damaged).unwrap();
+    let err = checkpoint::read(&in_pieces).err().unwrap().to_string();
+    assert!(err.contains("ranks.ck.1"), "{err}");
+    std::fs::write(&second, &kept[..kept.len() - 100]).unwrap();
+    let err = checkpoint::read(&in_pieces).err().unwrap().to_string();
+    assert!(err.contains("ranks.ck.1"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

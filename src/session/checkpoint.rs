@@ -93,17 +93,71 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     if session.world().rank().1 > 1 {
         return super::pieces::write(path, session);
     }
-    let bytes = to_bytes(session).map_err(|message| CheckpointError::Decode {
-        path: path.display().to_string(),
-        message,
-    })?;
-    write_atomically(path, &bytes)?;
-    Ok(bytes.len() as u64)
+    let file = CheckpointRef {
+        demlab_version: env!("CARGO_PKG_VERSION"),
+        specimen_origin: session.specimen.origin(),
+        specimen_text: session.specimen.text(),
+        state: session.state(),
+    };
+    write_streamed(path, MAGIC, &file)
 }
 
-/// `bytes` into `path` through a temporary file renamed into place, so a crash mid-write never
-/// leaves a broken file.
-pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+/// `value` encoded behind the header with `magic` ([`frame`]'s bytes), written into `path`
+/// through a temporary file renamed into place; returns the file's size. The encoding is
+/// streamed twice — once through a counter and the CRC, once into the file — so no copy of the
+/// state is held (a million spheres' checkpoint is about a gigabyte: the encoded bytes and
+/// their framed copy had tripled a process's memory while it wrote one).
+pub(super) fn write_streamed(
+    path: &Path,
+    magic: &[u8; 8],
+    value: &impl serde::Serialize,
+) -> Result<u64, CheckpointError> {
+    let encoding = |e: postcard::Error| CheckpointError::Decode {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut sum = Summing::default();
+    postcard::to_io(value, &mut sum).map_err(encoding)?;
+    let len = sum.len;
+    let crc = sum.crc.finalize();
+    let mut header = Vec::with_capacity(HEADER);
+    header.extend_from_slice(magic);
+    header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    header.extend_from_slice(&len.to_le_bytes());
+    header.extend_from_slice(&crc.to_le_bytes());
+    write_atomically_with(path, |f| {
+        f.write_all(&header)?;
+        postcard::to_io(value, &mut *f).map_err(std::io::Error::other)?;
+        Ok(())
+    })?;
+    Ok(HEADER as u64 + len)
+}
+
+/// The length and CRC-32 of what is written through it.
+#[derive(Default)]
+struct Summing {
+    len: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl Write for Summing {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.len += bytes.len() as u64;
+        self.crc.update(bytes);
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// What `write` puts into a buffered temporary file beside `path`, synced and renamed into
+/// place, so a crash mid-write never leaves a broken file.
+fn write_atomically_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), CheckpointError> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
     {
@@ -116,7 +170,7 @@ pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Checkpoi
     let tmp = path.with_file_name(name);
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
-        f.write_all(bytes).map_err(io(&tmp))?;
+        write(&mut f).map_err(io(&tmp))?;
         let f = f.into_inner().map_err(|e| CheckpointError::Io {
             path: tmp.display().to_string(),
             source: e.into_error(),
@@ -191,11 +245,90 @@ impl Write for Fnv1a {
 /// distributed run's checkpoint (a manifest and one piece a rank, [`super::pieces`]) is read
 /// whole, its pieces put back in rank order: it resumes on any rank count.
 pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+    read_as(path, None)
+}
+
+/// [`read`] for rank `rank` of `ranks` of a distributed run: a checkpoint in pieces is read
+/// with the world as that rank stores it (its own bonds only, every bond's pair beside them:
+/// issue 38), to be distributed over an exchange of that rank and count; a whole checkpoint is
+/// read whole (its rank then drops the others' bonds at its first step).
+pub fn read_for_rank(
+    path: &Path,
+    rank: usize,
+    ranks: usize,
+) -> Result<Checkpoint, CheckpointError> {
+    read_as(path, (ranks > 1).then_some((rank, ranks)))
+}
+
+fn read_as(path: &Path, part: Option<(usize, usize)>) -> Result<Checkpoint, CheckpointError> {
     let bytes = read_file(path)?;
     if bytes.starts_with(super::pieces::MANIFEST_MAGIC) {
-        return super::pieces::read(path, &bytes);
+        return super::pieces::read(path, &bytes, part);
     }
     from_bytes(&bytes, &path.display().to_string())
+}
+
+/// Decode the `T` at the start of the payload of the file at `path` (framed with `magic`),
+/// streamed from the file: its header, length and CRC checked first in a pass that holds
+/// nothing, then the value decoded as it is read — no copy of the file's bytes is held (a
+/// piece of a million-sphere checkpoint is a few hundred MB). `T` may be a prefix of what was
+/// written (the fields that come first).
+pub(super) fn read_streamed<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    magic: &[u8; 8],
+) -> Result<T, CheckpointError> {
+    use std::io::{BufReader, Read};
+    let name = || path.display().to_string();
+    let open = || {
+        std::fs::File::open(path)
+            .map(BufReader::new)
+            .map_err(io(path))
+    };
+    let mut f = open()?;
+    let mut header = [0u8; HEADER];
+    let got = read_up_to(&mut f, &mut header).map_err(io(path))?;
+    unframe(&header[..got], magic, &name()).or_else(|e| match e {
+        // The header alone says nothing of the payload's length or CRC yet.
+        CheckpointError::Truncated { .. } | CheckpointError::Corrupted { .. } if got == HEADER => {
+            Ok(&[][..])
+        }
+        e => Err(e),
+    })?;
+    let len = u64::from_le_bytes(header[12..20].try_into().expect("8 bytes"));
+    let crc = u32::from_le_bytes(header[20..24].try_into().expect("4 bytes"));
+    let mut sum = Summing::default();
+    std::io::copy(&mut f, &mut sum).map_err(io(path))?;
+    if sum.len != len {
+        return Err(CheckpointError::Truncated {
+            path: name(),
+            expected: len,
+            found: sum.len,
+        });
+    }
+    if sum.crc.finalize() != crc {
+        return Err(CheckpointError::Corrupted { path: name() });
+    }
+    let mut f = open()?;
+    f.read_exact(&mut header).map_err(io(path))?;
+    let mut scratch = [0u8; 256];
+    postcard::from_io((f, &mut scratch[..]))
+        .map(|(value, _)| value)
+        .map_err(|e| CheckpointError::Decode {
+            path: name(),
+            message: e.to_string(),
+        })
+}
+
+/// Fill `buf` from `r` as far as it goes; returns how much was read.
+fn read_up_to(r: &mut impl std::io::Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match r.read(&mut buf[got..])? {
+            0 => break,
+            n => got += n,
+        }
+    }
+    Ok(got)
 }
 
 /// A file's bytes.

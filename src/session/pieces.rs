@@ -51,6 +51,19 @@ struct PieceRef {
     spheres: [u64; 2],
 }
 
+/// What a piece begins with: enough to check it and to read its bonds (the histories, which
+/// come after, are not decoded).
+#[derive(serde::Deserialize)]
+struct PieceHead {
+    id: u64,
+    step: u64,
+    rank: u32,
+    ranks: u32,
+    spheres: [u64; 2],
+    bond_pairs: Vec<[u32; 2]>,
+    bond_constants: Vec<[f64; 3]>,
+}
+
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Piece {
     id: u64,
@@ -124,7 +137,8 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
             pieces,
             state: session.state(),
         };
-        let result = write_framed(path, MANIFEST_MAGIC, &manifest);
+        // The bonds are the pieces' (each rank's own): the manifest holds none of them.
+        let result = crate::solver::without_bonds(|| write_framed(path, MANIFEST_MAGIC, &manifest));
         agree(world, path, 0, result.is_err())?;
         written += result?;
     } else {
@@ -140,13 +154,7 @@ fn write_framed(
     magic: &[u8; 8],
     value: &impl serde::Serialize,
 ) -> Result<u64, CheckpointError> {
-    let payload = postcard::to_stdvec(value).map_err(|e| CheckpointError::Decode {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let bytes = checkpoint::frame(magic, &payload);
-    checkpoint::write_atomically(path, &bytes)?;
-    Ok(bytes.len() as u64)
+    checkpoint::write_streamed(path, magic, value)
 }
 
 /// Whether every rank succeeded (a collective): `Ok` if none failed, this rank's own error left
@@ -164,8 +172,16 @@ fn agree(world: &World, path: &Path, rank: usize, failed: bool) -> Result<(), Ch
     })
 }
 
-/// Read the checkpoint whose manifest is `bytes` (read from `path`) and its pieces beside it.
-pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, CheckpointError> {
+/// Read the checkpoint whose manifest is `bytes` (read from `path`) and its pieces beside it;
+/// with `part` = (rank, ranks), the world as that rank of a distributed run stores it (every
+/// bond's pair, the bonds it evaluates alone: [`World::new_for_rank`]), to be distributed over
+/// an exchange of that rank and count. The pieces are read one at a time, twice (their bonds'
+/// pairs first, then their histories), so no rank holds them all at once.
+pub(super) fn read(
+    path: &Path,
+    bytes: &[u8],
+    part: Option<(usize, usize)>,
+) -> Result<checkpoint::Checkpoint, CheckpointError> {
     let name = path.display().to_string();
     let payload = checkpoint::unframe(bytes, MANIFEST_MAGIC, &name)?;
     let mut manifest: Manifest = checkpoint::decode(payload, &name)?;
@@ -189,57 +205,56 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, 
             message: format!("its pieces cover {next} of its {spheres} spheres"),
         });
     }
-    let mut pieces = Vec::with_capacity(ranks);
-    for (r, p) in manifest.pieces.iter().enumerate() {
-        let piece_file = path.with_file_name(&p.file);
-        let piece_name = piece_file.display().to_string();
-        let bytes = checkpoint::read_file(&piece_file)?;
-        let piece: Piece = checkpoint::decode(
-            checkpoint::unframe(&bytes, PIECE_MAGIC, &piece_name)?,
-            &piece_name,
-        )?;
+    // A piece's file, checked against the manifest (its id, step, rank and spheres).
+    let check = |r: usize, id: u64, at: u64, of: (u32, u32), its: [u64; 2]| {
+        let p = &manifest.pieces[r];
+        let piece_name = path.with_file_name(&p.file).display().to_string();
         let refuse = |message: String| CheckpointError::Decode {
             path: piece_name.clone(),
             message,
         };
-        if piece.id != manifest.id || piece.step != step {
+        if id != manifest.id || at != step {
             return Err(refuse(format!(
-                "a piece of another checkpoint (step {}, the manifest {name} is at step {step})",
-                piece.step
+                "a piece of another checkpoint (step {at}, the manifest {name} is at step {step})"
             )));
         }
-        if piece.rank as usize != r || piece.ranks as usize != ranks || piece.spheres != p.spheres {
+        if of.0 as usize != r || of.1 as usize != ranks || its != p.spheres {
             return Err(refuse(format!(
-                "rank {} of {} with spheres {:?}, where the manifest names rank {r} of {ranks} \
+                "rank {} of {} with spheres {its:?}, where the manifest names rank {r} of {ranks} \
                  with {:?}",
-                piece.rank, piece.ranks, piece.spheres, p.spheres
+                of.0, of.1, p.spheres
             )));
         }
-        pieces.push((piece_name, piece));
+        Ok(piece_name)
+    };
+    let file = |r: usize| path.with_file_name(&manifest.pieces[r].file);
+    // The bond list is the pieces' bonds in rank order (each piece's are those of its spheres);
+    // a rank keeps the constants of the bonds it stores only.
+    let decode_error = |path: &str| {
+        let path = path.to_string();
+        move |message| CheckpointError::Decode { path, message }
+    };
+    let mut bonds = BondList::new(spheres as usize, part);
+    for r in 0..ranks {
+        let p: PieceHead = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;
+        let piece_name = check(r, p.id, p.step, (p.rank, p.ranks), p.spheres)?;
+        bonds
+            .extend(&p.bond_pairs, &p.bond_constants)
+            .map_err(decode_error(&piece_name))?;
     }
-    // The bond list is the pieces' bonds in rank order (each piece's are those of its spheres).
+    let (pairs, constants) = bonds.into_parts();
     let world = &mut manifest.state.world;
     world
-        .replace_bonds(
-            pieces
-                .iter()
-                .flat_map(|(_, p)| p.bond_pairs.iter().copied()),
-            pieces
-                .iter()
-                .flat_map(|(_, p)| p.bond_constants.iter().copied()),
-        )
-        .map_err(|message| CheckpointError::Decode {
-            path: name.clone(),
-            message,
-        })?;
-    for (piece_name, piece) in &pieces {
+        .replace_bonds(pairs, constants, part)
+        .map_err(decode_error(&name))?;
+    for r in 0..ranks {
+        let piece: Piece = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;
+        let of = (piece.rank, piece.ranks);
+        let piece_name = check(r, piece.id, piece.step, of, piece.spheres)?;
         let range = piece.spheres[0] as usize..piece.spheres[1] as usize;
         world
             .apply_piece(range, &piece.values)
-            .map_err(|message| CheckpointError::Decode {
-                path: piece_name.clone(),
-                message,
-            })?;
+            .map_err(decode_error(&piece_name))?;
     }
     Ok(checkpoint::Checkpoint {
         demlab_version: manifest.demlab_version,
@@ -247,4 +262,50 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<checkpoint::Checkpoint, 
         specimen_text: manifest.specimen_text,
         state: manifest.state,
     })
+}
+
+/// Every bond's pair, in order, and the constants of those a rank stores (all of them for a
+/// whole world), gathered piece by piece.
+struct BondList {
+    /// The spheres of the rank the world is read for (all of them for a whole world).
+    own: std::ops::Range<usize>,
+    pairs: Vec<[u32; 2]>,
+    constants: Vec<[f64; 3]>,
+}
+
+impl BondList {
+    fn new(spheres: usize, part: Option<(usize, usize)>) -> BondList {
+        let own = part.map_or(0..spheres, |(rank, ranks)| {
+            spheres * rank / ranks..spheres * (rank + 1) / ranks
+        });
+        BondList {
+            own,
+            pairs: Vec::new(),
+            constants: Vec::new(),
+        }
+    }
+
+    fn extend(&mut self, pairs: &[[u32; 2]], constants: &[[f64; 3]]) -> Result<(), String> {
+        if pairs.len() != constants.len() {
+            return Err(format!(
+                "{} bonds with {} constants",
+                pairs.len(),
+                constants.len()
+            ));
+        }
+        for (&[i, j], &c) in pairs.iter().zip(constants) {
+            // The rank's own bonds (first sphere its own) and its extras (second its own, first
+            // below): the bonds it evaluates, in the list's order.
+            let (i, j) = (i as usize, j as usize);
+            if self.own.contains(&i) || (self.own.contains(&j) && i < self.own.start) {
+                self.constants.push(c);
+            }
+        }
+        self.pairs.extend_from_slice(pairs);
+        Ok(())
+    }
+
+    fn into_parts(self) -> (Vec<[u32; 2]>, Vec<[f64; 3]>) {
+        (self.pairs, self.constants)
+    }
 }

@@ -18,6 +18,7 @@ mod probe;
 mod reduce;
 mod time_step;
 
+pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
 pub use probe::BondProbe;
 
@@ -82,6 +83,8 @@ struct Partial {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct World {
     particles: Particles,
+    /// (A checkpoint's manifest writes them empty: its pieces carry them, `bond_storage`.)
+    #[serde(serialize_with = "bond_storage::serialize_bonds")]
     bonds: Bonds,
     /// Bond adjacency: the bonds of each particle, sorted by partner.
     bond_adjacency: Adjacency,

@@ -58,6 +58,13 @@ pub fn for_this_rank(options: RunOptions) -> RunOptions {
     }
 }
 
+/// The checkpoint at `path` as this rank steps it: under MPI a checkpoint in pieces is read
+/// with the rank's own bonds stored only (the others' never held, issue 38).
+pub fn read_checkpoint(path: &std::path::Path) -> Result<checkpoint::Checkpoint> {
+    let (rank, ranks) = rank();
+    Ok(checkpoint::read_for_rank(path, rank, ranks)?)
+}
+
 /// Rank 0's `value` on every rank.
 pub fn from_root(value: u64) -> u64 {
     match exchange() {

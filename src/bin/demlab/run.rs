@@ -7,7 +7,6 @@ use anyhow::{Context, Result};
 use demlab::input::Specimen;
 use demlab::lab::Rig;
 use demlab::output::{OutputOptions, Outputs};
-use demlab::session::checkpoint;
 use demlab::session::{Progress, RunOptions, Session};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
@@ -26,7 +25,7 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
                     "--spheres, --seed and --alpha do not apply with --from: the specimen is the \
                      checkpoint's"
                 );
-                let ck = checkpoint::read(path)?;
+                let ck = ranks::read_checkpoint(path)?;
                 if ranks::is_root() {
                     eprintln!(
                         "starting {} from {} (step {})",
@@ -75,7 +74,7 @@ pub fn resume(args: &ResumeArgs) -> Result<()> {
     }
     let pool = crate::thread_pool(ranks::default_threads(opts.threads))?;
     pool.install(|| {
-        let ck = checkpoint::read(&args.checkpoint)?;
+        let ck = ranks::read_checkpoint(&args.checkpoint)?;
         if let Some(path) = &args.specimen {
             let given = Specimen::load(path)?;
             let saved = Specimen::parse(&ck.specimen_text, &ck.specimen_origin)?;

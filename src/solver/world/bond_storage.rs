@@ -44,6 +44,49 @@ pub(super) struct BondStorage {
     pub built_for: (usize, usize),
 }
 
+thread_local! {
+    /// Whether a world serialised on this thread now writes its bonds empty.
+    static WITHOUT_BONDS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Run `f` with every world serialised on this thread writing its bonds empty (but their E0):
+/// what a distributed checkpoint's manifest holds, as its pieces carry the bonds
+/// ([`crate::session::pieces`]; the reader makes them anew, [`World::replace_bonds`]). Without
+/// it a manifest written from a rank made whole held every bond's arrays a second time.
+pub fn without_bonds<T>(f: impl FnOnce() -> T) -> T {
+    struct Reset;
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            WITHOUT_BONDS.with(|w| w.set(false));
+        }
+    }
+    WITHOUT_BONDS.with(|w| w.set(true));
+    let _reset = Reset;
+    f()
+}
+
+/// The bonds as a world serialises them: whole, or empty inside [`without_bonds`].
+pub(super) fn serialize_bonds<S: serde::Serializer>(b: &Bonds, s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    if WITHOUT_BONDS.with(|w| w.get()) {
+        Bonds::new(Vec::new(), Vec::new(), b.young_modulus()).serialize(s)
+    } else {
+        b.serialize(s)
+    }
+}
+
+impl BondStorage {
+    /// Where bond `b` of the whole list is stored while the rank's own alone are; `None` if it
+    /// is not.
+    pub fn stored_index(&self, b: usize) -> Option<usize> {
+        if self.own.contains(&b) {
+            Some(self.extras.len() + b - self.own.start)
+        } else {
+            self.extras.binary_search(&(b as u32)).ok()
+        }
+    }
+}
+
 /// Keep the entries of `v` at `extras` (ascending), then those at `own`, at the front, in that
 /// order, and free the rest. Nothing for an empty `v` (the arrays a law does not use).
 fn keep_stored<T: Copy>(v: &mut Vec<T>, extras: &[u32], own: &Range<usize>) {
@@ -147,26 +190,24 @@ impl World {
         (b.pairs[own].to_vec(), constants)
     }
 
-    /// Make the bonds anew from every bond's pair and constants (d0, Ā, C_n), in the bond
-    /// list's order, with no history yet (the pieces of a checkpoint bring it,
-    /// [`World::apply_piece`]). Refused unless they are this world's bonds: as many as its
-    /// adjacency holds, each pair of two of its spheres, sorted.
+    /// Make the bonds anew from every bond's pair, in the bond list's order, and the constants
+    /// (d0, Ā, C_n) of those stored — every bond's, or with `part` = (rank, ranks) those that
+    /// rank evaluates (its extras, then its own: [`World::new_for_rank`]'s storage) — with no
+    /// history yet (the pieces of a checkpoint bring it, [`World::apply_piece`]). Refused unless
+    /// they are this world's bonds: as many as its adjacency holds, sorted pairs of its spheres,
+    /// a constant for each bond stored.
     pub fn replace_bonds(
         &mut self,
-        pairs: impl Iterator<Item = [u32; 2]>,
-        constants: impl Iterator<Item = [f64; 3]>,
+        pairs: Vec<[u32; 2]>,
+        constants: Vec<[f64; 3]>,
+        part: Option<(usize, usize)>,
     ) -> Result<(), String> {
-        let pairs: Vec<[u32; 2]> = pairs.collect();
-        let constants: Vec<BondConstants> = constants
-            .map(|[d0, area, cn]| BondConstants { d0, area, cn })
-            .collect();
         let n = self.particles.len();
         let expected = self.bond_adjacency.entry_count() / 2;
-        if pairs.len() != expected || constants.len() != pairs.len() {
+        if pairs.len() != expected {
             return Err(format!(
-                "its pieces hold {} bonds ({} constants) where the world has {expected}",
-                pairs.len(),
-                constants.len()
+                "its pieces hold {} bonds where the world has {expected}",
+                pairs.len()
             ));
         }
         if let Some(k) = (0..pairs.len()).find(|&k| {
@@ -178,9 +219,54 @@ impl World {
                 pairs[k]
             ));
         }
+        let (stored_pairs, storage) = match part {
+            Some((rank, ranks)) if ranks > 1 => {
+                let bounds = super::distributed::rank_bounds(n, ranks);
+                let firsts = super::distributed::first_index_at_or_above(&pairs, &bounds);
+                let own = firsts[rank]..firsts[rank + 1];
+                let extras = super::distributed::extras(&pairs, &(bounds[rank]..bounds[rank + 1]));
+                let mut stored: Vec<[u32; 2]> = extras.iter().map(|&g| pairs[g as usize]).collect();
+                stored.extend_from_slice(&pairs[own.clone()]);
+                let storage = BondStorage {
+                    whole: false,
+                    adjacency: Adjacency::of_pairs(n, &stored),
+                    all_pairs: Vec::new(),
+                    own,
+                    extras,
+                    built_for: (rank, ranks),
+                };
+                (stored, Some(Box::new(storage)))
+            }
+            _ => (Vec::new(), None),
+        };
+        let stored_count = if storage.is_some() {
+            stored_pairs.len()
+        } else {
+            pairs.len()
+        };
+        if constants.len() != stored_count {
+            return Err(format!(
+                "{} bonds' constants where {stored_count} are stored",
+                constants.len()
+            ));
+        }
+        let constants = constants
+            .into_iter()
+            .map(|[d0, area, cn]| BondConstants { d0, area, cn })
+            .collect();
         let young = self.bonds.young_modulus();
-        self.bonds = Bonds::new(pairs, constants, young);
-        self.bond_adjacency = Adjacency::of_pairs(n, &self.bonds.pairs);
+        self.bond_adjacency = Adjacency::of_pairs(n, &pairs);
+        match storage {
+            Some(mut storage) => {
+                self.bonds = Bonds::new(stored_pairs, constants, young);
+                storage.all_pairs = pairs;
+                self.pending_storage = Some(storage);
+            }
+            None => {
+                self.bonds = Bonds::new(pairs, constants, young);
+                self.pending_storage = None;
+            }
+        }
         Ok(())
     }
 
@@ -232,8 +318,7 @@ impl World {
     /// Where bond `b` (an index of the whole bond list) is stored here; `None` if it is not.
     pub(super) fn stored_bond(&self, b: usize) -> Option<usize> {
         match self.own_storage() {
-            Some(s) if s.own.contains(&b) => Some(s.extras.len() + b - s.own.start),
-            Some(s) => s.extras.binary_search(&(b as u32)).ok(),
+            Some(s) => s.stored_index(b),
             None => (b < self.bonds.len()).then_some(b),
         }
     }

@@ -601,7 +601,7 @@ fn synchronise_block(
         let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);
         // This rank's own spheres are current: kept, their values stepped over.
         let spheres = r != part.rank;
-        at = part_values::unpack(p, b, c, springs, theirs, &part.recv, at, spheres);
+        at = part_values::unpack(p, b, None, c, springs, theirs, &part.recv, at, spheres);
     }
 }
 

@@ -4,6 +4,7 @@
 //! a checkpoint ([`World::own_piece`], read back by [`World::apply_piece`] on any rank count:
 //! issue 38). f64s travel as they are, so a world put back from its values has the same bits.
 
+use super::bond_storage::BondStorage;
 use super::distributed::{SPHERE_VALUES, pieces, push_sphere, read_sphere};
 use super::{CHUNK, World};
 use crate::model::BondStatus;
@@ -70,10 +71,14 @@ pub(super) fn pack(
 /// The values [`pack`] wrote for the spheres `theirs`, read from `values` at `at` into the
 /// arrays (the spheres' own x, u̇, ω only if `spheres`); returns where they end. A chunk's
 /// platen springs come in sphere order, so the part that starts a chunk starts its list.
+///
+/// `b` stores every bond, or (`stored`: a rank's storage of its own bonds) those the storage
+/// says: the values of a bond it does not store are passed over.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn unpack(
     p: &mut Particles,
     b: &mut Bonds,
+    stored: Option<&BondStorage>,
     c: &mut Contacts,
     springs: &mut [Vec<PlatenSpring>],
     theirs: Range<usize>,
@@ -88,7 +93,16 @@ pub(super) fn unpack(
         }
         at += SPHERE_VALUES;
     }
-    for k in pairs_of(&b.pairs, &theirs) {
+    let bonds = pairs_of(stored.map_or(&b.pairs, |s| &s.all_pairs), &theirs);
+    for g in bonds {
+        let k = match stored {
+            None => Some(g),
+            Some(s) => s.stored_index(g),
+        };
+        let Some(k) = k else {
+            at += BOND_VALUES;
+            continue;
+        };
         let v = &values[at..at + BOND_VALUES];
         let s = &mut b.state[k];
         s.shear_disp = vec3(&v[0..3]);
@@ -135,9 +149,14 @@ pub(super) fn unpack(
 /// Whether `values` are what [`pack`] writes for the spheres `range` of a world with these
 /// bonds and contacts: the same count, with platen springs' counts that make it up (a piece
 /// from another checkpoint or another packing is refused, not read out of step).
-fn fits(b: &Bonds, c: &Contacts, range: &Range<usize>, values: &[f64]) -> Result<(), String> {
+fn fits(
+    bond_pairs: &[[u32; 2]],
+    c: &Contacts,
+    range: &Range<usize>,
+    values: &[f64],
+) -> Result<(), String> {
     let fixed = SPHERE_VALUES * range.len()
-        + BOND_VALUES * pairs_of(&b.pairs, range).len()
+        + BOND_VALUES * pairs_of(bond_pairs, range).len()
         + CONTACT_VALUES * pairs_of(&c.pairs, range).len();
     let chunks = pieces(range.clone()).count();
     // The springs' counts follow the fixed part: walk them without reading.
@@ -194,10 +213,14 @@ impl World {
                 self.particles.len()
             ));
         }
-        fits(&self.bonds, &self.contacts, &range, values)?;
+        // A world read for a rank stores its own bonds only: every bond's pair beside them.
+        let stored = self.pending_storage.as_deref().filter(|s| !s.whole);
+        let pairs = stored.map_or(&self.bonds.pairs, |s| &s.all_pairs);
+        fits(pairs, &self.contacts, &range, values)?;
         unpack(
             &mut self.particles,
             &mut self.bonds,
+            stored,
             &mut self.contacts,
             &mut self.boundary.platen_springs,
             range,
