@@ -52,20 +52,9 @@ struct PieceRef {
 }
 
 /// What a piece begins with: enough to check it and to read its bonds (the histories, which
-/// come after, are not decoded).
-#[derive(serde::Deserialize)]
-struct PieceHead {
-    id: u64,
-    step: u64,
-    rank: u32,
-    ranks: u32,
-    spheres: [u64; 2],
-    bond_pairs: Vec<[u32; 2]>,
-    bond_constants: Vec<[f64; 3]>,
-}
-
+/// come after, are not decoded by a reader of the bonds alone).
 #[derive(serde::Serialize, serde::Deserialize)]
-struct Piece {
+struct PieceHead {
     id: u64,
     step: u64,
     rank: u32,
@@ -73,9 +62,16 @@ struct Piece {
     spheres: [u64; 2],
     /// The pairs of the bonds whose first sphere is one of the piece's, and their constants
     /// (d0, Ā, C_n): a rank stores only its own bonds' while it steps, so the manifest's copy
-    /// of the world has not every bond's, and the pieces in rank order are the bond list.
+    /// of the world has none, and the pieces in rank order are the bond list.
     bond_pairs: Vec<[u32; 2]>,
     bond_constants: Vec<[f64; 3]>,
+}
+
+/// A piece: its head, then its values (postcard writes a struct's fields in order, nested or
+/// not, so the head is the piece's first bytes).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Piece {
+    head: PieceHead,
     values: Vec<f64>,
 }
 
@@ -107,13 +103,15 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
     let (own, values) = world.own_piece();
     let (bond_pairs, bond_constants) = world.own_bond_topology();
     let piece = Piece {
-        id,
-        step: world.step_count(),
-        rank: rank as u32,
-        ranks: ranks as u32,
-        spheres: [own.start as u64, own.end as u64],
-        bond_pairs,
-        bond_constants,
+        head: PieceHead {
+            id,
+            step: world.step_count(),
+            rank: rank as u32,
+            ranks: ranks as u32,
+            spheres: [own.start as u64, own.end as u64],
+            bond_pairs,
+            bond_constants,
+        },
         values,
     };
     let mine = write_framed(&piece_path(path, rank), PIECE_MAGIC, &piece);
@@ -206,7 +204,8 @@ pub(super) fn read(
         });
     }
     // A piece's file, checked against the manifest (its id, step, rank and spheres).
-    let check = |r: usize, id: u64, at: u64, of: (u32, u32), its: [u64; 2]| {
+    let check = |r: usize, head: &PieceHead| {
+        let (id, at, of, its) = (head.id, head.step, (head.rank, head.ranks), head.spheres);
         let p = &manifest.pieces[r];
         let piece_name = path.with_file_name(&p.file).display().to_string();
         let refuse = |message: String| CheckpointError::Decode {
@@ -237,7 +236,7 @@ pub(super) fn read(
     let mut bonds = BondList::new(spheres as usize, part);
     for r in 0..ranks {
         let p: PieceHead = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;
-        let piece_name = check(r, p.id, p.step, (p.rank, p.ranks), p.spheres)?;
+        let piece_name = check(r, &p)?;
         bonds
             .extend(&p.bond_pairs, &p.bond_constants)
             .map_err(decode_error(&piece_name))?;
@@ -249,9 +248,8 @@ pub(super) fn read(
         .map_err(decode_error(&name))?;
     for r in 0..ranks {
         let piece: Piece = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;
-        let of = (piece.rank, piece.ranks);
-        let piece_name = check(r, piece.id, piece.step, of, piece.spheres)?;
-        let range = piece.spheres[0] as usize..piece.spheres[1] as usize;
+        let piece_name = check(r, &piece.head)?;
+        let range = piece.head.spheres[0] as usize..piece.head.spheres[1] as usize;
         world
             .apply_piece(range, &piece.values)
             .map_err(decode_error(&piece_name))?;
