@@ -67,6 +67,13 @@ struct PieceHead {
     bond_constants: Vec<[f64; 3]>,
 }
 
+/// A piece as a rank writes it: its head, then its values streamed from the world.
+#[derive(serde::Serialize)]
+struct PieceOut<'a> {
+    head: PieceHead,
+    values: crate::solver::PieceValues<'a>,
+}
+
 /// A piece: its head, then its values (postcard writes a struct's fields in order, nested or
 /// not, so the head is the piece's first bytes).
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -100,9 +107,9 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(1, |d| d.as_nanos() as u64);
     let id = world.max_over_ranks(if rank == 0 { clock } else { 0 });
-    let (own, values) = world.own_piece();
+    let own = world.owned_spheres();
     let (bond_pairs, bond_constants) = world.own_bond_topology();
-    let piece = Piece {
+    let piece = PieceOut {
         head: PieceHead {
             id,
             step: world.step_count(),
@@ -112,7 +119,7 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
             bond_pairs,
             bond_constants,
         },
-        values,
+        values: world.own_piece_values(),
     };
     let mine = write_framed(&piece_path(path, rank), PIECE_MAGIC, &piece);
     agree(world, path, rank, mine.is_err())?;

@@ -20,6 +20,7 @@ mod time_step;
 
 pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
+pub use part_values::PieceValues;
 pub use probe::BondProbe;
 
 use super::bonds::{Adjacency, Bonds};

@@ -5,7 +5,7 @@
 //! issue 38). f64s travel as they are, so a world put back from its values has the same bits.
 
 use super::bond_storage::BondStorage;
-use super::distributed::{SPHERE_VALUES, pieces, push_sphere, read_sphere};
+use super::distributed::{SPHERE_VALUES, pieces, read_sphere};
 use super::{CHUNK, World};
 use crate::model::BondStatus;
 use crate::solver::boundary::PlatenSpring;
@@ -33,13 +33,28 @@ pub(super) fn pack(
     own: Range<usize>,
     out: &mut Vec<f64>,
 ) {
+    pack_into(p, b, c, springs, own, &mut |v| out.extend_from_slice(v));
+}
+
+/// [`pack`]'s values given to `emit` a few at a time, in the same order.
+fn pack_into(
+    p: &Particles,
+    b: &Bonds,
+    c: &Contacts,
+    springs: &[Vec<PlatenSpring>],
+    own: Range<usize>,
+    emit: &mut impl FnMut(&[f64]),
+) {
     for i in own.clone() {
-        push_sphere(out, p, i);
+        // x, u̇, ω: what `push_sphere` writes.
+        for v in [p.pos[i], p.vel[i], p.omega[i]] {
+            emit(&v.to_array());
+        }
     }
     for k in pairs_of(&b.pairs, &own) {
         let s = &b.state[k];
-        out.extend_from_slice(&s.shear_disp.to_array());
-        out.extend_from_slice(&[
+        emit(&s.shear_disp.to_array());
+        emit(&[
             s.plastic_compaction,
             s.damage_normal,
             s.damage_shear,
@@ -47,12 +62,12 @@ pub(super) fn pack(
             f64::from(s.broken_step),
             f64::from(s.status as u8),
         ]);
-        out.extend_from_slice(&b.force[k].to_array());
-        out.extend_from_slice(&b.torque_unit[k].to_array());
+        emit(&b.force[k].to_array());
+        emit(&b.torque_unit[k].to_array());
     }
     for k in pairs_of(&c.pairs, &own) {
         for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
-            out.extend_from_slice(&v.to_array());
+            emit(&v.to_array());
         }
     }
     for (chunk, part) in pieces(own) {
@@ -60,10 +75,45 @@ pub(super) fn pack(
         // spheres', but a synchronised world's hold the whole chunk's.
         let first = chunk * CHUNK;
         let mine = |s: &&PlatenSpring| part.contains(&(first + s.index as usize));
-        out.push(springs[chunk].iter().filter(mine).count() as f64);
+        emit(&[springs[chunk].iter().filter(mine).count() as f64]);
         for s in springs[chunk].iter().filter(mine) {
-            out.extend_from_slice(&[f64::from(s.index), f64::from(s.platen)]);
-            out.extend_from_slice(&s.shear.to_array());
+            emit(&[f64::from(s.index), f64::from(s.platen)]);
+            emit(&s.shear.to_array());
+        }
+    }
+}
+
+/// This rank's piece of a checkpoint as [`World::own_piece`]'s values, serialised as their
+/// sequence without being held: made twice as the file is written (its CRC, then the file).
+pub struct PieceValues<'a>(&'a World);
+
+impl serde::Serialize for PieceValues<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let w = self.0;
+        let own = w.owned_spheres();
+        let (p, b, c, springs) = (
+            &w.particles,
+            &w.bonds,
+            &w.contacts,
+            &w.boundary.platen_springs,
+        );
+        let mut count = 0;
+        pack_into(p, b, c, springs, own.clone(), &mut |v| count += v.len());
+        let mut seq = s.serialize_seq(Some(count))?;
+        let mut failed = None;
+        pack_into(p, b, c, springs, own, &mut |v| {
+            for x in v {
+                if failed.is_none()
+                    && let Err(e) = seq.serialize_element(x)
+                {
+                    failed = Some(e);
+                }
+            }
+        });
+        match failed {
+            Some(e) => Err(e),
+            None => seq.end(),
         }
     }
 }
@@ -198,6 +248,11 @@ impl World {
             &mut values,
         );
         (own, values)
+    }
+
+    /// [`World::own_piece`]'s values as a serialisable sequence that holds none of them.
+    pub fn own_piece_values(&self) -> PieceValues<'_> {
+        PieceValues(self)
     }
 
     /// Put back a piece written by [`World::own_piece`] for the spheres `range`: applied in
