@@ -119,14 +119,9 @@ pub(super) fn write_streamed(
     let mut sum = Summing::default();
     postcard::to_io(value, &mut sum).map_err(encoding)?;
     let len = sum.len;
-    let crc = sum.crc.finalize();
-    let mut header = Vec::with_capacity(HEADER);
-    header.extend_from_slice(magic);
-    header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    header.extend_from_slice(&len.to_le_bytes());
-    header.extend_from_slice(&crc.to_le_bytes());
+    let head = header(magic, len, sum.crc.finalize());
     write_atomically_with(path, |f| {
-        f.write_all(&header)?;
+        f.write_all(&head)?;
         postcard::to_io(value, &mut *f).map_err(std::io::Error::other)?;
         Ok(())
     })?;
@@ -196,12 +191,23 @@ pub fn to_bytes(session: &Session) -> Result<Vec<u8>, String> {
 /// `payload` behind the header: `magic`, the format version, the payload's length and CRC-32.
 pub(super) fn frame(magic: &[u8; 8], payload: &[u8]) -> Vec<u8> {
     let mut bytes = Vec::with_capacity(HEADER + payload.len());
-    bytes.extend_from_slice(magic);
-    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    bytes.extend_from_slice(&header(
+        magic,
+        payload.len() as u64,
+        crc32fast::hash(payload),
+    ));
     bytes.extend_from_slice(payload);
     bytes
+}
+
+/// The header before a payload of `len` bytes with CRC-32 `crc`.
+fn header(magic: &[u8; 8], len: u64, crc: u32) -> [u8; HEADER] {
+    let mut h = [0u8; HEADER];
+    h[..8].copy_from_slice(magic);
+    h[8..12].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
+    h[12..20].copy_from_slice(&len.to_le_bytes());
+    h[20..24].copy_from_slice(&crc.to_le_bytes());
+    h
 }
 
 /// A 64-bit FNV-1a hash of `session`'s world and rig, their checkpoint encoding streamed
@@ -287,15 +293,7 @@ pub(super) fn read_streamed<T: serde::de::DeserializeOwned>(
     let mut f = open()?;
     let mut header = [0u8; HEADER];
     let got = read_up_to(&mut f, &mut header).map_err(io(path))?;
-    unframe(&header[..got], magic, &name()).or_else(|e| match e {
-        // The header alone says nothing of the payload's length or CRC yet.
-        CheckpointError::Truncated { .. } | CheckpointError::Corrupted { .. } if got == HEADER => {
-            Ok(&[][..])
-        }
-        e => Err(e),
-    })?;
-    let len = u64::from_le_bytes(header[12..20].try_into().expect("8 bytes"));
-    let crc = u32::from_le_bytes(header[20..24].try_into().expect("4 bytes"));
+    let (len, crc) = read_header(&header[..got], magic, &name())?;
     let mut sum = Summing::default();
     std::io::copy(&mut f, &mut sum).map_err(io(path))?;
     if sum.len != len {
@@ -356,13 +354,10 @@ pub(super) fn decode<'a, T: serde::Deserialize<'a>>(
     })
 }
 
-/// The payload behind [`frame`]'s header, checked: `magic`, the version, the length, the
-/// checksum (`name` says where the bytes came from in errors).
-pub(super) fn unframe<'a>(
-    bytes: &'a [u8],
-    magic: &[u8; 8],
-    name: &str,
-) -> Result<&'a [u8], CheckpointError> {
+/// The payload's length and CRC-32 from the header at the start of `bytes`, its magic and
+/// version checked (a version error names the build that wrote it if `bytes` go on into the
+/// payload far enough to say).
+fn read_header(bytes: &[u8], magic: &[u8; 8], name: &str) -> Result<(u64, u32), CheckpointError> {
     let name = || name.to_string();
     if bytes.len() < 8 || &bytes[..8] != magic {
         return Err(CheckpointError::NotACheckpoint { path: name() });
@@ -377,10 +372,9 @@ pub(super) fn unframe<'a>(
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
     let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
     let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
-    let payload = &bytes[HEADER..];
     if version != FORMAT_VERSION {
         // Name the version that wrote it if the payload still says (a string comes first).
-        let written = postcard::take_from_bytes::<String>(payload)
+        let written = postcard::take_from_bytes::<String>(&bytes[HEADER..])
             .map(|(s, _)| s)
             .unwrap_or_else(|_| "unknown".into());
         return Err(CheckpointError::Version {
@@ -389,6 +383,19 @@ pub(super) fn unframe<'a>(
             written,
         });
     }
+    Ok((len, crc))
+}
+
+/// The payload behind [`frame`]'s header, checked: `magic`, the version, the length, the
+/// checksum (`name` says where the bytes came from in errors).
+pub(super) fn unframe<'a>(
+    bytes: &'a [u8],
+    magic: &[u8; 8],
+    name: &str,
+) -> Result<&'a [u8], CheckpointError> {
+    let (len, crc) = read_header(bytes, magic, name)?;
+    let name = || name.to_string();
+    let payload = &bytes[HEADER..];
     if payload.len() as u64 != len {
         return Err(CheckpointError::Truncated {
             path: name(),

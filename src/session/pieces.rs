@@ -1,7 +1,7 @@
 //! Checkpoints in pieces (issue 38): under `mpirun` each rank writes its own part of the world
 //! — its spheres, the bonds and contacts whose first sphere is its own (the bonds' pairs and
 //! constants too, as a rank stores its own bonds only), their platen springs
-//! ([`World::own_piece`]) — to `<checkpoint>.<rank>`, and rank 0 the manifest at the
+//! ([`World::own_piece_values`]) — to `<checkpoint>.<rank>`, and rank 0 the manifest at the
 //! checkpoint's own path: the session's state as rank 0 holds it (rig, samples, acoustic
 //! emission, the other ranks' spheres out of date) and the pieces' names and ranges. No rank
 //! gathers the world to write it, as LAMMPS' `write_restart` with one file a processor and a base
@@ -121,7 +121,7 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
         },
         values: world.own_piece_values(),
     };
-    let mine = write_framed(&piece_path(path, rank), PIECE_MAGIC, &piece);
+    let mine = checkpoint::write_streamed(&piece_path(path, rank), PIECE_MAGIC, &piece);
     agree(world, path, rank, mine.is_err())?;
     let mut written = mine?;
     if rank == 0 {
@@ -143,23 +143,15 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
             state: session.state(),
         };
         // The bonds are the pieces' (each rank's own): the manifest holds none of them.
-        let result = crate::solver::without_bonds(|| write_framed(path, MANIFEST_MAGIC, &manifest));
+        let result = crate::solver::without_bonds(|| {
+            checkpoint::write_streamed(path, MANIFEST_MAGIC, &manifest)
+        });
         agree(world, path, 0, result.is_err())?;
         written += result?;
     } else {
         agree(world, path, 0, false)?;
     }
     Ok(written)
-}
-
-/// `value` encoded behind the checkpoint's header with `magic`, written into `path` aside and
-/// renamed into place; returns the file's size.
-fn write_framed(
-    path: &Path,
-    magic: &[u8; 8],
-    value: &impl serde::Serialize,
-) -> Result<u64, CheckpointError> {
-    checkpoint::write_streamed(path, magic, value)
 }
 
 /// Whether every rank succeeded (a collective): `Ok` if none failed, this rank's own error left

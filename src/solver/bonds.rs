@@ -504,11 +504,6 @@ impl Adjacency {
         self.entries.len()
     }
 
-    /// Whether it was never made (an adjacency of no particles).
-    pub fn is_empty(&self) -> bool {
-        self.start.is_empty()
-    }
-
     /// `p`'s entries, `pair << 1 | side`.
     #[inline]
     pub fn entries(&self, p: usize) -> &[u32] {

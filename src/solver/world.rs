@@ -248,22 +248,17 @@ impl World {
     fn refresh_contacts(&mut self) {
         let skin = self.settings.contact_skin * self.r_min;
         let model = self.settings.interface_model(&self.law);
-        // The whole topology: a rank that stores its own bonds keeps every pair beside them.
-        let storage = match self.partition.as_deref() {
-            Some(p) => Some(&p.storage),
-            None => self.pending_storage.as_deref(),
-        };
-        let bond_pairs = match storage {
-            Some(s) if !s.whole => &s.all_pairs,
-            _ => &self.bonds.pairs,
-        };
-        self.contacts.refresh(
+        // Every bond's pair (a rank that stores its own bonds keeps them beside), read while
+        // the contacts are out of the world.
+        let mut contacts = std::mem::take(&mut self.contacts);
+        contacts.refresh(
             &self.particles,
-            bond_pairs,
+            self.all_bond_pairs(),
             &self.bond_adjacency,
             &model,
             skin,
         );
+        self.contacts = contacts;
         if let Some(part) = self.partition.as_deref_mut() {
             part.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         }

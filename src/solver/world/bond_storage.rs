@@ -76,6 +76,37 @@ pub(super) fn serialize_bonds<S: serde::Serializer>(b: &Bonds, s: S) -> Result<S
 }
 
 impl BondStorage {
+    /// The storage of rank `rank` of `ranks` for the bonds `pairs` (the whole list) of `n`
+    /// spheres: its own bonds, its extras and the stored list's adjacency (none for a single
+    /// rank, which stores every bond), holding its own bonds only (`whole` false) and no
+    /// topology yet (`all_pairs` empty: the caller moves the list in once it has read it).
+    pub fn for_rank(pairs: &[[u32; 2]], n: usize, rank: usize, ranks: usize) -> BondStorage {
+        let bounds = super::distributed::rank_bounds(n, ranks);
+        let firsts = super::distributed::first_index_at_or_above(pairs, &bounds);
+        let mut storage = BondStorage {
+            whole: false,
+            all_pairs: Vec::new(),
+            adjacency: Adjacency::default(),
+            own: firsts[rank]..firsts[rank + 1],
+            extras: super::distributed::extras(pairs, &(bounds[rank]..bounds[rank + 1])),
+            built_for: (rank, ranks),
+        };
+        if ranks > 1 {
+            let stored: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
+            storage.adjacency = Adjacency::of_pairs(n, &stored);
+        }
+        storage
+    }
+
+    /// The bonds stored while the rank's own alone are, as indices of the whole list, in the
+    /// order they are stored: the extras, then the own range.
+    pub fn stored(&self) -> impl Iterator<Item = usize> + '_ {
+        self.extras
+            .iter()
+            .map(|&g| g as usize)
+            .chain(self.own.clone())
+    }
+
     /// Where bond `b` of the whole list is stored while the rank's own alone are; `None` if it
     /// is not.
     pub fn stored_index(&self, b: usize) -> Option<usize> {
@@ -134,15 +165,10 @@ impl World {
         self.bonds.geom(k)
     }
 
-    /// Whether this rank stores only its own bonds now (never in one process).
-    pub(super) fn stores_own_bonds_only(&self) -> bool {
-        self.own_storage().is_some()
-    }
-
     /// Whether every bond is stored here (always in one process; on a rank of a distributed
     /// world, between a synchronisation and the next step).
     pub fn stores_every_bond(&self) -> bool {
-        !self.stores_own_bonds_only()
+        self.own_storage().is_none()
     }
 
     /// Bytes held by the bond arrays stored here, the topology beside them and the
@@ -152,9 +178,9 @@ impl World {
             v.capacity() * std::mem::size_of::<T>()
         }
         let b = &self.bonds;
-        let storage = self.partition.as_deref().map_or(0, |p| {
-            cap(&p.storage.all_pairs) + p.storage.adjacency.memory_bytes()
-        });
+        let storage = self
+            .bond_storage()
+            .map_or(0, |s| cap(&s.all_pairs) + s.adjacency.memory_bytes());
         cap(&b.pairs)
             + cap(&b.constants)
             + cap(&b.state)
@@ -221,20 +247,8 @@ impl World {
         }
         let (stored_pairs, storage) = match part {
             Some((rank, ranks)) if ranks > 1 => {
-                let bounds = super::distributed::rank_bounds(n, ranks);
-                let firsts = super::distributed::first_index_at_or_above(&pairs, &bounds);
-                let own = firsts[rank]..firsts[rank + 1];
-                let extras = super::distributed::extras(&pairs, &(bounds[rank]..bounds[rank + 1]));
-                let mut stored: Vec<[u32; 2]> = extras.iter().map(|&g| pairs[g as usize]).collect();
-                stored.extend_from_slice(&pairs[own.clone()]);
-                let storage = BondStorage {
-                    whole: false,
-                    adjacency: Adjacency::of_pairs(n, &stored),
-                    all_pairs: Vec::new(),
-                    own,
-                    extras,
-                    built_for: (rank, ranks),
-                };
+                let storage = BondStorage::for_rank(&pairs, n, rank, ranks);
+                let stored: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
                 (stored, Some(Box::new(storage)))
             }
             _ => (Vec::new(), None),
@@ -345,15 +359,10 @@ impl World {
             return;
         }
         let st = &mut part.storage;
-        let (own, extras) = (&st.own, &st.extras[..]);
         let b = &mut self.bonds;
-        let mut pairs: Vec<[u32; 2]> = extras.iter().map(|&g| b.pairs[g as usize]).collect();
-        pairs.extend_from_slice(&b.pairs[own.clone()]);
-        if st.adjacency.is_empty() {
-            // The topology does not change: the stored list's adjacency once.
-            st.adjacency = Adjacency::of_pairs(self.particles.len(), &pairs);
-        }
+        let pairs: Vec<[u32; 2]> = st.stored().map(|g| b.pairs[g]).collect();
         st.all_pairs = std::mem::replace(&mut b.pairs, pairs);
+        let (own, extras) = (&st.own, &st.extras[..]);
         keep_stored(&mut b.constants, extras, own);
         keep_stored(&mut b.state, extras, own);
         keep_stored(&mut b.force, extras, own);

@@ -4,7 +4,6 @@
 //! holds the other ranks' bond arrays, not even while it is made.
 
 use super::bond_storage::BondStorage;
-use super::distributed::{extras, first_index_at_or_above, rank_bounds};
 use super::{StageTimes, World};
 use crate::model::{BondGeom, BondLaw, LawParams, reduced_mass};
 use crate::solver::bonds::{Adjacency, Bonds};
@@ -89,23 +88,11 @@ impl World {
         let (bonds, pending) = match part {
             None => (Bonds::new(pairs, constants, young), None),
             Some((rank, ranks)) => {
-                let bounds = rank_bounds(n, ranks);
-                let own_spheres = bounds[rank]..bounds[rank + 1];
-                let firsts = first_index_at_or_above(&pairs, &bounds);
-                let own = firsts[rank]..firsts[rank + 1];
-                let extras = extras(&pairs, &own_spheres);
-                let stored = || extras.iter().map(|&g| g as usize).chain(own.clone());
-                let stored_pairs: Vec<[u32; 2]> = stored().map(|b| pairs[b]).collect();
-                let stored_constants = stored().map(|b| constants[b]).collect();
+                let mut storage = BondStorage::for_rank(&pairs, n, rank, ranks);
+                let stored_pairs: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
+                let stored_constants = storage.stored().map(|b| constants[b]).collect();
                 drop(constants);
-                let storage = BondStorage {
-                    whole: false,
-                    adjacency: Adjacency::of_pairs(n, &stored_pairs),
-                    all_pairs: pairs,
-                    own,
-                    extras,
-                    built_for: (rank, ranks),
-                };
+                storage.all_pairs = pairs;
                 let bonds = Bonds::new(stored_pairs, stored_constants, young);
                 (bonds, Some(Box::new(storage)))
             }

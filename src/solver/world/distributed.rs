@@ -279,17 +279,11 @@ impl World {
                 );
                 *s
             }
-            None => {
-                let pairs = &self.bonds.pairs;
-                let firsts = first_index_at_or_above(pairs, &bounds);
-                BondStorage {
-                    whole: true,
-                    own: firsts[rank]..firsts[rank + 1],
-                    extras: extras(pairs, &(bounds[rank]..bounds[rank + 1])),
-                    built_for: (rank, ranks),
-                    ..BondStorage::default()
-                }
-            }
+            // Every bond stored until the first step drops the others' (bond_storage).
+            None => BondStorage {
+                whole: true,
+                ..BondStorage::for_rank(&self.bonds.pairs, n, rank, ranks)
+            },
         };
         let mut partition = Partition {
             contact_bounds: Vec::new(),

@@ -1,7 +1,7 @@
 //! A range of spheres' state as values: their x, u̇, ω, the bonds and contacts whose first
 //! sphere lies there (their histories, forces and torque units) and their platen springs. What
 //! a rank sends in a synchronisation ([`World::synchronise`]) and what it writes as its piece of
-//! a checkpoint ([`World::own_piece`], read back by [`World::apply_piece`] on any rank count:
+//! a checkpoint ([`World::own_piece_values`], read back by [`World::apply_piece`] on any rank count:
 //! issue 38). f64s travel as they are, so a world put back from its values has the same bits.
 
 use super::bond_storage::BondStorage;
@@ -83,8 +83,9 @@ fn pack_into(
     }
 }
 
-/// This rank's piece of a checkpoint as [`World::own_piece`]'s values, serialised as their
-/// sequence without being held: made twice as the file is written (its CRC, then the file).
+/// This rank's piece of a checkpoint ([`World::own_piece_values`]): [`pack`]'s values serialised
+/// as their sequence without being held, made twice as the file is written (its CRC, then the
+/// file).
 pub struct PieceValues<'a>(&'a World);
 
 impl serde::Serialize for PieceValues<'_> {
@@ -235,27 +236,13 @@ fn fits(
 impl World {
     /// This rank's part of the world as values (its spheres, the bonds and contacts whose first
     /// sphere is its own, their platen springs): its piece of a checkpoint, current after any
-    /// step without a synchronisation. In one process, the whole world.
-    pub fn own_piece(&self) -> (Range<usize>, Vec<f64>) {
-        let own = self.owned_spheres();
-        let mut values = Vec::new();
-        pack(
-            &self.particles,
-            &self.bonds,
-            &self.contacts,
-            &self.boundary.platen_springs,
-            own.clone(),
-            &mut values,
-        );
-        (own, values)
-    }
-
-    /// [`World::own_piece`]'s values as a serialisable sequence that holds none of them.
+    /// step without a synchronisation (in one process, the whole world), as a serialisable
+    /// sequence that holds none of them.
     pub fn own_piece_values(&self) -> PieceValues<'_> {
         PieceValues(self)
     }
 
-    /// Put back a piece written by [`World::own_piece`] for the spheres `range`: applied in
+    /// Put back a piece written by [`World::own_piece_values`] for the spheres `range`: applied in
     /// the order of their ranges over a world of the same spheres, bonds and contact pairs
     /// (the manifest's), the world is the writer's, bit for bit, on any rank count. A piece
     /// whose length does not fit this world's bonds and contacts is refused.
