@@ -45,9 +45,13 @@ mod mpi_ranks {
     use mpi::collective::SystemOperation;
     use mpi::datatype::{Partition, PartitionMut};
     use mpi::environment::Universe;
-    use mpi::topology::SimpleCommunicator;
+    use mpi::topology::{Color, SimpleCommunicator};
     use mpi::traits::*;
-    use std::sync::Mutex;
+    use std::sync::{Arc, Mutex, MutexGuard};
+
+    /// Every MPI call of the process, on any communicator, one at a time (`Serialized`: the
+    /// world's and its groups' calls must not overlap either).
+    static SERIAL: Mutex<()> = Mutex::new(());
 
     /// MPI's world communicator as the solver's [`Exchange`].
     pub struct MpiRanks {
@@ -56,6 +60,9 @@ mod mpi_ranks {
         /// MPI was started `Serialized`: any thread may call it, one at a time, which the
         /// lock makes so (the stepping thread is the only caller in practice).
         inner: Mutex<Inner>,
+        /// The exchange this one was split from ([`Exchange::split`]): dropped after this
+        /// one's communicator, so MPI is finalised last.
+        _parent: Option<Arc<MpiRanks>>,
     }
 
     struct Inner {
@@ -65,8 +72,42 @@ mod mpi_ranks {
         recv_counts: Vec<Count>,
         recv_displs: Vec<Count>,
         numbers: Vec<u64>,
-        /// Dropped last: MPI_Finalize.
-        _universe: Universe,
+        /// Dropped last: MPI_Finalize (the world's exchange only; a group's has none).
+        _universe: Option<Universe>,
+    }
+
+    impl Inner {
+        fn of(world: SimpleCommunicator, universe: Option<Universe>) -> Inner {
+            let ranks = world.size() as usize;
+            Inner {
+                world,
+                counts: vec![0; ranks],
+                displs: vec![0; ranks],
+                recv_counts: vec![0; ranks],
+                recv_displs: vec![0; ranks],
+                numbers: vec![0; ranks],
+                _universe: universe,
+            }
+        }
+    }
+
+    /// An exchange's communicator, held with the process' MPI lock.
+    struct Locked<'a> {
+        _serial: MutexGuard<'static, ()>,
+        inner: MutexGuard<'a, Inner>,
+    }
+
+    impl std::ops::Deref for Locked<'_> {
+        type Target = Inner;
+        fn deref(&self) -> &Inner {
+            &self.inner
+        }
+    }
+
+    impl std::ops::DerefMut for Locked<'_> {
+        fn deref_mut(&mut self) -> &mut Inner {
+            &mut self.inner
+        }
     }
 
     // SAFETY: MPI runs at `Threading::Serialized` (checked in `init`), which allows calls from
@@ -116,20 +157,16 @@ mod mpi_ranks {
             Ok(MpiRanks {
                 rank,
                 ranks,
-                inner: Mutex::new(Inner {
-                    world,
-                    counts: vec![0; ranks],
-                    displs: vec![0; ranks],
-                    recv_counts: vec![0; ranks],
-                    recv_displs: vec![0; ranks],
-                    numbers: vec![0; ranks],
-                    _universe: universe,
-                }),
+                inner: Mutex::new(Inner::of(world, Some(universe))),
+                _parent: None,
             })
         }
 
-        fn lock(&self) -> std::sync::MutexGuard<'_, Inner> {
-            self.inner.lock().unwrap_or_else(|e| e.into_inner())
+        fn lock(&self) -> Locked<'_> {
+            Locked {
+                _serial: SERIAL.lock().unwrap_or_else(|e| e.into_inner()),
+                inner: self.inner.lock().unwrap_or_else(|e| e.into_inner()),
+            }
         }
     }
 
@@ -217,6 +254,27 @@ mod mpi_ranks {
             root.broadcast_into(&mut len);
             bytes.resize(len as usize, 0);
             root.broadcast_into(&mut bytes[..]);
+        }
+
+        fn split(self: Arc<Self>, group: usize) -> Arc<dyn Exchange> {
+            let colour = Color::with_value(i32::try_from(group).unwrap_or(i32::MAX));
+            let part = {
+                let inner = self.lock();
+                match inner.world.split_by_color(colour) {
+                    Some(part) => part,
+                    None => {
+                        eprintln!("error: MPI could not split the ranks into groups");
+                        inner.world.abort(2)
+                    }
+                }
+            };
+            let (rank, ranks) = (part.rank() as usize, part.size() as usize);
+            Arc::new(MpiRanks {
+                rank,
+                ranks,
+                inner: Mutex::new(Inner::of(part, None)),
+                _parent: Some(self),
+            })
         }
 
         fn abort(&self, code: i32) -> ! {

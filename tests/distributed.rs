@@ -308,3 +308,45 @@ fn a_checkpoint_in_pieces_from_three_ranks_reads_back_as_the_single_process_stat
     assert!(err.contains("ranks.ck.1"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_validation_in_groups_of_two_ranks_gives_the_single_process_rows() {
+    use demlab::study::farm::StudyRanks;
+    use demlab::study::validate::{Row, SphereCounts, validate};
+    fn rows(ranks: &StudyRanks) -> Vec<String> {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
+        let rows: Vec<Row> = validate(
+            &dir,
+            SphereCounts::Scaled(0.015),
+            None,
+            Some("shale"),
+            2,
+            ranks,
+            |_| {},
+        )
+        .unwrap();
+        rows.into_iter()
+            .map(|mut r| {
+                r.wall_s = 0.0;
+                serde_json::to_string(&r).unwrap()
+            })
+            .collect()
+    }
+    let alone = rows(&StudyRanks::one_process());
+    assert!(alone.len() >= 2, "{alone:?}");
+    // Four ranks in two groups: each run (a file on a seed) stepped by two ranks together.
+    let handles: Vec<_> = ThreadRanks::new(4)
+        .into_iter()
+        .map(|r| {
+            std::thread::spawn(move || {
+                let study = StudyRanks::new(Some(Arc::new(r) as Arc<dyn Exchange>))
+                    .in_groups(2)
+                    .unwrap();
+                rows(&study)
+            })
+        })
+        .collect();
+    for h in handles {
+        assert_eq!(h.join().unwrap(), alone);
+    }
+}

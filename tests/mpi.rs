@@ -1,7 +1,7 @@
 //! `mpirun -np 1|2|3|4 demlab run …` gives the single process's CSV, summary and end state byte
 //! for byte, and a checkpoint written on two ranks resumed on three gives the uninterrupted
-//! run (issue 29); the studies (sweep, validate, calibrate) on two ranks give the single
-//! process's tables and files (issue 38). Built only with the `mpi` feature (`cargo test --release --features mpi
+//! run (issue 29); the studies (sweep, validate, calibrate) on two ranks, and on four in groups
+//! of two stepping each run together, give the single process's tables and files (issue 38). Built only with the `mpi` feature (`cargo test --release --features mpi
 //! --test mpi`, which `.ci/run` runs); it needs `mpirun` (Open MPI) on the PATH.
 #![cfg(feature = "mpi")]
 
@@ -252,12 +252,15 @@ fn same_files(a: &Path, b: &Path) -> usize {
 }
 
 #[test]
-fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
+fn studies_on_two_ranks_and_in_groups_give_the_single_process_tables_and_files() {
     let root = scratch().join("studies");
     let specimens = Path::new(env!("CARGO_MANIFEST_DIR")).join("specimens");
-    let (one, two) = (root.join("one"), root.join("two"));
+    let (one, two, four) = (root.join("one"), root.join("two"), root.join("four"));
+    // Each study in one process, on 2 ranks (each run one rank's) and on 4 ranks in groups
+    // of 2 (each run stepped by its group's two ranks together).
+    let cases = [(0, &one, "1"), (2, &two, "1"), (4, &four, "2")];
     // A sweep: each confinement one rank's run, the table and picture rank 0's.
-    for (ranks, dir) in [(0, &one), (2, &two)] {
+    for (ranks, dir, per_run) in cases {
         let out = dir.join("sweep").display().to_string();
         demlab(
             ranks,
@@ -270,15 +273,19 @@ fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
                 "400",
                 "--out",
                 &out,
+                "--ranks-per-run",
+                per_run,
             ],
         );
     }
-    assert_eq!(
-        same_files(&one.join("sweep"), &two.join("sweep")),
-        3 * 3 + 2
-    );
+    for other in [&two, &four] {
+        assert_eq!(
+            same_files(&one.join("sweep"), &other.join("sweep")),
+            3 * 3 + 2
+        );
+    }
     // A validation: each file on each seed one run, merged by file.
-    for (ranks, dir) in [(0, &one), (2, &two)] {
+    for (ranks, dir, per_run) in cases {
         let json = dir.join("validation.json").display().to_string();
         demlab(
             ranks,
@@ -294,16 +301,20 @@ fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
                 "2",
                 "--json",
                 &json,
+                "--ranks-per-run",
+                per_run,
             ],
         );
     }
-    assert_eq!(
-        without_wall_times(&one.join("validation.json")),
-        without_wall_times(&two.join("validation.json"))
-    );
+    for other in [&two, &four] {
+        assert_eq!(
+            without_wall_times(&one.join("validation.json")),
+            without_wall_times(&other.join("validation.json"))
+        );
+    }
     // A calibration: each evaluation's runs across the ranks, every rank iterating alike.
     let mut exits = Vec::new();
-    for (ranks, dir) in [(0, &one), (2, &two)] {
+    for (ranks, dir, per_run) in cases {
         let out = dir.join("calibrated").display().to_string();
         let bts = specimens.join("cement-bts.toml").display().to_string();
         let o = demlab_output(
@@ -320,6 +331,8 @@ fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
                 "1",
                 "--out",
                 &out,
+                "--ranks-per-run",
+                per_run,
             ],
         );
         let stdout = String::from_utf8_lossy(&o.stdout).to_string();
@@ -330,8 +343,18 @@ fn studies_on_two_ranks_give_the_single_process_tables_and_files() {
         );
         exits.push(o.status.success());
     }
-    assert_eq!(exits[0], exits[1], "the same exit");
-    assert!(same_files(&one.join("calibrated"), &two.join("calibrated")) > 3);
+    assert!(exits.iter().all(|&e| e == exits[0]), "the same exit");
+    for other in [&two, &four] {
+        assert!(same_files(&one.join("calibrated"), &other.join("calibrated")) > 3);
+    }
+    // Groups that do not divide the ranks are refused, on every rank alike and said once.
+    let ucs = specimen().display().to_string();
+    let out = root.join("refused").display().to_string();
+    let args = ["sweep", &ucs, "--confinement-psi", "0", "--out", &out];
+    let o = demlab_output(4, &[&args[..], &["--ranks-per-run", "3"]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(err.matches("do not make groups of 3").count(), 1, "{err}");
 }
 
 /// Debian's python (VTK's package installs there), else the first `python3`; `None` without

@@ -6,6 +6,7 @@
 //! [`Session::samples`], [`Session::world`] (read-only), [`Session::summary`] and
 //! [`Session::orientation_report`].
 
+mod across;
 mod alpha;
 pub mod checkpoint;
 pub mod live;
@@ -128,6 +129,9 @@ pub enum SessionError {
         checkpoint: String,
         what: String,
     },
+    /// The ranks that make a session together could not (`Session::new_across`).
+    #[error("{0}")]
+    Ranks(String),
 }
 
 /// A session's state: what a checkpoint saves and reads back, written once (the session holds

@@ -40,6 +40,10 @@ pub trait Exchange: Send + Sync + std::fmt::Debug {
     fn max_each(&self, values: &mut [u64]);
     /// Rank 0's `bytes` on every rank.
     fn broadcast(&self, bytes: &mut Vec<u8>);
+    /// The ranks whose `group` is this rank's, as ranks of their own (numbered in this
+    /// exchange's order): a collective, every rank naming its group (`MPI_Comm_split`). A
+    /// study hands a run to each group (issue 38); the group keeps this exchange alive.
+    fn split(self: Arc<Self>, group: usize) -> Arc<dyn Exchange>;
     /// End every rank's process now with `code` (an error on one rank would leave the others
     /// waiting in the next collective).
     fn abort(&self, code: i32) -> !;
@@ -65,21 +69,33 @@ struct Shared {
     bytes: Mutex<Vec<u8>>,
     /// Each rank's bytes of `all_gather_bytes`.
     byte_slots: Vec<Mutex<Vec<u8>>>,
+    /// The groups of a `split`, at their first rank's slot.
+    splits: Vec<Mutex<Option<Arc<Shared>>>>,
+}
+
+impl Shared {
+    fn new(ranks: usize) -> Shared {
+        fn slots<T>(ranks: usize) -> Vec<Mutex<Vec<T>>> {
+            (0..ranks).map(|_| Mutex::new(Vec::new())).collect()
+        }
+        Shared {
+            barrier: Barrier::new(ranks),
+            values: slots(ranks),
+            mail: (0..ranks * ranks).map(|_| Mutex::new(Vec::new())).collect(),
+            numbers: Mutex::new(vec![0; ranks]),
+            lists: slots(ranks),
+            byte_slots: slots(ranks),
+            bytes: Mutex::new(Vec::new()),
+            splits: (0..ranks).map(|_| Mutex::new(None)).collect(),
+        }
+    }
 }
 
 impl ThreadRanks {
     /// `ranks` ranks, one for each thread that steps a world.
     pub fn new(ranks: usize) -> Vec<ThreadRanks> {
         assert!(ranks >= 1, "at least one rank");
-        let shared = Arc::new(Shared {
-            barrier: Barrier::new(ranks),
-            values: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
-            mail: (0..ranks * ranks).map(|_| Mutex::new(Vec::new())).collect(),
-            numbers: Mutex::new(vec![0; ranks]),
-            lists: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
-            byte_slots: (0..ranks).map(|_| Mutex::new(Vec::new())).collect(),
-            bytes: Mutex::new(Vec::new()),
-        });
+        let shared = Arc::new(Shared::new(ranks));
         (0..ranks)
             .map(|rank| ThreadRanks {
                 rank,
@@ -206,6 +222,28 @@ impl Exchange for ThreadRanks {
                 .clone();
         }
         self.shared.barrier.wait();
+    }
+
+    fn split(self: Arc<Self>, group: usize) -> Arc<dyn Exchange> {
+        let mut groups = vec![0usize; self.ranks()];
+        self.numbers(group as u64, |r, g| groups[r] = g as usize);
+        let members: Vec<usize> = (0..groups.len()).filter(|&r| groups[r] == group).collect();
+        // The group's first rank makes its shared slots, the others take them.
+        let first = members[0];
+        if self.rank == first {
+            *self.shared.splits[first]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(Shared::new(members.len())));
+        }
+        self.shared.barrier.wait();
+        let shared = self.shared.splits[first]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+            .expect("the group's first rank made its slots");
+        self.shared.barrier.wait();
+        let rank = members.iter().position(|&r| r == self.rank).unwrap_or(0);
+        Arc::new(ThreadRanks { rank, shared })
     }
 
     fn abort(&self, code: i32) -> ! {

@@ -16,10 +16,13 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::sync::Arc;
 
-/// The ranks a study hands its runs to: this process alone, or the ranks of `mpirun`.
+/// The ranks a study hands its runs to: this process alone, or the ranks of `mpirun` — each
+/// a run at a time, or in groups that step each run together ([`StudyRanks::in_groups`]).
 #[derive(Clone, Debug, Default)]
 pub struct StudyRanks {
     exchange: Option<Arc<dyn Exchange>>,
+    /// This rank's group, when a run takes more than one rank (its first rank reports).
+    group: Option<Arc<dyn Exchange>>,
 }
 
 /// A run that failed on some rank, as every rank hears of it.
@@ -39,7 +42,58 @@ impl StudyRanks {
 
     /// The ranks `exchange` connects (`None`: this process alone).
     pub fn new(exchange: Option<Arc<dyn Exchange>>) -> StudyRanks {
-        StudyRanks { exchange }
+        StudyRanks {
+            exchange,
+            group: None,
+        }
+    }
+
+    /// The same ranks in groups of `ranks_per_run`, each group stepping each of its runs
+    /// across its ranks (the world distributed as `demlab run` distributes it), for studies
+    /// of runs too large for one rank. A collective (`MPI_Comm_split`: rank r joins group
+    /// r / `ranks_per_run`); the runs go to the groups as they go to ranks, the results come
+    /// from each group's first rank. `ranks_per_run` must divide the ranks.
+    pub fn in_groups(self, ranks_per_run: usize) -> Result<StudyRanks, String> {
+        let ranks = self.ranks();
+        if ranks_per_run == 0 || !ranks.is_multiple_of(ranks_per_run) {
+            return Err(format!(
+                "--ranks-per-run {ranks_per_run}: the {ranks} rank{} of this study do not make \
+                 groups of {ranks_per_run} (give a divisor of {ranks}{})",
+                if ranks == 1 { "" } else { "s" },
+                if ranks == 1 {
+                    "; more ranks need mpirun"
+                } else {
+                    ""
+                }
+            ));
+        }
+        let group = match &self.exchange {
+            Some(e) if ranks_per_run > 1 => Some(e.clone().split(e.rank() / ranks_per_run)),
+            _ => None,
+        };
+        Ok(StudyRanks { group, ..self })
+    }
+
+    /// The ranks that step this rank's runs together (`None`: each run is one rank's).
+    pub fn run_ranks(&self) -> Option<Arc<dyn Exchange>> {
+        self.group.clone()
+    }
+
+    /// How many ranks step each run.
+    pub fn ranks_per_run(&self) -> usize {
+        self.group.as_ref().map_or(1, |g| g.ranks())
+    }
+
+    /// Whether this rank reports its runs' results: each run's first rank (every rank when
+    /// runs are one rank's).
+    pub fn reports(&self) -> bool {
+        self.group.as_ref().is_none_or(|g| g.rank() == 0)
+    }
+
+    /// The groups the runs are handed to, and this rank's.
+    fn groups(&self) -> (usize, usize) {
+        let per = self.ranks_per_run();
+        (self.ranks() / per, self.rank() / per)
     }
 
     pub fn rank(&self) -> usize {
@@ -55,10 +109,10 @@ impl StudyRanks {
         self.rank() == 0
     }
 
-    /// The runs of `costs.len()` this rank makes, in order.
+    /// The runs of `costs.len()` this rank makes (with its group), in order.
     pub fn mine(&self, costs: &[f64]) -> Vec<usize> {
-        let me = self.rank();
-        owners(costs, self.ranks())
+        let (groups, me) = self.groups();
+        owners(costs, groups)
             .into_iter()
             .enumerate()
             .filter(|&(_, r)| r == me)
@@ -70,11 +124,15 @@ impl StudyRanks {
     /// results of [`StudyRanks::mine`]'s runs, by run index; an error ends that rank's list).
     /// One collective: every rank calls it once for the same `runs`. The first failed run
     /// (in the runs' order) is every rank's error; a run no rank reported is an error too.
+    /// In groups, a run's result is its first rank's, an error any rank's of its group.
     pub fn gather<T: Serialize + DeserializeOwned>(
         &self,
         runs: usize,
-        made: Vec<(usize, Result<T, String>)>,
+        mut made: Vec<(usize, Result<T, String>)>,
     ) -> Result<Vec<T>, RankError> {
+        if !self.reports() {
+            made.retain(|(_, r)| r.is_err());
+        }
         let mut slots: Vec<Option<Result<T, RankError>>> = (0..runs).map(|_| None).collect();
         match &self.exchange {
             Some(e) if e.ranks() > 1 => {
@@ -116,25 +174,59 @@ impl StudyRanks {
             .collect()
     }
 
-    /// `run` for every index of `costs` across the ranks, each rank making its own in order;
-    /// every result on every rank. A run's error stops that rank's remaining runs (the study
-    /// fails there anyway) and is every rank's error.
+    /// `run` for every index of `costs` across the ranks, each rank (or group) making its own
+    /// in order; every result on every rank ([`StudyRanks::make`], then
+    /// [`StudyRanks::gather`]).
     pub fn map<T: Serialize + DeserializeOwned, E: std::fmt::Display>(
         &self,
         costs: &[f64],
-        mut run: impl FnMut(usize) -> Result<T, E>,
+        run: impl FnMut(usize) -> Result<Option<T>, E>,
     ) -> Result<Vec<T>, RankError> {
+        let made = self.make(&self.mine(costs), run);
+        self.gather(costs.len(), made)
+    }
+
+    /// `run` for each of `runs` (this rank's, [`StudyRanks::mine`]) in order, for
+    /// [`StudyRanks::gather`]: `run` gives its result, or `None` on a group's rank that does
+    /// not report it. A run's error stops the remaining runs (the study fails anyway) and is
+    /// every rank's error. A group goes on to its next run only together: an error on any of
+    /// its ranks (an output its first rank alone could not write) fails the run on all.
+    pub fn make<T, E: std::fmt::Display>(
+        &self,
+        runs: &[usize],
+        mut run: impl FnMut(usize) -> Result<Option<T>, E>,
+    ) -> Vec<(usize, Result<T, String>)> {
         let mut made = Vec::new();
-        for i in self.mine(costs) {
-            match run(i) {
-                Ok(v) => made.push((i, Ok(v))),
+        for &i in runs {
+            let result = run(i).map_err(|e| e.to_string());
+            let failed = self.failed_in_group(result.is_err());
+            match result {
+                Ok(_) if failed => {
+                    // The failed rank's message, gathered after this one's, is the run's.
+                    if self.reports() {
+                        let e = "the run failed on another rank of its group".to_string();
+                        made.push((i, Err(e)));
+                    }
+                    break;
+                }
+                Ok(Some(v)) => made.push((i, Ok(v))),
+                Ok(None) => {}
                 Err(e) => {
-                    made.push((i, Err(e.to_string())));
+                    made.push((i, Err(e)));
                     break;
                 }
             }
         }
-        self.gather(costs.len(), made)
+        made
+    }
+
+    /// Whether any rank of this rank's group failed its run (`mine`: this one did); a
+    /// collective of the group, nothing when runs are one rank's.
+    fn failed_in_group(&self, mine: bool) -> bool {
+        match &self.group {
+            Some(g) => g.max(u64::from(mine)) != 0,
+            None => mine,
+        }
     }
 }
 
@@ -186,11 +278,11 @@ mod tests {
         assert!(owners(&[], 4).is_empty());
     }
 
-    fn square(i: usize) -> Result<(usize, f64), String> {
+    fn square(i: usize) -> Result<Option<(usize, f64)>, String> {
         if i == 5 {
             Err("run five fails".into())
         } else {
-            Ok((i, (i as f64).sqrt()))
+            Ok(Some((i, (i as f64).sqrt())))
         }
     }
 
@@ -230,5 +322,59 @@ mod tests {
                 .to_string(),
             "run five fails"
         );
+    }
+
+    #[test]
+    fn groups_of_ranks_make_each_run_together_and_its_first_rank_reports_it() {
+        let costs = [4.0, 3.0, 2.0, 1.0, 1.0];
+        let handles: Vec<_> = ThreadRanks::new(4)
+            .into_iter()
+            .map(|r| {
+                std::thread::spawn(move || {
+                    let study = StudyRanks::new(Some(Arc::new(r))).in_groups(2).unwrap();
+                    let group = study.run_ranks().unwrap();
+                    let mut seen = Vec::new();
+                    let all = study
+                        .map(&costs, |i| -> Result<Option<(usize, usize)>, String> {
+                            seen.push(i);
+                            // The group's ranks step the run together: every one takes part.
+                            let together = group.max(i as u64) as usize;
+                            Ok(study.reports().then_some((i, together)))
+                        })
+                        .unwrap();
+                    // An error on a group's second rank alone is the run's, on every rank.
+                    let failed = study
+                        .map(&costs, |i| -> Result<Option<usize>, String> {
+                            if i == 1 && !study.reports() {
+                                return Err("the second rank could not".into());
+                            }
+                            Ok(study.reports().then_some(i))
+                        })
+                        .unwrap_err();
+                    (
+                        study.rank(),
+                        study.ranks_per_run(),
+                        seen,
+                        all,
+                        failed.to_string(),
+                    )
+                })
+            })
+            .collect();
+        for h in handles {
+            let (rank, per, seen, all, failed) = h.join().unwrap();
+            assert_eq!(per, 2);
+            // LPT over two groups: 4 | 3, then 4 | 3+2, 4+1 | 5, 5+1 | 5 (a tie to the first).
+            let group_runs = if rank / 2 == 0 {
+                vec![0, 3, 4]
+            } else {
+                vec![1, 2]
+            };
+            assert_eq!(seen, group_runs, "rank {rank}");
+            assert_eq!(all, (0..5).map(|i| (i, i)).collect::<Vec<_>>());
+            assert_eq!(failed, "the second rank could not (a run on rank 3)");
+        }
+        let refused = StudyRanks::one_process().in_groups(2).unwrap_err();
+        assert!(refused.contains("more ranks need mpirun"), "{refused}");
     }
 }

@@ -145,6 +145,35 @@ pub fn run_to_end(
     Ok(session.summary())
 }
 
+/// One run of a study on `ranks`: this rank's alone ([`run_to_end`]), or stepped by its group
+/// of ranks together ([`StudyRanks::in_groups`]: the session made across them,
+/// [`Session::new_across`], sampled by the world's ordered reductions and made whole on the
+/// group's first rank alone for its summary — the single process's, bit for bit). The
+/// summary on the rank that reports the run; `None` on its group's other ranks.
+pub fn run_on(
+    ranks: &StudyRanks,
+    spec: Specimen,
+    spheres: Option<usize>,
+    seed: Option<u64>,
+    alpha: Option<AlphaMode>,
+) -> Result<Option<Summary>, ValidateError> {
+    let Some(group) = ranks.run_ranks() else {
+        return run_to_end(spec, spheres, seed, alpha).map(Some);
+    };
+    let options = RunOptions {
+        spheres,
+        seed,
+        alpha,
+        ..RunOptions::default()
+    };
+    let mut session = Session::new_across(spec, &options, group)?;
+    session.set_whole_after_advance(false);
+    // An unstable run (every rank of the group at the same step) keeps what it measured.
+    let _ = session.run_to_end();
+    session.synchronise_on_root();
+    Ok(ranks.reports().then(|| session.summary()))
+}
+
 /// Error of demlab against the experiment [%], where both exist.
 fn error_pct(demlab: Option<f64>, experiment: Option<f64>) -> Option<f64> {
     match (demlab, experiment) {
@@ -236,8 +265,9 @@ pub fn merge_seeds(runs: &[Vec<Row>]) -> Vec<Row> {
 /// Validate every paper test found in `dir`, then demlab's own ([`DEMLAB_TESTS`]) (those
 /// containing `only`, if given; the tests whose file the folder lacks are skipped) on `seeds`
 /// packings each (the file's seed and the next ones), calling `on_row` for each row as it
-/// completes. Across `ranks`, each run (a file on a seed) is made by one rank and the rows come
-/// at the end, the same on every rank (but `wall_s`).
+/// completes. Across `ranks`, each run (a file on a seed) is made by one rank (or one group of
+/// ranks, [`StudyRanks::in_groups`]) and the rows come at the end, the same on every rank (but
+/// `wall_s`).
 pub fn validate(
     dir: &Path,
     counts: SphereCounts,
@@ -315,12 +345,13 @@ fn validate_across(
             (spheres.unwrap_or(spec.file().packing.spheres) as f64).powf(4.0 / 3.0)
         })
         .collect();
-    let rows = ranks.map(&costs, |i| -> Result<Vec<Row>, ValidateError> {
+    let rows = ranks.map(&costs, |i| -> Result<Option<Vec<Row>>, ValidateError> {
         let (t, k) = runs[i];
         let (spec, spheres) = &tests[t];
         let seed = spec.file().packing.seed + k;
-        let summary = run_to_end(spec.clone(), *spheres, Some(seed), alpha)?;
-        Ok(rows_for(spec, &summary))
+        // A group's other ranks report nothing (its first rank does).
+        let summary = run_on(ranks, spec.clone(), *spheres, Some(seed), alpha)?;
+        Ok(summary.map(|s| rows_for(spec, &s)))
     })?;
     let mut all = Vec::new();
     for by_seed in rows.chunks(seeds) {

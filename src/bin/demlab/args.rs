@@ -61,6 +61,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Under mpirun, the ranks that step each run together (a divisor of the ranks; 1: each
+    /// run one rank's, the ranks making several runs at once).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=65536))]
+    pub ranks_per_run: u64,
     /// Colour field of the sections: damage, broken-mode, displacement-x, -y, -z, ….
     #[arg(long, default_value = "damage", value_parser = demlab::output::render::ColorField::parse)]
     pub field: demlab::output::render::ColorField,
@@ -133,6 +137,10 @@ pub struct ValidateArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Under mpirun, the ranks that step each run together (a divisor of the ranks; 1: each
+    /// run one rank's, the ranks making several runs at once).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=65536))]
+    pub ranks_per_run: u64,
     /// α of Eq. 21 for every test instead of the files': a number, or "from-packing".
     #[arg(long, value_parser = demlab::session::parse_alpha)]
     pub alpha: Option<demlab::input::AlphaMode>,
@@ -198,6 +206,10 @@ pub struct CalibrateArgs {
     /// Worker threads (default: all cores; each run takes one).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Under mpirun, the ranks that step each run together (a divisor of the ranks; 1: each
+    /// run one rank's, the ranks making several runs at once).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=65536))]
+    pub ranks_per_run: u64,
     /// Folder of the calibrated specimen files, the report and the cache of runs.
     #[arg(long)]
     pub out: PathBuf,

@@ -166,7 +166,9 @@ fn setup(args: &CalibrateArgs) -> Result<Setup> {
         max_iterations: args.max_iterations,
         cache: Some(args.out.join("runs.jsonl")),
         check_noise: true,
-        ranks: crate::ranks::study_ranks(),
+        ranks: crate::ranks::study_ranks()
+            .in_groups(args.ranks_per_run as usize)
+            .map_err(|e| crate::ranks::alike(anyhow::anyhow!(e)))?,
     };
     Ok(setup)
 }

@@ -196,7 +196,9 @@ pub fn affine(args: AffineArgs) -> Result<()> {
 pub fn validate(args: ValidateArgs) -> Result<()> {
     use demlab::study::validate::{TABLE_HEADER, TABLE_RULE, table_row};
     let pool = crate::thread_pool(crate::ranks::default_threads(args.threads))?;
-    let ranks = crate::ranks::study_ranks();
+    let ranks = crate::ranks::study_ranks()
+        .in_groups(args.ranks_per_run as usize)
+        .map_err(|e| crate::ranks::alike(anyhow::anyhow!(e)))?;
     let root = ranks.is_root();
     let t0 = Instant::now();
     // The header comes with the first row, so a file or count refused before any run prints

@@ -37,12 +37,16 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = ranks::launch().and_then(|()| dispatch(cli)) {
         let (rank, ranks) = ranks::rank();
-        if ranks > 1 {
-            eprintln!("error (rank {rank} of {ranks}): {}", message(&e));
+        let collective = e.downcast_ref::<ranks::Collective>().is_some();
+        if ranks == 1 || collective {
+            // Every rank reached a collective error alike: rank 0 says it once.
+            if rank == 0 {
+                eprintln!("error: {}", message(&e));
+            }
         } else {
-            eprintln!("error: {}", message(&e));
+            eprintln!("error (rank {rank} of {ranks}): {}", message(&e));
         }
-        if e.downcast_ref::<ranks::Collective>().is_none() {
+        if !collective {
             ranks::abort_all(1);
         }
         ranks::finish();

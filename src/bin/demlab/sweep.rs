@@ -9,7 +9,9 @@ use demlab::output::pipeline::render_now;
 use demlab::output::sweep::{SweepPanel, sweep_picture};
 use demlab::output::{OutputOptions, Outputs};
 use demlab::session::{Progress, RunOptions, Session};
+use demlab::solver::Exchange;
 use std::fmt::Write as _;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The size of each run's section in the picture [px].
@@ -42,11 +44,15 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     // Across mpirun's ranks each confinement is one rank's run (the higher confinements,
     // longer, spread first); its files are written by that rank, the table and picture by
     // rank 0 from every run's row and sections, gathered.
-    let ranks = crate::ranks::study_ranks();
+    // With --ranks-per-run, each run is stepped by a group of ranks, its files written by
+    // the group's first rank.
+    let ranks = crate::ranks::study_ranks()
+        .in_groups(args.ranks_per_run as usize)
+        .map_err(|e| crate::ranks::alike(anyhow::anyhow!(e)))?;
     let costs: Vec<f64> = values.iter().map(|v| 1.0 + v).collect();
     let runs = ranks
         .map(&costs, |i| {
-            pool.install(|| one_run(&args, &base, unit, values[i]))
+            pool.install(|| one_run(&args, &base, unit, values[i], ranks.run_ranks()))
                 .map_err(|e| format!("{e:#}"))
         })
         .map_err(|e| crate::ranks::alike(e.into()))?;
@@ -130,13 +136,26 @@ impl Picture {
 }
 
 /// The run at confinement `v` (in `unit`): its CSV, summary and section written into the
-/// sweep's folder, its row and pictures returned.
-fn one_run(args: &SweepArgs, base: &Specimen, unit: PressureUnit, v: f64) -> Result<SweepRun> {
+/// sweep's folder, its row and pictures returned. On a group of ranks (`group`) the run is
+/// stepped across them and its first rank writes and returns it (`None` on the others).
+fn one_run(
+    args: &SweepArgs,
+    base: &Specimen,
+    unit: PressureUnit,
+    v: f64,
+    group: Option<Arc<dyn Exchange>>,
+) -> Result<Option<SweepRun>> {
     let spec = base.with_loading(Some(unit.to_pa(v) / 1e6), None)?;
     let label = format!("{v} {}", unit.label());
     let stem = format!("{}-{v}{}", spec.name(), unit.label());
     let t0 = Instant::now();
-    eprintln!("{label}: packing and running {} ...", spec.name());
+    let reports = group.as_ref().is_none_or(|g| g.rank() == 0);
+    if reports {
+        let on = group
+            .as_ref()
+            .map_or(String::new(), |g| format!(" on {} ranks", g.ranks()));
+        eprintln!("{label}: packing and running {}{on} ...", spec.name());
+    }
     let options = OutputOptions {
         csv: Some(args.out.join(format!("{stem}.csv"))),
         summary: Some(args.out.join(format!("{stem}.json"))),
@@ -148,12 +167,42 @@ fn one_run(args: &SweepArgs, base: &Specimen, unit: PressureUnit, v: f64) -> Res
         sample_every: Some(50),
         ..RunOptions::default()
     };
-    let mut session = Session::new(spec, &run)?;
-    let mut outputs = Outputs::create(options, &session)?;
+    let mut session = match &group {
+        Some(g) => Session::new_across(spec, &run, g.clone())?,
+        None => Session::new(spec, &run)?,
+    };
+    // A group's run is sampled by the world's reductions and made whole on its first rank
+    // alone, which writes its files (as `demlab run` under mpirun).
+    session.set_whole_after_advance(false);
+    let mut outputs = if reports {
+        Some(Outputs::create(options, &session)?)
+    } else {
+        None
+    };
+    let from_first = |value: u64| match &group {
+        Some(g) => g.max(if g.rank() == 0 { value } else { 0 }),
+        None => value,
+    };
     // An unstable run keeps its rows and says why in its summary.
-    while let Ok(Progress::Running) = session.advance(outputs.chunk(&session, 1000)) {
-        outputs.update(&session)?;
+    loop {
+        let chunk = from_first(outputs.as_ref().map_or(0, |o| o.chunk(&session, 1000)));
+        if !matches!(session.advance(chunk), Ok(Progress::Running)) {
+            break;
+        }
+        let reads = outputs
+            .as_ref()
+            .is_some_and(|o| o.reads_world_now(&session));
+        if from_first(u64::from(reads)) != 0 {
+            session.synchronise();
+        }
+        if let Some(o) = outputs.as_mut() {
+            o.update(&session)?;
+        }
     }
+    session.synchronise_on_root();
+    let Some(mut outputs) = outputs else {
+        return Ok(None);
+    };
     outputs.finish(&session)?;
     let section = render_now(&session, args.field, true, Some(SECTION_SIZE), false, false);
     // The hypocentres on the section of the specimen in grey (its fragments), by time.
@@ -201,7 +250,7 @@ fn one_run(args: &SweepArgs, base: &Specimen, unit: PressureUnit, v: f64) -> Res
         opt(ae.and_then(|a| a.ae_largest_event_energy_share)),
         s.stopped_reason.clone().unwrap_or_default()
     )?;
-    Ok(SweepRun {
+    Ok(Some(SweepRun {
         row,
         section: Picture::of(section),
         hypocentres: Picture::of(hypocentres),
@@ -209,5 +258,5 @@ fn one_run(args: &SweepArgs, base: &Specimen, unit: PressureUnit, v: f64) -> Res
         localisation: s.damage_localisation,
         b_value: ae.and_then(|a| a.ae_b_value),
         largest_event_share: ae.and_then(|a| a.ae_largest_event_energy_share),
-    })
+    }))
 }

@@ -21,7 +21,7 @@
 //! as sensitivities (% change of each response per % change of each parameter).
 
 use super::farm::StudyRanks;
-use super::validate::{ValidateError, run_to_end};
+use super::validate::{ValidateError, run_on};
 use crate::input::{AlphaMode, AlphaSpec, Quantity, Specimen, SpecimenError, TestKind};
 use crate::lab::Summary;
 use std::collections::HashMap;

@@ -97,13 +97,25 @@ impl Problem<'_> {
         let missing: Vec<usize> = (0..jobs.len()).filter(|&i| found[i].is_none()).collect();
         // Every run of a calibration has the same count: one share each, in turn.
         let mine = s.ranks.mine(&vec![1.0; missing.len()]);
-        let made = self.make_runs(&mine, |m| {
+        // A run on this rank, or on its group of ranks (the result on the group's first).
+        let one = |m: usize| -> Result<Option<RunResult>, CalibrateError> {
             let (_, _, spec, seed) = &jobs[missing[m]];
-            let summary = run_to_end(spec.clone(), s.spheres, Some(*seed), None)?;
+            let Some(summary) = run_on(&s.ranks, spec.clone(), s.spheres, Some(*seed), None)?
+            else {
+                return Ok(None);
+            };
             let r = RunResult::from(&summary);
             self.cache.put(keys[missing[m]].clone(), r)?;
-            Ok(r)
-        });
+            Ok(Some(r))
+        };
+        let made = if s.ranks.run_ranks().is_some() {
+            // A group's ranks step each of its runs together, one run at a time.
+            s.ranks.make(&mine, one)
+        } else {
+            self.make_runs(&mine, |m| {
+                one(m)?.ok_or_else(|| CalibrateError::Setup("a run was not made".into()))
+            })
+        };
         let made = s
             .ranks
             .gather(missing.len(), made)
@@ -111,7 +123,7 @@ impl Problem<'_> {
         let own: std::collections::HashSet<usize> = mine.iter().copied().collect();
         for (m, r) in made.into_iter().enumerate() {
             // The other ranks' runs into this rank's cache (rank 0 writes them to its file).
-            if !own.contains(&m) {
+            if !own.contains(&m) || !s.ranks.reports() {
                 self.cache.put(keys[missing[m]].clone(), r)?;
             }
             found[missing[m]] = Some(r);

@@ -1,0 +1,65 @@
+//! A session made by the ranks of one exchange together, each then stepping its part: the
+//! runs of a study in groups of ranks (issue 38, [`crate::study::farm::StudyRanks::in_groups`]).
+
+use super::{RunOptions, Session, SessionError, checkpoint};
+use crate::input::Specimen;
+use crate::solver::Exchange;
+use std::sync::Arc;
+
+impl Session {
+    /// The session of `specimen` and `options` made by every rank of `exchange` and
+    /// distributed over them ([`Session::distribute`]), each rank storing its own bonds only
+    /// from the start ([`RunOptions::stored_for_rank`]). A collective.
+    ///
+    /// Rank 0 makes it first (it packs, or reads the cached packing, and caches it), then the
+    /// others from the cache — a session is a pure function of its file and options — so no
+    /// two ranks of the group pack at once; the ranks then compare a fingerprint of their
+    /// world and rig ([`checkpoint::fingerprint`]). A failure on any rank (a file refused, a
+    /// packing too large, different sessions) is every rank's error, so none waits.
+    pub fn new_across(
+        specimen: Specimen,
+        options: &RunOptions,
+        exchange: Arc<dyn Exchange>,
+    ) -> Result<Session, SessionError> {
+        let (rank, ranks) = (exchange.rank(), exchange.ranks());
+        let options = RunOptions {
+            stored_for_rank: (ranks > 1).then_some((rank, ranks)),
+            ..options.clone()
+        };
+        let first = (rank == 0).then(|| Session::new(specimen.clone(), &options));
+        let mut made = vec![u8::from(first.as_ref().is_none_or(|r| r.is_ok()))];
+        exchange.broadcast(&mut made);
+        let session = match first {
+            Some(result) => result,
+            None if made[0] == 0 => Err(SessionError::Ranks(format!(
+                "{}: rank 0 of this run's {ranks} ranks could not make its session",
+                specimen.origin()
+            ))),
+            None => Session::new(specimen.clone(), &options),
+        };
+        let print = session.as_ref().map_or(0, checkpoint::fingerprint);
+        // Any failure, and the largest and (as the largest complement) the smallest
+        // fingerprint: every rank sees them apart when any two ranks differ.
+        let mut agreed = [u64::from(session.is_err()), print, !print];
+        exchange.max_each(&mut agreed);
+        let mut session = session?;
+        if agreed[0] != 0 {
+            return Err(SessionError::Ranks(format!(
+                "{}: another of this run's {ranks} ranks could not make its session",
+                specimen.origin()
+            )));
+        }
+        if agreed[1] != !agreed[2] {
+            return Err(SessionError::Ranks(format!(
+                "{}: the ranks made different sessions from the same file (rank {rank} of \
+                 {ranks}): is the packing cache {} the same on every node? Set DEMLAB_CACHE to \
+                 a shared directory",
+                specimen.origin(),
+                crate::packing::cache_dir().display()
+            )));
+        }
+        session.check_distributable().map_err(SessionError::Ranks)?;
+        session.distribute(exchange);
+        Ok(session)
+    }
+}
