@@ -197,6 +197,18 @@ mod mpi_ranks {
             inner.world.all_gather_varcount_into(mine, &mut partition);
         }
 
+        fn gather_values_to_root(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
+            let inner = &mut *self.lock();
+            let root = inner.world.process_at_rank(0);
+            if self.rank == 0 {
+                layout(&inner.world, counts, &mut inner.counts, &mut inner.displs);
+                let mut partition = PartitionMut::new(all, &inner.counts[..], &inner.displs[..]);
+                root.gather_varcount_into_root(mine, &mut partition);
+            } else {
+                root.gather_varcount_into(mine);
+            }
+        }
+
         fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]) {
             let inner = &mut *self.lock();
             layout(&inner.world, counts, &mut inner.counts, &mut inner.displs);

@@ -16,19 +16,22 @@ fn specimen(name: &str) -> Specimen {
 }
 
 /// What a run ends with: its CSV rows and the end state's bits.
-#[derive(Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 struct Outcome {
     rows: Vec<String>,
     positions: Vec<[u64; 3]>,
     bonds: Vec<(u8, u64, u64, u32)>,
     contacts_in_touch: usize,
     summary: String,
+    /// The summary's acoustic emission (measured on rank 0 alone of a distributed run).
+    ae: String,
 }
 
 fn outcome(s: &Session) -> Outcome {
     let w = s.world();
     let mut summary = s.summary();
     summary.wall_s = 0.0;
+    let ae = serde_json::to_string(&summary.acoustic_emission.take()).unwrap();
     Outcome {
         rows: s.samples().iter().map(sample_row).collect(),
         positions: w
@@ -52,6 +55,7 @@ fn outcome(s: &Session) -> Outcome {
             .collect(),
         contacts_in_touch: w.contacts().in_touch(),
         summary: serde_json::to_string(&summary).unwrap(),
+        ae,
     }
 }
 
@@ -128,6 +132,16 @@ fn ranks_in_blocks_give_the_single_process_bits(
                 o.rows, expected.rows,
                 "{name}: rank {rank} of {r}: CSV rows"
             );
+            // The acoustic emission is measured on rank 0 alone (the watched bonds' probes
+            // reach it only); the other ranks' summaries leave it out.
+            let expected = if rank == 0 {
+                expected.clone()
+            } else {
+                Outcome {
+                    ae: "null".into(),
+                    ..expected.clone()
+                }
+            };
             assert!(o == &expected, "{name}: rank {rank} of {r}: end state");
         }
     }

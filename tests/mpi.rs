@@ -77,6 +77,7 @@ fn run_args<'a>(dir: &'a Path, name: &str, extra: &[&'a str]) -> Vec<String> {
         ("--csv", "csv"),
         ("--summary", "json"),
         ("--checkpoint", "ck"),
+        ("--ae", "ae.csv"),
     ] {
         v.push(flag.into());
         v.push(dir.join(format!("{name}.{ext}")).display().to_string());
@@ -105,7 +106,20 @@ fn one_to_four_ranks_give_the_single_process_bytes() {
             got.2 == expected.2,
             "{ranks} rank(s): the end state differs"
         );
+        // The acoustic emission, measured on rank 0 from the watched bonds' probes.
+        let catalogue = |n: &str| std::fs::read(dir.join(format!("{n}.ae.csv"))).unwrap();
+        assert!(
+            catalogue(&name) == catalogue("single"),
+            "{ranks} rank(s): the AE catalogue differs"
+        );
     }
+    assert!(
+        std::fs::read_to_string(dir.join("single.ae.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            > 1
+    );
 }
 
 #[test]

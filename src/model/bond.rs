@@ -221,3 +221,12 @@ pub fn bond_law_with_shear_ratio(
         next,
     )
 }
+
+/// The elastic strain energy ½ (F_n²/K_n + F_s²/K_s) a bond holds under its force `f`, split
+/// along and across its unit `normal` [J]: the acoustic emission's energy is its change over
+/// an event's bonds (YADE's clustered strain-energy model, Caulk 2018).
+pub fn strain_energy(f: DVec3, normal: DVec3, kn: f64, ks: f64) -> f64 {
+    let fn_ = f.dot(normal);
+    let fs2 = (f - fn_ * normal).length_squared();
+    0.5 * (fn_ * fn_ / kn + if ks > 0.0 { fs2 / ks } else { 0.0 })
+}

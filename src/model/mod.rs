@@ -36,7 +36,7 @@ pub mod wall;
 
 pub use bond::{
     BondForce, BondKinematics, BondState, BondStatus, bond_law, bond_law_with_shear_ratio,
-    shear_degradation,
+    shear_degradation, strain_energy,
 };
 pub use contact::contact_law;
 pub use geom::BondGeom;

@@ -550,9 +550,13 @@ impl Session {
     }
 
     /// The acoustic-emission catalogue so far, in the order the events began (empty when the
-    /// file turns AE off).
+    /// file turns AE off, and on the ranks but 0 of a distributed run, which do not measure
+    /// the events: [`crate::solver::World::receives_probes`]).
     pub fn ae_events(&self) -> Vec<ae::AeEvent> {
-        self.state.ae.as_ref().map_or_else(Vec::new, |t| t.events())
+        match &self.state.ae {
+            Some(t) if self.state.world.receives_probes() => t.events(),
+            _ => Vec::new(),
+        }
     }
 
     /// The acoustic emission's tracker (its windows, its counts), if the run records it.
@@ -645,8 +649,11 @@ impl Session {
             summary.damage_band_dilation = band.band_dilation;
             summary.damage_core_share_by_tenth = Some(band.core_share_by_tenth.to_vec());
         }
-        // How it cracked: the acoustic emission's statistics and the fragments.
-        if let Some(t) = &self.state.ae {
+        // How it cracked: the acoustic emission's statistics (measured on rank 0 alone of a
+        // distributed run, World::probe_step) and the fragments.
+        if let Some(t) = &self.state.ae
+            && self.state.world.receives_probes()
+        {
             summary.acoustic_emission = Some(ae::summarise(
                 &t.events(),
                 t.cracks(),

@@ -20,6 +20,10 @@ pub trait Exchange: Send + Sync + std::fmt::Debug {
     /// Every rank's `mine` concatenated in rank order into `all`; `counts` are the lengths
     /// (as [`Exchange::all_gather_count`] gave them), `all` their sum long.
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]);
+    /// Every rank's `mine` concatenated in rank order into rank 0's `all` (`counts` as
+    /// [`Exchange::all_gather_count`] gave them, `all` their sum long on rank 0; untouched on
+    /// the others, which receive nothing).
+    fn gather_values_to_root(&self, mine: &[f64], counts: &[usize], all: &mut [f64]);
     /// The same for bytes (a study's results, encoded): every rank's `mine` concatenated in
     /// rank order into `all`, `counts` the lengths.
     fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]);
@@ -104,21 +108,25 @@ impl ThreadRanks {
             .collect()
     }
 
-    /// Every rank's `mine` through its slot of `slots` into `all`, in rank order.
+    /// Every rank's `mine` through its slot of `slots` into `all`, in rank order: on every
+    /// rank, or on rank 0 alone (`everyone` false; the others' `all` untouched).
     fn all_gather<T: Copy>(
         &self,
         slots: &[Mutex<Vec<T>>],
         mine: &[T],
         counts: &[usize],
         all: &mut [T],
+        everyone: bool,
     ) {
         post(&slots[self.rank], mine);
         self.shared.barrier.wait();
-        let mut at = 0;
-        for (r, &n) in counts.iter().enumerate() {
-            let slot = slots[r].lock().unwrap_or_else(|e| e.into_inner());
-            all[at..at + n].copy_from_slice(&slot[..n]);
-            at += n;
+        if everyone || self.rank == 0 {
+            let mut at = 0;
+            for (r, &n) in counts.iter().enumerate() {
+                let slot = slots[r].lock().unwrap_or_else(|e| e.into_inner());
+                all[at..at + n].copy_from_slice(&slot[..n]);
+                at += n;
+            }
         }
         self.shared.barrier.wait();
     }
@@ -158,11 +166,15 @@ impl Exchange for ThreadRanks {
     }
 
     fn all_gather_values(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
-        self.all_gather(&self.shared.values, mine, counts, all);
+        self.all_gather(&self.shared.values, mine, counts, all, true);
+    }
+
+    fn gather_values_to_root(&self, mine: &[f64], counts: &[usize], all: &mut [f64]) {
+        self.all_gather(&self.shared.values, mine, counts, all, false);
     }
 
     fn all_gather_bytes(&self, mine: &[u8], counts: &[usize], all: &mut [u8]) {
-        self.all_gather(&self.shared.byte_slots, mine, counts, all);
+        self.all_gather(&self.shared.byte_slots, mine, counts, all, true);
     }
 
     fn all_to_all_values(

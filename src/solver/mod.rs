@@ -27,4 +27,6 @@ pub use exchange::{Exchange, ThreadRanks};
 pub use particles::Particles;
 pub use settings::SolverSettings;
 pub use simd::{BondKernel, bond_kernel, set_bond_kernel};
-pub use world::{BondProbe, Instability, PieceValues, StageTimes, Traffic, World, without_bonds};
+pub use world::{
+    BondProbe, Instability, PieceValues, StageTimes, Traffic, WatchedBond, World, without_bonds,
+};

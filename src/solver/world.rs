@@ -21,7 +21,7 @@ mod time_step;
 pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
 pub use part_values::PieceValues;
-pub use probe::BondProbe;
+pub use probe::{BondProbe, WatchedBond};
 
 use super::bonds::{Adjacency, Bonds};
 use super::boundary::{

@@ -78,6 +78,18 @@ pub fn max(value: u64) -> u64 {
     exchange().map_or(value, |e| e.max(value))
 }
 
+/// The sum of the ranks' `value`.
+pub fn sum(value: u64) -> u64 {
+    match exchange() {
+        Some(e) => {
+            let mut each = vec![0usize; e.ranks()];
+            e.all_gather_count(value as usize, &mut each);
+            each.iter().map(|&v| v as u64).sum()
+        }
+        None => value,
+    }
+}
+
 /// Whether `flag` is raised on any rank.
 pub fn any(flag: bool) -> bool {
     match exchange() {

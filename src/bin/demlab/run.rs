@@ -218,6 +218,16 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         session.synchronise_on_root();
     }
     let report = outputs.finish(&session)?;
+    // What the ranks received of the acoustic emission's probes, in all and at most (a
+    // collective).
+    let probes = session.world().traffic().map(|t| {
+        let got = t.probe_bytes_received;
+        (
+            ranks::sum(t.probe_bytes_own),
+            ranks::sum(got),
+            ranks::max(got),
+        )
+    });
     if !ranks::is_root() {
         // Rank 0 reports how the run ended (an instability stops every rank alike).
         return Ok(());
@@ -267,13 +277,18 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         println!(
             "rank 0 of {}: exchange {:.1} s of the run, {:.1} kB a step to the ghosts' ranks, {:.1} MB \
              in gathers besides ({} contact refreshes of its {} spheres, the acoustic emission's \
-             probes of the cracking bonds, the outputs' synchronisations)",
+             probes of the cracking bonds, the outputs' synchronisations); the acoustic \
+             emission's probes: {:.1} MB of the ranks' own bonds, {:.1} MB received from other \
+             ranks, at most {:.1} MB by one",
             ranks::rank().1,
             t.exchange_s,
             t.step_bytes_sent as f64 / t.steps.max(1) as f64 / 1e3,
             t.sync_bytes_sent as f64 / 1e6,
             t.refresh_gathers,
-            session.world().owned_spheres().len()
+            session.world().owned_spheres().len(),
+            probes.map_or(0, |p| p.0) as f64 / 1e6,
+            probes.map_or(0, |p| p.1) as f64 / 1e6,
+            probes.map_or(0, |p| p.2) as f64 / 1e6
         );
     }
     if let Err(e) = outcome {

@@ -4,7 +4,9 @@
 //! changes of the forces its source spheres exert on the medium around them, taken where its
 //! scalar moment peaks (Hazzard & Young 2002) — and its energy, the largest change of the
 //! strain energy of the bonds around it (YADE's). It reads the world between steps through
-//! [`World::probe_step`], so a distributed run tracks the same events on every rank.
+//! [`World::probe_step`]: on every rank of a distributed run the same events follow the same
+//! breaks (which bonds an event watches depends on its cracks, the topology and time only),
+//! and rank 0, which the watched bonds' probes reach alone, measures them.
 //!
 //! Windows: a crack joins an open event if it lies within the space window (λ mean diameters)
 //! of the event's first crack — its source area, as PFC's events have one (Hazzard, Young &
@@ -19,7 +21,7 @@ use super::source::{
     moment_magnitude,
 };
 use crate::model::BondStatus;
-use crate::solver::{BondProbe, World};
+use crate::solver::{BondProbe, WatchedBond, World};
 use glam::DVec3;
 
 /// The clustering windows of a run.
@@ -201,7 +203,7 @@ impl OpenEvent {
 #[derive(Clone, Debug, Default)]
 struct Scratch {
     breaks: Vec<BondProbe>,
-    probes: Vec<BondProbe>,
+    probes: Vec<WatchedBond>,
     /// The bonds the open events watch, sorted, each once; per bond, how many open events
     /// watch it and where it is in the list; the bonds newly watched and how many no longer
     /// are since the list was last made (it changes only when an event gains a crack or
@@ -212,8 +214,6 @@ struct Scratch {
     added: Vec<u32>,
     dropped: usize,
     union: Vec<u32>,
-    /// The watched bonds' strain energies this step.
-    energies: Vec<f64>,
     stack: Vec<u32>,
     /// Per sphere, the last search that visited it.
     visited: Vec<u32>,
@@ -283,8 +283,11 @@ impl Tracker {
         update_watched(&mut scratch);
         let mut breaks = std::mem::take(&mut scratch.breaks);
         world.probe_step(&scratch.watched, &mut breaks, &mut scratch.probes);
-        strain_energies(world, &scratch.probes, &mut scratch.energies);
-        self.watch(&scratch.probes, &scratch.energies, &scratch.place);
+        // The watched bonds' forces reach rank 0 alone (World::probe_step): the other ranks
+        // follow the events (which bonds they watch) but do not measure them.
+        if world.receives_probes() {
+            self.watch(&scratch.probes, &scratch.place);
+        }
         for probe in &breaks {
             self.add_crack(world, probe, step, &mut scratch);
         }
@@ -359,7 +362,7 @@ impl Tracker {
     /// Take the open events' tensors and energies from the probes of the bonds they watch
     /// (`probes` in the watched list's order), each event on its own (on any thread, the same
     /// bits).
-    fn watch(&mut self, probes: &[BondProbe], energies: &[f64], place: &[u32]) {
+    fn watch(&mut self, probes: &[WatchedBond], place: &[u32]) {
         use rayon::prelude::*;
         self.open.par_iter_mut().for_each(|e| {
             let centroid = e.centroid();
@@ -381,7 +384,7 @@ impl Tracker {
             }
             let mut change = 0.0;
             for r in &mut e.region {
-                let energy = energies[place[r.0 as usize] as usize];
+                let energy = probes[place[r.0 as usize] as usize].strain_energy;
                 if r.1.is_nan() {
                     r.1 = energy;
                 } else {
@@ -547,26 +550,6 @@ fn update_watched(s: &mut Scratch) {
     }
 }
 
-/// The strain energy of each probed bond, once for every event that watches it.
-fn strain_energies(world: &World, probes: &[BondProbe], out: &mut Vec<f64>) {
-    use rayon::prelude::*;
-    let shear_ratio = world.law().shear_ratio();
-    probes
-        .par_iter()
-        .map(|p| {
-            let kn = p.normal_stiffness;
-            strain_energy(p.force, p.normal, kn, kn * shear_ratio)
-        })
-        .collect_into_vec(out);
-}
-
-/// ½ (F_n²/k_n + F_s²/k_s) of a bond's force `f` along and across `normal` [J].
-fn strain_energy(f: DVec3, normal: DVec3, kn: f64, ks: f64) -> f64 {
-    let fn_ = f.dot(normal);
-    let fs2 = (f - fn_ * normal).length_squared();
-    0.5 * (fn_ * fn_ / kn + if ks > 0.0 { fs2 / ks } else { 0.0 })
-}
-
 /// The bonds whose midpoints (in the specimen as made) lie within `radius` of the failed
 /// bond's into `e`'s region (unsorted; [`update_sets`] sorts it), by a search over the bonds
 /// from its spheres outwards.
@@ -703,7 +686,7 @@ mod tests {
     #[test]
     fn a_bonds_strain_energy_splits_its_force_along_and_across_it() {
         let n = DVec3::Z;
-        let e = strain_energy(DVec3::new(3.0, 0.0, 4.0), n, 2.0, 1.0);
+        let e = crate::model::strain_energy(DVec3::new(3.0, 0.0, 4.0), n, 2.0, 1.0);
         assert!((e - 0.5 * (16.0 / 2.0 + 9.0 / 1.0)).abs() < 1e-12);
     }
 }

@@ -66,6 +66,12 @@ pub struct Traffic {
     pub sync_bytes_sent: u64,
     /// Of those, the contact refreshes' gathers of every sphere (their count).
     pub refresh_gathers: u64,
+    /// Bytes of the acoustic emission's bond probes of this rank's own bonds (the breaks and
+    /// the watched bonds it reports).
+    pub probe_bytes_own: u64,
+    /// Bytes of the acoustic emission's bond probes this rank received from the others (the
+    /// breaks, every rank; the bonds its events watch, rank 0 alone).
+    pub probe_bytes_received: u64,
     /// Wall-clock time in the exchanges (waiting for the slowest rank included) [s].
     pub exchange_s: f64,
     /// Steps exchanged.
@@ -166,6 +172,20 @@ impl Partition {
         all.resize(self.counts.iter().sum(), 0.0);
         self.exchange.all_gather_values(mine, &self.counts, all);
         self.traffic.sync_bytes_sent += 8 * mine.len() as u64;
+    }
+
+    /// Every rank's `mine` concatenated in rank order into rank 0's `all` (left empty on the
+    /// others).
+    pub(super) fn gather_into_root(&mut self, mine: &[f64], all: &mut Vec<f64>) {
+        self.exchange.all_gather_count(mine.len(), &mut self.counts);
+        all.clear();
+        if self.rank == 0 {
+            all.resize(self.counts.iter().sum(), 0.0);
+        }
+        self.exchange.gather_values_to_root(mine, &self.counts, all);
+        if self.rank != 0 {
+            self.traffic.sync_bytes_sent += 8 * mine.len() as u64;
+        }
     }
 
     pub(super) fn owned(&self) -> Range<usize> {
@@ -489,6 +509,32 @@ impl World {
             return;
         };
         part.gather_into(mine, all);
+    }
+
+    /// The same into rank 0's `all` alone (empty on the others; in one process, `mine`).
+    pub(super) fn gather_values_to_root(&mut self, mine: &[f64], all: &mut Vec<f64>) {
+        all.clear();
+        let Some(part) = self.partition.as_deref_mut() else {
+            all.extend_from_slice(mine);
+            return;
+        };
+        part.gather_into_root(mine, all);
+    }
+
+    /// Count `mine` f64s of this rank's own bond probes and `values` it holds after their
+    /// exchange, `mine` of those its own (all of them where they reach every rank, none on the
+    /// ranks that rank 0's gather leaves empty).
+    pub(super) fn count_probes(&mut self, mine: usize, values: usize) {
+        if let Some(part) = self.partition.as_deref_mut() {
+            part.traffic.probe_bytes_own += 8 * mine as u64;
+            part.traffic.probe_bytes_received += 8 * values.saturating_sub(mine) as u64;
+        }
+    }
+
+    /// Whether this rank receives the bond probes a measurement asks for
+    /// ([`World::probe_step`]): rank 0 of a distributed world, or the only process.
+    pub fn receives_probes(&self) -> bool {
+        self.partition.as_ref().is_none_or(|p| p.rank == 0)
     }
 
     /// Panic if a distributed world is read between steps without [`World::synchronise`]:

@@ -1,8 +1,8 @@
 //! What a measurement between steps may read of single bonds without the whole world: the
-//! bonds that broke in the last step and the force, contact point and state of chosen bonds,
-//! the same on every rank of a distributed run (each rank reports the bonds of its range, in
-//! order, and every rank receives them all, in one exchange a step, none when nothing broke
-//! and nothing is asked for). Acoustic emission reads these every step.
+//! bonds that broke in the last step (every rank receives them) and the force, contact point
+//! and state of chosen bonds (rank 0 alone receives them). Each rank reports the bonds of its
+//! range, in order; no exchange when nothing broke and nothing is asked for. Acoustic emission
+//! reads these every step.
 
 use super::World;
 use crate::model::BondStatus;
@@ -25,25 +25,58 @@ pub struct BondProbe {
     pub normal_stiffness: f64,
 }
 
-/// f64s a probe travels as between ranks: its bond, force, contact point, normal, status,
-/// stiffness and whether it is a break (1) or a bond asked for (0).
-const PROBE_VALUES: usize = 13;
+/// f64s a probe travels as between ranks: its bond, force, contact point, normal, status and
+/// stiffness.
+const PROBE_VALUES: usize = 12;
+
+/// A bond a measurement watches, after a step: what an acoustic-emission event reads of the
+/// bonds around its source each step (Hazzard & Young 2002's moment tensor from the forces'
+/// changes, YADE's energy from the strain energies' change).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WatchedBond {
+    /// The bond's force on its pair's first sphere [N].
+    pub force: DVec3,
+    /// The contact point: on the centre line, splitting it in the ratio of the radii (Fig. 5)
+    /// [m].
+    pub contact: DVec3,
+    /// The strain energy it holds ([`crate::model::strain_energy`] with K_n, Eq. 30, and
+    /// K_s = K_n times the law's shear ratio) [J].
+    pub strain_energy: f64,
+}
+
+/// f64s a watched bond travels as to rank 0 (its bond is known there: the bonds asked for,
+/// in order): force, contact point and strain energy, 7 of a probe's 12.
+const WATCHED_VALUES: usize = 7;
+
+impl WatchedBond {
+    fn push(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&self.force.to_array());
+        out.extend_from_slice(&self.contact.to_array());
+        out.push(self.strain_energy);
+    }
+
+    fn read(v: &[f64]) -> WatchedBond {
+        WatchedBond {
+            force: DVec3::new(v[0], v[1], v[2]),
+            contact: DVec3::new(v[3], v[4], v[5]),
+            strain_energy: v[6],
+        }
+    }
+}
 
 impl BondProbe {
-    fn push(&self, broke: bool, out: &mut Vec<f64>) {
+    fn push(&self, out: &mut Vec<f64>) {
         out.push(f64::from(self.bond));
         out.extend_from_slice(&self.force.to_array());
         out.extend_from_slice(&self.contact.to_array());
         out.extend_from_slice(&self.normal.to_array());
         out.push(f64::from(self.status as u8));
         out.push(self.normal_stiffness);
-        out.push(f64::from(u8::from(broke)));
     }
 
-    /// A probe and whether it is a break.
-    fn read(v: &[f64]) -> (BondProbe, bool) {
+    fn read(v: &[f64]) -> BondProbe {
         let vec3 = |w: &[f64]| DVec3::new(w[0], w[1], w[2]);
-        let probe = BondProbe {
+        BondProbe {
             bond: v[0] as u32,
             force: vec3(&v[1..4]),
             contact: vec3(&v[4..7]),
@@ -54,8 +87,7 @@ impl BondProbe {
                 _ => BondStatus::Intact,
             },
             normal_stiffness: v[11],
-        };
-        (probe, v[12] != 0.0)
+        }
     }
 }
 
@@ -69,17 +101,19 @@ pub(crate) struct ProbeScratch {
 
 impl World {
     /// After a step: the bonds that broke in it into `breaks` and the bonds `asked` (sorted,
-    /// each once) into `probes`, both in bond order (`probes[k]` is `asked[k]`'s) and the same
-    /// on every rank.
+    /// each once) into `watched`, both in bond order (`watched[k]` is `asked[k]`'s). `breaks`
+    /// are the same on every rank; `watched` reach only the rank that measures them
+    /// ([`World::receives_probes`]: rank 0, or the only process) and are empty on the others.
+    /// Every rank calls it with the same `asked`.
     pub fn probe_step(
         &mut self,
         asked: &[u32],
         breaks: &mut Vec<BondProbe>,
-        probes: &mut Vec<BondProbe>,
+        watched: &mut Vec<WatchedBond>,
     ) {
         debug_assert!(asked.windows(2).all(|w| w[0] < w[1]), "sorted, each once");
         breaks.clear();
-        probes.clear();
+        watched.clear();
         let broke = self.broke_anywhere();
         if !broke && asked.is_empty() {
             // Every rank knows this alike (the step's maxima carry the breaks): no exchange.
@@ -114,24 +148,39 @@ impl World {
             use rayon::prelude::*;
             asked
                 .par_iter()
-                .map(|&b| self.probe(b))
-                .collect_into_vec(probes);
+                .map(|&b| self.watched(b))
+                .collect_into_vec(watched);
             self.probe_scratch = scratch;
             return;
         }
-        for &b in scratch.breaks.iter().filter(owned) {
-            self.probe(b).push(true, &mut scratch.mine);
-        }
-        for &b in asked.iter().filter(owned) {
-            self.probe(b).push(false, &mut scratch.mine);
-        }
-        self.gather_values(&scratch.mine, &mut scratch.all);
-        // Rank by rank, each its breaks then its bonds asked for: each list in bond order.
-        for v in scratch.all.chunks_exact(PROBE_VALUES) {
-            match BondProbe::read(v) {
-                (p, true) => breaks.push(p),
-                (p, false) => probes.push(p),
+        // The breaks to every rank: each rank's measurement follows the events they start
+        // (which bonds it watches depends on the breaks, the topology and time only).
+        if broke {
+            for &b in scratch.breaks.iter().filter(owned) {
+                self.probe(b).push(&mut scratch.mine);
             }
+            let mine = scratch.mine.len();
+            self.gather_values(&scratch.mine, &mut scratch.all);
+            self.count_probes(mine, scratch.all.len());
+            breaks.extend(scratch.all.chunks_exact(PROBE_VALUES).map(BondProbe::read));
+        }
+        // The bonds asked for to rank 0 alone, which measures them, each as the 7 values it
+        // reads (issue 38: as whole probes to every rank they were most of a cracking run's
+        // traffic, 9.7 GB over the 8,000-sphere UCS on 2 ranks).
+        if !asked.is_empty() {
+            scratch.mine.clear();
+            for &b in asked.iter().filter(owned) {
+                self.watched(b).push(&mut scratch.mine);
+            }
+            let mine = scratch.mine.len();
+            self.gather_values_to_root(&scratch.mine, &mut scratch.all);
+            self.count_probes(mine, scratch.all.len());
+            watched.extend(
+                scratch
+                    .all
+                    .chunks_exact(WATCHED_VALUES)
+                    .map(WatchedBond::read),
+            );
         }
         self.probe_scratch = scratch;
     }
@@ -152,6 +201,22 @@ impl World {
             normal: (xj - xi).normalize_or_zero(),
             status: self.bonds.state[k].status,
             normal_stiffness: self.bonds.geom(k).kn,
+        }
+    }
+
+    /// Bond `b` as a measurement watches it (one of this rank's).
+    fn watched(&self, b: u32) -> WatchedBond {
+        let p = self.probe(b);
+        let kn = p.normal_stiffness;
+        WatchedBond {
+            force: p.force,
+            contact: p.contact,
+            strain_energy: crate::model::strain_energy(
+                p.force,
+                p.normal,
+                kn,
+                kn * self.law.shear_ratio(),
+            ),
         }
     }
 }
