@@ -372,17 +372,19 @@ impl World {
         part.storage.whole = false;
     }
 
-    /// Store every bond again (a synchronisation's first part) if `keep`: the stored entries
-    /// back at their places, the pairs from the topology, the other ranks' constants gathered
-    /// block by block (the histories and forces come with the synchronisation's blocks after
-    /// this). A rank that does not keep them sends its own constants only.
-    pub(super) fn store_every_bond(&mut self, keep: bool) {
+    /// Store every bond again (a synchronisation's first part) on every rank (`everyone`) or
+    /// on rank 0 alone: the stored entries back at their places, the pairs from the
+    /// topology, the other ranks' constants gathered block by block (the histories and forces
+    /// come with the synchronisation's blocks after this). A rank that does not keep them
+    /// sends its own constants only (to rank 0 alone, when only it keeps them).
+    pub(super) fn store_every_bond(&mut self, everyone: bool) {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
         if part.storage.whole {
             return;
         }
+        let keep = everyone || part.rank() == 0;
         let b = &mut self.bonds;
         let st = &mut part.storage;
         let (own, e) = (st.own.clone(), st.extras.len());
@@ -428,7 +430,11 @@ impl World {
             for c in &b.constants[ours.start - shift..ours.end - shift] {
                 mine.extend_from_slice(&[c.d0, c.area, c.cn]);
             }
-            part.gather_into(&mine, &mut all);
+            if everyone {
+                part.gather_into(&mine, &mut all);
+            } else {
+                part.gather_into_root(&mine, &mut all);
+            }
             if !keep {
                 continue;
             }

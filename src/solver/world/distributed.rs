@@ -583,7 +583,7 @@ impl World {
         let keep = everyone || rank == 0;
         let t0 = Instant::now();
         // Each rank stores its own bonds while it steps: every bond's place back first.
-        self.store_every_bond(keep);
+        self.store_every_bond(everyone);
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
@@ -598,7 +598,7 @@ impl World {
                 &mut self.contacts,
                 &mut self.boundary.platen_springs,
                 block,
-                keep,
+                everyone,
             );
         }
         part.stale = !keep;
@@ -618,7 +618,8 @@ fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
 
 /// One block of [`World::synchronise`]: every rank's spheres of `block`, the bonds and
 /// contacts whose first sphere is one of them, and the block's platen springs, to every rank
-/// (kept by this one if `keep`).
+/// (`everyone`) or to rank 0 alone ([`World::synchronise_on_root`]: the others send theirs and
+/// receive nothing).
 fn synchronise_block(
     part: &mut Partition,
     p: &mut crate::solver::Particles,
@@ -626,14 +627,16 @@ fn synchronise_block(
     c: &mut crate::solver::Contacts,
     springs: &mut [Vec<PlatenSpring>],
     block: Range<usize>,
-    keep: bool,
+    everyone: bool,
 ) {
     let own = within(&part.owned(), &block);
     part.send.clear();
     part_values::pack(p, b, c, springs, own, &mut part.send);
-    gather(part);
-    part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
-    if !keep {
+    gather_on(part, everyone);
+    if everyone || part.rank != 0 {
+        part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
+    }
+    if !(everyone || part.rank == 0) {
         return;
     }
     let mut at = 0;
@@ -664,10 +667,23 @@ fn read_rank_spheres(
 
 /// Every rank's `send` into `recv`, in rank order.
 fn gather(part: &mut Partition) {
+    gather_on(part, true);
+}
+
+/// Every rank's `send` into `recv`, in rank order: on every rank, or on rank 0 alone
+/// (`everyone` false: the others receive nothing).
+fn gather_on(part: &mut Partition, everyone: bool) {
     part.exchange
         .all_gather_count(part.send.len(), &mut part.counts);
     let total: usize = part.counts.iter().sum();
-    part.recv.resize(total, 0.0);
-    part.exchange
-        .all_gather_values(&part.send, &part.counts, &mut part.recv);
+    if everyone {
+        part.recv.resize(total, 0.0);
+        part.exchange
+            .all_gather_values(&part.send, &part.counts, &mut part.recv);
+    } else {
+        part.recv
+            .resize(if part.rank == 0 { total } else { 0 }, 0.0);
+        part.exchange
+            .gather_values_to_root(&part.send, &part.counts, &mut part.recv);
+    }
 }
