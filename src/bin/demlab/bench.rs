@@ -30,8 +30,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         } else {
             None
         };
-        let rebuild = || Ok(Session::new(spec, &options)?);
-        let mut session = ranks::share(prepared, rebuild, &options)?;
+        let rebuild = || Session::new(spec, &options);
+        let mut session = ranks::share(prepared, rebuild)?;
         let setup = t0.elapsed().as_secs_f64();
         let before = session.world().stage_times();
         let rig_before = session.rig_seconds();

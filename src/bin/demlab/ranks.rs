@@ -3,7 +3,7 @@
 //! Ctrl-C came).
 
 use anyhow::Result;
-use demlab::session::{RunOptions, Session, checkpoint};
+use demlab::session::{RunOptions, Session, SessionError, checkpoint};
 use demlab::solver::Exchange;
 use std::sync::{Arc, Mutex};
 
@@ -105,50 +105,22 @@ pub fn any(flag: bool) -> bool {
 /// the cache, and a session is a pure function of its file and options), so no rank holds the
 /// session twice: sending it as a checkpoint's bytes held the bytes beside the world on every
 /// rank (a peak of twice a process's memory, three times on rank 0; issue 38). The ranks then
-/// compare a fingerprint of their world and rig, streamed through a hash; if any differs
-/// (a cache another rank cannot read, say), rank 0's session is sent as before.
+/// agree that they made the same session ([`Session::distribute_made`]: a fingerprint of their
+/// world and rig; a packing cache another node cannot read is every rank's error).
 pub fn share(
     prepared: Option<Session>,
-    rebuild: impl FnOnce() -> Result<Session>,
-    options: &RunOptions,
+    rebuild: impl FnOnce() -> Result<Session, SessionError>,
 ) -> Result<Session> {
     let Some(e) = exchange() else {
         return prepared.ok_or_else(|| anyhow::anyhow!("no session was prepared"));
     };
     // Rank 0 has built it (and cached its packing) when this returns.
     e.broadcast(&mut vec![1]);
-    let mut session = match prepared {
-        Some(s) => s,
-        None => rebuild()?,
+    let made = match prepared {
+        Some(s) => Ok(s),
+        None => rebuild(),
     };
-    // The largest and (as the largest complement) the smallest fingerprint: every rank sees
-    // them apart when any two ranks differ.
-    let print = checkpoint::fingerprint(&session);
-    let mut extremes = [print, !print];
-    e.max_each(&mut extremes);
-    if extremes[0] != !extremes[1] {
-        // Worlds made for their ranks hold their own bonds only: none can send the whole.
-        anyhow::ensure!(
-            session.world().stores_every_bond(),
-            "the ranks made different sessions from the same file (rank {} of {}): is the \
-             packing cache {} the same on every node? Set DEMLAB_CACHE to a shared directory",
-            e.rank(),
-            e.ranks(),
-            demlab::packing::cache_dir().display()
-        );
-        let mut bytes = if e.rank() == 0 {
-            checkpoint::to_bytes(&session).map_err(anyhow::Error::msg)?
-        } else {
-            Vec::new()
-        };
-        e.broadcast(&mut bytes);
-        if e.rank() != 0 {
-            session = Session::resume(checkpoint::from_bytes(&bytes, "rank 0")?, options)?;
-        }
-    }
-    session.check_distributable().map_err(anyhow::Error::msg)?;
-    session.distribute(e);
-    Ok(session)
+    Ok(Session::distribute_made(made, e)?)
 }
 
 /// A session every rank built alike (from the same checkpoint file), stepped in parts.

@@ -46,8 +46,8 @@ pub fn run(spec: Specimen, opts: &CommonRun) -> Result<()> {
                 } else {
                     None
                 };
-                let rebuild = || Ok(Session::new(spec, &options)?);
-                ranks::share(prepared, rebuild, &options)?
+                let rebuild = || Session::new(spec, &options);
+                ranks::share(prepared, rebuild)?
             }
         };
         drive(session, opts)

@@ -633,10 +633,12 @@ fn synchronise_block(
     part.send.clear();
     part_values::pack(p, b, c, springs, own, &mut part.send);
     gather_on(part, everyone);
+    // Rank 0 keeps its own part where only it gathers: it sends nothing.
+    let keep = everyone || part.rank == 0;
     if everyone || part.rank != 0 {
         part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
     }
-    if !(everyone || part.rank == 0) {
+    if !keep {
         return;
     }
     let mut at = 0;
