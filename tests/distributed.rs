@@ -179,6 +179,17 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     s.distribute(Arc::new(exchange) as Arc<dyn Exchange>);
                     s.set_whole_after_advance(false);
                     run(&mut s);
+                    // Each contact refresh searched the rank's spheres and a halo of the
+                    // others' near them, not every sphere (issue 38).
+                    let t = s.world().traffic().unwrap();
+                    let others = spheres - s.world().owned_spheres().len();
+                    assert!(t.refreshes > 0, "no contact refresh to test");
+                    assert!(
+                        t.refresh_halo_spheres < t.refreshes * others as u64,
+                        "rank {rank}: {} halo spheres over {} refreshes of {others} others",
+                        t.refresh_halo_spheres,
+                        t.refreshes
+                    );
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
                     ((rank == 0).then(|| outcome(&s)), whole)

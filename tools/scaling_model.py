@@ -9,10 +9,15 @@ Per step, on each rank owning n = N/R spheres:
   sample    (5 * ceil(log2 R) * alpha + G * 8 B / beta) / S
                                                     a sample's ordered reductions every S steps:
                                                     the counts and a gauge's G = 2 N^(2/3) terms
-  refresh   ((R - 1) * alpha + N * 72 B / beta) / F every sphere gathered for a contact
-                                                    search every F steps
+  refresh   ((log2 R + log2 R + m) * alpha + h * 80 B / beta + (n + h) * c_s) / F
+                                                    a contact search every F steps over the rank's
+                                                    spheres and a halo of h = 1.5 k n^(2/3) of the
+                                                    others' (their boxes gathered, the counts and the
+                                                    halo exchanged)
 and the speed-up is N*c over that sum. Before issue 38 a sample gathered the whole world:
   ((R - 1) * alpha + N * 620 B / beta) / S          (old_sample, printed beside for comparison)
+and a refresh gathered every sphere to every rank, which searched them all:
+  ((R - 1) * alpha + N * 72 B / beta + N * c_s) / F (old_refresh, likewise)
 
 And the arrays a rank holds while it steps (fitted to `demlab bench` at 300,000 and 10^6 spheres on 2 and 4
 ranks, docs/parallel.md):
@@ -30,6 +35,9 @@ K = 6.0         # ghosts = K * n^(2/3): six faces of a compact piece, one sphere
 M = 26          # neighbours of a piece in 3D
 S_BYTES = 620   # bytes a sphere in a whole-world synchronisation: its state, 4.5 bonds of 15 values, contacts
 F = 364         # steps between contact refreshes: the 8,000-sphere cement UCS to its end, 91 in 33,100
+C_S = 0.63e-6   # s a sphere searched in a refresh: 0.25 s over 91 refreshes of 4,000 + 388 spheres on rank 0 of the
+                # 8,000-sphere cement UCS on 2 ranks (its halo exchange included; this 2-vCPU machine)
+HALO = 1.5 * 6  # halo = HALO * n^(2/3): 1.5 a cut face (388 at n = 4,000 on 2 ranks, one cut), six faces
 REPLICATED = 249  # B a sphere every rank holds: spheres 121, contacts ~40, topology 84, walls (fit, docs/parallel.md)
 BONDS = 768       # B a sphere of stored bonds (5 bonds of 153 B), shared out over the ranks (fit)
 WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)
@@ -43,8 +51,17 @@ def step_time(n_total, ranks, sample_every):
     reduce = 0.0 if ranks == 1 else 3 * log_r * ALPHA
     gauge = 2 * n_total ** (2 / 3)
     sample = 0.0 if ranks == 1 else (5 * log_r * ALPHA + gauge * 8 / BETA) / sample_every
-    refresh = 0.0 if ranks == 1 else ((ranks - 1) * ALPHA + n_total * 72 / BETA) / F
+    halo = HALO * n ** (2 / 3)
+    refresh = (
+        n * C_S / F
+        if ranks == 1
+        else ((2 * log_r + min(M, ranks - 1)) * ALPHA + halo * 80 / BETA + (n + halo) * C_S) / F
+    )
     return compute, ghosts, reduce, sample, refresh
+
+
+def old_refresh(n_total, ranks):
+    return n_total * C_S / F if ranks == 1 else ((ranks - 1) * ALPHA + n_total * 72 / BETA + n_total * C_S) / F
 
 
 def old_sample(n_total, ranks, sample_every):
@@ -53,21 +70,24 @@ def old_sample(n_total, ranks, sample_every):
 
 def main():
     print("| spheres | ranks | sample every | compute ms | ghosts ms | reductions ms | sample ms | refresh ms "
-          "| speed-up | efficiency | before: gather ms, efficiency |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| speed-up | efficiency | refresh searching every sphere: ms, efficiency | and a sample gathering "
+          "the world: efficiency |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n_total in (1e6, 1e8):
+        serial = n_total * C + n_total * C_S / F
         for ranks in (16, 128, 1024):
             for every in (50, 1000):
                 parts = step_time(n_total, ranks, every)
                 total = sum(parts)
-                speedup = n_total * C / total
-                old = old_sample(n_total, ranks, every)
-                old_total = sum(parts[:3]) + parts[4] + old
-                old_eff = n_total * C / old_total / ranks
+                speedup = serial / total
+                old_r = old_refresh(n_total, ranks)
+                before_halo = sum(parts[:4]) + old_r
+                before_38 = sum(parts[:3]) + old_r + old_sample(n_total, ranks, every)
                 print(
                     f"| {n_total:.0e} | {ranks} | {every} | "
                     + " | ".join(f"{1e3 * p:.3f}" for p in parts)
-                    + f" | {speedup:.0f} | {100 * speedup / ranks:.0f} % | {1e3 * old:.3f}, {100 * old_eff:.0f} % |"
+                    + f" | {speedup:.0f} | {100 * speedup / ranks:.0f} % | {1e3 * old_r:.3f}, "
+                    f"{100 * serial / before_halo / ranks:.0f} % | {100 * serial / before_38 / ranks:.0f} % |"
                 )
 
 

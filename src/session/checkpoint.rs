@@ -20,8 +20,10 @@ use std::path::Path;
 /// law holds the post-failure shear reading; 4: the compression rig holds its lateral-strain
 /// servo; 5: the loading programme says whether it ends at the break, and the session holds
 /// its acoustic emission; 6: the world holds its bond law, the bonds a registered law's history
-/// and couples, the spheres their orientations.
-pub const FORMAT_VERSION: u32 = 6;
+/// and couples, the spheres their orientations; 7: a distributed checkpoint's pieces carry their
+/// contact candidates (pairs and constants: a rank holds its own spheres' alone) and the
+/// spheres' places at the last contact refresh.
+pub const FORMAT_VERSION: u32 = 7;
 const MAGIC: &[u8; 8] = b"DEMLABCK";
 const HEADER: usize = 8 + 4 + 8 + 4;
 

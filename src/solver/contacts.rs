@@ -28,9 +28,15 @@ pub struct Contacts {
 impl Contacts {
     /// Rebuild the candidates: unbonded pairs closer than r_i + r_j + `skin`. History (the
     /// shear spring) carries over for pairs that stay on the list.
+    ///
+    /// `among` (a rank of a distributed world): search only the spheres listed (ascending:
+    /// the rank's own and its halo, [`super::World`]'s refresh) and keep the pairs with a
+    /// sphere in the range (the rank's own) — the single process's candidates that touch
+    /// the rank's spheres, in its order, as the distance test reads the same positions.
     pub(crate) fn refresh(
         &mut self,
         p: &Particles,
+        among: Option<(&[u32], std::ops::Range<usize>)>,
         bond_pairs: &[[u32; 2]],
         bond_adjacency: &Adjacency,
         model: &InterfaceModel,
@@ -40,15 +46,35 @@ impl Contacts {
         let radius = &p.radius;
         // Bonded pairs are left out in the search itself: the search's buffer then holds
         // only the candidates (every bonded pair would add some 40 bytes per sphere).
-        let new_pairs: Vec<[u32; 2]> = find_pairs_where(
-            &p.pos,
-            2.0 * r_max + skin,
-            |i, j| radius[i] + radius[j] + skin,
-            |i, j| !bond_adjacency.connects(bond_pairs, i, j),
-        )
-        .into_iter()
-        .map(|(i, j)| [i, j])
-        .collect();
+        let new_pairs: Vec<[u32; 2]> = match among {
+            None => find_pairs_where(
+                &p.pos,
+                2.0 * r_max + skin,
+                |i, j| radius[i] + radius[j] + skin,
+                |i, j| !bond_adjacency.connects(bond_pairs, i, j),
+            )
+            .into_iter()
+            .map(|(i, j)| [i, j])
+            .collect(),
+            Some((spheres, own)) => {
+                // Local indices ascend with the global ones, so the local pairs' order is the
+                // single process's.
+                let local: Vec<DVec3> = spheres.iter().map(|&i| p.pos[i as usize]).collect();
+                let g = |a: usize| spheres[a] as usize;
+                find_pairs_where(
+                    &local,
+                    2.0 * r_max + skin,
+                    |a, b| radius[g(a)] + radius[g(b)] + skin,
+                    |a, b| {
+                        (own.contains(&g(a)) || own.contains(&g(b)))
+                            && !bond_adjacency.connects(bond_pairs, g(a), g(b))
+                    },
+                )
+                .into_iter()
+                .map(|(a, b)| [spheres[a as usize], spheres[b as usize]])
+                .collect()
+            }
+        };
         let old = std::mem::take(self);
         let mut shear = vec![DVec3::ZERO; new_pairs.len()];
         let mut k = 0;
@@ -141,6 +167,54 @@ impl Contacts {
         }
     }
 
+    /// Candidate `k` as the values a synchronisation or a checkpoint's piece carries: its pair,
+    /// k_n, c_n, spring, force and torque unit ([`CONTACT_VALUES`]; f64s as they are, the
+    /// indices exact below 2⁵³).
+    pub(crate) fn emit(&self, k: usize, emit: &mut impl FnMut(&[f64])) {
+        let [i, j] = self.pairs[k];
+        emit(&[f64::from(i), f64::from(j), self.kn[k], self.cn[k]]);
+        for v in [self.shear[k], self.force[k], self.torque_unit[k]] {
+            emit(&v.to_array());
+        }
+    }
+
+    /// The candidates `range` replaced by `incoming` (their first spheres those of the
+    /// candidates replaced, so the list stays sorted), the adjacency over `n` spheres anew.
+    pub(crate) fn splice(
+        &mut self,
+        range: std::ops::Range<usize>,
+        incoming: ContactRecords,
+        n: usize,
+    ) {
+        let r = range;
+        self.pairs.splice(r.clone(), incoming.pairs);
+        self.kn.splice(r.clone(), incoming.kn);
+        self.cn.splice(r.clone(), incoming.cn);
+        self.shear.splice(r.clone(), incoming.shear);
+        self.force.splice(r.clone(), incoming.force);
+        self.torque_unit.splice(r, incoming.torque_unit);
+        self.adjacency = Adjacency::of_pairs(n, &self.pairs);
+    }
+
+    /// Only the candidates with a sphere in `own` kept (a rank's, [`super::World::distribute`]),
+    /// the adjacency over `n` spheres anew.
+    pub(crate) fn keep_touching(&mut self, own: std::ops::Range<usize>, n: usize) {
+        let touches =
+            |&[i, j]: &[u32; 2]| own.contains(&(i as usize)) || own.contains(&(j as usize));
+        let keep: Vec<bool> = self.pairs.iter().map(touches).collect();
+        fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().unwrap_or(&false));
+        }
+        retain(&mut self.pairs, &keep);
+        retain(&mut self.kn, &keep);
+        retain(&mut self.cn, &keep);
+        retain(&mut self.shear, &keep);
+        retain(&mut self.force, &keep);
+        retain(&mut self.torque_unit, &keep);
+        self.adjacency = Adjacency::of_pairs(n, &self.pairs);
+    }
+
     /// Contacts in touch at the last evaluation.
     pub fn in_touch(&self) -> usize {
         self.force.iter().filter(|f| **f != DVec3::ZERO).count()
@@ -169,5 +243,33 @@ impl Contacts {
             + cap(&self.torque_unit)
             + self.adjacency.memory_bytes()
             + cap(&self.ref_pos)
+    }
+}
+
+/// Values a candidate travels as ([`Contacts::emit`]).
+pub(crate) const CONTACT_VALUES: usize = 13;
+
+/// Candidates read from values ([`Contacts::emit`]'s), to put into a list
+/// ([`Contacts::splice`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ContactRecords {
+    pairs: Vec<[u32; 2]>,
+    kn: Vec<f64>,
+    cn: Vec<f64>,
+    shear: Vec<DVec3>,
+    force: Vec<DVec3>,
+    torque_unit: Vec<DVec3>,
+}
+
+impl ContactRecords {
+    /// One candidate from its [`CONTACT_VALUES`] values.
+    pub(crate) fn push(&mut self, v: &[f64]) {
+        let vec3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+        self.pairs.push([v[0] as u32, v[1] as u32]);
+        self.kn.push(v[2]);
+        self.cn.push(v[3]);
+        self.shear.push(vec3(&v[4..7]));
+        self.force.push(vec3(&v[7..10]));
+        self.torque_unit.push(vec3(&v[10..13]));
     }
 }

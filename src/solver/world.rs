@@ -244,15 +244,21 @@ impl World {
         self.law.young_modulus * PI * r
     }
 
-    /// Rebuild the frictional-contact candidates (§4.3).
+    /// Rebuild the frictional-contact candidates (§4.3): in one process over every sphere, on a
+    /// rank of a distributed world over its own and the halo the others send it (`halo`), for
+    /// the candidates of its own spheres.
     fn refresh_contacts(&mut self) {
         let skin = self.settings.contact_skin * self.r_min;
         let model = self.settings.interface_model(&self.law);
+        let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let among = self.refresh_spheres(2.0 * r_max + skin);
+        let own = self.owned_spheres();
         // Every bond's pair (a rank that stores its own bonds keeps them beside), read while
         // the contacts are out of the world.
         let mut contacts = std::mem::take(&mut self.contacts);
         contacts.refresh(
             &self.particles,
+            among.as_deref().map(|s| (s, own)),
             self.all_bond_pairs(),
             &self.bond_adjacency,
             &model,
@@ -441,8 +447,6 @@ impl World {
         let skin = self.settings.contact_skin * self.r_min;
         if 4.0 * acc.max_move2 > skin * skin {
             let t = std::time::Instant::now();
-            // A distributed world's search reads every sphere.
-            self.gather_spheres();
             self.refresh_contacts();
             self.times.refresh += t.elapsed().as_secs_f64();
         }

@@ -276,16 +276,19 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
         // outputs (samples take ordered reductions only).
         println!(
             "rank 0 of {}: exchange {:.1} s of the run, {:.1} kB a step to the ghosts' ranks, {:.1} MB \
-             in gathers besides ({} contact refreshes of its {} spheres, the acoustic emission's \
-             probes of the cracking bonds, the outputs' synchronisations); the acoustic \
+             in gathers besides ({} contact refreshes, {:.2} s, each searching its {} spheres and \
+             {:.0} of the others' near them, the acoustic emission's probes of the cracking \
+             bonds, the outputs' synchronisations); the acoustic \
              emission's probes: {:.1} MB of the ranks' own bonds, {:.1} MB received from other \
              ranks, at most {:.1} MB by one",
             ranks::rank().1,
             t.exchange_s,
             t.step_bytes_sent as f64 / t.steps.max(1) as f64 / 1e3,
             t.sync_bytes_sent as f64 / 1e6,
-            t.refresh_gathers,
+            t.refreshes,
+            session.world().stage_times().refresh,
             session.world().owned_spheres().len(),
+            t.refresh_halo_spheres as f64 / t.refreshes.max(1) as f64,
             probes.map_or(0, |p| p.0) as f64 / 1e6,
             probes.map_or(0, |p| p.1) as f64 / 1e6,
             probes.map_or(0, |p| p.2) as f64 / 1e6

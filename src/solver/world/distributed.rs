@@ -14,10 +14,10 @@
 //! of its own that another rank's bonds or contact candidates reach — that rank's ghosts — to
 //! that rank alone ([`Exchange::all_to_all_values`]): the traffic of a step is the
 //! subdomains' surface, not the specimen. The ghost lists follow the bonds (fixed) and the
-//! contact candidates (at each refresh, before which every rank gathers every sphere, as the
-//! search reads them all). Everything else — the other spheres, the bonds' and contacts'
-//! histories, the platen springs — is brought to every rank only when something outside the
-//! step reads it ([`World::synchronise`]: samples, outputs, checkpoints, a rig's stage that
+//! contact candidates (at each refresh, which searches a rank's own spheres and the halo the
+//! others send it: [`halo`]; a rank holds its own spheres' candidates alone). Everything
+//! else — the other spheres, the bonds' and contacts' histories, the platen springs — is
+//! brought to every rank only when something outside the step reads it ([`World::synchronise`]: samples, outputs, checkpoints, a rig's stage that
 //! measures the spheres); reading a stale world panics rather than giving wrong numbers.
 //!
 //! **Reductions.** The walls' reactions are summed per chunk of [`CHUNK`] spheres and then over
@@ -29,9 +29,12 @@
 //! so the traffic is the ends' chunks, not the specimen's. The largest move and speed (for the
 //! contact refresh and the stability check) are maxima, exact in any order: one reduction.
 
+mod halo;
+
 use super::bond_storage::BondStorage;
 use super::{CHUNK, Partial, World, part_values};
 use crate::solver::boundary::PlatenSpring;
+use crate::solver::contacts::ContactRecords;
 use crate::solver::exchange::Exchange;
 use glam::DVec3;
 use std::ops::Range;
@@ -61,11 +64,13 @@ impl Term {
 pub struct Traffic {
     /// Values this rank sent (8 bytes each) in the steps' exchanges.
     pub step_bytes_sent: u64,
-    /// Bytes sent in the whole-world gathers: the contact refreshes' spheres, the
+    /// Bytes sent besides the steps' exchanges: the contact refreshes' halos, the
     /// synchronisations for outputs, the acoustic emission's probes.
     pub sync_bytes_sent: u64,
-    /// Of those, the contact refreshes' gathers of every sphere (their count).
-    pub refresh_gathers: u64,
+    /// Contact refreshes (each sends this rank's spheres near the others' to them).
+    pub refreshes: u64,
+    /// Spheres this rank received for its refreshes' searches, over all of them.
+    pub refresh_halo_spheres: u64,
     /// Bytes of the acoustic emission's bond probes of this rank's own bonds (the breaks and
     /// the watched bonds it reports).
     pub probe_bytes_own: u64,
@@ -112,6 +117,8 @@ pub(crate) struct Partition {
     sync_block: usize,
     /// Which bonds this rank stores now ([`super::bond_storage`]).
     pub(super) storage: BondStorage,
+    /// The contact candidates a synchronisation has read so far (empty between them).
+    incoming: ContactRecords,
 }
 
 /// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
@@ -327,7 +334,14 @@ impl World {
             broke_anywhere: false,
             sync_block: SYNC_BLOCK,
             storage,
+            incoming: ContactRecords::default(),
         };
+        if partition.stale {
+            // A world made for its rank is never whole before a synchronisation: it keeps
+            // its own spheres' candidates alone from the start (a whole one from its first
+            // refresh, [`halo`]).
+            self.contacts.keep_touching(partition.owned(), n);
+        }
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
     }
@@ -457,26 +471,14 @@ impl World {
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
 
-    /// Every rank's spheres to every rank (before a contact refresh, whose search reads them
-    /// all). The histories stay as they are.
-    pub(super) fn gather_spheres(&mut self) {
-        let Some(part) = self.partition.as_deref_mut() else {
-            return;
-        };
+    /// Before a contact refresh: the spheres this rank searches, its own and the others' near
+    /// them, current (`halo`); none in one process, which searches every sphere.
+    pub(super) fn refresh_spheres(&mut self, reach: f64) -> Option<Vec<u32>> {
+        let part = self.partition.as_deref_mut()?;
         let t0 = Instant::now();
-        let p = &mut self.particles;
-        part.send.clear();
-        for i in part.owned() {
-            push_sphere(&mut part.send, p, i);
-        }
-        gather(part);
-        part.traffic.sync_bytes_sent += 8 * part.send.len() as u64;
-        part.traffic.refresh_gathers += 1;
-        let mut at = 0;
-        for r in 0..part.bounds.len() - 1 {
-            at = read_rank_spheres(part, p, r, at);
-        }
+        let spheres = part.exchange_halo(&mut self.particles, reach);
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
+        Some(spheres)
     }
 
     /// The bonds this rank computes and reports as their owner: its range of the bond list (in
@@ -589,6 +591,9 @@ impl World {
         };
         let n = self.particles.len();
         let size = part.sync_block;
+        // A rank holds the candidates of its own spheres alone (the refresh's search is its
+        // own): the list is made anew of every rank's, in rank order within each block
+        // (`Partition::incoming`).
         for lo in (0..n).step_by(size) {
             let block = lo..(lo + size).min(n);
             synchronise_block(
@@ -600,6 +605,12 @@ impl World {
                 block,
                 everyone,
             );
+        }
+        if keep {
+            let every = 0..self.contacts.pairs.len();
+            let incoming = std::mem::take(&mut part.incoming);
+            self.contacts.splice(every, incoming, n);
+            part.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         }
         part.stale = !keep;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
@@ -646,25 +657,19 @@ fn synchronise_block(
         let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);
         // This rank's own spheres are current: kept, their values stepped over.
         let spheres = r != part.rank;
-        at = part_values::unpack(p, b, None, c, springs, theirs, &part.recv, at, spheres);
+        at = part_values::unpack(
+            p,
+            b,
+            None,
+            &mut c.ref_pos,
+            &mut part.incoming,
+            springs,
+            theirs,
+            &part.recv,
+            at,
+            spheres,
+        );
     }
-}
-
-/// Rank `r`'s spheres from `part.recv` at `at` (but this rank's own, which are current);
-/// returns where they end.
-fn read_rank_spheres(
-    part: &Partition,
-    p: &mut crate::solver::Particles,
-    r: usize,
-    mut at: usize,
-) -> usize {
-    for i in part.bounds[r]..part.bounds[r + 1] {
-        if r != part.rank {
-            read_sphere(&part.recv[at..at + SPHERE_VALUES], p, i);
-        }
-        at += SPHERE_VALUES;
-    }
-    at
 }
 
 /// Every rank's `send` into `recv`, in rank order.

@@ -1,5 +1,8 @@
-//! A range of spheres' state as values: their x, u̇, ω, the bonds and contacts whose first
-//! sphere lies there (their histories, forces and torque units) and their platen springs. What
+//! A range of spheres' state as values: their x, u̇, ω and place at the last contact refresh,
+//! the bonds whose first sphere lies there (their histories, forces and torque units), the
+//! contact candidates whose first sphere lies there (pairs, constants and histories: a rank of
+//! a distributed world holds only the candidates of its own spheres, so the values make the
+//! list) and their platen springs. What
 //! a rank sends in a synchronisation ([`World::synchronise`]) and what it writes as its piece of
 //! a checkpoint ([`World::own_piece_values`], read back by [`World::apply_piece`] on any rank count:
 //! issue 38). f64s travel as they are, so a world put back from its values has the same bits.
@@ -9,13 +12,15 @@ use super::distributed::{SPHERE_VALUES, pieces, read_sphere};
 use super::{CHUNK, World};
 use crate::model::BondStatus;
 use crate::solver::boundary::PlatenSpring;
+use crate::solver::contacts::{CONTACT_VALUES, ContactRecords};
 use crate::solver::{Bonds, Contacts, Particles};
 use glam::DVec3;
 use std::ops::Range;
 
-/// Per bond (state, force, torque unit), contact (spring, force, torque unit), platen spring.
+/// Per sphere (x, u̇, ω, the place at the last refresh), bond (state, force, torque unit),
+/// platen spring; a contact's are [`CONTACT_VALUES`].
+const SPHERE_PART_VALUES: usize = SPHERE_VALUES + 3;
 const BOND_VALUES: usize = 15;
-const CONTACT_VALUES: usize = 9;
 const SPRING_VALUES: usize = 5;
 
 /// The pairs (sorted by their first sphere) whose first sphere lies in `spheres`.
@@ -46,8 +51,9 @@ fn pack_into(
     emit: &mut impl FnMut(&[f64]),
 ) {
     for i in own.clone() {
-        // x, u̇, ω: what `push_sphere` writes.
-        for v in [p.pos[i], p.vel[i], p.omega[i]] {
+        // x, u̇, ω (what `push_sphere` writes), then the place the contact refresh measures
+        // the move from.
+        for v in [p.pos[i], p.vel[i], p.omega[i], c.ref_pos[i]] {
             emit(&v.to_array());
         }
     }
@@ -65,10 +71,10 @@ fn pack_into(
         emit(&b.force[k].to_array());
         emit(&b.torque_unit[k].to_array());
     }
-    for k in pairs_of(&c.pairs, &own) {
-        for v in [c.shear[k], c.force[k], c.torque_unit[k]] {
-            emit(&v.to_array());
-        }
+    let candidates = pairs_of(&c.pairs, &own);
+    emit(&[candidates.len() as f64]);
+    for k in candidates {
+        c.emit(k, emit);
     }
     for (chunk, part) in pieces(own) {
         // The springs of `own`'s spheres only: after a step a rank's lists hold just its own
@@ -120,8 +126,9 @@ impl serde::Serialize for PieceValues<'_> {
 }
 
 /// The values [`pack`] wrote for the spheres `theirs`, read from `values` at `at` into the
-/// arrays (the spheres' own x, u̇, ω only if `spheres`); returns where they end. A chunk's
-/// platen springs come in sphere order, so the part that starts a chunk starts its list.
+/// arrays (the spheres' own x, u̇, ω and refresh places only if `spheres`) and the contact
+/// candidates onto `incoming`; returns where they end. A chunk's platen springs come in sphere
+/// order, so the part that starts a chunk starts its list.
 ///
 /// `b` stores every bond, or (`stored`: a rank's storage of its own bonds) those the storage
 /// says: the values of a bond it does not store are passed over.
@@ -130,7 +137,8 @@ pub(super) fn unpack(
     p: &mut Particles,
     b: &mut Bonds,
     stored: Option<&BondStorage>,
-    c: &mut Contacts,
+    ref_pos: &mut [DVec3],
+    incoming: &mut ContactRecords,
     springs: &mut [Vec<PlatenSpring>],
     theirs: Range<usize>,
     values: &[f64],
@@ -141,8 +149,9 @@ pub(super) fn unpack(
     for i in theirs.clone() {
         if spheres {
             read_sphere(&values[at..at + SPHERE_VALUES], p, i);
+            ref_pos[i] = vec3(&values[at + SPHERE_VALUES..at + SPHERE_PART_VALUES]);
         }
-        at += SPHERE_VALUES;
+        at += SPHERE_PART_VALUES;
     }
     let bonds = pairs_of(stored.map_or(&b.pairs, |s| &s.all_pairs), &theirs);
     for g in bonds {
@@ -171,13 +180,12 @@ pub(super) fn unpack(
         b.torque_unit[k] = vec3(&v[12..15]);
         at += BOND_VALUES;
     }
-    for k in pairs_of(&c.pairs, &theirs) {
-        let v = &values[at..at + CONTACT_VALUES];
-        c.shear[k] = vec3(&v[0..3]);
-        c.force[k] = vec3(&v[3..6]);
-        c.torque_unit[k] = vec3(&v[6..9]);
-        at += CONTACT_VALUES;
+    let candidates = values[at] as usize;
+    at += 1;
+    for v in values[at..at + CONTACT_VALUES * candidates].chunks_exact(CONTACT_VALUES) {
+        incoming.push(v);
     }
+    at += CONTACT_VALUES * candidates;
     for (chunk, piece) in pieces(theirs) {
         let count = values[at] as usize;
         at += 1;
@@ -197,25 +205,44 @@ pub(super) fn unpack(
     at
 }
 
-/// Whether `values` are what [`pack`] writes for the spheres `range` of a world with these
-/// bonds and contacts: the same count, with platen springs' counts that make it up (a piece
-/// from another checkpoint or another packing is refused, not read out of step).
+/// Whether `values` are what [`pack`] writes for the spheres `range` of a world of `n` spheres
+/// with these bonds: the same count, with contact candidates whose pairs are of the range's
+/// spheres in order and platen springs' counts that make it up (a piece from another
+/// checkpoint or another packing is refused, not read out of step).
 fn fits(
     bond_pairs: &[[u32; 2]],
-    c: &Contacts,
+    n: usize,
     range: &Range<usize>,
     values: &[f64],
 ) -> Result<(), String> {
-    let fixed = SPHERE_VALUES * range.len()
-        + BOND_VALUES * pairs_of(bond_pairs, range).len()
-        + CONTACT_VALUES * pairs_of(&c.pairs, range).len();
-    let chunks = pieces(range.clone()).count();
-    // The springs' counts follow the fixed part: walk them without reading.
-    let mut at = fixed;
-    for _ in 0..chunks {
-        let count = *values
-            .get(at)
-            .ok_or_else(|| format!("{} values, fewer than its spheres need", values.len()))?;
+    let short = || format!("{} values, fewer than its spheres need", values.len());
+    let mut at = SPHERE_PART_VALUES * range.len() + BOND_VALUES * pairs_of(bond_pairs, range).len();
+    let candidates = *values.get(at).ok_or_else(short)?;
+    if !(0.0..=(values.len() / CONTACT_VALUES) as f64).contains(&candidates) {
+        return Err(format!("{candidates} contact candidates"));
+    }
+    at += 1;
+    let end = at + CONTACT_VALUES * candidates as usize;
+    let mut last = [range.start as f64, -1.0];
+    for v in values
+        .get(at..end)
+        .ok_or_else(short)?
+        .chunks_exact(CONTACT_VALUES)
+    {
+        let pair = [v[0], v[1]];
+        let first_here = (range.start as f64..range.end as f64).contains(&pair[0]);
+        if !(first_here && pair[0] < pair[1] && pair[1] < n as f64 && pair > last) {
+            return Err(format!(
+                "a contact candidate {pair:?} out of order or not of the spheres {}..{}",
+                range.start, range.end
+            ));
+        }
+        last = pair;
+    }
+    at = end;
+    // The springs' counts follow: walk them without reading.
+    for _ in 0..pieces(range.clone()).count() {
+        let count = *values.get(at).ok_or_else(short)?;
         if !(0.0..=CHUNK as f64).contains(&count) {
             return Err(format!("a chunk with {count} platen springs"));
         }
@@ -243,9 +270,11 @@ impl World {
     }
 
     /// Put back a piece written by [`World::own_piece_values`] for the spheres `range`: applied in
-    /// the order of their ranges over a world of the same spheres, bonds and contact pairs
-    /// (the manifest's), the world is the writer's, bit for bit, on any rank count. A piece
-    /// whose length does not fit this world's bonds and contacts is refused.
+    /// the order of their ranges over a world of the same spheres and bonds (the manifest's),
+    /// the world is the writer's, bit for bit, on any rank count: the piece's contact candidates
+    /// take the place of the world's whose first sphere is in `range`, so the pieces make the
+    /// list (a rank holds its own spheres' alone). A piece whose length does not fit this
+    /// world's bonds, or whose candidates are not of its spheres in order, is refused.
     pub fn apply_piece(&mut self, range: Range<usize>, values: &[f64]) -> Result<(), String> {
         if range.end > self.particles.len() || range.start > range.end {
             return Err(format!(
@@ -258,18 +287,25 @@ impl World {
         // A world read for a rank stores its own bonds only: every bond's pair beside them.
         let stored = self.pending_storage.as_deref().filter(|s| !s.whole);
         let pairs = stored.map_or(&self.bonds.pairs, |s| &s.all_pairs);
-        fits(pairs, &self.contacts, &range, values)?;
+        let n = self.particles.len();
+        fits(pairs, n, &range, values)?;
+        let mut incoming = ContactRecords::default();
         unpack(
             &mut self.particles,
             &mut self.bonds,
             stored,
-            &mut self.contacts,
+            &mut self.contacts.ref_pos,
+            &mut incoming,
             &mut self.boundary.platen_springs,
-            range,
+            range.clone(),
             values,
             0,
             true,
         );
+        // The piece's candidates in place of the manifest's for its spheres (the manifest's
+        // copy holds its writer's, rank 0's, alone).
+        let replaced = pairs_of(&self.contacts.pairs, &range);
+        self.contacts.splice(replaced, incoming, n);
         Ok(())
     }
 }
