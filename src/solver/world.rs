@@ -21,7 +21,7 @@ mod time_step;
 pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
 pub use part_values::PieceValues;
-pub use probe::{BondProbe, WatchedBond};
+pub use probe::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond};
 
 use super::bonds::{Adjacency, Bonds};
 use super::boundary::{

@@ -6,7 +6,9 @@
 //! strain energy of the bonds around it (YADE's). It reads the world between steps through
 //! [`World::probe_step`]: on every rank of a distributed run the same events follow the same
 //! breaks (which bonds an event watches depends on its cracks, the topology and time only),
-//! and rank 0, which the watched bonds' probes reach alone, measures them.
+//! and rank 0, which the watched bonds' probes reach alone, measures them. Each watched bond
+//! travels as what its events read of it: force and contact point for a boundary's bond (the
+//! moment tensor), strain energy for a region's (the energy).
 //!
 //! Windows: a crack joins an open event if it lies within the space window (λ mean diameters)
 //! of the event's first crack — its source area, as PFC's events have one (Hazzard, Young &
@@ -21,7 +23,7 @@ use super::source::{
     moment_magnitude,
 };
 use crate::model::BondStatus;
-use crate::solver::{BondProbe, WatchedBond, World};
+use crate::solver::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond, World};
 use glam::DVec3;
 
 /// The clustering windows of a run.
@@ -159,10 +161,10 @@ struct OpenEvent {
     region: Vec<(u32, f64)>,
     /// Cracks joined since the sets were last brought up to date.
     dirty: bool,
-    /// The bonds of its boundary and region, sorted, as the tracker's watch counts hold them
-    /// (scratch: counted again after a checkpoint is read).
+    /// The bonds of its boundary and of its region, each sorted, as the tracker's watch counts
+    /// hold them ([`BOUNDARY`], [`REGION`]; scratch: counted again after a checkpoint is read).
     #[serde(skip)]
-    counted: Vec<u32>,
+    counted: [Vec<u32>; 2],
     best_moment: f64,
     best_tensor: MomentTensor,
     best_energy: f64,
@@ -204,12 +206,16 @@ impl OpenEvent {
 struct Scratch {
     breaks: Vec<BondProbe>,
     probes: Vec<WatchedBond>,
-    /// The bonds the open events watch, sorted, each once; per bond, how many open events
-    /// watch it and where it is in the list; the bonds newly watched and how many no longer
-    /// are since the list was last made (it changes only when an event gains a crack or
-    /// closes, and is then merged, not sorted again).
+    /// The bonds the open events watch, sorted, each once, and what they read of each (its
+    /// force as a boundary's bond, its energy as a region's: a distributed run sends rank 0
+    /// only that); per bond, how many open events watch it as a boundary's and as a region's
+    /// bond and where it is in the list; the bonds newly watched and how many no longer are
+    /// since the list was last made (it changes only when an event gains a crack or closes,
+    /// and is then merged, not sorted again), and whether a count changed since.
     watched: Vec<u32>,
-    watchers: Vec<u16>,
+    reads: Vec<Reads>,
+    watchers: Vec<[u16; 2]>,
+    counts_changed: bool,
     place: Vec<u32>,
     added: Vec<u32>,
     dropped: usize,
@@ -273,16 +279,21 @@ impl Tracker {
         let step = world.step_count();
         if scratch.watchers.len() != world.bond_pairs().len() {
             // A fresh tracker or one read from a checkpoint: count every open event's bonds.
-            scratch.watchers = vec![0; world.bond_pairs().len()];
+            scratch.watchers = vec![[0; 2]; world.bond_pairs().len()];
             scratch.place = vec![0; world.bond_pairs().len()];
             for e in &mut self.open {
-                e.counted.clear();
+                e.counted = Default::default();
                 recount(e, &mut scratch);
             }
         }
         update_watched(&mut scratch);
         let mut breaks = std::mem::take(&mut scratch.breaks);
-        world.probe_step(&scratch.watched, &mut breaks, &mut scratch.probes);
+        world.probe_step(
+            &scratch.watched,
+            &scratch.reads,
+            &mut breaks,
+            &mut scratch.probes,
+        );
         // The watched bonds' forces reach rank 0 alone (World::probe_step): the other ranks
         // follow the events (which bonds they watch) but do not measure them.
         if world.receives_probes() {
@@ -301,10 +312,12 @@ impl Tracker {
         while k < self.open.len() {
             if step - self.open[k].last_crack_step >= steps {
                 let mut e = self.open.remove(k);
-                for &b in &e.counted {
-                    unwatch(b, &mut scratch);
+                for role in [BOUNDARY, REGION] {
+                    for &b in &e.counted[role] {
+                        unwatch(b, role, &mut scratch);
+                    }
+                    e.counted[role].clear();
                 }
-                e.counted.clear();
                 self.pending.push(e.close());
                 scratch.spare.push(e);
             } else {
@@ -442,76 +455,90 @@ fn interpolate(a: (u64, f64, f64), b: (u64, f64, f64), step: u64) -> (f64, f64) 
     (a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2))
 }
 
-/// One more open event watches bond `b`.
-fn watch_bond(b: u32, s: &mut Scratch) {
+/// The watch counts' roles: a bond an event's moment tensor reads (its boundary's), a bond its
+/// energy reads (its region's).
+const BOUNDARY: usize = 0;
+const REGION: usize = 1;
+
+/// One more open event watches bond `b` in `role`.
+fn watch_bond(b: u32, role: usize, s: &mut Scratch) {
     let n = &mut s.watchers[b as usize];
-    if *n == 0 {
+    if n[BOUNDARY] == 0 && n[REGION] == 0 {
         s.added.push(b);
     }
-    *n += 1;
+    n[role] += 1;
+    s.counts_changed = true;
 }
 
-/// One open event fewer watches bond `b`.
-fn unwatch(b: u32, s: &mut Scratch) {
+/// One open event fewer watches bond `b` in `role`.
+fn unwatch(b: u32, role: usize, s: &mut Scratch) {
     let n = &mut s.watchers[b as usize];
-    *n -= 1;
-    if *n == 0 {
+    n[role] -= 1;
+    if n[BOUNDARY] == 0 && n[REGION] == 0 {
         s.dropped += 1;
     }
+    s.counts_changed = true;
 }
 
 /// `e`'s bonds (its boundary's and its region's) counted again: the ones it gained watched,
 /// the ones it lost no longer.
 fn recount(e: &mut OpenEvent, s: &mut Scratch) {
-    let mut union = std::mem::take(&mut s.union);
-    union.clear();
-    union.extend(e.boundary.iter().map(|w| w.bond));
-    union.extend(e.region.iter().map(|r| r.0));
-    union.sort_unstable();
-    union.dedup();
-    // A merge of the old and new sorted lists.
-    let (mut i, mut j) = (0, 0);
-    let old = std::mem::take(&mut e.counted);
-    while i < old.len() || j < union.len() {
-        match (old.get(i), union.get(j)) {
-            (Some(&a), Some(&b)) if a == b => {
-                i += 1;
-                j += 1;
-            }
-            (Some(&a), Some(&b)) if a < b => {
-                unwatch(a, s);
-                i += 1;
-            }
-            (Some(&a), None) => {
-                unwatch(a, s);
-                i += 1;
-            }
-            (_, Some(&b)) => {
-                watch_bond(b, s);
-                j += 1;
-            }
-            (None, None) => unreachable!(),
+    for role in [BOUNDARY, REGION] {
+        let mut union = std::mem::take(&mut s.union);
+        union.clear();
+        if role == BOUNDARY {
+            union.extend(e.boundary.iter().map(|w| w.bond));
+        } else {
+            union.extend(e.region.iter().map(|r| r.0));
         }
+        union.sort_unstable();
+        union.dedup();
+        // A merge of the old and new sorted lists.
+        let (mut i, mut j) = (0, 0);
+        let old = std::mem::take(&mut e.counted[role]);
+        while i < old.len() || j < union.len() {
+            match (old.get(i), union.get(j)) {
+                (Some(&a), Some(&b)) if a == b => {
+                    i += 1;
+                    j += 1;
+                }
+                (Some(&a), Some(&b)) if a < b => {
+                    unwatch(a, role, s);
+                    i += 1;
+                }
+                (Some(&a), None) => {
+                    unwatch(a, role, s);
+                    i += 1;
+                }
+                (_, Some(&b)) => {
+                    watch_bond(b, role, s);
+                    j += 1;
+                }
+                (None, None) => unreachable!(),
+            }
+        }
+        e.counted[role] = union;
+        s.union = old;
     }
-    e.counted = union;
-    s.union = old;
 }
 
 /// The watched list after the counts changed: the bonds no event watches any more out, the
 /// new ones merged in (both lists sorted), and each bond's place in it.
 fn update_watched(s: &mut Scratch) {
-    if s.dropped == 0 && s.added.is_empty() {
+    if !s.counts_changed {
         return;
     }
+    s.counts_changed = false;
+    let watched = |n: &[u16; 2]| n[BOUNDARY] > 0 || n[REGION] > 0;
     if s.dropped > 0 {
         let watchers = &s.watchers;
-        s.watched.retain(|&b| watchers[b as usize] > 0);
+        s.watched.retain(|&b| watched(&watchers[b as usize]));
         s.dropped = 0;
     }
     if !s.added.is_empty() {
         // A bond added and dropped again since the last update is not watched.
         let watchers = &s.watchers;
-        s.added.retain(|&b| watchers[b as usize] > 0);
+        s.added.retain(|&b| watched(&watchers[b as usize]));
         s.added.sort_unstable();
         s.added.dedup();
         let old = std::mem::take(&mut s.watched);
@@ -545,8 +572,13 @@ fn update_watched(s: &mut Scratch) {
         s.union = old;
         s.added.clear();
     }
+    s.reads.clear();
     for (k, &b) in s.watched.iter().enumerate() {
         s.place[b as usize] = k as u32;
+        let n = s.watchers[b as usize];
+        let force = if n[BOUNDARY] > 0 { READS_FORCE } else { 0 };
+        let energy = if n[REGION] > 0 { READS_ENERGY } else { 0 };
+        s.reads.push(force | energy);
     }
 }
 

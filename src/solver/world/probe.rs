@@ -44,23 +44,46 @@ pub struct WatchedBond {
     pub strain_energy: f64,
 }
 
-/// f64s a watched bond travels as to rank 0 (its bond is known there: the bonds asked for,
-/// in order): force, contact point and strain energy, 7 of a probe's 12.
-const WATCHED_VALUES: usize = 7;
+/// What a measurement reads of a watched bond ([`World::probe_step`]'s `reads`, a bond's
+/// bits): [`READS_FORCE`], [`READS_ENERGY`] or both.
+pub type Reads = u8;
+/// Its force and contact point (an acoustic-emission event's boundary bond: the moment tensor).
+pub const READS_FORCE: Reads = 1;
+/// Its strain energy (an event's region bond: the energy).
+pub const READS_ENERGY: Reads = 2;
 
 impl WatchedBond {
-    fn push(&self, out: &mut Vec<f64>) {
-        out.extend_from_slice(&self.force.to_array());
-        out.extend_from_slice(&self.contact.to_array());
-        out.push(self.strain_energy);
+    /// What `reads` asks of it onto `out`, for rank 0 (its bond is known there: the bonds asked
+    /// for, in order): force and contact point (6 values), strain energy (1) — 7 at most of a
+    /// probe's 12.
+    fn push(&self, reads: Reads, out: &mut Vec<f64>) {
+        if reads & READS_FORCE != 0 {
+            out.extend_from_slice(&self.force.to_array());
+            out.extend_from_slice(&self.contact.to_array());
+        }
+        if reads & READS_ENERGY != 0 {
+            out.push(self.strain_energy);
+        }
     }
 
-    fn read(v: &[f64]) -> WatchedBond {
-        WatchedBond {
-            force: DVec3::new(v[0], v[1], v[2]),
-            contact: DVec3::new(v[3], v[4], v[5]),
-            strain_energy: v[6],
+    /// The bond [`WatchedBond::push`] wrote for `reads` from `v` at `at` (NaN what it left out);
+    /// returns where it ends.
+    fn read(reads: Reads, v: &[f64], mut at: usize) -> (WatchedBond, usize) {
+        let mut w = WatchedBond {
+            force: DVec3::NAN,
+            contact: DVec3::NAN,
+            strain_energy: f64::NAN,
+        };
+        if reads & READS_FORCE != 0 {
+            w.force = DVec3::new(v[at], v[at + 1], v[at + 2]);
+            w.contact = DVec3::new(v[at + 3], v[at + 4], v[at + 5]);
+            at += 6;
         }
+        if reads & READS_ENERGY != 0 {
+            w.strain_energy = v[at];
+            at += 1;
+        }
+        (w, at)
     }
 }
 
@@ -104,14 +127,18 @@ impl World {
     /// each once) into `watched`, both in bond order (`watched[k]` is `asked[k]`'s). `breaks`
     /// are the same on every rank; `watched` reach only the rank that measures them
     /// ([`World::receives_probes`]: rank 0, or the only process) and are empty on the others.
-    /// Every rank calls it with the same `asked`.
+    /// Every rank calls it with the same `asked` and `reads` (`reads[k]`: what the measurement
+    /// reads of `asked[k]`; a distributed run sends only that, the rest NaN; one process gives
+    /// every field).
     pub fn probe_step(
         &mut self,
         asked: &[u32],
+        reads: &[Reads],
         breaks: &mut Vec<BondProbe>,
         watched: &mut Vec<WatchedBond>,
     ) {
         debug_assert!(asked.windows(2).all(|w| w[0] < w[1]), "sorted, each once");
+        debug_assert_eq!(asked.len(), reads.len());
         breaks.clear();
         watched.clear();
         let broke = self.broke_anywhere();
@@ -164,23 +191,28 @@ impl World {
             self.count_probes(mine, scratch.all.len());
             breaks.extend(scratch.all.chunks_exact(PROBE_VALUES).map(BondProbe::read));
         }
-        // The bonds asked for to rank 0 alone, which measures them, each as the 7 values it
-        // reads (issue 38: as whole probes to every rank they were most of a cracking run's
-        // traffic, 9.7 GB over the 8,000-sphere UCS on 2 ranks).
+        // The bonds asked for to rank 0 alone, which measures them, each as the values it
+        // reads of it (issue 38: as whole probes to every rank they were most of a cracking
+        // run's traffic, 9.7 GB over the 8,000-sphere UCS on 2 ranks; 4.8 GB as 7 values each).
         if !asked.is_empty() {
             scratch.mine.clear();
-            for &b in asked.iter().filter(owned) {
-                self.watched(b).push(&mut scratch.mine);
+            for (&b, &r) in asked.iter().zip(reads) {
+                if own.contains(&(b as usize)) {
+                    self.watched(b).push(r, &mut scratch.mine);
+                }
             }
             let mine = scratch.mine.len();
             self.gather_values_to_root(&scratch.mine, &mut scratch.all);
             self.count_probes(mine, scratch.all.len());
-            watched.extend(
-                scratch
-                    .all
-                    .chunks_exact(WATCHED_VALUES)
-                    .map(WatchedBond::read),
-            );
+            if self.receives_probes() {
+                // Every rank's in rank order, which is the bonds' order: `asked`'s.
+                let mut at = 0;
+                for &r in reads {
+                    let (w, next) = WatchedBond::read(r, &scratch.all, at);
+                    watched.push(w);
+                    at = next;
+                }
+            }
         }
         self.probe_scratch = scratch;
     }
@@ -218,5 +250,37 @@ impl World {
                 kn * self.law.shear_ratio(),
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_watched_bond_travels_as_what_is_read_of_it() {
+        let w = WatchedBond {
+            force: DVec3::new(1.0, -2.0, 3.0),
+            contact: DVec3::new(0.5, 0.25, -0.125),
+            strain_energy: 7.5e-9,
+        };
+        let mut out = Vec::new();
+        for reads in [READS_FORCE, READS_ENERGY, READS_FORCE | READS_ENERGY] {
+            w.push(reads, &mut out);
+        }
+        assert_eq!(
+            out.len(),
+            6 + 1 + 7,
+            "6 values for the force, 1 for the energy"
+        );
+        let (force, at) = WatchedBond::read(READS_FORCE, &out, 0);
+        let (energy, at) = WatchedBond::read(READS_ENERGY, &out, at);
+        let (both, at) = WatchedBond::read(READS_FORCE | READS_ENERGY, &out, at);
+        assert_eq!(at, out.len());
+        assert_eq!((force.force, force.contact), (w.force, w.contact));
+        assert!(force.strain_energy.is_nan());
+        assert_eq!(energy.strain_energy, w.strain_energy);
+        assert!(energy.force.is_nan() && energy.contact.is_nan());
+        assert_eq!(both, w);
     }
 }
