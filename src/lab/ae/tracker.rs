@@ -209,7 +209,7 @@ struct Scratch {
     /// The bonds the open events watch, sorted, each once, and what they read of each (its
     /// force as a boundary's bond, its energy as a region's: a distributed run sends rank 0
     /// only that); per bond, how many open events watch it as a boundary's and as a region's
-    /// bond and where it is in the list; the bonds newly watched and how many no longer are
+    /// bond and (on the rank that measures) where it is in the list; the bonds newly watched and how many no longer are
     /// since the list was last made (it changes only when an event gains a crack or closes,
     /// and is then merged, not sorted again), and whether a count changed since.
     watched: Vec<u32>,
@@ -280,7 +280,13 @@ impl Tracker {
         if scratch.watchers.len() != world.bond_pairs().len() {
             // A fresh tracker or one read from a checkpoint: count every open event's bonds.
             scratch.watchers = vec![[0; 2]; world.bond_pairs().len()];
-            scratch.place = vec![0; world.bond_pairs().len()];
+            // Where each bond is in the list: read by the measurement, on the rank that
+            // measures alone (4 bytes a bond the other ranks of a distributed run need not hold).
+            scratch.place = if world.receives_probes() {
+                vec![0; world.bond_pairs().len()]
+            } else {
+                Vec::new()
+            };
             for e in &mut self.open {
                 e.counted = Default::default();
                 recount(e, &mut scratch);
@@ -574,7 +580,9 @@ fn update_watched(s: &mut Scratch) {
     }
     s.reads.clear();
     for (k, &b) in s.watched.iter().enumerate() {
-        s.place[b as usize] = k as u32;
+        if let Some(p) = s.place.get_mut(b as usize) {
+            *p = k as u32;
+        }
         let n = s.watchers[b as usize];
         let force = if n[BOUNDARY] > 0 { READS_FORCE } else { 0 };
         let energy = if n[REGION] > 0 { READS_ENERGY } else { 0 };
