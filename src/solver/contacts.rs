@@ -178,15 +178,9 @@ impl Contacts {
         }
     }
 
-    /// The candidates `range` replaced by `incoming` (their first spheres those of the
+    /// The candidates `r` replaced by `incoming` (their first spheres those of the
     /// candidates replaced, so the list stays sorted), the adjacency over `n` spheres anew.
-    pub(crate) fn splice(
-        &mut self,
-        range: std::ops::Range<usize>,
-        incoming: ContactRecords,
-        n: usize,
-    ) {
-        let r = range;
+    pub(crate) fn splice(&mut self, r: std::ops::Range<usize>, incoming: ContactRecords, n: usize) {
         self.pairs.splice(r.clone(), incoming.pairs);
         self.kn.splice(r.clone(), incoming.kn);
         self.cn.splice(r.clone(), incoming.cn);

@@ -17,8 +17,9 @@
 //! contact candidates (at each refresh, which searches a rank's own spheres and the halo the
 //! others send it: [`halo`]; a rank holds its own spheres' candidates alone). Everything
 //! else — the other spheres, the bonds' and contacts' histories, the platen springs — is
-//! brought to every rank only when something outside the step reads it ([`World::synchronise`]: samples, outputs, checkpoints, a rig's stage that
-//! measures the spheres); reading a stale world panics rather than giving wrong numbers.
+//! brought to every rank only when something outside the step reads it
+//! ([`World::synchronise`]: samples, outputs, checkpoints, a rig's stage that measures the
+//! spheres); reading a stale world panics rather than giving wrong numbers.
 //!
 //! **Reductions.** The walls' reactions are summed per chunk of [`CHUNK`] spheres and then over
 //! the chunks in order, as the single process does. A chunk a rank owns whole sends its
