@@ -250,8 +250,7 @@ impl World {
     fn refresh_contacts(&mut self) {
         let skin = self.settings.contact_skin * self.r_min;
         let model = self.settings.interface_model(&self.law);
-        let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
-        let among = self.refresh_spheres(2.0 * r_max + skin);
+        let among = self.refresh_spheres(skin);
         let own = self.owned_spheres();
         // Every bond's pair (a rank that stores its own bonds keeps them beside), read while
         // the contacts are out of the world.

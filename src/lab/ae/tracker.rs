@@ -209,9 +209,10 @@ struct Scratch {
     /// The bonds the open events watch, sorted, each once, and what they read of each (its
     /// force as a boundary's bond, its energy as a region's: a distributed run sends rank 0
     /// only that); per bond, how many open events watch it as a boundary's and as a region's
-    /// bond and (on the rank that measures) where it is in the list; the bonds newly watched and how many no longer are
-    /// since the list was last made (it changes only when an event gains a crack or closes,
-    /// and is then merged, not sorted again), and whether a count changed since.
+    /// bond and (on the rank that measures) where it is in the list; the bonds newly watched
+    /// and how many no longer are since the list was last made (it changes only when an event
+    /// gains a crack or closes, and is then merged, not sorted again), and whether a count
+    /// changed since.
     watched: Vec<u32>,
     reads: Vec<Reads>,
     watchers: Vec<[u16; 2]>,

@@ -472,11 +472,14 @@ impl World {
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
 
-    /// Before a contact refresh: the spheres this rank searches, its own and the others' near
-    /// them, current (`halo`); none in one process, which searches every sphere.
-    pub(super) fn refresh_spheres(&mut self, reach: f64) -> Option<Vec<u32>> {
+    /// Before a contact refresh with this `skin`: the spheres this rank searches, its own and
+    /// the others' within the search's largest reach (2 r_max + skin), current (`halo`); none
+    /// in one process, which searches every sphere.
+    pub(super) fn refresh_spheres(&mut self, skin: f64) -> Option<Vec<u32>> {
         let part = self.partition.as_deref_mut()?;
         let t0 = Instant::now();
+        let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let reach = 2.0 * r_max + skin;
         let spheres = part.exchange_halo(&mut self.particles, reach);
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
         Some(spheres)

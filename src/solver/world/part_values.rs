@@ -2,10 +2,10 @@
 //! the bonds whose first sphere lies there (their histories, forces and torque units), the
 //! contact candidates whose first sphere lies there (pairs, constants and histories: a rank of
 //! a distributed world holds only the candidates of its own spheres, so the values make the
-//! list) and their platen springs. What
-//! a rank sends in a synchronisation ([`World::synchronise`]) and what it writes as its piece of
-//! a checkpoint ([`World::own_piece_values`], read back by [`World::apply_piece`] on any rank count:
-//! issue 38). f64s travel as they are, so a world put back from its values has the same bits.
+//! list) and their platen springs. What a rank sends in a synchronisation
+//! ([`World::synchronise`]) and what it writes as its piece of a checkpoint
+//! ([`World::own_piece_values`], read back by [`World::apply_piece`] on any rank count: issue
+//! 38). f64s travel as they are, so a world put back from its values has the same bits.
 
 use super::bond_storage::BondStorage;
 use super::distributed::{SPHERE_VALUES, pieces, read_sphere};
