@@ -27,11 +27,20 @@ struct Outcome {
     ae: String,
 }
 
-fn outcome(s: &Session) -> Outcome {
-    let w = s.world();
+/// A summary (its wall time zeroed) and, apart, its acoustic emission, as JSON.
+type Summaries = (String, String);
+
+/// `s`'s [`Summaries`].
+fn summary_of(s: &Session) -> Summaries {
     let mut summary = s.summary();
     summary.wall_s = 0.0;
     let ae = serde_json::to_string(&summary.acoustic_emission.take()).unwrap();
+    (serde_json::to_string(&summary).unwrap(), ae)
+}
+
+fn outcome(s: &Session) -> Outcome {
+    let w = s.world();
+    let (summary, ae) = summary_of(s);
     Outcome {
         rows: s.samples().iter().map(sample_row).collect(),
         positions: w
@@ -54,7 +63,7 @@ fn outcome(s: &Session) -> Outcome {
             })
             .collect(),
         contacts_in_touch: w.contacts().in_touch(),
-        summary: serde_json::to_string(&summary).unwrap(),
+        summary,
         ae,
     }
 }
@@ -163,7 +172,7 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
     run(&mut single);
     let expected = outcome(&single);
     let ranks = 3;
-    let ends: Vec<(Option<Outcome>, bool)> = std::thread::scope(|scope| {
+    let ends: Vec<(Option<(Outcome, Summaries)>, bool)> = std::thread::scope(|scope| {
         let handles: Vec<_> = ThreadRanks::new(ranks)
             .into_iter()
             .map(|exchange| {
@@ -190,15 +199,26 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                         t.refresh_halo_spheres,
                         t.refreshes
                     );
+                    // The summary from the end state gathered to rank 0 alone: no rank is
+                    // made whole for it.
+                    s.gather_end_on_root();
+                    let summary = (rank == 0).then(|| summary_of(&s));
+                    assert!(!s.world().stores_every_bond(), "rank {rank} made whole");
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
-                    ((rank == 0).then(|| outcome(&s)), whole)
+                    ((rank == 0).then(|| (outcome(&s), summary.unwrap())), whole)
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    assert!(ends[0].0.as_ref() == Some(&expected), "rank 0's end state");
+    let (end, summary) = ends[0].0.as_ref().unwrap();
+    assert!(end == &expected, "rank 0's end state");
+    assert_eq!(
+        summary,
+        &(expected.summary.clone(), expected.ae.clone()),
+        "rank 0's summary from the gathered end state"
+    );
     assert_eq!(
         ends.iter().map(|e| e.1).collect::<Vec<_>>(),
         [true, false, false],

@@ -98,7 +98,14 @@ fn one_to_four_ranks_give_the_single_process_bytes() {
     assert!(expected.0.lines().count() > 100, "a whole UCS curve");
     for ranks in 1..=4 {
         let name = format!("ranks{ranks}");
-        demlab(ranks, &strs(&run_args(&dir, &name, &[])));
+        // Without pictures (2 and 3 ranks) no rank is made whole: the summary reads the end
+        // state gathered to rank 0 (issue 38); with them rank 0 is, for the pictures.
+        let extra: &[&str] = if matches!(ranks, 2 | 3) {
+            &["--no-png"]
+        } else {
+            &[]
+        };
+        demlab(ranks, &strs(&run_args(&dir, &name, extra)));
         let got = outcome(&dir, &name);
         assert!(got.0 == expected.0, "{ranks} rank(s): the CSV differs");
         assert_eq!(got.1, expected.1, "{ranks} rank(s): the summary differs");

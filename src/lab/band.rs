@@ -9,7 +9,7 @@
 //! rim first at the ends and reaches the axis only between them; an axial split runs through
 //! the axis over the height.
 
-use crate::solver::World;
+use crate::solver::EndView;
 use glam::DVec3;
 
 /// Tenths of the height: the resolution of every profile here and of `damage_by_tenth`.
@@ -79,25 +79,25 @@ pub struct BandProfile {
     pub band_dilation: Option<f64>,
 }
 
-/// The band profile of `world` along `axis`, on the spheres' initial positions (the specimen as
-/// made, so the bins do not follow the platens); `None` for an empty world.
-pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
+/// The band profile of `specimen` along `axis`, on the spheres' initial positions (the
+/// specimen as made, so the bins do not follow the platens); `None` for an empty world.
+pub fn band_profile(specimen: &EndView, axis: DVec3) -> Option<BandProfile> {
     let axis = axis.normalize();
-    let p = world.particles();
-    if p.is_empty() {
+    let p = specimen;
+    if p.initial_pos.is_empty() {
         return None;
     }
-    let n = p.len() as f64;
+    let n = p.initial_pos.len() as f64;
     let centre = p.initial_pos.iter().fold(DVec3::ZERO, |c, &x| c + x / n);
     let across = |x: DVec3| {
         let d = x - centre;
         (d - d.dot(axis) * axis).length()
     };
-    let (lo, hi) = super::localisation::axial_extent(world, axis)?;
+    let (lo, hi) = super::localisation::axial_extent(specimen, axis)?;
     let radius = p
         .initial_pos
         .iter()
-        .zip(&p.radius)
+        .zip(p.radius)
         .fold(0.0f64, |m, (&x, &r)| m.max(across(x) + r));
     let length = hi - lo;
     let tenth = |z: f64| ((((z - lo) / length) * TENTHS as f64) as usize).min(TENTHS - 1);
@@ -106,13 +106,13 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
     let (heights, displacements): (Vec<f64>, Vec<f64>) = p
         .initial_pos
         .iter()
-        .zip(&p.pos)
+        .zip(p.pos)
         .map(|(&x0, &x)| (x0.dot(axis), (x - x0).dot(axis)))
         .unzip();
     let strain = local_axial_strain(&heights, &displacements, (lo, hi), TENTHS);
     // Σ u_r·r and Σ r² per tenth.
     let mut radial = [[0.0f64; 2]; TENTHS];
-    for (&x0, &x) in p.initial_pos.iter().zip(&p.pos) {
+    for (&x0, &x) in p.initial_pos.iter().zip(p.pos) {
         let d0 = x0 - centre;
         let r0 = d0 - d0.dot(axis) * axis;
         let r = r0.length();
@@ -126,15 +126,14 @@ pub fn band_profile(world: &World, axis: DVec3) -> Option<BandProfile> {
     let lateral_strain = radial.map(|[ur, rr]| (rr > 0.0).then(|| ur / rr));
     let axial_strain: [Option<f64>; TENTHS] = strain.try_into().ok()?;
 
-    let b = world.bonds();
     let (mut compaction, mut count) = ([0.0; TENTHS], [0usize; TENTHS]);
     let (mut core, mut broken) = ([0usize; TENTHS], [0usize; TENTHS]);
-    for (k, (&[i, j], s)) in b.pairs.iter().zip(&b.state).enumerate() {
+    for (k, &[i, j]) in p.pairs.iter().enumerate() {
         let mid = 0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize]);
         let t = tenth(mid.dot(axis));
-        compaction[t] += s.plastic_compaction / b.geom(k).d0;
+        compaction[t] += p.compaction[k];
         count[t] += 1;
-        if s.status.is_broken() {
+        if p.status[k].is_broken() {
             broken[t] += 1;
             if across(mid) < radius * std::f64::consts::FRAC_1_SQRT_2 {
                 core[t] += 1;

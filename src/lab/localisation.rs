@@ -10,7 +10,7 @@
 //! broken bonds as a height over the cross-section, 0° for a slab across the axis, an inclined
 //! shear band's angle; with the share of the heights it explains.
 
-use crate::solver::World;
+use crate::solver::EndView;
 use glam::DVec3;
 
 /// Fewer broken bonds than this make no pattern.
@@ -65,12 +65,12 @@ pub fn damage_profile(heights: &[f64]) -> Option<DamageProfile> {
 /// The heights of the broken bonds of `world` along `axis`, fractions of the specimen's initial
 /// extent along it: each bond at the midpoint of its spheres' *initial* positions, so the
 /// pattern is read on the specimen as it was made, however the platens moved it.
-pub fn broken_heights(world: &World, axis: DVec3) -> Vec<f64> {
-    let Some((lo, hi)) = axial_extent(world, axis) else {
+pub fn broken_heights(specimen: &EndView, axis: DVec3) -> Vec<f64> {
+    let Some((lo, hi)) = axial_extent(specimen, axis) else {
         return Vec::new();
     };
     let length = hi - lo;
-    broken_midpoints(world)
+    broken_midpoints(specimen)
         .into_iter()
         .map(|mid| (mid.dot(axis) - lo) / length)
         .collect()
@@ -78,10 +78,9 @@ pub fn broken_heights(world: &World, axis: DVec3) -> Vec<f64> {
 
 /// The specimen's extent along `axis` as made: the lowest and highest sphere surfaces of the
 /// initial positions; `None` for an empty world or no extent.
-pub fn axial_extent(world: &World, axis: DVec3) -> Option<(f64, f64)> {
-    let p = world.particles();
+pub fn axial_extent(specimen: &EndView, axis: DVec3) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (x, r) in p.initial_pos.iter().zip(&p.radius) {
+    for (x, r) in specimen.initial_pos.iter().zip(specimen.radius) {
         let z = x.dot(axis);
         lo = lo.min(z - r);
         hi = hi.max(z + r);
@@ -145,15 +144,12 @@ pub fn damage_plane(points: &[DVec3], axis: DVec3) -> Option<DamagePlane> {
     })
 }
 
-/// The broken bonds' midpoints in `world`, on the spheres' initial positions.
-pub fn broken_midpoints(world: &World) -> Vec<DVec3> {
-    let p = world.particles();
-    let b = world.bonds();
-    b.pairs
-        .iter()
-        .zip(&b.state)
-        .filter(|(_, s)| s.status.is_broken())
-        .map(|(&[i, j], _)| 0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize]))
+/// The broken bonds' midpoints in `specimen`, on the spheres' initial positions.
+pub fn broken_midpoints(specimen: &EndView) -> Vec<DVec3> {
+    let x0 = specimen.initial_pos;
+    specimen
+        .broken_pairs()
+        .map(|[i, j]| 0.5 * (x0[i as usize] + x0[j as usize]))
         .collect()
 }
 

@@ -79,6 +79,27 @@ pub struct OutputOptions {
     pub fragments: Option<PathBuf>,
 }
 
+impl OutputOptions {
+    /// Whether an output asked for reads the world's spheres and bonds, not only the samples,
+    /// the acoustic emission and the end figures: a picture, a frame, the orientation study,
+    /// the census, the fragments' file, ParaView files, a recording. A distributed run with
+    /// none of them never makes a rank whole: its summary reads the end state gathered to
+    /// rank 0 ([`Session::gather_end_on_root`]), its checkpoints are pieces (issue 38).
+    pub fn reads_world(&self) -> bool {
+        #[cfg(feature = "record")]
+        let record = self.record.is_some();
+        #[cfg(not(feature = "record"))]
+        let record = false;
+        record
+            || self.png.is_some()
+            || self.frame.is_some()
+            || self.orientation.is_some()
+            || self.census.is_some()
+            || self.vtk.is_some()
+            || self.fragments.is_some()
+    }
+}
+
 /// Where and how often a run saves its state.
 #[derive(Clone, Debug)]
 pub struct CheckpointOptions {

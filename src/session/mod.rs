@@ -11,11 +11,12 @@ mod alpha;
 pub mod checkpoint;
 pub mod live;
 pub mod pieces;
+mod summary;
 
 pub use alpha::Calibration;
 
 use crate::input::{AlphaMode, Specimen, SpecimenError};
-use crate::lab::{AnyRig, OrientationBin, Rig, Sample, Summary, ae, orientation_study, rigs};
+use crate::lab::{AnyRig, OrientationBin, Rig, Sample, ae, orientation_study, rigs};
 use crate::packing::{PackingStats, pack_cached_with_progress, stats};
 use crate::solver::{Instability, Particles, World};
 use checkpoint::Checkpoint;
@@ -191,6 +192,9 @@ pub struct Session {
     /// whoever reads the session next sees every sphere); off, only [`Session::synchronise`]
     /// does.
     whole_after_advance: bool,
+    /// The end state gathered to rank 0 of a distributed run for the summary
+    /// ([`Session::gather_end_on_root`]); the next step drops it.
+    end: Option<crate::solver::EndState>,
 }
 
 impl Session {
@@ -278,6 +282,7 @@ impl Session {
             rig_seconds: 0.0,
             ae_seconds: 0.0,
             whole_after_advance: true,
+            end: None,
         })
     }
 
@@ -378,6 +383,7 @@ impl Session {
             rig_seconds: 0.0,
             ae_seconds: 0.0,
             whole_after_advance: true,
+            end: None,
         }
     }
 
@@ -470,6 +476,7 @@ impl Session {
     /// applies). On instability the session stops, keeps its samples and returns the error.
     pub fn advance(&mut self, steps: u64) -> Result<Progress, Instability> {
         let t0 = Instant::now();
+        self.end = None;
         let mut result = Ok(Progress::Running);
         for _ in 0..steps {
             if self.finished() {
@@ -564,13 +571,6 @@ impl Session {
         self.state.ae.as_ref()
     }
 
-    /// The fragments the intact bonds hold together now.
-    pub fn fragments(&self) -> crate::lab::fragments::Fragments {
-        let w = &self.state.world;
-        let b = w.bonds();
-        crate::lab::fragments::fragments(w.masses(), &b.pairs, |k| b.state[k].status)
-    }
-
     /// Stop the run here (a limit of the caller, an interruption).
     pub fn stop(&mut self, reason: &str) {
         if self.state.stopped.is_none() && !self.state.rig.finished() {
@@ -595,88 +595,6 @@ impl Session {
     pub fn latest(&self) -> Option<&Sample> {
         self.state.samples.last()
     }
-
-    pub fn summary(&self) -> Summary {
-        let kind = self.specimen.test();
-        let peak = self.state.rig.peak();
-        let w = &self.state.world;
-        let (bt, bs) = w.bonds().broken_counts();
-        let mut summary = Summary {
-            specimen: self.specimen.name().to_string(),
-            test: kind.label().to_string(),
-            peak_stress_mpa: peak.stress_mpa,
-            strain_at_peak: peak.axial_strain,
-            broken_bonds_tension: bt,
-            broken_bonds_shear: bs,
-            bonds: w.bonds().len(),
-            spheres: w.particles().len(),
-            steps: w.step_count(),
-            dt_s: w.dt(),
-            wall_s: self.state.run_seconds,
-            alpha: self.state.alpha,
-            alpha_mode: self.state.alpha_mode.label(),
-            porosity: self.state.packing.porosity,
-            coordination: self.state.packing.coordination,
-            confinement_mpa: self.specimen.confinement() / 1e6,
-            confinement_area_factor: self.state.rig.confinement_area_factor(),
-            finished: self.state.rig.finished(),
-            stopped_reason: self.state.stopped.clone(),
-            ..Summary::default()
-        };
-        // Where along the axis the specimen broke (a cylinder's tests).
-        if kind.profile().axial
-            && let Some(d) =
-                crate::lab::damage_profile(&crate::lab::broken_heights(w, self.state.rig.axis()))
-        {
-            summary.damage_localisation = Some(d.localisation);
-            summary.damage_band_centre = Some(d.band_centre);
-            summary.damage_by_tenth = Some(d.tenths.to_vec());
-            if let Some(plane) =
-                crate::lab::damage_plane(&crate::lab::broken_midpoints(w), self.state.rig.axis())
-            {
-                summary.damage_plane_tilt_deg = Some(plane.tilt_deg);
-                summary.damage_plane_fit = Some(plane.fit);
-            }
-        }
-        // What the band is: where it shortened, compacted and broke across the section.
-        if kind.profile().axial
-            && let Some(band) = crate::lab::band_profile(w, self.state.rig.axis())
-        {
-            summary.axial_strain_by_tenth = Some(band.axial_strain.to_vec());
-            summary.lateral_strain_by_tenth = Some(band.lateral_strain.to_vec());
-            summary.plastic_compaction_by_tenth = Some(band.plastic_compaction.to_vec());
-            summary.damage_core_share = band.core_share;
-            summary.damage_band_dilation = band.band_dilation;
-            summary.damage_core_share_by_tenth = Some(band.core_share_by_tenth.to_vec());
-        }
-        // How it cracked: the acoustic emission's statistics (measured on rank 0 alone of a
-        // distributed run, World::probe_step) and the fragments.
-        if let Some(t) = &self.state.ae
-            && self.state.world.receives_probes()
-        {
-            summary.acoustic_emission = Some(ae::summarise(
-                &t.events(),
-                t.cracks(),
-                &self.state.samples,
-                self.state.rig.profile(),
-                peak.stress_mpa,
-                kind.profile().axial && kind.takes_confinement(),
-                !self.specimen.file().loading.cycles.is_empty(),
-            ));
-        }
-        let fragments = self.fragments();
-        summary.fragments = Some(fragments.count());
-        summary.largest_fragment_share = fragments.largest_share();
-        // The test's own figures: a secant modulus, a plateau.
-        self.state.rig.summarise(
-            &self.state.world,
-            &self.state.samples,
-            &self.specimen,
-            &mut summary,
-        );
-        summary
-    }
-
     /// Sphere count, bonds, N_c, porosity, α and Δt of the prepared specimen, in one line.
     pub fn setup_line(&self) -> String {
         let w = &self.state.world;

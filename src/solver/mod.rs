@@ -28,6 +28,6 @@ pub use particles::Particles;
 pub use settings::SolverSettings;
 pub use simd::{BondKernel, bond_kernel, set_bond_kernel};
 pub use world::{
-    BondProbe, Instability, PieceValues, READS_ENERGY, READS_FORCE, Reads, StageTimes, Traffic,
-    WatchedBond, World, without_bonds,
+    BondProbe, EndState, EndView, Instability, PieceValues, READS_ENERGY, READS_FORCE, Reads,
+    StageTimes, Traffic, WatchedBond, World, without_bonds,
 };

@@ -13,6 +13,7 @@
 mod bond_storage;
 mod create;
 mod distributed;
+mod end_state;
 mod part_values;
 mod probe;
 mod reduce;
@@ -20,6 +21,7 @@ mod time_step;
 
 pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
+pub use end_state::{EndState, EndView};
 pub use part_values::PieceValues;
 pub use probe::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond};
 

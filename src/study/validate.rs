@@ -147,9 +147,10 @@ pub fn run_to_end(
 
 /// One run of a study on `ranks`: this rank's alone ([`run_to_end`]), or stepped by its group
 /// of ranks together ([`StudyRanks::in_groups`]: the session made across them,
-/// [`Session::new_across`], sampled by the world's ordered reductions and made whole on the
-/// group's first rank alone for its summary — the single process's, bit for bit). The
-/// summary on the rank that reports the run; `None` on its group's other ranks.
+/// [`Session::new_across`], sampled by the world's ordered reductions, its end state gathered
+/// to the group's first rank alone for its summary, [`Session::gather_end_on_root`] — the
+/// single process's, bit for bit, with no rank made whole). The summary on the rank that
+/// reports the run; `None` on its group's other ranks.
 pub fn run_on(
     ranks: &StudyRanks,
     spec: Specimen,
@@ -170,7 +171,7 @@ pub fn run_on(
     session.set_whole_after_advance(false);
     // An unstable run (every rank of the group at the same step) keeps what it measured.
     let _ = session.run_to_end();
-    session.synchronise_on_root();
+    session.gather_end_on_root();
     Ok(ranks.reports().then(|| session.summary()))
 }
 

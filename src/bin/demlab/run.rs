@@ -147,11 +147,15 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     // Whether every rank writes a piece of ParaView frames, read from the whole world (a
     // checkpoint's piece is the rank's own part, current after any step).
     let frames_in_pieces = options.vtk.is_some();
+    // Whether rank 0's outputs read the world beyond the samples and the end figures (every
+    // rank decides alike: the same command line).
+    let reads_world = opts.output_options(session.specimen.name()).reads_world();
     // A world made for its rank stores the rank's own bonds only (issue 38): whole where the
-    // outputs' first update reads it — on rank 0 alone unless every rank writes frames.
+    // outputs' first update reads it — on rank 0 alone unless every rank writes frames; on
+    // none if only the CSV, the summary, the AE catalogue and checkpoints are written.
     if frames_in_pieces {
         session.synchronise();
-    } else {
+    } else if reads_world {
         session.synchronise_on_root();
     }
     let mut outputs = Outputs::create(options, &session)?;
@@ -211,11 +215,14 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
     bar.finish_and_clear();
     // Every rank at the same step (the loop ends alike on every rank): the world whole for
     // the summary and the end outputs — on rank 0 alone unless every rank writes a piece of a
-    // ParaView frame), so the others never hold the whole world (issue 38).
+    // ParaView frame), so the others never hold the whole world; for a summary alone, only
+    // its end state gathered to rank 0 (issue 38).
     if frames_in_pieces {
         session.set_whole_after_advance(true);
-    } else {
+    } else if reads_world {
         session.synchronise_on_root();
+    } else {
+        session.gather_end_on_root();
     }
     let report = outputs.finish(&session)?;
     // What the ranks received of the acoustic emission's probes, in all and at most (a

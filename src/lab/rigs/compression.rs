@@ -22,7 +22,7 @@ use crate::lab::servo::LateralServo;
 use crate::input::PlatenControl;
 use crate::model::wall::PlatenShape;
 use crate::model::{HydrostaticStage, LawParams};
-use crate::solver::World;
+use crate::solver::{EndView, World};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -187,7 +187,14 @@ impl Rig for CompressionRig {
     }
 
     /// The secant Young modulus and Poisson ratio between 20 % and 50 % of the peak.
-    fn summarise(&self, _: &World, samples: &[Sample], _: &Specimen, summary: &mut Summary) {
+    fn summarise(
+        &self,
+        _: &World,
+        _: &EndView,
+        samples: &[Sample],
+        _: &Specimen,
+        summary: &mut Summary,
+    ) {
         let (e, nu) = secant_elastic(samples, summary.peak_stress_mpa);
         summary.young_modulus_gpa = e.map(|v| v / 1e9);
         summary.poisson_ratio = nu;

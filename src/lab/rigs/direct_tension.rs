@@ -31,7 +31,7 @@ use crate::lab::programme::Stage;
 use crate::lab::sample::Sample;
 use crate::lab::summary::Summary;
 use crate::model::wall::PlatenShape;
-use crate::solver::{Hold, World};
+use crate::solver::{Hold, EndView, World};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -235,7 +235,14 @@ impl Rig for DirectTensionRig {
     /// The modulus and Poisson ratio in tension (secants between 20 % and 50 % of the
     /// strength on the extensometer), the strength over the bonds' σ_t^f, and the crack plane
     /// of the broken bonds.
-    fn summarise(&self, world: &World, _: &[Sample], spec: &Specimen, summary: &mut Summary) {
+    fn summarise(
+        &self,
+        world: &World,
+        end: &EndView,
+        _: &[Sample],
+        spec: &Specimen,
+        summary: &mut Summary,
+    ) {
         // The secant of the mirrored curve: tension and extension as the positive branch (a
         // radial contraction as a negative radial strain, as a bulge is in compression).
         let mirrored: Vec<Sample> = self
@@ -258,7 +265,7 @@ impl Rig for DirectTensionRig {
                 summary.peak_stress_mpa * 1e6 / spec.law().tensile_strength,
             );
         }
-        if let Some(c) = self.crack(world) {
+        if let Some(c) = self.crack(world, end) {
             figures.insert("crack_height_fraction".into(), c.height_fraction);
             figures.insert("crack_tilt_deg".into(), c.tilt_deg);
             figures.insert("crack_spread_fraction".into(), c.spread_fraction);
@@ -267,17 +274,13 @@ impl Rig for DirectTensionRig {
 }
 
 impl DirectTensionRig {
-    /// The crack of the bonds broken so far in `world`, between the platens.
-    pub fn crack(&self, world: &World) -> Option<Crack> {
+    /// The crack of the bonds broken in `end`, between `world`'s platens.
+    pub fn crack(&self, world: &World, end: &EndView) -> Option<Crack> {
         let (lo, hi) = self.core.platens.positions(world);
-        let (p, b) = (world.particles(), world.bonds());
-        let broken: Vec<(DVec3, DVec3)> = b
-            .pairs
-            .iter()
-            .zip(&b.state)
-            .filter(|(_, st)| st.status.is_broken())
-            .map(|(&[i, j], _)| {
-                let (xi, xj) = (p.pos[i as usize], p.pos[j as usize]);
+        let broken: Vec<(DVec3, DVec3)> = end
+            .broken_pairs()
+            .map(|[i, j]| {
+                let (xi, xj) = (end.pos[i as usize], end.pos[j as usize]);
                 (0.5 * (xi + xj), (xj - xi).normalize_or_zero())
             })
             .collect();

@@ -11,7 +11,7 @@ use super::sample::Sample;
 use super::summary::Summary;
 use crate::input::{PlatenEnds, Specimen, TestKind};
 use crate::model::wall::PlatenShape;
-use crate::solver::{Hold, World};
+use crate::solver::{EndView, Hold, World};
 use glam::DVec3;
 
 /// What every rig does.
@@ -38,8 +38,10 @@ pub trait Rig {
         self.kind().profile()
     }
     /// Fill in the summary's figures that are the test's own (a secant modulus, a plateau), the
-    /// common ones (the peak among them) being there already.
-    fn summarise(&self, _: &World, _: &[Sample], _: &Specimen, _: &mut Summary) {}
+    /// common ones (the peak among them) being there already. `end` is the specimen at the
+    /// end ([`EndView`]: the spheres and bonds of a distributed world are read there, not in
+    /// `world`, which may hold a rank's own alone; its boundary is current on every rank).
+    fn summarise(&self, _: &World, _: &EndView, _: &[Sample], _: &Specimen, _: &mut Summary) {}
     /// Take over `spec`'s loading from here (a branch of a checkpointed run): its programme
     /// (stop rules, cycles; the peak so far kept) and rate; rigs with a confinement ramp to
     /// the new one.
@@ -196,9 +198,12 @@ macro_rules! any_rig {
                 match self { $(AnyRig::$variant(r) => r.confinement_area_factor()),+ }
             }
             fn summarise(
-                &self, world: &World, samples: &[Sample], spec: &Specimen, summary: &mut Summary,
+                &self, world: &World, end: &EndView, samples: &[Sample], spec: &Specimen,
+                summary: &mut Summary,
             ) {
-                match self { $(AnyRig::$variant(r) => r.summarise(world, samples, spec, summary)),+ }
+                match self {
+                    $(AnyRig::$variant(r) => r.summarise(world, end, samples, spec, summary)),+
+                }
             }
             fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
                 match self { $(AnyRig::$variant(r) => r.reprogramme(spec, world)),+ }

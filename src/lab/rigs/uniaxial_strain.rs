@@ -14,7 +14,7 @@ use crate::lab::programme::Stage;
 use crate::lab::summary::Summary;
 use crate::lab::sample::Sample;
 use crate::model::wall::PlatenShape;
-use crate::solver::{CylinderWall, Hold, World};
+use crate::solver::{CylinderWall, Hold, EndView, World};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -118,7 +118,14 @@ impl Rig for UniaxialStrainRig {
     /// Fig. 13's plateau, and the elastic part of Fig. 12 as the constrained modulus and K0:
     /// secants between ¼ and ½ of the strain at which the axial bonds reach LCS1 (no Young
     /// modulus: the wall holds the radial strain).
-    fn summarise(&self, _: &World, samples: &[Sample], spec: &Specimen, summary: &mut Summary) {
+    fn summarise(
+        &self,
+        _: &World,
+        _: &EndView,
+        samples: &[Sample],
+        spec: &Specimen,
+        summary: &mut Summary,
+    ) {
         let elastic_limit = spec.law().limit_compressive_stress[0] / spec.law().young_modulus;
         let constrained =
             constrained_elastic(samples, (0.25 * elastic_limit, 0.5 * elastic_limit));

@@ -30,6 +30,7 @@
 //! so the traffic is the ends' chunks, not the specimen's. The largest move and speed (for the
 //! contact refresh and the stability check) are maxima, exact in any order: one reduction.
 
+mod gather_end;
 mod halo;
 
 use super::bond_storage::BondStorage;

@@ -1,0 +1,70 @@
+//! The end state of a distributed world gathered to rank 0 alone (issue 38;
+//! [`crate::solver::world::EndState`]): the summary of a run that writes no picture or frame
+//! reads it instead of a world made whole on rank 0.
+
+use super::super::end_state::{EndState, compaction_ratio};
+use crate::model::BondStatus;
+use crate::solver::World;
+use glam::DVec3;
+
+impl World {
+    /// Every rank's own spheres' positions, its own bonds' δ_p/d0 and its own broken bonds
+    /// (index, mode) to rank 0, in rank order: three gathers. `None` but on rank 0.
+    pub(in crate::solver::world) fn gather_end_state(&mut self) -> Option<EndState> {
+        let own_bonds = self.own_bonds_stored();
+        // The whole list's index of the first own bond (a rank's own bonds are a range of it).
+        let first_own = self.bond_storage().map_or(0, |s| s.own.start);
+        let Some(part) = self.partition.as_deref_mut() else {
+            return Some(self.end_state());
+        };
+        let root = part.rank == 0;
+        let mut mine = Vec::with_capacity(3 * part.owned().len());
+        for i in part.owned() {
+            let x = self.particles.pos[i];
+            mine.extend([x.x, x.y, x.z]);
+        }
+        let mut all = Vec::new();
+        part.gather_into_root(&mine, &mut all);
+        let pos: Vec<DVec3> = all
+            .chunks_exact(3)
+            .map(|v| DVec3::new(v[0], v[1], v[2]))
+            .collect();
+        // Its 24 B a sphere given back before the bonds' gathers.
+        all = Vec::new();
+
+        let b = &self.bonds;
+        mine.clear();
+        mine.extend(
+            own_bonds
+                .clone()
+                .map(|k| compaction_ratio(b.state[k].plastic_compaction, b.geom(k).d0)),
+        );
+        let mut compaction = Vec::new();
+        part.gather_into_root(&mine, &mut compaction);
+
+        mine.clear();
+        for k in own_bonds.clone() {
+            let s = b.state[k].status;
+            if s.is_broken() {
+                mine.extend([(first_own + k - own_bonds.start) as f64, f64::from(s as u8)]);
+            }
+        }
+        part.gather_into_root(&mine, &mut all);
+        if !root {
+            return None;
+        }
+        let mut status = vec![BondStatus::Intact; compaction.len()];
+        for v in all.chunks_exact(2) {
+            status[v[0] as usize] = if v[1] == f64::from(BondStatus::BrokenShear as u8) {
+                BondStatus::BrokenShear
+            } else {
+                BondStatus::BrokenTension
+            };
+        }
+        Some(EndState {
+            pos,
+            status,
+            compaction,
+        })
+    }
+}

@@ -1,0 +1,106 @@
+//! What the measures at the end of a run read of a world (issue 38): every sphere's position
+//! now and every bond's status and plastic compaction, beside what never changes (the initial
+//! positions, radii, masses and bond pairs every rank holds).
+//!
+//! In one process, or a world made whole, they are read from the arrays
+//! ([`World::end_state`]). On a distributed world every rank sends rank 0 what it owns of them
+//! — a sphere's position (3 values), a bond's δ_p/d0 (1), a broken bond's index and mode (2)
+//! — in rank order, which is the single process's order (a rank owns a range of the spheres
+//! and so of the sorted bond list): [`World::gather_end_state_on_root`]. Every value is the
+//! one its owner computed with the single process's operands, so the measures give the single
+//! process's bits, while rank 0 holds some 24 B a sphere and 9 B a bond more than it steps
+//! with instead of the whole world (about 950 B a sphere).
+
+use super::World;
+use crate::model::BondStatus;
+use glam::DVec3;
+
+/// The changing part of a world that the end-of-run measures read, owned (see the module).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EndState {
+    /// Every sphere's position now [m].
+    pub pos: Vec<DVec3>,
+    /// Every bond's status, in the bond list's order.
+    pub status: Vec<BondStatus>,
+    /// Every bond's plastic compaction over its initial length, δ_p/d0 (Fig. 10, Eqs. 52–53)
+    /// [-].
+    pub compaction: Vec<f64>,
+}
+
+/// An [`EndState`] beside the world's fixed parts: the specimen as the summary's measures
+/// read it (localisation, band, fragments, a rig's crack).
+#[derive(Clone, Copy, Debug)]
+pub struct EndView<'a> {
+    /// The spheres' positions as made [m].
+    pub initial_pos: &'a [DVec3],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    /// Every bond's pair, in the bond list's order.
+    pub pairs: &'a [[u32; 2]],
+    /// The spheres' positions now [m].
+    pub pos: &'a [DVec3],
+    pub status: &'a [BondStatus],
+    /// δ_p/d0 of every bond [-].
+    pub compaction: &'a [f64],
+}
+
+impl EndView<'_> {
+    /// (broken in tension, broken in shear).
+    pub fn broken_counts(&self) -> (usize, usize) {
+        let count = |s| self.status.iter().filter(|&&x| x == s).count();
+        (
+            count(BondStatus::BrokenTension),
+            count(BondStatus::BrokenShear),
+        )
+    }
+
+    /// The broken bonds' pairs, in the bond list's order.
+    pub fn broken_pairs(&self) -> impl Iterator<Item = [u32; 2]> + '_ {
+        self.pairs
+            .iter()
+            .zip(self.status)
+            .filter(|(_, s)| s.is_broken())
+            .map(|(&pair, _)| pair)
+    }
+}
+
+impl World {
+    /// The end state of a whole world: one process's, or a distributed world's after
+    /// [`World::synchronise`] (a stale one panics, as reading its spheres does).
+    pub fn end_state(&self) -> EndState {
+        let b = self.bonds();
+        EndState {
+            pos: self.particles().pos.clone(),
+            status: b.state.iter().map(|s| s.status).collect(),
+            compaction: (0..b.len())
+                .map(|k| compaction_ratio(b.state[k].plastic_compaction, b.geom(k).d0))
+                .collect(),
+        }
+    }
+
+    /// The end state on rank 0 of a distributed world, gathered from every rank's own spheres
+    /// and bonds (see the module); `None` on the other ranks. A collective: every rank calls
+    /// it at the same step. In one process, [`World::end_state`].
+    pub fn gather_end_state_on_root(&mut self) -> Option<EndState> {
+        // Also a world of one rank (a study's group of one): it may be stale between steps.
+        self.gather_end_state()
+    }
+
+    /// `world`'s fixed parts beside `end` (its [`World::end_state`] or the gathered one).
+    pub fn end_view<'a>(&'a self, end: &'a EndState) -> EndView<'a> {
+        EndView {
+            initial_pos: self.initial_positions(),
+            radius: self.radii(),
+            mass: self.masses(),
+            pairs: self.bond_pairs(),
+            pos: &end.pos,
+            status: &end.status,
+            compaction: &end.compaction,
+        }
+    }
+}
+
+/// A bond's δ_p/d0, as its owner computes it for the end state.
+pub(super) fn compaction_ratio(plastic_compaction: f64, d0: f64) -> f64 {
+    plastic_compaction / d0
+}
