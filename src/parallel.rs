@@ -265,7 +265,10 @@ mod mpi_ranks {
             let mut len = bytes.len() as u64;
             root.broadcast_into(&mut len);
             bytes.resize(len as usize, 0);
-            root.broadcast_into(&mut bytes[..]);
+            // MPI refuses an empty buffer's pointer (MPI_ERR_ARG): nothing more to send.
+            if len > 0 {
+                root.broadcast_into(&mut bytes[..]);
+            }
         }
 
         fn split(self: Arc<Self>, group: usize) -> Arc<dyn Exchange> {

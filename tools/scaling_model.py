@@ -21,8 +21,9 @@ and a refresh gathered every sphere to every rank, which searched them all:
 
 And the arrays a rank holds while it steps (fitted to `demlab bench` at 300,000 and 10^6 spheres on 2 and 4
 ranks, docs/parallel.md):
-  now       N * 249 B + N * 768 B / R               every sphere, the contacts and the topology on every
-                                                    rank; the bonds it evaluates alone
+  now       N * 165 B + N * 768 B / R               every sphere and the contacts on every rank (rank 0
+                                                    the topology too, 84 B a sphere more); the bonds it
+                                                    evaluates alone
   cut       N * 950 B / R + 5 * k * n^(2/3) * 153 B the spheres cut to the owned ones and ghosts too (what
                                                     one process holds, shared out, and the extras' bonds)
 """
@@ -38,7 +39,8 @@ F = 364         # steps between contact refreshes: the 8,000-sphere cement UCS t
 C_S = 0.63e-6   # s a sphere searched in a refresh: 0.25 s over 91 refreshes of 4,000 + 388 spheres on rank 0 of the
                 # 8,000-sphere cement UCS on 2 ranks (its halo exchange included; this 2-vCPU machine)
 HALO = 1.5 * 6  # halo = HALO * n^(2/3): 1.5 a cut face (388 at n = 4,000 on 2 ranks, one cut), six faces
-REPLICATED = 249  # B a sphere every rank holds: spheres 121, contacts ~40, topology 84, walls (fit, docs/parallel.md)
+REPLICATED = 165  # B a sphere every rank holds: spheres 121, contacts ~40, walls (fit, docs/parallel.md: 357.7 MB
+                  # at 10^6 on 4 ranks); rank 0 keeps the topology too, 84 B more
 BONDS = 768       # B a sphere of stored bonds (5 bonds of 153 B), shared out over the ranks (fit)
 WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)
 
@@ -92,7 +94,7 @@ def main():
 
 
 def rank_bytes(n_total, ranks):
-    """(now, with the spheres cut too) bytes a rank holds while it steps."""
+    """(now, with the spheres cut too) bytes a rank but rank 0 holds while it steps."""
     n = n_total / ranks
     now = n_total * REPLICATED + n_total * BONDS / ranks if ranks > 1 else n_total * WHOLE
     extras = 0.0 if ranks == 1 else 5 * K * n ** (2 / 3) * 153

@@ -17,6 +17,7 @@ mod end_state;
 mod part_values;
 mod probe;
 mod reduce;
+mod tell;
 mod time_step;
 
 pub use bond_storage::without_bonds;
@@ -254,14 +255,15 @@ impl World {
         let model = self.settings.interface_model(&self.law);
         let among = self.refresh_spheres(skin);
         let own = self.owned_spheres();
-        // Every bond's pair (a rank that stores its own bonds keeps them beside), read while
-        // the contacts are out of the world.
+        // The bonds whose pairs the search leaves out, read while the contacts are out of the
+        // world.
         let mut contacts = std::mem::take(&mut self.contacts);
+        let (bond_pairs, bond_adjacency) = self.bonds_for_search();
         contacts.refresh(
             &self.particles,
             among.as_deref().map(|s| (s, own)),
-            self.all_bond_pairs(),
-            &self.bond_adjacency,
+            bond_pairs,
+            bond_adjacency,
             &model,
             skin,
         );

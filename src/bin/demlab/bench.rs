@@ -47,11 +47,13 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             resident_memory(),
             peak_resident_memory(),
         );
-        // The largest of the ranks' (every rank's own arrays).
+        // The largest of the other ranks' (each rank's own arrays; rank 0 alone keeps the
+        // bonds' topology and measures the acoustic emission).
+        let others = |v: f64| ranks::max(if ranks::is_root() { 0 } else { v as u64 }) as f64;
         let largest = (
-            ranks::max(stored.0 as u64) as f64,
-            ranks::max(stored.2.unwrap_or(0.0) as u64) as f64,
-            ranks::max(stored.3.unwrap_or(0.0) as u64) as f64,
+            others(stored.0),
+            others(stored.2.unwrap_or(0.0)),
+            others(stored.3.unwrap_or(0.0)),
         );
         // Rank 0 prints from the whole world; the others keep their own parts.
         session.synchronise_on_root();
@@ -140,9 +142,9 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         );
         if w.rank().1 > 1 {
             println!(
-                "  as stored        rank 0 {:.1} MB, the largest rank {:.1} MB of arrays; resident \
-                 after the steps rank 0 {:.1} MB, the largest rank {:.1} MB; peak before the \
-                 world is made whole rank 0 {:.1} MB, the largest rank {:.1} MB",
+                "  as stored        rank 0 {:.1} MB, the largest other rank {:.1} MB of arrays; \
+                 resident after the steps rank 0 {:.1} MB, the largest other {:.1} MB; peak \
+                 before the world is made whole rank 0 {:.1} MB, the largest other {:.1} MB",
                 bytes / 1e6,
                 largest.0 / 1e6,
                 resident.unwrap_or(0.0) / 1e6,

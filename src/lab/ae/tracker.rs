@@ -5,10 +5,11 @@
 //! scalar moment peaks (Hazzard & Young 2002) — and its energy, the largest change of the
 //! strain energy of the bonds around it (YADE's). It reads the world between steps through
 //! [`World::probe_step`]: on every rank of a distributed run the same events follow the same
-//! breaks (which bonds an event watches depends on its cracks, the topology and time only),
-//! and rank 0, which the watched bonds' probes reach alone, measures them. Each watched bond
-//! travels as what its events read of it: force and contact point for a boundary's bond (the
-//! moment tensor), strain energy for a region's (the energy).
+//! breaks (their cracks and times), and rank 0, which the watched bonds' probes reach alone,
+//! finds the bonds each event watches (over the topology) and measures them, telling the
+//! other ranks the watched list ([`World::broadcast_watched`]). Each watched bond travels as
+//! what its events read of it: force and contact point for a boundary's bond (the moment
+//! tensor), strain energy for a region's (the energy).
 //!
 //! Windows: a crack joins an open event if it lies within the space window (λ mean diameters)
 //! of the event's first crack — its source area, as PFC's events have one (Hazzard, Young &
@@ -208,8 +209,9 @@ struct Scratch {
     probes: Vec<WatchedBond>,
     /// The bonds the open events watch, sorted, each once, and what they read of each (its
     /// force as a boundary's bond, its energy as a region's: a distributed run sends rank 0
-    /// only that); per bond, how many open events watch it as a boundary's and as a region's
-    /// bond and (on the rank that measures) where it is in the list; the bonds newly watched
+    /// only that; the other ranks are told both); on the rank that measures alone, per bond,
+    /// how many open events watch it as a boundary's and as a region's bond and where it is in
+    /// the list; the bonds newly watched
     /// and how many no longer are since the list was last made (it changes only when an event
     /// gains a crack or closes, and is then merged, not sorted again), and whether a count
     /// changed since.
@@ -230,6 +232,11 @@ struct Scratch {
     boundary: Vec<Watched>,
     /// Spent events, whose vectors the next ones reuse.
     spare: Vec<OpenEvent>,
+    /// Whether the list was told to the other ranks since this tracker was made or read
+    /// (a distributed run), and whether it may have changed since (a crack or a closing in
+    /// the last step: every rank knows it alike).
+    told: bool,
+    may_change: bool,
 }
 
 /// The tracker of a run: its windows, the open events, the closed ones waiting for the next
@@ -275,25 +282,33 @@ impl Tracker {
     /// failed bonds join or start events, and those whose time window passed close. One probe
     /// of the world a step (none when nothing broke and no event is open): a bond an event
     /// starts watching takes its baseline at the next step's probe.
+    ///
+    /// Rank 0 of a distributed run (or the only process) measures, and alone knows which bonds
+    /// the events watch: it walks their neighbourhoods over the bonds' topology and counts each
+    /// bond's watchers. The other ranks follow the events' cracks and times only (the breaks
+    /// reach every rank) and are told the watched list whenever it may have changed
+    /// ([`World::broadcast_watched`]), so they hold no topology or per-bond counts for it
+    /// (issue 38); the list, and so every probe, is the one rank 0 made.
     pub fn after_step(&mut self, world: &mut World) {
         let mut scratch = std::mem::take(&mut self.scratch);
         let step = world.step_count();
-        if scratch.watchers.len() != world.bond_pairs().len() {
+        let measures = world.receives_probes();
+        if measures && scratch.watchers.len() != world.bond_pairs().len() {
             // A fresh tracker or one read from a checkpoint: count every open event's bonds.
             scratch.watchers = vec![[0; 2]; world.bond_pairs().len()];
-            // Where each bond is in the list: read by the measurement, on the rank that
-            // measures alone (4 bytes a bond the other ranks of a distributed run need not hold).
-            scratch.place = if world.receives_probes() {
-                vec![0; world.bond_pairs().len()]
-            } else {
-                Vec::new()
-            };
+            scratch.place = vec![0; world.bond_pairs().len()];
             for e in &mut self.open {
                 e.counted = Default::default();
                 recount(e, &mut scratch);
             }
         }
-        update_watched(&mut scratch);
+        if measures {
+            update_watched(&mut scratch);
+        }
+        if !scratch.told || scratch.may_change {
+            world.broadcast_watched(&mut scratch.watched, &mut scratch.reads);
+            scratch.told = true;
+        }
         let mut breaks = std::mem::take(&mut scratch.breaks);
         world.probe_step(
             &scratch.watched,
@@ -301,23 +316,26 @@ impl Tracker {
             &mut breaks,
             &mut scratch.probes,
         );
-        // The watched bonds' forces reach rank 0 alone (World::probe_step): the other ranks
-        // follow the events (which bonds they watch) but do not measure them.
-        if world.receives_probes() {
+        // The watched bonds' forces reach rank 0 alone (World::probe_step).
+        if measures {
             self.watch(&scratch.probes, &scratch.place);
         }
         for probe in &breaks {
-            self.add_crack(world, probe, step, &mut scratch);
+            self.add_crack(world, probe, step, measures, &mut scratch);
         }
+        scratch.may_change = !breaks.is_empty();
         scratch.breaks = breaks;
-        for e in self.open.iter_mut().filter(|e| e.dirty) {
-            update_sets(e, world, &mut scratch);
-            recount(e, &mut scratch);
+        if measures {
+            for e in self.open.iter_mut().filter(|e| e.dirty) {
+                update_sets(e, world, &mut scratch);
+                recount(e, &mut scratch);
+            }
         }
         let steps = self.windows.steps;
         let mut k = 0;
         while k < self.open.len() {
             if step - self.open[k].last_crack_step >= steps {
+                scratch.may_change = true;
                 let mut e = self.open.remove(k);
                 for role in [BOUNDARY, REGION] {
                     for &b in &e.counted[role] {
@@ -336,7 +354,14 @@ impl Tracker {
 
     /// A failed bond: into the first open event it is near enough to in space and time, or a
     /// new event.
-    fn add_crack(&mut self, world: &World, probe: &BondProbe, step: u64, scratch: &mut Scratch) {
+    fn add_crack(
+        &mut self,
+        world: &World,
+        probe: &BondProbe,
+        step: u64,
+        measures: bool,
+        scratch: &mut Scratch,
+    ) {
         self.cracks += 1;
         let point = probe.contact;
         let w = self.windows;
@@ -368,6 +393,10 @@ impl Tracker {
         match probe.status {
             BondStatus::BrokenShear => e.shear += 1,
             _ => e.tensile += 1,
+        }
+        if !measures {
+            // A rank that follows: the event's cracks and times alone.
+            return;
         }
         let [i, j] = world.bond_pairs()[probe.bond as usize];
         for s in [i, j] {

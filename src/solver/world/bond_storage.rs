@@ -42,6 +42,9 @@ pub(super) struct BondStorage {
     pub extras: Vec<u32>,
     /// (rank, ranks) it was made for.
     pub built_for: (usize, usize),
+    /// Whether this rank holds no topology now (`all_pairs` and the world's whole bond
+    /// adjacency dropped): a rank but rank 0 while it stores its own bonds alone.
+    pub without_topology: bool,
 }
 
 thread_local! {
@@ -90,6 +93,7 @@ impl BondStorage {
             own: firsts[rank]..firsts[rank + 1],
             extras: super::distributed::extras(pairs, &(bounds[rank]..bounds[rank + 1])),
             built_for: (rank, ranks),
+            without_topology: false,
         };
         if ranks > 1 {
             let stored: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
@@ -314,10 +318,81 @@ impl World {
         self.bond_storage().filter(|s| !s.whole)
     }
 
-    /// Every bond's pair: the bonds' own list, or the topology a rank keeps beside its own.
+    /// The bonds a contact refresh leaves out, as their pairs and adjacency: on a rank of a
+    /// distributed world that stores its own bonds alone, those (every bond that touches its
+    /// spheres, so every bonded pair its search can keep, as each kept pair has a sphere of
+    /// its own); else every bond (a world made for a rank, not yet distributed, searches every
+    /// sphere).
+    pub(super) fn bonds_for_search(&self) -> (&[[u32; 2]], &Adjacency) {
+        match self.partition.as_deref().map(|p| &p.storage) {
+            Some(s) if !s.whole => (&self.bonds.pairs, &s.adjacency),
+            _ => (self.all_bond_pairs(), &self.bond_adjacency),
+        }
+    }
+
+    /// Every bond's pair: the bonds' own list, or the topology rank 0 keeps beside its own
+    /// (the other ranks of a distributed world hold none while they store their own bonds:
+    /// reading it there panics, a programming error, as reading a stale world does).
     pub(super) fn all_bond_pairs(&self) -> &[[u32; 2]] {
-        self.own_storage()
-            .map_or(&self.bonds.pairs, |s| &s.all_pairs)
+        match self.own_storage() {
+            Some(s) => {
+                assert!(
+                    !s.without_topology,
+                    "every bond's pair was read on rank {} of a distributed world, which holds \
+                     its own bonds' alone (rank 0 keeps the topology)",
+                    s.built_for.0
+                );
+                &s.all_pairs
+            }
+            None => &self.bonds.pairs,
+        }
+    }
+
+    /// Drop every bond's pair and the whole bond adjacency on a rank but rank 0 of a
+    /// distributed world that stores its own bonds alone (84 B a sphere: issue 38). Nothing
+    /// there reads them between synchronisations: its steps gather its stored bonds, its
+    /// contact search leaves out the bonded pairs of its stored bonds (every pair it keeps
+    /// has a sphere of its own), and the acoustic emission's neighbourhoods are rank 0's
+    /// (the others are told the watched bonds). [`World::synchronise`] gathers them again.
+    pub(super) fn drop_topology_off_root(&mut self) {
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        let off_root = part.rank() != 0 && part.ranks() > 1;
+        let st = &mut part.storage;
+        if !off_root || st.whole || st.without_topology {
+            return;
+        }
+        st.all_pairs = Vec::new();
+        self.bond_adjacency = Adjacency::default();
+        st.without_topology = true;
+    }
+
+    /// Every bond's pair from their owners, in rank order (the bond list's), and the whole
+    /// adjacency made of them: the topology back on every rank for a synchronisation to every
+    /// rank. A collective whenever every rank is made whole (rank 0, which kept its own,
+    /// receives them too); `store_every_bond`'s first part.
+    fn gather_topology(&mut self) {
+        let own = self.own_bonds_stored();
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        let mine: Vec<f64> = self.bonds.pairs[own]
+            .iter()
+            .flat_map(|&[i, j]| [f64::from(i), f64::from(j)])
+            .collect();
+        let mut all = Vec::new();
+        part.gather_into(&mine, &mut all);
+        let st = &mut part.storage;
+        if !st.without_topology {
+            return;
+        }
+        st.all_pairs = all
+            .chunks_exact(2)
+            .map(|v| [v[0] as u32, v[1] as u32])
+            .collect();
+        self.bond_adjacency = Adjacency::of_pairs(self.particles.len(), &st.all_pairs);
+        st.without_topology = false;
     }
 
     /// The stored indices of the bonds this rank owns (its range of the bond list).
@@ -370,6 +445,7 @@ impl World {
         keep_stored(&mut b.couple, extras, own);
         keep_stored(&mut b.history, extras, own);
         part.storage.whole = false;
+        self.drop_topology_off_root();
     }
 
     /// Store every bond again (a synchronisation's first part) on every rank (`everyone`) or
@@ -384,6 +460,12 @@ impl World {
         if part.storage.whole {
             return;
         }
+        if everyone {
+            self.gather_topology();
+        }
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
         let keep = everyone || part.rank() == 0;
         let b = &mut self.bonds;
         let st = &mut part.storage;
@@ -409,14 +491,21 @@ impl World {
         let (mut mine, mut all) = (Vec::new(), Vec::new());
         for lo in (0..n).step_by(SYNC_BLOCK) {
             let block = lo..(lo + SYNC_BLOCK).min(n);
-            // The bonds whose first sphere is one of rank r's in the block.
-            let pairs = if keep {
-                &b.pairs
+            // The bonds whose first sphere is one of rank r's in the block: of the whole list
+            // where it is kept, else of the own bonds (stored from `own.start - shift` on,
+            // sorted by first sphere: a rank without the topology finds its own there).
+            let (pairs, base) = if keep {
+                (&b.pairs[..], 0)
             } else {
-                &part.storage.all_pairs
+                (&b.pairs[own.start - shift..], own.start)
             };
-            let first = |x: usize| pairs.partition_point(|q| (q[0] as usize) < x);
-            let ranges: Vec<Range<usize>> = (0..part.ranks())
+            let first = |x: usize| base + pairs.partition_point(|q| (q[0] as usize) < x);
+            let ranks = if keep {
+                0..part.ranks()
+            } else {
+                part.rank()..part.rank() + 1
+            };
+            let ranges: Vec<Range<usize>> = ranks
                 .map(|r| {
                     let s = part.owned_by(r);
                     let (lo, hi) = (s.start.max(block.start), s.end.min(block.end));
@@ -425,7 +514,8 @@ impl World {
                 .collect();
             // Within the own range (an empty one where the block misses this rank's spheres).
             let clamp = |k: usize| k.clamp(own.start, own.end);
-            let ours = clamp(ranges[part.rank()].start)..clamp(ranges[part.rank()].end);
+            let mine_at = if keep { part.rank() } else { 0 };
+            let ours = clamp(ranges[mine_at].start)..clamp(ranges[mine_at].end);
             mine.clear();
             for c in &b.constants[ours.start - shift..ours.end - shift] {
                 mine.extend_from_slice(&[c.d0, c.area, c.cn]);

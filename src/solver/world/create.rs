@@ -52,21 +52,25 @@ impl World {
             settings.interaction_range,
         );
         let model = settings.interface_model(&law);
-        let constants: Vec<BondConstants> = pairs
-            .iter()
-            .map(|&(i, j)| {
-                let (i, j) = (i as usize, j as usize);
-                // A bond's length is its initial centre distance d0 (Eq. 17).
-                let d0 = particles.pos[i].distance(particles.pos[j]);
-                BondConstants::of(&model.interface(
-                    particles.radius[i],
-                    particles.radius[j],
-                    particles.mass[i],
-                    particles.mass[j],
-                    d0,
-                ))
-            })
-            .collect();
+        let constants_of = |[i, j]: [u32; 2]| {
+            let (i, j) = (i as usize, j as usize);
+            // A bond's length is its initial centre distance d0 (Eq. 17).
+            let d0 = particles.pos[i].distance(particles.pos[j]);
+            BondConstants::of(&model.interface(
+                particles.radius[i],
+                particles.radius[j],
+                particles.mass[i],
+                particles.mass[j],
+                d0,
+            ))
+        };
+        // A rank's world computes a bond's constants where it reads them (the time step from
+        // both its spheres, the storage for its own bonds): every bond's constants at once
+        // were 24 B a bond on every rank while it was made (issue 38).
+        let constants: Vec<BondConstants> = match part {
+            None => pairs.iter().map(|&(i, j)| constants_of([i, j])).collect(),
+            Some(_) => Vec::new(),
+        };
         // The collect reuses the search's buffer (the candidates within reach before the
         // bond-range filter): give back what the filter removed.
         let mut pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
@@ -78,11 +82,10 @@ impl World {
             .cloned()
             .fold(f64::INFINITY, f64::min);
         let young = model.young_modulus;
-        // The time step reads every sphere's bonds: from the whole constants, before a rank
-        // keeps its own.
+        // The time step reads every sphere's bonds, before a rank keeps its own.
         let dt = part.map(|_| {
             critical_step(&particles, &law, &settings, &bond_adjacency, &pairs, |b| {
-                constants[b].geom(young)
+                constants_of(pairs[b]).geom(young)
             })
         });
         let (bonds, pending) = match part {
@@ -90,8 +93,7 @@ impl World {
             Some((rank, ranks)) => {
                 let mut storage = BondStorage::for_rank(&pairs, n, rank, ranks);
                 let stored_pairs: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
-                let stored_constants = storage.stored().map(|b| constants[b]).collect();
-                drop(constants);
+                let stored_constants = storage.stored().map(|b| constants_of(pairs[b])).collect();
                 storage.all_pairs = pairs;
                 let bonds = Bonds::new(stored_pairs, stored_constants, young);
                 (bonds, Some(Box::new(storage)))

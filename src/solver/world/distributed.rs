@@ -197,6 +197,18 @@ impl Partition {
         }
     }
 
+    /// Rank 0's `bytes` on every rank, counted as rank 0's sending to each and the others'
+    /// receiving (of the acoustic emission's probes).
+    pub(super) fn broadcast_counted(&mut self, bytes: &mut Vec<u8>) {
+        self.exchange.broadcast(bytes);
+        let n = bytes.len() as u64;
+        if self.rank == 0 {
+            self.traffic.sync_bytes_sent += n * (self.ranks() as u64 - 1);
+        } else {
+            self.traffic.probe_bytes_received += n;
+        }
+    }
+
     pub(super) fn owned(&self) -> Range<usize> {
         self.bounds[self.rank]..self.bounds[self.rank + 1]
     }
@@ -346,6 +358,8 @@ impl World {
         }
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
+        // A rank but rank 0 keeps no topology while it stores its own bonds (bond_storage).
+        self.drop_topology_off_root();
     }
 
     /// Move a synchronisation in blocks of about `spheres` spheres (rounded up to whole chunks

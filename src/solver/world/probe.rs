@@ -120,6 +120,8 @@ pub(crate) struct ProbeScratch {
     mine: Vec<f64>,
     all: Vec<f64>,
     breaks: Vec<u32>,
+    /// The watched list rank 0 told the others last ([`World::broadcast_watched`]).
+    pub(super) told: super::tell::Told,
 }
 
 impl World {
