@@ -285,7 +285,7 @@ fn drive(mut session: Session, opts: &CommonRun) -> Result<()> {
             "rank 0 of {}: exchange {:.1} s of the run, {:.1} kB a step to the ghosts' ranks, {:.1} MB \
              in gathers besides ({} contact refreshes, {:.2} s, each searching its {} spheres and \
              {:.0} of the others' near them, the acoustic emission's probes of the cracking \
-             bonds, the outputs' synchronisations); the acoustic \
+             bonds and its watched list told to the others, the outputs' synchronisations); the acoustic \
              emission's probes: {:.1} MB of the ranks' own bonds, {:.1} MB received from other \
              ranks, at most {:.1} MB by one",
             ranks::rank().1,
