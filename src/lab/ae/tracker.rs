@@ -26,6 +26,7 @@ use super::source::{
 use crate::model::BondStatus;
 use crate::solver::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond, World};
 use glam::DVec3;
+use std::collections::HashMap;
 
 /// The clustering windows of a run.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -209,17 +210,19 @@ struct Scratch {
     probes: Vec<WatchedBond>,
     /// The bonds the open events watch, sorted, each once, and what they read of each (its
     /// force as a boundary's bond, its energy as a region's: a distributed run sends rank 0
-    /// only that; the other ranks are told both); on the rank that measures alone, per bond,
-    /// how many open events watch it as a boundary's and as a region's bond and where it is in
-    /// the list; the bonds newly watched
-    /// and how many no longer are since the list was last made (it changes only when an event
-    /// gains a crack or closes, and is then merged, not sorted again), and whether a count
-    /// changed since.
+    /// only that; the other ranks are told both); on the rank that measures alone, for each
+    /// bond watched, how many open events watch it as a boundary's and as a region's bond (a
+    /// map of the watched bonds alone: a count for every bond of the specimen was 4 bytes a
+    /// bond, and their places in the list 4 more, 40 MB at 10^6 spheres), whether the open
+    /// events are counted (not yet in a fresh tracker or one read from a checkpoint); the bonds
+    /// newly watched and how many no longer are since the list was last made (it changes only
+    /// when an event gains a crack or closes, and is then merged, not sorted again), and
+    /// whether a count changed since.
     watched: Vec<u32>,
     reads: Vec<Reads>,
-    watchers: Vec<[u16; 2]>,
+    watchers: HashMap<u32, [u16; 2]>,
+    counting: bool,
     counts_changed: bool,
-    place: Vec<u32>,
     added: Vec<u32>,
     dropped: usize,
     union: Vec<u32>,
@@ -293,10 +296,9 @@ impl Tracker {
         let mut scratch = std::mem::take(&mut self.scratch);
         let step = world.step_count();
         let measures = world.receives_probes();
-        if measures && scratch.watchers.len() != world.bond_pairs().len() {
+        if measures && !scratch.counting {
             // A fresh tracker or one read from a checkpoint: count every open event's bonds.
-            scratch.watchers = vec![[0; 2]; world.bond_pairs().len()];
-            scratch.place = vec![0; world.bond_pairs().len()];
+            scratch.counting = true;
             for e in &mut self.open {
                 e.counted = Default::default();
                 recount(e, &mut scratch);
@@ -318,7 +320,7 @@ impl Tracker {
         );
         // The watched bonds' forces reach rank 0 alone (World::probe_step).
         if measures {
-            self.watch(&scratch.probes, &scratch.place);
+            self.watch(&scratch.probes, &scratch.watched);
         }
         for probe in &breaks {
             self.add_crack(world, probe, step, measures, &mut scratch);
@@ -409,15 +411,20 @@ impl Tracker {
     }
 
     /// Take the open events' tensors and energies from the probes of the bonds they watch
-    /// (`probes` in the watched list's order), each event on its own (on any thread, the same
-    /// bits).
-    fn watch(&mut self, probes: &[WatchedBond], place: &[u32]) {
+    /// (`probes` in the order of the `watched` list, which holds every bond an open event
+    /// counts), each event on its own (on any thread, the same bits).
+    fn watch(&mut self, probes: &[WatchedBond], watched: &[u32]) {
+        let place = |b: u32| {
+            watched
+                .binary_search(&b)
+                .expect("an open event's bonds are watched")
+        };
         use rayon::prelude::*;
         self.open.par_iter_mut().for_each(|e| {
             let centroid = e.centroid();
             let mut m = [[0.0; 3]; 3];
             for w in &mut e.boundary {
-                let p = &probes[place[w.bond as usize] as usize];
+                let p = &probes[place(w.bond)];
                 let on_source = if w.source_first { p.force } else { -p.force };
                 match w.baseline {
                     None => w.baseline = Some(on_source),
@@ -433,7 +440,7 @@ impl Tracker {
             }
             let mut change = 0.0;
             for r in &mut e.region {
-                let energy = probes[place[r.0 as usize] as usize].strain_energy;
+                let energy = probes[place(r.0)].strain_energy;
                 if r.1.is_nan() {
                     r.1 = energy;
                 } else {
@@ -498,19 +505,20 @@ const REGION: usize = 1;
 
 /// One more open event watches bond `b` in `role`.
 fn watch_bond(b: u32, role: usize, s: &mut Scratch) {
-    let n = &mut s.watchers[b as usize];
-    if n[BOUNDARY] == 0 && n[REGION] == 0 {
+    let n = s.watchers.entry(b).or_insert_with(|| {
         s.added.push(b);
-    }
+        [0; 2]
+    });
     n[role] += 1;
     s.counts_changed = true;
 }
 
 /// One open event fewer watches bond `b` in `role`.
 fn unwatch(b: u32, role: usize, s: &mut Scratch) {
-    let n = &mut s.watchers[b as usize];
+    let n = s.watchers.get_mut(&b).expect("a counted bond is watched");
     n[role] -= 1;
     if n[BOUNDARY] == 0 && n[REGION] == 0 {
+        s.watchers.remove(&b);
         s.dropped += 1;
     }
     s.counts_changed = true;
@@ -559,22 +567,22 @@ fn recount(e: &mut OpenEvent, s: &mut Scratch) {
 }
 
 /// The watched list after the counts changed: the bonds no event watches any more out, the
-/// new ones merged in (both lists sorted), and each bond's place in it.
+/// new ones merged in (both lists sorted), and what is read of each.
 fn update_watched(s: &mut Scratch) {
     if !s.counts_changed {
         return;
     }
     s.counts_changed = false;
-    let watched = |n: &[u16; 2]| n[BOUNDARY] > 0 || n[REGION] > 0;
+    // A bond is watched while an open event counts it (its entry goes at no count).
     if s.dropped > 0 {
         let watchers = &s.watchers;
-        s.watched.retain(|&b| watched(&watchers[b as usize]));
+        s.watched.retain(|b| watchers.contains_key(b));
         s.dropped = 0;
     }
     if !s.added.is_empty() {
         // A bond added and dropped again since the last update is not watched.
         let watchers = &s.watchers;
-        s.added.retain(|&b| watched(&watchers[b as usize]));
+        s.added.retain(|b| watchers.contains_key(b));
         s.added.sort_unstable();
         s.added.dedup();
         let old = std::mem::take(&mut s.watched);
@@ -609,11 +617,8 @@ fn update_watched(s: &mut Scratch) {
         s.added.clear();
     }
     s.reads.clear();
-    for (k, &b) in s.watched.iter().enumerate() {
-        if let Some(p) = s.place.get_mut(b as usize) {
-            *p = k as u32;
-        }
-        let n = s.watchers[b as usize];
+    for b in &s.watched {
+        let n = s.watchers[b];
         let force = if n[BOUNDARY] > 0 { READS_FORCE } else { 0 };
         let energy = if n[REGION] > 0 { READS_ENERGY } else { 0 };
         s.reads.push(force | energy);
