@@ -4,22 +4,22 @@
 //!
 //! In one process, or a world made whole, they are read from the arrays
 //! ([`World::end_state`]). On a distributed world every rank sends rank 0 what it owns of them
-//! — a sphere's position (3 values), a bond's δ_p/d0 (1), a broken bond's index and mode (2)
-//! — in rank order, which is the single process's order (a rank owns a range of the spheres
-//! and so of the sorted bond list): [`World::gather_end_state_on_root`]. Every value is the
-//! one its owner computed with the single process's operands, so the measures give the single
-//! process's bits, while rank 0 holds some 24 B a sphere and 9 B a bond more than it steps
-//! with instead of the whole world (about 950 B a sphere).
+//! — a sphere's position (3 values, into rank 0's sphere array, where the other ranks'
+//! spheres are out of date and read by no step), a bond's δ_p/d0 (1), a broken bond's index
+//! and mode (2) — in rank order, which is the single process's order (a rank owns a range of
+//! the spheres and so of the sorted bond list): [`World::gather_end_state_on_root`]. Every
+//! value is the one its owner computed with the single process's operands, so the measures
+//! give the single process's bits, while rank 0 holds 9 B a bond more than it steps with
+//! instead of the whole world (about 950 B a sphere).
 
 use super::World;
 use crate::model::BondStatus;
 use glam::DVec3;
 
-/// The changing part of a world that the end-of-run measures read, owned (see the module).
+/// The changing part of a world's bonds that the end-of-run measures read, owned (see the
+/// module; the spheres' positions now are the world's own array's).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EndState {
-    /// Every sphere's position now [m].
-    pub pos: Vec<DVec3>,
     /// Every bond's status, in the bond list's order.
     pub status: Vec<BondStatus>,
     /// Every bond's plastic compaction over its initial length, δ_p/d0 (Fig. 10, Eqs. 52–53)
@@ -70,7 +70,6 @@ impl World {
     pub fn end_state(&self) -> EndState {
         let b = self.bonds();
         EndState {
-            pos: self.particles().pos.clone(),
             status: b.state.iter().map(|s| s.status).collect(),
             compaction: (0..b.len())
                 .map(|k| compaction_ratio(b.state[k].plastic_compaction, b.geom(k).d0))
@@ -79,21 +78,24 @@ impl World {
     }
 
     /// The end state on rank 0 of a distributed world, gathered from every rank's own spheres
-    /// and bonds (see the module); `None` on the other ranks. A collective: every rank calls
-    /// it at the same step. In one process, [`World::end_state`].
+    /// and bonds (see the module; the spheres' positions written into rank 0's array, so call
+    /// it at the end of a run); `None` on the other ranks. A collective: every rank calls it at
+    /// the same step. In one process, [`World::end_state`].
     pub fn gather_end_state_on_root(&mut self) -> Option<EndState> {
         // Also a world of one rank (a study's group of one): it may be stale between steps.
         self.gather_end_state()
     }
 
-    /// `world`'s fixed parts beside `end` (its [`World::end_state`] or the gathered one).
+    /// `world`'s fixed parts and positions beside `end` (its [`World::end_state`], which reads a
+    /// whole world, or the one gathered to rank 0, which brought every sphere's position into
+    /// its array).
     pub fn end_view<'a>(&'a self, end: &'a EndState) -> EndView<'a> {
         EndView {
             initial_pos: self.initial_positions(),
             radius: self.radii(),
             mass: self.masses(),
             pairs: self.bond_pairs(),
-            pos: &end.pos,
+            pos: &self.particles.pos,
             status: &end.status,
             compaction: &end.compaction,
         }

@@ -8,8 +8,9 @@ use crate::solver::World;
 use glam::DVec3;
 
 impl World {
-    /// Every rank's own spheres' positions, its own bonds' δ_p/d0 and its own broken bonds
-    /// (index, mode) to rank 0, in rank order: three gathers. `None` but on rank 0.
+    /// Every rank's own spheres' positions into rank 0's sphere array (block by block), its own
+    /// bonds' δ_p/d0 and its own broken bonds (index, mode) to rank 0, in rank order. `None`
+    /// but on rank 0.
     pub(in crate::solver::world) fn gather_end_state(&mut self) -> Option<EndState> {
         let own_bonds = self.own_bonds_stored();
         // The whole list's index of the first own bond (a rank's own bonds are a range of it).
@@ -18,19 +19,24 @@ impl World {
             return Some(self.end_state());
         };
         let root = part.rank == 0;
-        let mut mine = Vec::with_capacity(3 * part.owned().len());
-        for i in part.owned() {
-            let x = self.particles.pos[i];
-            mine.extend([x.x, x.y, x.z]);
+        // The positions where rank 0 holds the other ranks' spheres out of date (no step
+        // reads them there; the run ends), a block of spheres a gather: no second array.
+        let n = self.particles.len();
+        let (mut mine, mut all) = (Vec::new(), Vec::new());
+        for lo in (0..n).step_by(part.sync_block) {
+            let block = lo..(lo + part.sync_block).min(n);
+            mine.clear();
+            for i in super::within(&part.owned(), &block) {
+                let x = self.particles.pos[i];
+                mine.extend([x.x, x.y, x.z]);
+            }
+            part.gather_into_root(&mine, &mut all);
+            if root {
+                for (i, v) in block.zip(all.chunks_exact(3)) {
+                    self.particles.pos[i] = DVec3::new(v[0], v[1], v[2]);
+                }
+            }
         }
-        let mut all = Vec::new();
-        part.gather_into_root(&mine, &mut all);
-        let pos: Vec<DVec3> = all
-            .chunks_exact(3)
-            .map(|v| DVec3::new(v[0], v[1], v[2]))
-            .collect();
-        // Its 24 B a sphere given back before the bonds' gathers.
-        all = Vec::new();
 
         let b = &self.bonds;
         mine.clear();
@@ -61,10 +67,6 @@ impl World {
                 BondStatus::BrokenTension
             };
         }
-        Some(EndState {
-            pos,
-            status,
-            compaction,
-        })
+        Some(EndState { status, compaction })
     }
 }
