@@ -169,6 +169,7 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
     // reductions alone, and at the end only rank 0 takes the whole world.
     let (spheres, steps) = (2000, 16_000);
     let mut single = Session::new(specimen("cement-ucs"), &options(spheres, steps)).unwrap();
+    let single_dt = single.world().dt();
     run(&mut single);
     let expected = outcome(&single);
     let ranks = 3;
@@ -184,7 +185,17 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     };
                     let mut s = Session::new(specimen("cement-ucs"), &made).unwrap();
                     assert!(!s.world().stores_every_bond(), "made with its own bonds");
-                    assert_eq!(s.world().bond_pairs(), single_pairs(spheres));
+                    // Rank 0 alone holds the topology, from the start; every rank has the
+                    // single process's time step, taken from the bonds' pairs as they stream.
+                    if rank == 0 {
+                        assert_eq!(s.world().bond_pairs(), single_pairs(spheres));
+                    } else {
+                        assert!(
+                            !s.world().holds_topology(),
+                            "rank {rank} holds the topology"
+                        );
+                    }
+                    assert_eq!(s.world().dt().to_bits(), single_dt.to_bits(), "rank {rank}");
                     s.distribute(Arc::new(exchange) as Arc<dyn Exchange>);
                     s.set_whole_after_advance(false);
                     run(&mut s);

@@ -12,6 +12,7 @@
 //! piece a rank instead ([`super::pieces`]), which [`read`] puts together.
 
 use super::{Session, SessionState};
+use crate::solver::digest::Fnv1a;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -224,28 +225,6 @@ pub fn fingerprint(session: &Session) -> u64 {
         h.0
     } else {
         std::process::id().into()
-    }
-}
-
-/// 64-bit FNV-1a as a writer: a hash stable across builds and platforms (std's is not).
-pub(crate) struct Fnv1a(pub(crate) u64);
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Fnv1a(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Write for Fnv1a {
-    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
-        for b in bytes {
-            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-        }
-        Ok(bytes.len())
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
     }
 }
 

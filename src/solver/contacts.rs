@@ -29,16 +29,18 @@ impl Contacts {
     /// Rebuild the candidates: unbonded pairs closer than r_i + r_j + `skin`. History (the
     /// shear spring) carries over for pairs that stay on the list.
     ///
-    /// `among` (a rank of a distributed world): search only the spheres listed (ascending:
-    /// the rank's own and its halo, [`super::World`]'s refresh) and keep the pairs with a
-    /// sphere in the range (the rank's own) — the single process's candidates that touch
-    /// the rank's spheres, in its order, as the distance test reads the same positions.
+    /// Only the pairs with a sphere in `own` are kept (a rank's own spheres: the single
+    /// process's candidates that touch them, in its order, as the distance test reads the same
+    /// positions; every sphere in one process). `among` (a rank of a distributed world):
+    /// search only the spheres listed (ascending: the rank's own and its halo,
+    /// [`super::World`]'s refresh); else every sphere. `bonded`: the bonds whose pairs are left
+    /// out, as their pairs and adjacency.
     pub(crate) fn refresh(
         &mut self,
         p: &Particles,
-        among: Option<(&[u32], std::ops::Range<usize>)>,
-        bond_pairs: &[[u32; 2]],
-        bond_adjacency: &Adjacency,
+        among: Option<&[u32]>,
+        own: std::ops::Range<usize>,
+        (bond_pairs, bond_adjacency): (&[[u32; 2]], &Adjacency),
         model: &InterfaceModel,
         skin: f64,
     ) {
@@ -51,12 +53,15 @@ impl Contacts {
                 &p.pos,
                 2.0 * r_max + skin,
                 |i, j| radius[i] + radius[j] + skin,
-                |i, j| !bond_adjacency.connects(bond_pairs, i, j),
+                |i, j| {
+                    (own.contains(&i) || own.contains(&j))
+                        && !bond_adjacency.connects(bond_pairs, i, j)
+                },
             )
             .into_iter()
             .map(|(i, j)| [i, j])
             .collect(),
-            Some((spheres, own)) => {
+            Some(spheres) => {
                 // Local indices ascend with the global ones, so the local pairs' order is the
                 // single process's.
                 let local: Vec<DVec3> = spheres.iter().map(|&i| p.pos[i as usize]).collect();

@@ -12,6 +12,7 @@ pub mod boundary;
 pub mod constants;
 pub mod contacts;
 pub mod diagnostics;
+pub(crate) mod digest;
 pub mod exchange;
 pub mod grid;
 pub(crate) mod kinematics;

@@ -249,21 +249,22 @@ impl World {
 
     /// Rebuild the frictional-contact candidates (§4.3): in one process over every sphere, on a
     /// rank of a distributed world over its own and the halo the others send it (`halo`), for
-    /// the candidates of its own spheres.
+    /// the candidates of its own spheres; a world made for a rank and not yet distributed
+    /// searches every sphere (all current) for those of its own alone, as it keeps once
+    /// distributed (it holds no other rank's bonds to leave out).
     fn refresh_contacts(&mut self) {
         let skin = self.settings.contact_skin * self.r_min;
         let model = self.settings.interface_model(&self.law);
         let among = self.refresh_spheres(skin);
-        let own = self.owned_spheres();
+        let own = self.searched_own_spheres();
         // The bonds whose pairs the search leaves out, read while the contacts are out of the
         // world.
         let mut contacts = std::mem::take(&mut self.contacts);
-        let (bond_pairs, bond_adjacency) = self.bonds_for_search();
         contacts.refresh(
             &self.particles,
-            among.as_deref().map(|s| (s, own)),
-            bond_pairs,
-            bond_adjacency,
+            among.as_deref(),
+            own,
+            self.bonds_for_search(),
             &model,
             skin,
         );

@@ -10,9 +10,11 @@
 //! bits (each bond's step reads its pair and its own history only, and a sphere's gather takes
 //! its bonds in partner order, which the stored list keeps).
 //!
-//! What stays on every rank is the topology: every bond's pair and the spheres' whole bond
-//! adjacency (16 bytes a bond), which the contact search reads to leave bonded pairs out and
-//! the acoustic emission's neighbourhoods walk. A synchronisation ([`World::synchronise`])
+//! The topology — every bond's pair and the spheres' whole bond adjacency (16 bytes a bond) —
+//! is rank 0's alone, for the acoustic emission's neighbourhoods; the other ranks hold it only
+//! while a world is made for them (its time step and their share are read from it) and between
+//! a synchronisation to every rank and the next step. Their contact search leaves out the
+//! bonded pairs of their stored bonds. A synchronisation ([`World::synchronise`])
 //! stores every bond again — the other ranks' constants and histories gathered, block by block —
 //! so that whatever reads the world between steps sees the single process's; the next step
 //! drops back to the own bonds, in place (no second copy of the arrays at any time).
@@ -45,6 +47,9 @@ pub(super) struct BondStorage {
     /// Whether this rank holds no topology now (`all_pairs` and the world's whole bond
     /// adjacency dropped): a rank but rank 0 while it stores its own bonds alone.
     pub without_topology: bool,
+    /// The digest of every bond's pair ([`crate::solver::digest::pairs_digest`]), which the
+    /// ranks compare however much of the topology each holds.
+    pub pairs_digest: u64,
 }
 
 thread_local! {
@@ -94,6 +99,7 @@ impl BondStorage {
             extras: super::distributed::extras(pairs, &(bounds[rank]..bounds[rank + 1])),
             built_for: (rank, ranks),
             without_topology: false,
+            pairs_digest: crate::solver::digest::pairs_digest(pairs),
         };
         if ranks > 1 {
             let stored: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
@@ -167,6 +173,13 @@ impl World {
             panic!("bond {b} is another rank's: its constants are not stored on this one")
         });
         self.bonds.geom(k)
+    }
+
+    /// Whether every bond's pair is held here: always but on a rank other than 0 of a
+    /// distributed world (or one made for it) that stores its own bonds alone.
+    pub fn holds_topology(&self) -> bool {
+        self.bond_storage()
+            .is_none_or(|s| s.whole || !s.without_topology)
     }
 
     /// Whether every bond is stored here (always in one process; on a rank of a distributed
@@ -289,13 +302,18 @@ impl World {
     }
 
     /// Stream into `out` what every rank of a freshly made distributed world holds alike (the
-    /// spheres, every bond's pair, the contacts, walls, law, settings and clock; not the bond
-    /// arrays, which a rank made by [`World::new_for_rank`] holds for its own bonds only): the
-    /// ranks compare its hash to know they made the same world. `false` if an encoding failed.
+    /// spheres, the digest of every bond's pair, walls, law, settings and clock): the ranks
+    /// compare its hash to know they made the same world. Not the bond arrays, which a rank
+    /// made by [`World::new_for_rank`] holds for its own bonds only, nor the contacts, which it
+    /// holds for its own spheres (both follow from the spheres, the pairs and the settings).
+    /// `false` if an encoding failed.
     pub fn fingerprint_into(&self, out: &mut impl std::io::Write) -> bool {
+        let pairs = self.bond_storage().map_or_else(
+            || crate::solver::digest::pairs_digest(&self.bonds.pairs),
+            |s| s.pairs_digest,
+        );
         let mut ok = postcard::to_io(&self.particles, &mut *out).is_ok();
-        ok &= postcard::to_io(self.all_bond_pairs(), &mut *out).is_ok();
-        ok &= postcard::to_io(&self.contacts, &mut *out).is_ok();
+        ok &= postcard::to_io(&pairs, &mut *out).is_ok();
         ok &= postcard::to_io(&self.boundary, &mut *out).is_ok();
         ok &= postcard::to_io(&self.law, &mut *out).is_ok();
         ok &= postcard::to_io(&self.settings, &mut *out).is_ok();
@@ -319,14 +337,30 @@ impl World {
     }
 
     /// The bonds a contact refresh leaves out, as their pairs and adjacency: on a rank of a
-    /// distributed world that stores its own bonds alone, those (every bond that touches its
-    /// spheres, so every bonded pair its search can keep, as each kept pair has a sphere of
-    /// its own); else every bond (a world made for a rank, not yet distributed, searches every
-    /// sphere).
+    /// distributed world that stores its own bonds alone, or a world made for one
+    /// ([`World::new_for_rank`]), those (every bond that touches its spheres, so every bonded
+    /// pair its search can keep, as each kept pair has a sphere of its own); else every bond.
     pub(super) fn bonds_for_search(&self) -> (&[[u32; 2]], &Adjacency) {
-        match self.partition.as_deref().map(|p| &p.storage) {
+        match self.bond_storage() {
             Some(s) if !s.whole => (&self.bonds.pairs, &s.adjacency),
             _ => (self.all_bond_pairs(), &self.bond_adjacency),
+        }
+    }
+
+    /// The spheres whose candidates a contact refresh keeps: a distributed world's own, a
+    /// world's made for a rank and not yet distributed (its stored bonds, which
+    /// [`World::bonds_for_search`] gives, are every bond of its spheres, not of the others'),
+    /// else every sphere.
+    pub(super) fn searched_own_spheres(&self) -> Range<usize> {
+        let n = self.particles.len();
+        match (self.partition.as_deref(), self.pending_storage.as_deref()) {
+            (Some(part), _) => part.owned(),
+            (None, Some(s)) if !s.whole => {
+                let (rank, ranks) = s.built_for;
+                let bounds = super::distributed::rank_bounds(n, ranks);
+                bounds[rank]..bounds[rank + 1]
+            }
+            _ => 0..n,
         }
     }
 

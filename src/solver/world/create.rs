@@ -1,7 +1,9 @@
 //! A world's creation: the bonds of a packing at rest (Eq. 16) with their constants (Eqs. 17,
 //! 21, 30) and the critical time step (Eqs. 12–14) — the whole world, or the part of it a rank
-//! of a distributed run stores (its own bonds beside every bond's pair: issue 38), which never
-//! holds the other ranks' bond arrays, not even while it is made.
+//! of a distributed run stores (its own bonds; rank 0 every bond's pair beside them: issue 38),
+//! which never holds the other ranks' bond arrays, not even while it is made: every bond's pair
+//! is held only while the time step and the rank's share are read from it, and its contacts
+//! are searched for its own spheres alone.
 
 use super::bond_storage::BondStorage;
 use super::{StageTimes, World};
@@ -22,12 +24,13 @@ impl World {
     }
 
     /// The world rank `rank` of `ranks` steps, made with only the bonds it evaluates stored
-    /// (its own and its extras, [`super::bond_storage`]) beside every bond's pair: the same
-    /// world as [`World::new`]'s, distributed, without a rank ever holding every bond's
-    /// arrays. It must be distributed over an exchange of that rank and count
-    /// ([`World::distribute`]) before it steps or its bonds are read; until then it reads as
-    /// [`World::new`]'s but for the bonds. The paper's bond law only (a registered law is
-    /// given to a whole world: [`World::set_bond_law`]).
+    /// (its own and its extras, [`super::bond_storage`]; rank 0 every bond's pair beside
+    /// them) and the contact candidates of its own spheres: the same world as
+    /// [`World::new`]'s, distributed, without a rank ever holding every bond's arrays. It must
+    /// be distributed over an exchange of that rank and count ([`World::distribute`]) before it
+    /// steps or its bonds are read; until then it reads as [`World::new`]'s but for the bonds
+    /// and contacts. The paper's bond law only (a registered law is given to a whole world:
+    /// [`World::set_bond_law`]).
     pub fn new_for_rank(
         particles: Particles,
         law: LawParams,
@@ -36,7 +39,13 @@ impl World {
         ranks: usize,
     ) -> World {
         assert!(rank < ranks, "rank {rank} of {ranks}");
-        World::create(particles, law, settings, Some((rank, ranks)))
+        // A single rank stores every bond: a whole world.
+        World::create(
+            particles,
+            law,
+            settings,
+            (ranks > 1).then_some((rank, ranks)),
+        )
     }
 
     fn create(
@@ -65,8 +74,8 @@ impl World {
             ))
         };
         // A rank's world computes a bond's constants where it reads them (the time step from
-        // both its spheres, the storage for its own bonds): every bond's constants at once
-        // were 24 B a bond on every rank while it was made (issue 38).
+        // every bond, the storage for its own bonds): every bond's constants at once were
+        // 24 B a bond on every rank while it was made (issue 38).
         let constants: Vec<BondConstants> = match part {
             None => pairs.iter().map(|&(i, j)| constants_of([i, j])).collect(),
             Some(_) => Vec::new(),
@@ -75,28 +84,41 @@ impl World {
         // bond-range filter): give back what the filter removed.
         let mut pairs: Vec<[u32; 2]> = pairs.into_iter().map(|(i, j)| [i, j]).collect();
         pairs.shrink_to_fit();
-        let bond_adjacency = Adjacency::of_pairs(n, &pairs);
         let r_min = particles
             .radius
             .iter()
             .cloned()
             .fold(f64::INFINITY, f64::min);
         let young = model.young_modulus;
-        // The time step reads every sphere's bonds, before a rank keeps its own.
+        // The time step reads every bond, before a rank keeps its own.
         let dt = part.map(|_| {
-            critical_step(&particles, &law, &settings, &bond_adjacency, &pairs, |b| {
+            critical_step(&particles, &law, &settings, &pairs, |b| {
                 constants_of(pairs[b]).geom(young)
             })
         });
-        let (bonds, pending) = match part {
-            None => (Bonds::new(pairs, constants, young), None),
+        let (bonds, bond_adjacency, pending) = match part {
+            None => {
+                let adjacency = Adjacency::of_pairs(n, &pairs);
+                (Bonds::new(pairs, constants, young), adjacency, None)
+            }
             Some((rank, ranks)) => {
                 let mut storage = BondStorage::for_rank(&pairs, n, rank, ranks);
                 let stored_pairs: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
                 let stored_constants = storage.stored().map(|b| constants_of(pairs[b])).collect();
-                storage.all_pairs = pairs;
+                // Rank 0 keeps the topology (the acoustic emission's neighbourhoods); the
+                // others never hold more of it than this list, dropped here, before their
+                // bonds' arrays are filled and their contacts searched (issue 38).
+                let adjacency = if rank == 0 {
+                    let adjacency = Adjacency::of_pairs(n, &pairs);
+                    storage.all_pairs = pairs;
+                    adjacency
+                } else {
+                    drop(pairs);
+                    storage.without_topology = true;
+                    Adjacency::default()
+                };
                 let bonds = Bonds::new(stored_pairs, stored_constants, young);
-                (bonds, Some(Box::new(storage)))
+                (bonds, adjacency, Some(Box::new(storage)))
             }
         };
         let mut world = World {
@@ -148,44 +170,52 @@ impl World {
             &self.particles,
             &self.law,
             &self.settings,
-            &self.bond_adjacency,
             &self.bonds.pairs,
             |b| self.bonds.geom(b),
         )
     }
 }
 
-/// [`World::critical_time_step`] of the spheres `p` with bonds `pairs` (their adjacency
-/// `adjacency`) whose constants `geom` gives.
+/// [`World::critical_time_step`] of the spheres `p` with bonds `pairs` (sorted) whose
+/// constants `geom` gives. Each sphere's sums are taken over the pairs in the list's order,
+/// which is its partner order (the pairs it closes, by their first sphere, then those it opens,
+/// by their second): the additions a walk over its adjacency makes, in the same order, with no
+/// adjacency held (a rank of a distributed world holds no other rank's: issue 38).
 fn critical_step(
     p: &Particles,
     law: &LawParams,
     settings: &SolverSettings,
-    adjacency: &Adjacency,
     pairs: &[[u32; 2]],
-    geom: impl Fn(usize) -> BondGeom + Sync,
+    geom: impl Fn(usize) -> BondGeom,
 ) -> f64 {
     let ks_ratio = law.shear_ratio();
+    // A sphere against a rigid wall: the bond of Eq. 30 with the wall as the other, rigid half
+    // (length r, area π r²).
+    let mut kt: Vec<f64> = p
+        .radius
+        .iter()
+        .map(|r| law.young_modulus * PI * r)
+        .collect();
+    let mut kr = vec![0.0; p.len()];
+    let mut zeta = vec![0.0f64; p.len()];
+    for (b, &[a, c]) in pairs.iter().enumerate() {
+        let g = geom(b);
+        let (a, c) = (a as usize, c as usize);
+        let (ra, rc) = (p.radius[a], p.radius[c]);
+        let m_ij = reduced_mass(p.mass[a], p.mass[c]);
+        let damping_ratio = g.cn / (2.0 * (m_ij * g.kn).sqrt());
+        for i in [a, c] {
+            let arm = g.d0 * p.radius[i] / (ra + rc);
+            kt[i] += g.kn;
+            kr[i] += g.kn * ks_ratio * arm * arm;
+            zeta[i] = zeta[i].max(damping_ratio);
+        }
+    }
     (0..p.len())
         .into_par_iter()
         .map(|i| {
-            // A sphere against a rigid wall: the bond of Eq. 30 with the wall as the other,
-            // rigid half (length r, area π r²).
-            let mut kt = law.young_modulus * PI * p.radius[i];
-            let mut kr = 0.0;
-            let mut zeta: f64 = 0.0;
-            for b in adjacency.pairs_of(i) {
-                let g = geom(b);
-                let [a, c] = pairs[b];
-                let (ra, rc) = (p.radius[a as usize], p.radius[c as usize]);
-                let arm = g.d0 * p.radius[i] / (ra + rc);
-                let m_ij = reduced_mass(p.mass[a as usize], p.mass[c as usize]);
-                kt += g.kn;
-                kr += g.kn * ks_ratio * arm * arm;
-                zeta = zeta.max(g.cn / (2.0 * (m_ij * g.kn).sqrt()));
-            }
-            zeta = zeta.max(settings.local_damping);
-            let omega2 = 2.0 * (kt / p.mass[i]).max(kr / p.inertia[i]);
+            let zeta = zeta[i].max(settings.local_damping);
+            let omega2 = 2.0 * (kt[i] / p.mass[i]).max(kr[i] / p.inertia[i]);
             2.0 / omega2.sqrt() * ((1.0 + zeta * zeta).sqrt() - zeta)
         })
         .reduce(|| f64::INFINITY, f64::min)

@@ -114,7 +114,7 @@ impl Cache {
 /// 64-bit FNV-1a: a stable hash for cache keys (std's hasher is not stable across builds).
 pub(super) fn fnv1a(bytes: &[u8]) -> u64 {
     use std::io::Write;
-    let mut h = crate::session::checkpoint::Fnv1a::default();
+    let mut h = crate::solver::digest::Fnv1a::default();
     // Writing to the hash cannot fail.
     let _ = h.write_all(bytes);
     h.0
