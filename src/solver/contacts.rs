@@ -20,8 +20,15 @@ pub struct Contacts {
     pub(crate) force: Vec<DVec3>,
     pub(crate) torque_unit: Vec<DVec3>,
     pub(crate) adjacency: Adjacency,
-    /// Positions at the last refresh.
+    /// Positions at the last refresh of the spheres whose candidates it kept, from sphere
+    /// `ref_first` on (every sphere in one process; a rank's own in a distributed world, issue
+    /// 38: 24 B a sphere of the others' no step reads; [`Contacts::reference`]).
     pub(crate) ref_pos: Vec<DVec3>,
+    /// The first sphere `ref_pos` holds: 0 but on a rank of a distributed world past its first.
+    /// Not written: a world is written whole (rank 0's manifest holds its own spheres', from
+    /// sphere 0, and the pieces every rank's).
+    #[serde(skip)]
+    ref_first: usize,
     refreshes: u64,
 }
 
@@ -31,7 +38,8 @@ impl Contacts {
     ///
     /// Only the pairs with a sphere in `own` are kept (a rank's own spheres: the single
     /// process's candidates that touch them, in its order, as the distance test reads the same
-    /// positions; every sphere in one process). `among` (a rank of a distributed world):
+    /// positions; every sphere in one process), and the positions of `own`'s spheres as the
+    /// reference the next refresh's test measures their moves from. `among` (a rank of a distributed world):
     /// search only the spheres listed (ascending: the rank's own and its halo,
     /// [`super::World`]'s refresh); else every sphere. `bonded`: the bonds whose pairs are left
     /// out, as their pairs and adjacency.
@@ -111,9 +119,29 @@ impl Contacts {
             force: vec![DVec3::ZERO; m],
             torque_unit: vec![DVec3::ZERO; m],
             adjacency,
-            ref_pos: p.pos.clone(),
+            ref_pos: p.pos[own.clone()].to_vec(),
+            ref_first: own.start,
             refreshes: old.refreshes + 1,
         };
+    }
+
+    /// Sphere `i`'s position at the last refresh (one of the spheres whose candidates it kept).
+    #[inline]
+    pub(crate) fn reference(&self, i: usize) -> DVec3 {
+        self.ref_pos[i - self.ref_first]
+    }
+
+    /// Every sphere's reference position held, at its index, the spheres' not held yet left
+    /// at the origin for the caller to fill (a synchronisation, a checkpoint's pieces).
+    pub(crate) fn references_of_every_sphere(&mut self, n: usize) -> &mut [DVec3] {
+        if self.ref_first != 0 || self.ref_pos.len() != n {
+            let mut every = vec![DVec3::ZERO; n];
+            let held = self.ref_first..self.ref_first + self.ref_pos.len();
+            every[held].copy_from_slice(&self.ref_pos);
+            self.ref_pos = every;
+            self.ref_first = 0;
+        }
+        &mut self.ref_pos
     }
 
     /// Evaluate the candidates `range` and `extras` (all of them in one process; a rank's in

@@ -704,7 +704,7 @@ impl World {
                     part.max_speed = part.max_speed.max(speed2);
                     part.max_move2 = part
                         .max_move2
-                        .max(x_new.distance_squared(contacts.ref_pos[i]));
+                        .max(x_new.distance_squared(contacts.reference(i)));
                 }
                 part.max_speed = part.max_speed.sqrt();
                 part

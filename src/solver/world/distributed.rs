@@ -672,6 +672,7 @@ fn synchronise_block(
         return;
     }
     let mut at = 0;
+    let n = p.len();
     for r in 0..part.bounds.len() - 1 {
         let theirs = within(&(part.bounds[r]..part.bounds[r + 1]), &block);
         // This rank's own spheres are current: kept, their values stepped over.
@@ -680,7 +681,7 @@ fn synchronise_block(
             p,
             b,
             None,
-            &mut c.ref_pos,
+            c.references_of_every_sphere(n),
             &mut part.incoming,
             springs,
             theirs,

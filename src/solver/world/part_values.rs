@@ -53,7 +53,7 @@ fn pack_into(
     for i in own.clone() {
         // x, u̇, ω (what `push_sphere` writes), then the place the contact refresh measures
         // the move from.
-        for v in [p.pos[i], p.vel[i], p.omega[i], c.ref_pos[i]] {
+        for v in [p.pos[i], p.vel[i], p.omega[i], c.reference(i)] {
             emit(&v.to_array());
         }
     }
@@ -294,7 +294,7 @@ impl World {
             &mut self.particles,
             &mut self.bonds,
             stored,
-            &mut self.contacts.ref_pos,
+            self.contacts.references_of_every_sphere(n),
             &mut incoming,
             &mut self.boundary.platen_springs,
             range.clone(),
