@@ -170,10 +170,12 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
     let (spheres, steps) = (2000, 16_000);
     let mut single = Session::new(specimen("cement-ucs"), &options(spheres, steps)).unwrap();
     let single_dt = single.world().dt();
+    let single_bytes = single.world().memory_bytes();
     run(&mut single);
     let expected = outcome(&single);
     let ranks = 3;
-    let ends: Vec<(Option<(Outcome, Summaries)>, bool)> = std::thread::scope(|scope| {
+    type End = (Option<(Outcome, Summaries)>, bool, usize);
+    let ends: Vec<End> = std::thread::scope(|scope| {
         let handles: Vec<_> = ThreadRanks::new(ranks)
             .into_iter()
             .map(|exchange| {
@@ -215,9 +217,14 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     s.gather_end_on_root();
                     let summary = (rank == 0).then(|| summary_of(&s));
                     assert!(!s.world().stores_every_bond(), "rank {rank} made whole");
+                    let held = s.world().memory_bytes();
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
-                    ((rank == 0).then(|| (outcome(&s), summary.unwrap())), whole)
+                    (
+                        (rank == 0).then(|| (outcome(&s), summary.unwrap())),
+                        whole,
+                        held,
+                    )
                 })
             })
             .collect();
@@ -235,6 +242,17 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
         [true, false, false],
         "only rank 0 whole"
     );
+    // What a rank but rank 0 holds (issue 38): every sphere (121 B each) and the adjacencies'
+    // starts, then its share of the bonds (a third and, at 2,000 spheres, many extras) and the
+    // reference positions of its own spheres: 0.49 and 0.46 of one process's arrays. The
+    // topology held again (84 B a sphere) would pass 0.55.
+    for (rank, end) in ends.iter().enumerate().skip(1) {
+        let (held, one) = (end.2, single_bytes);
+        assert!(
+            (held as f64) < 0.5 * one as f64,
+            "rank {rank} holds {held} B of arrays, one process {one} B"
+        );
+    }
 }
 
 /// The bond pairs of the single process's cement UCS of `spheres` spheres.
