@@ -37,6 +37,7 @@ impl Session {
     pub fn fragments(&self) -> Fragments {
         match &self.end {
             Some(_) => self.with_end(fragments_of),
+            // The world's bonds read in place (no end state's copy of every status).
             None => {
                 let w = &self.state.world;
                 let b = w.bonds();

@@ -178,8 +178,7 @@ impl World {
     /// Whether every bond's pair is held here: always but on a rank other than 0 of a
     /// distributed world (or one made for it) that stores its own bonds alone.
     pub fn holds_topology(&self) -> bool {
-        self.bond_storage()
-            .is_none_or(|s| s.whole || !s.without_topology)
+        self.bond_storage().is_none_or(|s| !s.without_topology)
     }
 
     /// Whether every bond is stored here (always in one process; on a rank of a distributed

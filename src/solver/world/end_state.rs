@@ -77,15 +77,6 @@ impl World {
         }
     }
 
-    /// The end state on rank 0 of a distributed world, gathered from every rank's own spheres
-    /// and bonds (see the module; the spheres' positions written into rank 0's array, so call
-    /// it at the end of a run); `None` on the other ranks. A collective: every rank calls it at
-    /// the same step. In one process, [`World::end_state`].
-    pub fn gather_end_state_on_root(&mut self) -> Option<EndState> {
-        // Also a world of one rank (a study's group of one): it may be stale between steps.
-        self.gather_end_state()
-    }
-
     /// `world`'s fixed parts and positions beside `end` (its [`World::end_state`], which reads a
     /// whole world, or the one gathered to rank 0, which brought every sphere's position into
     /// its array).

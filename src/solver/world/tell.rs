@@ -9,96 +9,134 @@
 
 use super::{Reads, World};
 
-/// What rank 0 told the others last: the list they hold.
+/// What rank 0 told the others last (the list they hold), and the message's buffer: kept
+/// between tellings so a step that tells allocates nothing once they have grown. On the other
+/// ranks the list's vectors are where the changed list is made before it is swapped in.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Told {
     bonds: Vec<u32>,
     reads: Vec<Reads>,
+    bytes: Vec<u8>,
 }
 
-/// The change from the list (`old`, `old_reads`) to (`new`, `new_reads`), both sorted by bond,
-/// as bytes: the count and bonds of those dropped, then the count and (bond, reads) of those
-/// added or read otherwise (little-endian u32s, a byte of reads).
-pub(crate) fn encode_change(
+/// The walk from the list (`old`, `old_reads`) to (`new`, `new_reads`), both sorted by bond:
+/// `dropped` for each bond of the old alone, `set` for each of the new alone or read otherwise,
+/// in bond order.
+fn walk_change(
     (old, old_reads): (&[u32], &[Reads]),
     (new, new_reads): (&[u32], &[Reads]),
-    out: &mut Vec<u8>,
+    mut dropped: impl FnMut(u32),
+    mut set: impl FnMut(u32, Reads),
 ) {
-    out.clear();
-    let (mut dropped, mut set) = (Vec::new(), Vec::new());
     let (mut i, mut j) = (0, 0);
     while i < old.len() || j < new.len() {
         match (old.get(i), new.get(j)) {
             (Some(&a), Some(&b)) if a == b => {
                 if old_reads[i] != new_reads[j] {
-                    set.push((b, new_reads[j]));
+                    set(b, new_reads[j]);
                 }
                 i += 1;
                 j += 1;
             }
             (Some(&a), Some(&b)) if a < b => {
-                dropped.push(a);
+                dropped(a);
                 i += 1;
             }
             (Some(&a), None) => {
-                dropped.push(a);
+                dropped(a);
                 i += 1;
             }
             (_, Some(&b)) => {
-                set.push((b, new_reads[j]));
+                set(b, new_reads[j]);
                 j += 1;
             }
             (None, None) => unreachable!(),
         }
     }
-    out.extend_from_slice(&(dropped.len() as u32).to_le_bytes());
-    for b in dropped {
-        out.extend_from_slice(&b.to_le_bytes());
-    }
-    out.extend_from_slice(&(set.len() as u32).to_le_bytes());
-    for (b, r) in set {
-        out.extend_from_slice(&b.to_le_bytes());
-        out.push(r);
-    }
 }
 
-/// The list (`bonds`, `reads`, sorted by bond) changed by [`encode_change`]'s `bytes`.
-pub(crate) fn apply_change(bytes: &[u8], bonds: &mut Vec<u32>, reads: &mut Vec<Reads>) {
+/// The change from the list `old` to `new` (each its bonds and reads, sorted by bond) as
+/// bytes: the count and bonds of those dropped, then the count and (bond, reads) of those
+/// added or read otherwise (little-endian u32s, a byte of reads).
+pub(crate) fn encode_change(old: (&[u32], &[Reads]), new: (&[u32], &[Reads]), out: &mut Vec<u8>) {
+    out.clear();
+    // Each part's count goes in front of it once the walk has counted it.
+    let mut count = 0u32;
+    out.extend_from_slice(&[0; 4]);
+    walk_change(
+        old,
+        new,
+        |b| {
+            out.extend_from_slice(&b.to_le_bytes());
+            count += 1;
+        },
+        |_, _| {},
+    );
+    out[..4].copy_from_slice(&count.to_le_bytes());
+    let at = out.len();
+    count = 0;
+    out.extend_from_slice(&[0; 4]);
+    walk_change(
+        old,
+        new,
+        |_| {},
+        |b, r| {
+            out.extend_from_slice(&b.to_le_bytes());
+            out.push(r);
+            count += 1;
+        },
+    );
+    out[at..at + 4].copy_from_slice(&count.to_le_bytes());
+}
+
+/// The list (`bonds`, `reads`, sorted by bond) changed by [`encode_change`]'s `bytes`, made in
+/// `spare` (its vectors' capacity reused) and swapped in.
+pub(crate) fn apply_change(
+    bytes: &[u8],
+    bonds: &mut Vec<u32>,
+    reads: &mut Vec<Reads>,
+    spare: (&mut Vec<u32>, &mut Vec<Reads>),
+) {
     let u32_at =
         |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
     let dropped = u32_at(0) as usize;
-    let gone: Vec<u32> = (0..dropped).map(|k| u32_at(4 + 4 * k)).collect();
+    let gone = |g: usize| u32_at(4 + 4 * g);
     let at = 4 + 4 * dropped;
-    let set: Vec<(u32, Reads)> = (0..u32_at(at) as usize)
-        .map(|k| (u32_at(at + 4 + 5 * k), bytes[at + 8 + 5 * k]))
-        .collect();
-    let (old, old_reads) = (std::mem::take(bonds), std::mem::take(reads));
+    let sets = u32_at(at) as usize;
+    let set = |s: usize| (u32_at(at + 4 + 5 * s), bytes[at + 8 + 5 * s]);
+    let (new, new_reads) = spare;
+    new.clear();
+    new_reads.clear();
     let (mut i, mut g, mut s) = (0, 0, 0);
-    while i < old.len() || s < set.len() {
-        let next_set = set.get(s).map(|x| x.0);
-        match old.get(i) {
-            Some(&b) if next_set.is_none_or(|n| b < n) => {
-                if gone.get(g) == Some(&b) {
+    while i < bonds.len() || s < sets {
+        match (bonds.get(i).copied(), (s < sets).then(|| set(s))) {
+            (Some(b), next) if next.is_none_or(|(n, _)| b < n) => {
+                if g < dropped && gone(g) == b {
                     g += 1;
                 } else {
-                    bonds.push(b);
-                    reads.push(old_reads[i]);
+                    new.push(b);
+                    new_reads.push(reads[i]);
                 }
                 i += 1;
             }
-            Some(&b) if next_set == Some(b) => {
-                bonds.push(b);
-                reads.push(set[s].1);
+            // Read otherwise.
+            (Some(b), Some((n, r))) if n == b => {
+                new.push(b);
+                new_reads.push(r);
                 i += 1;
                 s += 1;
             }
-            _ => {
-                bonds.push(set[s].0);
-                reads.push(set[s].1);
+            // Added (the loop runs while a set bond is left or an old one).
+            (_, next) => {
+                let (n, r) = next.expect("a bond set");
+                new.push(n);
+                new_reads.push(r);
                 s += 1;
             }
         }
     }
+    std::mem::swap(bonds, new);
+    std::mem::swap(reads, new_reads);
 }
 
 impl World {
@@ -112,15 +150,21 @@ impl World {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
-        let mut bytes = Vec::new();
         if root {
-            encode_change((&told.bonds, &told.reads), (asked, reads), &mut bytes);
+            encode_change((&told.bonds, &told.reads), (asked, reads), &mut told.bytes);
             told.bonds.clone_from(asked);
             told.reads.clone_from(reads);
+        } else {
+            told.bytes.clear();
         }
-        part.broadcast_counted(&mut bytes);
+        part.broadcast_counted(&mut told.bytes);
         if !root {
-            apply_change(&bytes, asked, reads);
+            apply_change(
+                &told.bytes,
+                asked,
+                reads,
+                (&mut told.bonds, &mut told.reads),
+            );
         }
     }
 }
@@ -137,16 +181,17 @@ mod tests {
         encode_change((&old.0, &old.1), (&new.0, &new.1), &mut bytes);
         // Dropped 2 and 9; set 1, 7 (read otherwise), 10 and 20.
         assert_eq!(bytes.len(), 4 + 2 * 4 + 4 + 4 * 5);
+        let mut spare = (Vec::new(), Vec::new());
         let (mut bonds, mut reads) = old.clone();
-        apply_change(&bytes, &mut bonds, &mut reads);
+        apply_change(&bytes, &mut bonds, &mut reads, (&mut spare.0, &mut spare.1));
         assert_eq!((bonds, reads), new);
         // From nothing (a first telling) and to nothing (every event closed).
         encode_change((&[], &[]), (&new.0, &new.1), &mut bytes);
         let (mut bonds, mut reads) = (Vec::new(), Vec::new());
-        apply_change(&bytes, &mut bonds, &mut reads);
+        apply_change(&bytes, &mut bonds, &mut reads, (&mut spare.0, &mut spare.1));
         assert_eq!((bonds.clone(), reads.clone()), new);
         encode_change((&new.0, &new.1), (&[], &[]), &mut bytes);
-        apply_change(&bytes, &mut bonds, &mut reads);
+        apply_change(&bytes, &mut bonds, &mut reads, (&mut spare.0, &mut spare.1));
         assert!(bonds.is_empty() && reads.is_empty());
     }
 }

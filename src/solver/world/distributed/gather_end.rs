@@ -8,10 +8,13 @@ use crate::solver::World;
 use glam::DVec3;
 
 impl World {
-    /// Every rank's own spheres' positions into rank 0's sphere array (block by block), its own
-    /// bonds' δ_p/d0 and its own broken bonds (index, mode) to rank 0, in rank order. `None`
-    /// but on rank 0.
-    pub(in crate::solver::world) fn gather_end_state(&mut self) -> Option<EndState> {
+    /// The end state on rank 0 of a distributed world, gathered from every rank's own spheres
+    /// and bonds ([`super::super::end_state`]): their positions into rank 0's sphere array
+    /// (block by block, so call it at the end of a run), their δ_p/d0 and their broken bonds
+    /// (index, mode), in rank order; `None` on the other ranks. A collective: every rank calls
+    /// it at the same step. In one process (and on a world of one rank, a study's group of
+    /// one, which may be stale between steps too) [`World::end_state`].
+    pub fn gather_end_state_on_root(&mut self) -> Option<EndState> {
         let own_bonds = self.own_bonds_stored();
         // The whole list's index of the first own bond (a rank's own bonds are a range of it).
         let first_own = self.bond_storage().map_or(0, |s| s.own.start);
