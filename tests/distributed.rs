@@ -20,6 +20,9 @@ fn specimen(name: &str) -> Specimen {
 struct Outcome {
     rows: Vec<String>,
     positions: Vec<[u64; 3]>,
+    /// The spheres' fixed data (initial position, inertia, skin flag): a rank but rank 0 keeps
+    /// its own spheres' alone while it steps, and a synchronisation gathers them back.
+    fixed: Vec<([u64; 3], u64, bool)>,
     bonds: Vec<(u8, u64, u64, u32)>,
     contacts_in_touch: usize,
     summary: String,
@@ -49,6 +52,15 @@ fn outcome(s: &Session) -> Outcome {
             .iter()
             .map(|x| x.to_array().map(f64::to_bits))
             .collect(),
+        fixed: {
+            let p = w.particles();
+            (0..p.len())
+                .map(|i| {
+                    let x0 = p.initial_pos[i].to_array().map(f64::to_bits);
+                    (x0, p.inertia[i].to_bits(), p.skin[i])
+                })
+                .collect()
+        },
         bonds: w
             .bonds()
             .state
@@ -218,6 +230,13 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     let summary = (rank == 0).then(|| summary_of(&s));
                     assert!(!s.world().stores_every_bond(), "rank {rank} made whole");
                     let held = s.world().memory_bytes();
+                    // Rank 0 alone keeps every sphere's fixed data (initial positions,
+                    // inertias, skin, confinement areas) as it steps.
+                    assert_eq!(
+                        s.world().holds_every_sphere_constant(),
+                        rank == 0,
+                        "rank {rank}'s fixed data"
+                    );
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
                     (
@@ -242,14 +261,15 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
         [true, false, false],
         "only rank 0 whole"
     );
-    // What a rank but rank 0 holds (issue 38): every sphere (121 B each) and the adjacencies'
-    // starts, then its share of the bonds (a third and, at 2,000 spheres, many extras) and the
-    // reference positions of its own spheres: 0.49 and 0.46 of one process's arrays. The
-    // topology held again (84 B a sphere) would pass 0.55.
+    // What a rank but rank 0 holds (issue 38): every sphere's state, radius and mass (88 B
+    // each) and the adjacencies' starts, its own spheres' fixed data, then its share of the
+    // bonds (a third and, at 2,000 spheres, many extras) and the reference positions of its
+    // own spheres: 0.46 and 0.43 of one process's arrays (0.49 and 0.46 with every sphere's
+    // fixed data). The topology held again (84 B a sphere) would pass 0.52.
     for (rank, end) in ends.iter().enumerate().skip(1) {
         let (held, one) = (end.2, single_bytes);
         assert!(
-            (held as f64) < 0.5 * one as f64,
+            (held as f64) < 0.47 * one as f64,
             "rank {rank} holds {held} B of arrays, one process {one} B"
         );
     }

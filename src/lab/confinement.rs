@@ -16,7 +16,7 @@ pub fn skin_areas(
 ) -> (Vec<f64>, f64) {
     // π r_i² p_c on each skin sphere (§10.1.1), scaled so that the areas add up to the lateral
     // area the pressure acts on; or each sphere's tributary area.
-    let areas: Vec<f64> = match transfer {
+    let mut areas: Vec<f64> = match transfer {
         ConfinementTransfer::Voronoi => {
             tributary_areas(&p.pos, &p.skin, envelope.radius, envelope.height)
         }
@@ -32,7 +32,12 @@ pub fn skin_areas(
     };
     let raw: f64 = areas.iter().sum();
     let factor = envelope.lateral_area() / raw;
-    (areas.iter().map(|a| factor * a).collect(), factor)
+    // In place: a second array of every sphere's area was 8 MB more at 10⁶ spheres as a
+    // session is made (issue 38).
+    for a in &mut areas {
+        *a *= factor;
+    }
+    (areas, factor)
 }
 
 /// Tributary area of each skin sphere on the lateral surface of a cylinder (radius `radius`,

@@ -220,6 +220,8 @@ impl Session {
                 beta,
             });
         }
+        // The statistics' search leaves its buffers in the allocator's heap (solver::heap).
+        crate::solver::heap::give_back_freed_memory();
         let alpha_mode = options.alpha.unwrap_or(specimen.alpha());
         let mut calibration = None;
         let alpha_of_mode = match alpha_mode {
@@ -250,6 +252,8 @@ impl Session {
             }
             _ => World::new(particles, *specimen.law(), settings),
         };
+        // And the bond search's, before the rig's arrays are added (solver::heap).
+        crate::solver::heap::give_back_freed_memory();
         world.set_bond_law(*specimen.bond_law());
         let rig = rigs::build(&specimen, &mut world);
         let ae = specimen

@@ -150,8 +150,15 @@ impl Boundary {
 
     /// The areas [m²] over which each particle carries the confining pressure, radially
     /// toward the vertical axis through `center`.
-    pub fn set_confinement_areas(&mut self, areas: &[f64], center: DVec3) {
-        self.confinement_area.copy_from_slice(areas);
+    /// `areas` has one entry a particle; it is kept as it is (the boundary's own zeros, never
+    /// written, are given back untouched: no second array of every sphere's).
+    pub fn set_confinement_areas(&mut self, areas: Vec<f64>, center: DVec3) {
+        assert_eq!(
+            areas.len(),
+            self.confinement_area.len(),
+            "one confinement area a particle"
+        );
+        self.confinement_area = areas;
         self.confinement_center = center;
     }
 
@@ -179,6 +186,7 @@ impl Boundary {
             .sum::<usize>()
             + self.platen_springs.capacity() * std::mem::size_of::<Vec<PlatenSpring>>()
             + self.confinement_area.capacity() * std::mem::size_of::<f64>()
+            + self.held.capacity() * std::mem::size_of::<Hold>()
     }
 }
 

@@ -15,6 +15,7 @@ pub mod diagnostics;
 pub(crate) mod digest;
 pub mod exchange;
 pub mod grid;
+pub mod heap;
 pub(crate) mod kinematics;
 pub mod particles;
 pub mod settings;

@@ -10,7 +10,9 @@ use glam::{DQuat, DVec3};
 pub struct Particles {
     /// Centre positions x_i [m].
     pub pos: Vec<DVec3>,
-    /// Positions at the start of the run [m], for displacement fields.
+    /// Positions at the start of the run [m], for displacement fields. This and `inertia` and
+    /// `skin` hold every sphere's but on a rank other than rank 0 of a distributed run, which
+    /// keeps its own spheres' alone while it steps ([`crate::solver::World::holds_every_sphere_constant`]).
     pub initial_pos: Vec<DVec3>,
     /// Translational velocities u̇^{n−1/2} [m/s].
     pub vel: Vec<DVec3>,

@@ -14,6 +14,7 @@ mod bond_storage;
 mod create;
 mod distributed;
 mod end_state;
+mod fixed_spheres;
 mod part_values;
 mod probe;
 mod reduce;
@@ -138,9 +139,15 @@ impl World {
         &self.particles
     }
 
-    /// The spheres' positions at the start of the run [m]: fixed, so the same on every rank of
-    /// a distributed run at any time (no [`World::synchronise`] needed).
+    /// The spheres' positions at the start of the run [m]: fixed, so the same at any time
+    /// (no [`World::synchronise`] needed) in one process and on rank 0 of a distributed run; a
+    /// rank but rank 0 keeps its own spheres' alone while it steps (`fixed_spheres`).
     pub fn initial_positions(&self) -> &[DVec3] {
+        assert!(
+            self.particles.initial_pos.len() == self.particles.len(),
+            "the initial positions of a distributed world were read on a rank but rank 0 \
+             between steps without World::synchronise"
+        );
         &self.particles.initial_pos
     }
 
@@ -395,6 +402,7 @@ impl World {
         );
         // A distributed world's rank steps with its own bonds stored (bond_storage).
         self.store_own_bonds();
+        self.keep_own_fixed_data();
         let t0 = std::time::Instant::now();
         self.evaluate_bonds();
         let t1 = std::time::Instant::now();
@@ -508,6 +516,7 @@ impl World {
             hold_axis,
         } = boundary;
         let (held, hold_axis) = (&*held, *hold_axis);
+
         let planes = &*planes;
         let cylinder = *cylinder;
         let pressure = *confining_pressure;
@@ -529,6 +538,11 @@ impl World {
         // the first cut where the range starts inside one.
         let n = radius.len();
         let own = partition.as_deref().map_or(0..n, |p| p.owned());
+        // Sphere i's inertia, confinement area and hold at i − their first: a rank but rank 0
+        // keeps its own spheres' alone (`fixed_spheres`).
+        let inertia_first = fixed_spheres::fixed_first(inertia.len(), n, own.start);
+        let area_first = fixed_spheres::fixed_first(confinement_area.len(), n, own.start);
+        let held_first = fixed_spheres::fixed_first(held.len(), n, own.start);
         let (first_chunk, end_chunk) = (own.start / CHUNK, own.end.div_ceil(CHUNK));
         let head = if own.start.is_multiple_of(CHUNK) {
             0
@@ -652,11 +666,15 @@ impl World {
                         }
                     }
                     // Confining pressure on the skin: radially inward, p·A_i.
-                    let area = confinement_area[i];
+                    let area = confinement_area[i - area_first];
                     if area > 0.0 && pressure != 0.0 {
                         f -= confining_force(x, center, pressure, area);
                     }
-                    let hold = if held.is_empty() { Hold::Free } else { held[i] };
+                    let hold = if held.is_empty() {
+                        Hold::Free
+                    } else {
+                        held[i - held_first]
+                    };
                     // A glued sphere's forces are the platen's: it holds it against them.
                     let glued_to = hold.platen();
                     if let Some(platen) = glued_to {
@@ -685,7 +703,7 @@ impl World {
                     t -= global_damping(t, w, alpha_r);
                     // §3.2, Eqs. 5–10: central differences.
                     let mut v_new = v + f * (dt / mass[i]);
-                    let mut w_new = w + t * (dt / inertia[i]);
+                    let mut w_new = w + t * (dt / inertia[i - inertia_first]);
                     if matches!(hold, Hold::Lateral | Hold::Shell) {
                         v_new = hold_axis * v_new.dot(hold_axis);
                     } else if let Some(platen) = glued_to {

@@ -99,7 +99,7 @@ impl LabTest for CompressionRig {
             let (areas, f) = skin_areas(world.particles(), &env, transfer);
             world
                 .boundary_mut()
-                .set_confinement_areas(&areas, DVec3::ZERO);
+                .set_confinement_areas(areas, DVec3::ZERO);
             factor = f;
         }
         let transit = elastic_transit(spec, core.platens.initial_length());

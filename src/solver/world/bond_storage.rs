@@ -311,7 +311,13 @@ impl World {
             || crate::solver::digest::pairs_digest(&self.bonds.pairs),
             |s| s.pairs_digest,
         );
-        let mut ok = postcard::to_io(&self.particles, &mut *out).is_ok();
+        // Not the initial positions nor the inertias, which a rank but rank 0 keeps for its
+        // own spheres alone from its world's making (`fixed_spheres`): in a world just made
+        // they are the positions and 2/5·m·r² of the spheres streamed here.
+        let p = &self.particles;
+        let spheres = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.skin);
+        let mut ok = postcard::to_io(&spheres, &mut *out).is_ok();
+        ok &= postcard::to_io(&p.orientation, &mut *out).is_ok();
         ok &= postcard::to_io(&pairs, &mut *out).is_ok();
         ok &= postcard::to_io(&self.boundary, &mut *out).is_ok();
         ok &= postcard::to_io(&self.law, &mut *out).is_ok();

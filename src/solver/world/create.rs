@@ -6,6 +6,7 @@
 //! are searched for its own spheres alone.
 
 use super::bond_storage::BondStorage;
+use super::fixed_spheres;
 use super::{StageTimes, World};
 use crate::model::{BondGeom, BondLaw, LawParams, reduced_mass};
 use crate::solver::bonds::{Adjacency, Bonds};
@@ -49,12 +50,19 @@ impl World {
     }
 
     fn create(
-        particles: Particles,
+        mut particles: Particles,
         law: LawParams,
         settings: SolverSettings,
         part: Option<(usize, usize)>,
     ) -> World {
         let n = particles.len();
+        // A rank but rank 0 keeps its own spheres' fixed data alone (`fixed_spheres`): the
+        // initial positions at once (nothing reads them as a world is made; their space goes
+        // to the bond search), the inertias once the time step has read them.
+        let kept = part.and_then(|(rank, ranks)| fixed_spheres::kept_for_rank(n, rank, ranks));
+        if let Some(own) = &kept {
+            fixed_spheres::keep_range(&mut particles.initial_pos, n, own);
+        }
         let pairs = crate::solver::grid::bonded_pairs(
             &particles.pos,
             &particles.radius,
@@ -96,6 +104,9 @@ impl World {
                 constants_of(pairs[b]).geom(young)
             })
         });
+        if let Some(own) = &kept {
+            fixed_spheres::keep_range(&mut particles.inertia, n, own);
+        }
         let (bonds, bond_adjacency, pending) = match part {
             None => {
                 let adjacency = Adjacency::of_pairs(n, &pairs);

@@ -360,6 +360,10 @@ impl World {
         self.partition = Some(Box::new(partition));
         // A rank but rank 0 keeps no topology while it stores its own bonds (bond_storage).
         self.drop_topology_off_root();
+        if self.partition.as_deref().is_some_and(|p| p.stale) {
+            // Nor, stepping from the start, the other spheres' fixed data (fixed_spheres).
+            self.keep_own_fixed_data();
+        }
     }
 
     /// Move a synchronisation in blocks of about `spheres` spheres (rounded up to whole chunks
@@ -603,6 +607,10 @@ impl World {
         };
         let keep = everyone || rank == 0;
         let t0 = Instant::now();
+        if everyone {
+            // A rank but rank 0 keeps its own spheres' fixed data alone while it steps.
+            self.gather_fixed_data();
+        }
         // Each rank stores its own bonds while it steps: every bond's place back first.
         self.store_every_bond(everyone);
         let Some(part) = self.partition.as_deref_mut() else {

@@ -1,0 +1,206 @@
+//! A rank's share of the spheres' fixed data (issue 38): the initial positions, inertias and
+//! skin flags of [`Particles`](crate::solver::Particles) and the boundary's confinement areas
+//! and holds. No step reads them but for the rank's own spheres — the particle pass's
+//! integration (Eqs. 5–10: I_i), confining pressure (p·A_i, §10.1.1) and holds — so a rank but
+//! rank 0 of a distributed run keeps its own spheres' alone while it steps: 41 B a sphere of
+//! the others' no step reads (31 MB at 10⁶ spheres on 4 ranks). Rank 0 keeps every sphere's:
+//! the summary's measures read every initial position ([`super::EndView`]) and a checkpoint's
+//! manifest carries them. A synchronisation to every rank gathers them back (each rank's own
+//! spheres' values in rank order, which is the spheres' order: the values themselves, the same
+//! bits) and the next step drops them again, as it drops the bonds' topology
+//! (`bond_storage`). LAMMPS keeps such per-atom data with its owned atoms the same way.
+
+use super::World;
+use super::distributed::SYNC_BLOCK;
+use crate::solver::boundary::Hold;
+use std::ops::Range;
+
+/// Values a sphere's fixed data travel as: x₀ (3), I, the skin flag, the confinement area and,
+/// where the rig holds spheres, the hold.
+const FIXED_VALUES: usize = 7;
+
+/// `v`'s entries of `keep` alone where it holds every one of the `n` spheres' (else it is
+/// left as it is: kept so already, or empty), its memory given back to the allocator.
+pub(super) fn keep_range<T: Copy>(v: &mut Vec<T>, n: usize, keep: &Range<usize>) {
+    if v.len() != n {
+        return;
+    }
+    v.truncate(keep.end);
+    v.drain(..keep.start);
+    v.shrink_to_fit();
+}
+
+/// A hold as the value it travels as in a synchronisation.
+fn hold_code(h: Hold) -> f64 {
+    f64::from(match h {
+        Hold::Free => 0u8,
+        Hold::Lateral => 1,
+        Hold::GluedBottom => 2,
+        Hold::GluedTop => 3,
+        Hold::Shell => 4,
+    })
+}
+
+fn hold_of_code(v: f64) -> Hold {
+    match v as u8 {
+        1 => Hold::Lateral,
+        2 => Hold::GluedBottom,
+        3 => Hold::GluedTop,
+        4 => Hold::Shell,
+        _ => Hold::Free,
+    }
+}
+
+/// Where sphere i's entry of a fixed array of `len` entries is, over `n` spheres of which
+/// this rank owns those from `own_start` on: at i − this (every sphere's array from 0, else
+/// its own spheres' from its first).
+#[inline]
+pub(super) fn fixed_first(len: usize, n: usize, own_start: usize) -> usize {
+    if len == n { 0 } else { own_start }
+}
+
+/// The spheres whose fixed data rank `rank` of `ranks` keeps alone as it steps: its own, but
+/// rank 0 and one process, which keep every sphere's (`None`).
+pub(super) fn kept_for_rank(n: usize, rank: usize, ranks: usize) -> Option<Range<usize>> {
+    (ranks > 1 && rank != 0).then(|| {
+        let bounds = super::distributed::rank_bounds(n, ranks);
+        bounds[rank]..bounds[rank + 1]
+    })
+}
+
+impl World {
+    /// Whether this rank holds every sphere's fixed data: one process, rank 0, and any rank
+    /// after a synchronisation to every rank until its next step.
+    pub fn holds_every_sphere_constant(&self) -> bool {
+        let n = self.particles.len();
+        let (p, b) = (&self.particles, &self.boundary);
+        p.initial_pos.len() == n
+            && p.inertia.len() == n
+            && p.skin.len() == n
+            && b.confinement_area.len() == n
+            && (b.held.is_empty() || b.held.len() == n)
+    }
+
+    /// The spheres whose fixed data this rank keeps alone ([`kept_for_rank`]): a distributed
+    /// world's or a world's made for a rank.
+    fn fixed_data_kept(&self) -> Option<Range<usize>> {
+        let n = self.particles.len();
+        let (rank, ranks) = match (self.partition.as_deref(), self.pending_storage.as_deref()) {
+            (Some(part), _) => (part.rank(), part.ranks()),
+            (None, Some(s)) if !s.whole => s.built_for,
+            _ => return None,
+        };
+        kept_for_rank(n, rank, ranks)
+    }
+
+    /// Keep this rank's own spheres' fixed data alone: a rank but rank 0 of a distributed run,
+    /// as it is distributed stepping and at its first step after a synchronisation to every
+    /// rank (nothing where it keeps them so already, or keeps every sphere's).
+    pub(super) fn keep_own_fixed_data(&mut self) {
+        let Some(own) = self.fixed_data_kept() else {
+            return;
+        };
+        if own.is_empty() || self.particles.skin.len() != self.particles.len() {
+            // Nothing to give back (an empty hold list would read as a rig holding none), or
+            // kept so already (the skin flags go with the rest).
+            return;
+        }
+        let n = self.particles.len();
+        let p = &mut self.particles;
+        keep_range(&mut p.initial_pos, n, &own);
+        keep_range(&mut p.inertia, n, &own);
+        keep_range(&mut p.skin, n, &own);
+        keep_range(&mut self.boundary.confinement_area, n, &own);
+        keep_range(&mut self.boundary.held, n, &own);
+        crate::solver::heap::give_back_freed_memory();
+    }
+
+    /// Every sphere's fixed data on every rank again, block by block, from their owners: a
+    /// collective of [`World::synchronise`] (every rank sends its own spheres'; a rank that
+    /// holds every sphere's already receives and keeps what it has).
+    pub(super) fn gather_fixed_data(&mut self) {
+        let n = self.particles.len();
+        let restore = !self.holds_every_sphere_constant();
+        let Some(part) = self.partition.as_deref_mut() else {
+            return;
+        };
+        let own = part.owned();
+        let (p, b) = (&mut self.particles, &mut self.boundary);
+        let at = |len: usize| fixed_first(len, n, own.start);
+        let firsts = [
+            at(p.initial_pos.len()),
+            at(p.inertia.len()),
+            at(p.skin.len()),
+            at(b.confinement_area.len()),
+            at(b.held.len()),
+        ];
+        // Whether the rig holds spheres is the same on every rank (set as the rig was built).
+        let held = !b.held.is_empty();
+        let mut whole = restore.then(|| Fixed::with_capacity(n, held));
+        let (mut mine, mut all) = (Vec::new(), Vec::new());
+        for lo in (0..n).step_by(SYNC_BLOCK) {
+            let block = lo..(lo + SYNC_BLOCK).min(n);
+            mine.clear();
+            for i in own.start.max(block.start)..own.end.min(block.end) {
+                let x0 = p.initial_pos[i - firsts[0]];
+                mine.extend_from_slice(&[
+                    x0.x,
+                    x0.y,
+                    x0.z,
+                    p.inertia[i - firsts[1]],
+                    f64::from(u8::from(p.skin[i - firsts[2]])),
+                    b.confinement_area[i - firsts[3]],
+                    if held {
+                        hold_code(b.held[i - firsts[4]])
+                    } else {
+                        0.0
+                    },
+                ]);
+            }
+            part.gather_into(&mine, &mut all);
+            if let Some(w) = whole.as_mut() {
+                for v in all.chunks_exact(FIXED_VALUES) {
+                    w.push(v, held);
+                }
+            }
+        }
+        if let Some(w) = whole {
+            p.initial_pos = w.initial_pos;
+            p.inertia = w.inertia;
+            p.skin = w.skin;
+            b.confinement_area = w.confinement_area;
+            b.held = w.held;
+        }
+    }
+}
+
+/// Every sphere's fixed data as they are gathered.
+struct Fixed {
+    initial_pos: Vec<glam::DVec3>,
+    inertia: Vec<f64>,
+    skin: Vec<bool>,
+    confinement_area: Vec<f64>,
+    held: Vec<Hold>,
+}
+
+impl Fixed {
+    fn with_capacity(n: usize, held: bool) -> Fixed {
+        Fixed {
+            initial_pos: Vec::with_capacity(n),
+            inertia: Vec::with_capacity(n),
+            skin: Vec::with_capacity(n),
+            confinement_area: Vec::with_capacity(n),
+            held: Vec::with_capacity(if held { n } else { 0 }),
+        }
+    }
+
+    fn push(&mut self, v: &[f64], held: bool) {
+        self.initial_pos.push(glam::DVec3::new(v[0], v[1], v[2]));
+        self.inertia.push(v[3]);
+        self.skin.push(v[4] != 0.0);
+        self.confinement_area.push(v[5]);
+        if held {
+            self.held.push(hold_of_code(v[6]));
+        }
+    }
+}
