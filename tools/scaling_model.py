@@ -21,10 +21,11 @@ and a refresh gathered every sphere to every rank, which searched them all:
 
 And the arrays a rank holds while it steps (fitted to `demlab bench` at 300,000 and 10^6 spheres on 2 and 4
 ranks, docs/parallel.md):
-  now       N * 141 B + N * 792 B / R               every sphere and the contacts' adjacency on every rank
-                                                    (rank 0 the topology too, 84 B a sphere more); the bonds
-                                                    it evaluates and its own spheres' reference positions
-                                                    alone
+  now       N * 100 B + N * 834 B / R               every sphere's state, radius and mass and the adjacencies'
+                                                    starts on every rank (rank 0 the topology and every
+                                                    sphere's fixed data too, 125 B a sphere more); the bonds
+                                                    it evaluates and its own spheres' reference positions and
+                                                    fixed data alone
   cut       N * 950 B / R + 5 * k * n^(2/3) * 153 B the spheres cut to the owned ones and ghosts too (what
                                                     one process holds, shared out, and the extras' bonds)
 """
@@ -40,10 +41,10 @@ F = 364         # steps between contact refreshes: the 8,000-sphere cement UCS t
 C_S = 0.63e-6   # s a sphere searched in a refresh: 0.25 s over 91 refreshes of 4,000 + 388 spheres on rank 0 of the
                 # 8,000-sphere cement UCS on 2 ranks (its halo exchange included; this 2-vCPU machine)
 HALO = 1.5 * 6  # halo = HALO * n^(2/3): 1.5 a cut face (388 at n = 4,000 on 2 ranks, one cut), six faces
-REPLICATED = 141  # B a sphere every rank holds: spheres 121, the adjacencies' starts, walls (fit, docs/parallel.md:
-                  # 339.7 MB at 10^6 on 4 ranks); rank 0 keeps the topology too, 84 B more
-BONDS = 792       # B a sphere shared out over the ranks: stored bonds (5 of 153 B) and the contact refresh's
-                  # reference position (24 B) of the rank's own spheres (fit)
+REPLICATED = 100  # B a sphere every rank holds: x, u, w, r, m (88), the adjacencies' starts, walls (docs/parallel.md:
+                  # 308.9 MB at 10^6 on 4 ranks); rank 0 keeps the topology and every fixed datum too, 125 B more
+BONDS = 834       # B a sphere shared out over the ranks: stored bonds (5 of 153 B), the contact refresh's reference
+                  # position (24 B) and the fixed data (x0, I, skin, area, hold: 41 B) of the rank's own spheres (fit)
 WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)
 
 

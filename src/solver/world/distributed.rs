@@ -645,8 +645,10 @@ impl World {
 }
 
 /// Spheres a synchronisation moves in one gather (a multiple of [`CHUNK`], so a chunk's platen
-/// springs travel in one block): some 20 MB of buffers at 650 B a sphere.
-pub(super) const SYNC_BLOCK: usize = 32 * CHUNK;
+/// springs travel in one block): some 5 MB of buffers a rank at 650 B a sphere. 32 chunks (20
+/// MB) raised the other ranks' peak at 10⁶ spheres on 4 ranks from 340 to 377 MB as they sent
+/// their parts at a run's end, and rank 0's by 39 MB, the synchronisation no faster.
+pub(super) const SYNC_BLOCK: usize = 8 * CHUNK;
 
 /// The part of `a` inside `b` (empty where they do not meet).
 fn within(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
