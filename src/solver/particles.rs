@@ -31,6 +31,25 @@ pub struct Particles {
     pub orientation: Vec<DQuat>,
 }
 
+/// `n` zero vectors, allocated zeroed: the pages of a large array that are never written are
+/// never made resident (the allocator takes them zeroed from the system), so a rank of a
+/// distributed run, which writes the velocities of its own spheres and their ghosts alone,
+/// does not hold the others' (48 B a sphere; issue 38). `vec![DVec3::ZERO; n]` writes every
+/// entry.
+fn zero_vectors(n: usize) -> Vec<DVec3> {
+    const _: () = assert!(
+        std::mem::size_of::<DVec3>() == 3 * std::mem::size_of::<f64>()
+            && std::mem::align_of::<DVec3>() == std::mem::align_of::<f64>()
+    );
+    // `vec!` of a zero f64 allocates zeroed (calloc).
+    let mut flat = std::mem::ManuallyDrop::new(vec![0.0f64; 3 * n]);
+    assert_eq!(flat.capacity(), 3 * n, "a zeroed array of its length");
+    // SAFETY: a DVec3 is three f64s (repr(C), the alignment of f64, asserted above), so the
+    // allocation of 3n f64s is that of n DVec3s, and every entry, all bits zero, is
+    // DVec3::ZERO.
+    unsafe { Vec::from_raw_parts(flat.as_mut_ptr().cast::<DVec3>(), n, n) }
+}
+
 impl Particles {
     /// Spheres at rest with mass and inertia from the density `density` [kg/m³].
     pub fn new(pos: Vec<DVec3>, radius: Vec<f64>, skin: Vec<bool>, density: f64) -> Self {
@@ -49,8 +68,8 @@ impl Particles {
         Particles {
             initial_pos: pos.clone(),
             pos,
-            vel: vec![DVec3::ZERO; n],
-            omega: vec![DVec3::ZERO; n],
+            vel: zero_vectors(n),
+            omega: zero_vectors(n),
             radius,
             mass,
             inertia,

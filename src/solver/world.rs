@@ -18,6 +18,7 @@ mod fixed_spheres;
 mod part_values;
 mod probe;
 mod reduce;
+mod resident;
 mod tell;
 mod time_step;
 
@@ -278,6 +279,8 @@ impl World {
         self.contacts = contacts;
         if let Some(part) = self.partition.as_deref_mut() {
             part.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
+            // The halo wrote the spheres near this rank's: those it reads not are handed back.
+            self.release_unread_spheres();
         }
     }
 

@@ -280,6 +280,11 @@ impl Partition {
             .collect();
     }
 
+    /// The ghosts by their owner, each list ascending (this rank's own list empty).
+    pub(super) fn ghost_lists(&self) -> &[Vec<u32>] {
+        &self.recv_lists
+    }
+
     /// Spheres read here that other ranks own (the ghosts).
     pub(super) fn ghost_count(&self) -> usize {
         self.recv_lists.iter().map(Vec::len).sum()

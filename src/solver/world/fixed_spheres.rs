@@ -113,6 +113,8 @@ impl World {
         keep_range(&mut self.boundary.confinement_area, n, &own);
         keep_range(&mut self.boundary.held, n, &own);
         crate::solver::heap::give_back_freed_memory();
+        // And the other spheres' state, which no step here reads (`resident`).
+        self.release_unread_spheres();
     }
 
     /// Every sphere's fixed data on every rank again, block by block, from their owners: a

@@ -1,0 +1,86 @@
+//! The pages of the spheres' state that a rank neither owns nor reads, handed back (issue 38).
+//!
+//! A rank steps its own spheres and reads the state (x, u̇, ω) of its ghosts alone — the other
+//! ranks' spheres across its bonds and contact candidates, which the exchange writes every step
+//! — yet its arrays are indexed by the whole packing's sphere numbers, as every bond, contact,
+//! rig and gauge is. The entries of the other spheres are never read while it steps, so a rank
+//! but rank 0 hands their whole pages back to the system (`madvise(MADV_DONTNEED)`: the pages
+//! are dropped, and read again they are zeros, which no step reads): 72 B a sphere of the
+//! others' (54 MB at 10⁶ spheres on 4 ranks), with no renumbering. The velocities start so
+//! (allocated zeroed, never written but for the own spheres and ghosts); the positions, which
+//! the world's making reads whole, are handed back once it is distributed; all three after a
+//! synchronisation to every rank (which writes every sphere's) at the next step, and after a
+//! contact refresh (whose halo writes the spheres near the rank's). Rank 0 keeps them: the end
+//! state's positions come into its array.
+
+use super::World;
+use glam::DVec3;
+
+impl World {
+    /// Hand back the pages of x, u̇ and ω that hold no sphere of this rank's nor a ghost: a
+    /// rank but rank 0 of a distributed run, as it steps (nothing elsewhere).
+    pub(super) fn release_unread_spheres(&mut self) {
+        let Some(part) = self.partition.as_deref() else {
+            return;
+        };
+        if part.rank() == 0 || part.ranks() == 1 {
+            return;
+        }
+        let own = part.owned();
+        // The ghosts by owner in rank order, each list ascending: ascending over all, the own
+        // range between the lower ranks' and the higher ranks'.
+        let ghosts = part.ghost_lists();
+        let below = ghosts
+            .iter()
+            .flatten()
+            .take_while(|&&g| (g as usize) < own.start);
+        let above = ghosts
+            .iter()
+            .flatten()
+            .skip_while(|&&g| (g as usize) < own.end);
+        let kept: Vec<usize> = below
+            .map(|&g| g as usize)
+            .chain(own.clone())
+            .chain(above.map(|&g| g as usize))
+            .collect();
+        let p = &mut self.particles;
+        for v in [&mut p.pos, &mut p.vel, &mut p.omega] {
+            release_between(v, &kept);
+        }
+    }
+}
+
+/// Hand back the whole pages of `v` that hold none of the entries `kept` (ascending).
+fn release_between(v: &mut [DVec3], kept: &[usize]) {
+    let size = std::mem::size_of::<DVec3>();
+    let bytes = |i: usize| i * size;
+    let mut from = 0;
+    for &k in kept.iter().chain(std::iter::once(&v.len())) {
+        if k > from {
+            release_bytes(v, bytes(from), bytes(k));
+        }
+        from = k + 1;
+    }
+}
+
+/// Drop the whole pages inside bytes `lo..hi` of `v`'s buffer.
+fn release_bytes(v: &mut [DVec3], lo: usize, hi: usize) {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: sysconf reads a constant of the system.
+        let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as usize;
+        let base = v.as_mut_ptr() as usize;
+        let start = (base + lo).next_multiple_of(page);
+        let end = (base + hi) / page * page;
+        if end > start {
+            // SAFETY: the pages lie inside `v`'s buffer, which `v` borrows mutably; dropped, they
+            // read as zeros, valid DVec3s (an anonymous private mapping refills them so), and
+            // the allocator keeps nothing inside a block it has handed out.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_DONTNEED);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = (v, lo, hi);
+}
