@@ -31,10 +31,11 @@ pub struct Particles {
     pub orientation: Vec<DQuat>,
 }
 
-/// `n` zero vectors, allocated zeroed: the pages of a large array that are never written are
-/// never made resident (the allocator takes them zeroed from the system), so a rank of a
+/// `n` zero vectors, allocated zeroed: where the allocator takes a large array zeroed from the
+/// system, its pages that are never written are never made resident, so a rank of a
 /// distributed run, which writes the velocities of its own spheres and their ghosts alone,
-/// does not hold the others' (48 B a sphere; issue 38). `vec![DVec3::ZERO; n]` writes every
+/// does not hold the others' (48 B a sphere; issue 38; a rank's world also hands their pages
+/// back, as glibc zeroes a block of its heap by hand). `vec![DVec3::ZERO; n]` writes every
 /// entry.
 fn zero_vectors(n: usize) -> Vec<DVec3> {
     const _: () = assert!(

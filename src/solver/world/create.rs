@@ -6,8 +6,8 @@
 //! are searched for its own spheres alone.
 
 use super::bond_storage::BondStorage;
-use super::fixed_spheres;
 use super::{StageTimes, World};
+use super::{fixed_spheres, resident};
 use crate::model::{BondGeom, BondLaw, LawParams, reduced_mass};
 use crate::solver::bonds::{Adjacency, Bonds};
 use crate::solver::boundary::{Boundary, WallReactions};
@@ -62,6 +62,10 @@ impl World {
         let kept = part.and_then(|(rank, ranks)| fixed_spheres::kept_for_rank(n, rank, ranks));
         if let Some(own) = &kept {
             fixed_spheres::keep_range(&mut particles.initial_pos, n, own);
+            // Its velocities are zeros: none of their pages need be resident until the step
+            // writes them (the allocator may have zeroed them by hand; `resident`).
+            resident::release_between(&mut particles.vel, &[]);
+            resident::release_between(&mut particles.omega, &[]);
         }
         let pairs = crate::solver::grid::bonded_pairs(
             &particles.pos,

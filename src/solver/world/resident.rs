@@ -5,9 +5,11 @@
 //! — yet its arrays are indexed by the whole packing's sphere numbers, as every bond, contact,
 //! rig and gauge is. The entries of the other spheres are never read while it steps, so a rank
 //! but rank 0 hands their whole pages back to the system (`madvise(MADV_DONTNEED)`: the pages
-//! are dropped, and read again they are zeros, which no step reads): 72 B a sphere of the
+//! are dropped, and read again they are zeros — an entry across a page's edge in part — which
+//! no step reads): 72 B a sphere of the
 //! others' (54 MB at 10⁶ spheres on 4 ranks), with no renumbering. The velocities start so
-//! (allocated zeroed, never written but for the own spheres and ghosts); the positions, which
+//! (zeros, handed back whole as the world is made: glibc may have zeroed them by hand, though
+//! they are allocated zeroed); the positions, which
 //! the world's making reads whole, are handed back once it is distributed; all three after a
 //! synchronisation to every rank (which writes every sphere's) at the next step, and after a
 //! contact refresh (whose halo writes the spheres near the rank's). Rank 0 keeps them: the end
@@ -51,7 +53,7 @@ impl World {
 }
 
 /// Hand back the whole pages of `v` that hold none of the entries `kept` (ascending).
-fn release_between(v: &mut [DVec3], kept: &[usize]) {
+pub(super) fn release_between(v: &mut [DVec3], kept: &[usize]) {
     let size = std::mem::size_of::<DVec3>();
     let bytes = |i: usize| i * size;
     let mut from = 0;
@@ -83,4 +85,33 @@ fn release_bytes(v: &mut [DVec3], lo: usize, hi: usize) {
     }
     #[cfg(not(target_os = "linux"))]
     let _ = (v, lo, hi);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_whole_pages_between_kept_entries_are_handed_back() {
+        // 100,000 vectors (2.4 MB, its own pages): the kept entries and whatever shares a page
+        // with them stay; a page between two of them far apart reads zeros.
+        let n = 100_000;
+        let mut v: Vec<DVec3> = (0..n).map(|i| DVec3::splat(1.0 + i as f64)).collect();
+        let kept = [0, 1, 170, 171, 50_000, 50_001, 99_999];
+        release_between(&mut v, &kept);
+        for &k in &kept {
+            assert_eq!(v[k], DVec3::splat(1.0 + k as f64), "kept entry {k}");
+        }
+        if cfg!(target_os = "linux") {
+            for far in [1_000, 20_000, 49_000, 51_000, 90_000] {
+                assert_eq!(v[far], DVec3::ZERO, "entry {far} between kept ones");
+            }
+        }
+        // Every value is as it was or zero (an entry across a page's edge may be in part).
+        for (i, x) in v.iter().enumerate() {
+            for c in x.to_array() {
+                assert!(c == 0.0 || c == 1.0 + i as f64, "entry {i}");
+            }
+        }
+    }
 }
