@@ -485,6 +485,11 @@ impl World {
         keep_stored(&mut b.history, extras, own);
         part.storage.whole = false;
         self.drop_topology_off_root();
+        // The synchronisation wrote every sphere's state: rank 0's unread velocities go
+        // (`resident`; the other ranks' with their fixed data, `fixed_spheres`).
+        if self.partition.as_deref().is_some_and(|p| p.rank() == 0) {
+            self.release_unread_spheres();
+        }
     }
 
     /// Store every bond again (a synchronisation's first part) on every rank (`everyone`) or

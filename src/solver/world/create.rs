@@ -62,8 +62,10 @@ impl World {
         let kept = part.and_then(|(rank, ranks)| fixed_spheres::kept_for_rank(n, rank, ranks));
         if let Some(own) = &kept {
             fixed_spheres::keep_range(&mut particles.initial_pos, n, own);
-            // Its velocities are zeros: none of their pages need be resident until the step
-            // writes them (the allocator may have zeroed them by hand; `resident`).
+        }
+        if part.is_some_and(|(_, ranks)| ranks > 1) {
+            // A rank's velocities are zeros: none of their pages need be resident until its
+            // steps write them (the allocator may have zeroed them by hand; `resident`).
             resident::release_between(&mut particles.vel, &[]);
             resident::release_between(&mut particles.omega, &[]);
         }

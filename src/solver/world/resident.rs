@@ -12,22 +12,26 @@
 //! they are allocated zeroed); the positions, which
 //! the world's making reads whole, are handed back once it is distributed; all three after a
 //! synchronisation to every rank (which writes every sphere's) at the next step, and after a
-//! contact refresh (whose halo writes the spheres near the rank's). Rank 0 keeps them: the end
-//! state's positions come into its array.
+//! contact refresh (whose halo writes the spheres near the rank's). Rank 0 keeps every
+//! position — the end state's come into its array, and its checkpoint manifest writes them —
+//! and hands back the velocities and spins alone (its manifest then writes zeros for the other
+//! ranks' spheres, whose pieces put theirs back on reading).
 
 use super::World;
 use glam::DVec3;
 
 impl World {
     /// Hand back the pages of x, u̇ and ω that hold no sphere of this rank's nor a ghost: a
-    /// rank but rank 0 of a distributed run, as it steps (nothing elsewhere).
+    /// rank of a distributed run, as it steps (nothing in one process). Rank 0 keeps every
+    /// position (the end state's come into its array) and hands back u̇ and ω alone.
     pub(super) fn release_unread_spheres(&mut self) {
         let Some(part) = self.partition.as_deref() else {
             return;
         };
-        if part.rank() == 0 || part.ranks() == 1 {
+        if part.ranks() == 1 {
             return;
         }
+        let root = part.rank() == 0;
         let own = part.owned();
         // The ghosts by owner in rank order, each list ascending: ascending over all, the own
         // range between the lower ranks' and the higher ranks'.
@@ -46,7 +50,10 @@ impl World {
             .chain(above.map(|&g| g as usize))
             .collect();
         let p = &mut self.particles;
-        for v in [&mut p.pos, &mut p.vel, &mut p.omega] {
+        if !root {
+            release_between(&mut p.pos, &kept);
+        }
+        for v in [&mut p.vel, &mut p.omega] {
             release_between(v, &kept);
         }
     }
