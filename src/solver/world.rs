@@ -406,6 +406,7 @@ impl World {
         // A distributed world's rank steps with its own bonds stored (bond_storage).
         self.store_own_bonds();
         self.keep_own_fixed_data();
+        self.release_unread_spheres_once();
         let t0 = std::time::Instant::now();
         self.evaluate_bonds();
         let t1 = std::time::Instant::now();
@@ -519,7 +520,6 @@ impl World {
             hold_axis,
         } = boundary;
         let (held, hold_axis) = (&*held, *hold_axis);
-
         let planes = &*planes;
         let cylinder = *cylinder;
         let pressure = *confining_pressure;

@@ -358,14 +358,23 @@ impl World {
     /// else every sphere.
     pub(super) fn searched_own_spheres(&self) -> Range<usize> {
         let n = self.particles.len();
-        match (self.partition.as_deref(), self.pending_storage.as_deref()) {
+        match (self.partition.as_deref(), self.rank_stored_for()) {
             (Some(part), _) => part.owned(),
-            (None, Some(s)) if !s.whole => {
-                let (rank, ranks) = s.built_for;
+            (None, Some((rank, ranks))) => {
                 let bounds = super::distributed::rank_bounds(n, ranks);
                 bounds[rank]..bounds[rank + 1]
             }
             _ => 0..n,
+        }
+    }
+
+    /// (rank, ranks) of a distributed world, or of a world made for a rank and not yet
+    /// distributed; `None` in one process.
+    pub(super) fn rank_stored_for(&self) -> Option<(usize, usize)> {
+        match (self.partition.as_deref(), self.pending_storage.as_deref()) {
+            (Some(part), _) => Some((part.rank(), part.ranks())),
+            (None, Some(s)) if !s.whole => Some(s.built_for),
+            _ => None,
         }
     }
 
@@ -485,11 +494,6 @@ impl World {
         keep_stored(&mut b.history, extras, own);
         part.storage.whole = false;
         self.drop_topology_off_root();
-        // The synchronisation wrote every sphere's state: rank 0's unread velocities go
-        // (`resident`; the other ranks' with their fixed data, `fixed_spheres`).
-        if self.partition.as_deref().is_some_and(|p| p.rank() == 0) {
-            self.release_unread_spheres();
-        }
     }
 
     /// Store every bond again (a synchronisation's first part) on every rank (`everyone`) or

@@ -66,8 +66,8 @@ impl World {
         if part.is_some_and(|(_, ranks)| ranks > 1) {
             // A rank's velocities are zeros: none of their pages need be resident until its
             // steps write them (the allocator may have zeroed them by hand; `resident`).
-            resident::release_between(&mut particles.vel, &[]);
-            resident::release_between(&mut particles.omega, &[]);
+            resident::release_between(&mut particles.vel, []);
+            resident::release_between(&mut particles.omega, []);
         }
         let pairs = crate::solver::grid::bonded_pairs(
             &particles.pos,

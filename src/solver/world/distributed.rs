@@ -121,6 +121,9 @@ pub(crate) struct Partition {
     pub(super) storage: BondStorage,
     /// The contact candidates a synchronisation has read so far (empty between them).
     incoming: ContactRecords,
+    /// Whether the pages of the spheres' state this rank does not read have been handed back
+    /// since a synchronisation last wrote every sphere's (`resident`).
+    pub(super) unread_released: bool,
 }
 
 /// The chunks of [`CHUNK`] spheres that `range` covers, each as (chunk, the part in it).
@@ -354,6 +357,7 @@ impl World {
             sync_block: SYNC_BLOCK,
             storage,
             incoming: ContactRecords::default(),
+            unread_released: false,
         };
         if partition.stale {
             // A world made for its rank is never whole before a synchronisation: it keeps
@@ -366,8 +370,10 @@ impl World {
         // A rank but rank 0 keeps no topology while it stores its own bonds (bond_storage).
         self.drop_topology_off_root();
         if self.partition.as_deref().is_some_and(|p| p.stale) {
-            // Nor, stepping from the start, the other spheres' fixed data (fixed_spheres).
+            // Nor, stepping from the start, the other spheres' fixed data (fixed_spheres) and
+            // state (resident).
             self.keep_own_fixed_data();
+            self.release_unread_spheres_once();
         }
     }
 
@@ -645,6 +651,8 @@ impl World {
             part.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         }
         part.stale = !keep;
+        // Every sphere's state written here: the next step hands back what it does not read.
+        part.unread_released &= !keep;
         part.traffic.exchange_s += t0.elapsed().as_secs_f64();
     }
 }

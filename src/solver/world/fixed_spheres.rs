@@ -84,13 +84,8 @@ impl World {
     /// The spheres whose fixed data this rank keeps alone ([`kept_for_rank`]): a distributed
     /// world's or a world's made for a rank.
     fn fixed_data_kept(&self) -> Option<Range<usize>> {
-        let n = self.particles.len();
-        let (rank, ranks) = match (self.partition.as_deref(), self.pending_storage.as_deref()) {
-            (Some(part), _) => (part.rank(), part.ranks()),
-            (None, Some(s)) if !s.whole => s.built_for,
-            _ => return None,
-        };
-        kept_for_rank(n, rank, ranks)
+        let (rank, ranks) = self.rank_stored_for()?;
+        kept_for_rank(self.particles.len(), rank, ranks)
     }
 
     /// Keep this rank's own spheres' fixed data alone: a rank but rank 0 of a distributed run,
@@ -113,8 +108,6 @@ impl World {
         keep_range(&mut self.boundary.confinement_area, n, &own);
         keep_range(&mut self.boundary.held, n, &own);
         crate::solver::heap::give_back_freed_memory();
-        // And the other spheres' state, which no step here reads (`resident`).
-        self.release_unread_spheres();
     }
 
     /// Every sphere's fixed data on every rank again, block by block, from their owners: a

@@ -19,15 +19,30 @@
 
 use super::World;
 use glam::DVec3;
+use std::ops::Range;
 
 impl World {
+    /// [`World::release_unread_spheres`] where a synchronisation (or the world's making) has
+    /// written every sphere's state since it last ran: at a distributed rank's first step after
+    /// one (nothing otherwise, and nothing in one process).
+    pub(super) fn release_unread_spheres_once(&mut self) {
+        if self
+            .partition
+            .as_deref()
+            .is_some_and(|p| !p.unread_released)
+        {
+            self.release_unread_spheres();
+        }
+    }
+
     /// Hand back the pages of x, u̇ and ω that hold no sphere of this rank's nor a ghost: a
     /// rank of a distributed run, as it steps (nothing in one process). Rank 0 keeps every
     /// position (the end state's come into its array) and hands back u̇ and ω alone.
     pub(super) fn release_unread_spheres(&mut self) {
-        let Some(part) = self.partition.as_deref() else {
+        let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
+        part.unread_released = true;
         if part.ranks() == 1 {
             return;
         }
@@ -36,39 +51,40 @@ impl World {
         // The ghosts by owner in rank order, each list ascending: ascending over all, the own
         // range between the lower ranks' and the higher ranks'.
         let ghosts = part.ghost_lists();
-        let below = ghosts
-            .iter()
-            .flatten()
-            .take_while(|&&g| (g as usize) < own.start);
-        let above = ghosts
-            .iter()
-            .flatten()
-            .skip_while(|&&g| (g as usize) < own.end);
-        let kept: Vec<usize> = below
-            .map(|&g| g as usize)
-            .chain(own.clone())
-            .chain(above.map(|&g| g as usize))
-            .collect();
+        let kept = || {
+            let one = |&g: &u32| g as usize..g as usize + 1;
+            let below = ghosts
+                .iter()
+                .flatten()
+                .take_while(|&&g| (g as usize) < own.start);
+            let above = ghosts
+                .iter()
+                .flatten()
+                .skip_while(|&&g| (g as usize) < own.end);
+            below
+                .map(one)
+                .chain(std::iter::once(own.clone()))
+                .chain(above.map(one))
+        };
         let p = &mut self.particles;
         if !root {
-            release_between(&mut p.pos, &kept);
+            release_between(&mut p.pos, kept());
         }
-        for v in [&mut p.vel, &mut p.omega] {
-            release_between(v, &kept);
-        }
+        release_between(&mut p.vel, kept());
+        release_between(&mut p.omega, kept());
     }
 }
 
-/// Hand back the whole pages of `v` that hold none of the entries `kept` (ascending).
-pub(super) fn release_between(v: &mut [DVec3], kept: &[usize]) {
-    let size = std::mem::size_of::<DVec3>();
-    let bytes = |i: usize| i * size;
+/// Hand back the whole pages of `v` that hold none of the entries in the ranges `kept`
+/// (ascending).
+pub(super) fn release_between(v: &mut [DVec3], kept: impl IntoIterator<Item = Range<usize>>) {
+    let bytes = |i: usize| i * std::mem::size_of::<DVec3>();
     let mut from = 0;
-    for &k in kept.iter().chain(std::iter::once(&v.len())) {
-        if k > from {
-            release_bytes(v, bytes(from), bytes(k));
+    for k in kept.into_iter().chain(std::iter::once(v.len()..v.len())) {
+        if k.start > from {
+            release_bytes(v, bytes(from), bytes(k.start));
         }
-        from = k + 1;
+        from = k.end;
     }
 }
 
@@ -105,7 +121,7 @@ mod tests {
         let n = 100_000;
         let mut v: Vec<DVec3> = (0..n).map(|i| DVec3::splat(1.0 + i as f64)).collect();
         let kept = [0, 1, 170, 171, 50_000, 50_001, 99_999];
-        release_between(&mut v, &kept);
+        release_between(&mut v, kept.iter().map(|&k| k..k + 1));
         for &k in &kept {
             assert_eq!(v[k], DVec3::splat(1.0 + k as f64), "kept entry {k}");
         }
