@@ -185,6 +185,12 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
     let single_bytes = single.world().memory_bytes();
     run(&mut single);
     let expected = outcome(&single);
+    // Events whose neighbourhoods rank 0 walks without the adjacency.
+    let ae: serde_json::Value = serde_json::from_str(&expected.ae).unwrap();
+    assert!(
+        ae["ae_events"].as_u64().is_some_and(|n| n > 0),
+        "no acoustic emission to compare: {ae}"
+    );
     let ranks = 3;
     type End = (Option<(Outcome, Summaries)>, bool, usize);
     let ends: Vec<End> = std::thread::scope(|scope| {
@@ -213,6 +219,12 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     s.distribute(Arc::new(exchange) as Arc<dyn Exchange>);
                     s.set_whole_after_advance(false);
                     run(&mut s);
+                    // No rank steps with the whole bond adjacency: rank 0's acoustic emission
+                    // walks its events' neighbourhoods over the pairs and a cell list.
+                    assert!(
+                        !s.world().holds_bond_adjacency(),
+                        "rank {rank} holds the whole adjacency"
+                    );
                     // Each contact refresh searched the rank's spheres and a halo of the
                     // others' near them, not every sphere (issue 38).
                     let t = s.world().traffic().unwrap();
@@ -239,6 +251,8 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     );
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
+                    // Made whole, rank 0 gathers over every bond again (the pictures read it).
+                    assert_eq!(s.world().holds_bond_adjacency(), whole, "rank {rank}");
                     (
                         (rank == 0).then(|| (outcome(&s), summary.unwrap())),
                         whole,

@@ -42,7 +42,8 @@ C_S = 0.63e-6   # s a sphere searched in a refresh: 0.25 s over 91 refreshes of 
                 # 8,000-sphere cement UCS on 2 ranks (its halo exchange included; this 2-vCPU machine)
 HALO = 1.5 * 6  # halo = HALO * n^(2/3): 1.5 a cut face (388 at n = 4,000 on 2 ranks, one cut), six faces
 REPLICATED = 100  # B a sphere every rank holds: x, u, w, r, m (88), the adjacencies' starts, walls (docs/parallel.md:
-                  # 308.9 MB at 10^6 on 4 ranks); rank 0 keeps the topology and every fixed datum too, 125 B more
+                  # 308.9 MB at 10^6 on 4 ranks); rank 0 keeps every bond's pair (40 B) and every fixed datum
+                  # (41 B) too, and its neighbourhood cell list once a bond broke (9 B): 90 B more
 BONDS = 834       # B a sphere shared out over the ranks: stored bonds (5 of 153 B), the contact refresh's reference
                   # position (24 B) and the fixed data (x0, I, skin, area, hold: 41 B) of the rank's own spheres (fit)
 WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)

@@ -126,12 +126,19 @@ pub fn band_profile(specimen: &EndView, axis: DVec3) -> Option<BandProfile> {
     let lateral_strain = radial.map(|[ur, rr]| (rr > 0.0).then(|| ur / rr));
     let axial_strain: [Option<f64>; TENTHS] = strain.try_into().ok()?;
 
+    let mid = |k: usize| {
+        let [i, j] = p.pairs[k];
+        0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize])
+    };
     let (mut compaction, mut count) = ([0.0; TENTHS], [0usize; TENTHS]);
+    // The bonds that compacted alone, in the bond list's order: the others add zeros.
+    for (&k, &c) in p.compacted.iter().zip(p.compaction) {
+        compaction[tenth(mid(k as usize).dot(axis))] += c;
+    }
     let (mut core, mut broken) = ([0usize; TENTHS], [0usize; TENTHS]);
-    for (k, &[i, j]) in p.pairs.iter().enumerate() {
-        let mid = 0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize]);
+    for k in 0..p.pairs.len() {
+        let mid = mid(k);
         let t = tenth(mid.dot(axis));
-        compaction[t] += p.compaction[k];
         count[t] += 1;
         if p.status[k].is_broken() {
             broken[t] += 1;

@@ -499,6 +499,11 @@ impl Adjacency {
         Adjacency { start, entries }
     }
 
+    /// Whether it was made (a default one, which a rank drops to, holds no particle).
+    pub fn is_built(&self) -> bool {
+        !self.start.is_empty()
+    }
+
     /// How many entries it holds: two a pair.
     pub fn entry_count(&self) -> usize {
         self.entries.len()

@@ -89,6 +89,11 @@ impl CellGrid {
         &self.items
     }
 
+    /// Bytes it holds (capacity).
+    pub fn memory_bytes(&self) -> usize {
+        4 * (self.start.capacity() + self.items.capacity())
+    }
+
     /// Call `f(j)` for every point in the 27 cells around `p`.
     #[inline]
     pub fn for_each_near(&self, p: DVec3, mut f: impl FnMut(usize)) {

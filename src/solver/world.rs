@@ -244,8 +244,14 @@ impl World {
         self.times
     }
 
-    /// The bonds of particle `p` (indices into [`World::bonds`]), sorted by partner.
+    /// The bonds of particle `p` (indices into [`World::bonds`]), sorted by partner. A rank of
+    /// a distributed world that stores its own bonds alone holds no whole adjacency
+    /// ([`World::holds_bond_adjacency`]): reading it there panics, a programming error.
     pub fn bonds_of(&self, p: usize) -> impl ExactSizeIterator<Item = usize> + '_ {
+        assert!(
+            self.bond_adjacency.is_built(),
+            "the bonds of a sphere were read on a rank that stores its own bonds alone"
+        );
         self.bond_adjacency.pairs_of(p)
     }
 

@@ -6,9 +6,12 @@
 //!
 //! - [`source`]: a source's moment tensor, scalar moment, magnitudes and source type;
 //! - [`tracker`]: cracks clustered into events, each watched while it lasts;
+//! - [`neighbourhood`]: a sphere's bonds where the world holds no adjacency (rank 0 of a
+//!   distributed run);
 //! - [`stats`]: b-value, σ_ci, σ_cd, Felicity ratios;
 //! - [`AeSummary`]: what every summary reports of the catalogue.
 
+pub mod neighbourhood;
 pub mod source;
 pub mod stats;
 pub mod tracker;

@@ -19,6 +19,7 @@
 //! 4,000-sphere cement UCS, 4,029 cracks made 249 events, one of them 80 % of the energy.) The time window is the time a
 //! P wave takes to cross the space window (times a factor of the file's).
 
+use super::neighbourhood::{Neighbourhood, bonds_of};
 use super::source::{
     Decomposition, MomentTensor, SourceType, add_dipole, decompose, energy_magnitude,
     moment_magnitude,
@@ -227,6 +228,10 @@ struct Scratch {
     dropped: usize,
     union: Vec<u32>,
     stack: Vec<u32>,
+    /// A sphere's bonds where the world holds no adjacency (rank 0 of a distributed run: made
+    /// at its first need), and the bonds of the sphere a walk is at.
+    neighbourhood: Option<Neighbourhood>,
+    bonds: Vec<usize>,
     /// Per sphere, the last search that visited it.
     visited: Vec<u32>,
     search: u32,
@@ -653,7 +658,8 @@ fn add_region(e: &mut OpenEvent, world: &World, bond: u32, radius: f64, s: &mut 
         s.stack.push(k);
     }
     while let Some(k) = s.stack.pop() {
-        for b in world.bonds_of(k as usize) {
+        bonds_of(world, k as usize, &mut s.neighbourhood, &mut s.bonds);
+        for &b in &s.bonds {
             let [a, c] = pairs[b];
             let mid = 0.5 * (x0[a as usize] + x0[c as usize]);
             // Met from both its spheres: `update_sets` keeps it once.
@@ -679,7 +685,8 @@ fn update_sets(e: &mut OpenEvent, world: &World, s: &mut Scratch) {
     let pairs = world.bond_pairs();
     s.boundary.clear();
     for &src in &e.sources {
-        for b in world.bonds_of(src as usize) {
+        bonds_of(world, src as usize, &mut s.neighbourhood, &mut s.bonds);
+        for &b in &s.bonds {
             let [a, c] = pairs[b];
             let other = if a == src { c } else { a };
             if e.sources.binary_search(&other).is_ok() {

@@ -245,8 +245,11 @@ impl World {
         part: Option<(usize, usize)>,
     ) -> Result<(), String> {
         let n = self.particles.len();
+        // A world that held its adjacency says how many bonds it has (a manifest written by
+        // a rank that stored its own bonds alone holds none: its pieces' pairs, checked below,
+        // are the list).
         let expected = self.bond_adjacency.entry_count() / 2;
-        if pairs.len() != expected {
+        if self.bond_adjacency.is_built() && pairs.len() != expected {
             return Err(format!(
                 "its pieces hold {} bonds where the world has {expected}",
                 pairs.len()
@@ -285,7 +288,12 @@ impl World {
             .map(|[d0, area, cn]| BondConstants { d0, area, cn })
             .collect();
         let young = self.bonds.young_modulus();
-        self.bond_adjacency = Adjacency::of_pairs(n, &pairs);
+        // A rank that stores its own bonds steps over their adjacency (its storage's).
+        self.bond_adjacency = if storage.is_some() {
+            Adjacency::default()
+        } else {
+            Adjacency::of_pairs(n, &pairs)
+        };
         match storage {
             Some(mut storage) => {
                 self.bonds = Bonds::new(stored_pairs, constants, young);
@@ -396,24 +404,35 @@ impl World {
         }
     }
 
-    /// Drop every bond's pair and the whole bond adjacency on a rank but rank 0 of a
-    /// distributed world that stores its own bonds alone (84 B a sphere: issue 38). Nothing
-    /// there reads them between synchronisations: its steps gather its stored bonds, its
-    /// contact search leaves out the bonded pairs of its stored bonds (every pair it keeps
-    /// has a sphere of its own), and the acoustic emission's neighbourhoods are rank 0's
-    /// (the others are told the watched bonds). [`World::synchronise`] gathers them again.
-    pub(super) fn drop_topology_off_root(&mut self) {
+    /// On a rank of a distributed world that stores its own bonds alone (issue 38), drop the
+    /// whole bond adjacency (44 B a sphere), and on a rank but rank 0 every bond's pair too
+    /// (40 B more). Nothing there reads them between synchronisations: its steps gather its
+    /// stored bonds, its contact search leaves out the bonded pairs of its stored bonds
+    /// (every pair it keeps has a sphere of its own), and the acoustic emission's
+    /// neighbourhoods are rank 0's (the others are told the watched bonds), found from the
+    /// pairs rank 0 keeps ([`crate::lab::ae::neighbourhood`]). [`World::synchronise`] makes
+    /// them again where it makes a rank whole.
+    pub(super) fn drop_topology(&mut self) {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
-        let off_root = part.rank() != 0 && part.ranks() > 1;
+        let (rank, ranks) = (part.rank(), part.ranks());
         let st = &mut part.storage;
-        if !off_root || st.whole || st.without_topology {
+        if ranks == 1 || st.whole {
             return;
         }
-        st.all_pairs = Vec::new();
         self.bond_adjacency = Adjacency::default();
-        st.without_topology = true;
+        if rank != 0 && !st.without_topology {
+            st.all_pairs = Vec::new();
+            st.without_topology = true;
+        }
+    }
+
+    /// Whether the whole bond adjacency ([`World::bonds_of`]) is held here: in one process
+    /// and on a rank made whole, not on a rank of a distributed world that stores its own
+    /// bonds alone.
+    pub fn holds_bond_adjacency(&self) -> bool {
+        self.bond_adjacency.is_built()
     }
 
     /// Every bond's pair from their owners, in rank order (the bond list's), and the whole
@@ -493,7 +512,7 @@ impl World {
         keep_stored(&mut b.couple, extras, own);
         keep_stored(&mut b.history, extras, own);
         part.storage.whole = false;
-        self.drop_topology_off_root();
+        self.drop_topology();
     }
 
     /// Store every bond again (a synchronisation's first part) on every rank (`everyone`) or
@@ -587,6 +606,11 @@ impl World {
                     at += 3;
                 }
             }
+        }
+        // Whole again: its steps and readers gather over every bond (rank 0 kept the pairs
+        // alone; the others' came with the topology).
+        if keep && !self.bond_adjacency.is_built() {
+            self.bond_adjacency = Adjacency::of_pairs(n, &self.bonds.pairs);
         }
     }
 }

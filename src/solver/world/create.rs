@@ -122,11 +122,18 @@ impl World {
                 let mut storage = BondStorage::for_rank(&pairs, n, rank, ranks);
                 let stored_pairs: Vec<[u32; 2]> = storage.stored().map(|b| pairs[b]).collect();
                 let stored_constants = storage.stored().map(|b| constants_of(pairs[b])).collect();
-                // Rank 0 keeps the topology (the acoustic emission's neighbourhoods); the
-                // others never hold more of it than this list, dropped here, before their
-                // bonds' arrays are filled and their contacts searched (issue 38).
+                // Rank 0 keeps every pair (the acoustic emission's neighbourhoods, the end of
+                // the run) but not their adjacency, which it steps without (its stored bonds'
+                // is the storage's) and makes again when made whole; the others never hold
+                // more of the topology than this list, dropped here, before their bonds'
+                // arrays are filled and their contacts searched (issue 38). A single rank
+                // steps over every bond.
                 let adjacency = if rank == 0 {
-                    let adjacency = Adjacency::of_pairs(n, &pairs);
+                    let adjacency = if ranks == 1 {
+                        Adjacency::of_pairs(n, &pairs)
+                    } else {
+                        Adjacency::default()
+                    };
                     storage.all_pairs = pairs;
                     adjacency
                 } else {

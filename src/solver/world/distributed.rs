@@ -367,8 +367,9 @@ impl World {
         }
         partition.contacts_changed(&self.bonds.pairs, &self.contacts.pairs);
         self.partition = Some(Box::new(partition));
-        // A rank but rank 0 keeps no topology while it stores its own bonds (bond_storage).
-        self.drop_topology_off_root();
+        // No rank keeps the whole adjacency, nor one but rank 0 the pairs, while it stores its
+        // own bonds (bond_storage).
+        self.drop_topology();
         if self.partition.as_deref().is_some_and(|p| p.stale) {
             // Nor, stepping from the start, the other spheres' fixed data (fixed_spheres) and
             // state (resident).

@@ -1,16 +1,23 @@
 //! What the measures at the end of a run read of a world (issue 38): every sphere's position
-//! now and every bond's status and plastic compaction, beside what never changes (the initial
-//! positions, radii, masses and bond pairs every rank holds).
+//! now, every bond's status and the plastic compaction of those that compacted, beside what
+//! never changes (the initial positions, radii, masses and bond pairs rank 0 holds).
 //!
 //! In one process, or a world made whole, they are read from the arrays
 //! ([`World::end_state`]). On a distributed world every rank sends rank 0 what it owns of them
 //! — a sphere's position (3 values, into rank 0's sphere array, where the other ranks'
-//! spheres are out of date and read by no step), a bond's δ_p/d0 (1), a broken bond's index
-//! and mode (2) — in rank order, which is the single process's order (a rank owns a range of
-//! the spheres and so of the sorted bond list): [`World::gather_end_state_on_root`]. Every
-//! value is the one its owner computed with the single process's operands, so the measures
-//! give the single process's bits, while rank 0 holds 9 B a bond more than it steps with
-//! instead of the whole world (about 950 B a sphere).
+//! spheres are out of date and read by no step), a compacted bond's index and δ_p/d0 (2), a
+//! broken bond's index and mode (2) — in rank order, which is the single process's order (a
+//! rank owns a range of the spheres and so of the sorted bond list): [`World::gather_end_state_on_root`].
+//! Every value is the one its owner computed with the single process's operands, so the
+//! measures give the single process's bits, while rank 0 holds 1 B a bond more than it steps
+//! with (and 12 B a bond that compacted) instead of the whole world (about 950 B a
+//! sphere).
+//!
+//! The compaction is kept for the bonds whose δ_p is not zero alone: the one measure that reads
+//! it sums it by tenth of the height ([`crate::lab::band_profile`]) in the bond list's order,
+//! and a zero term adds nothing to such a sum (one from +0 is never −0, and x + (±0) = x for
+//! any x but −0), so skipping them gives the dense sum's bits; a run's end carried 8 B a bond of
+//! it before (40 MB at 10⁶ spheres), of which a cement UCS at its end has yielded 36 %.
 
 use super::World;
 use crate::model::BondStatus;
@@ -22,8 +29,9 @@ use glam::DVec3;
 pub struct EndState {
     /// Every bond's status, in the bond list's order.
     pub status: Vec<BondStatus>,
-    /// Every bond's plastic compaction over its initial length, δ_p/d0 (Fig. 10, Eqs. 52–53)
-    /// [-].
+    /// The bonds whose plastic compaction is not zero, ascending, and their plastic compaction
+    /// over their initial length, δ_p/d0 (Fig. 10, Eqs. 52–53) [-] (see the module).
+    pub compacted: Vec<u32>,
     pub compaction: Vec<f64>,
 }
 
@@ -40,7 +48,8 @@ pub struct EndView<'a> {
     /// The spheres' positions now [m].
     pub pos: &'a [DVec3],
     pub status: &'a [BondStatus],
-    /// δ_p/d0 of every bond [-].
+    /// The bonds that compacted (ascending) and their δ_p/d0 [-]; the others' is zero.
+    pub compacted: &'a [u32],
     pub compaction: &'a [f64],
 }
 
@@ -69,12 +78,14 @@ impl World {
     /// [`World::synchronise`] (a stale one panics, as reading its spheres does).
     pub fn end_state(&self) -> EndState {
         let b = self.bonds();
-        EndState {
+        let mut end = EndState {
             status: b.state.iter().map(|s| s.status).collect(),
-            compaction: (0..b.len())
-                .map(|k| compaction_ratio(b.state[k].plastic_compaction, b.geom(k).d0))
-                .collect(),
+            ..EndState::default()
+        };
+        for k in 0..b.len() {
+            end.add_compaction(k, b.state[k].plastic_compaction, b.geom(k).d0);
         }
+        end
     }
 
     /// `world`'s fixed parts and positions beside `end` (its [`World::end_state`], which reads a
@@ -88,12 +99,24 @@ impl World {
             pairs: self.bond_pairs(),
             pos: &self.particles.pos,
             status: &end.status,
+            compacted: &end.compacted,
             compaction: &end.compaction,
         }
     }
 }
 
-/// A bond's δ_p/d0, as its owner computes it for the end state.
-pub(super) fn compaction_ratio(plastic_compaction: f64, d0: f64) -> f64 {
-    plastic_compaction / d0
+impl EndState {
+    /// Bond `k`'s δ_p/d0 (a bond after every one added before), kept if it is not zero.
+    pub(super) fn add_compaction(&mut self, k: usize, plastic_compaction: f64, d0: f64) {
+        if let Some(c) = compaction_ratio(plastic_compaction, d0) {
+            self.compacted.push(k as u32);
+            self.compaction.push(c);
+        }
+    }
+}
+
+/// A bond's δ_p/d0, as its owner computes it for the end state; `None` where it is zero (±0).
+pub(super) fn compaction_ratio(plastic_compaction: f64, d0: f64) -> Option<f64> {
+    let c = plastic_compaction / d0;
+    (c != 0.0).then_some(c)
 }
