@@ -123,11 +123,15 @@ pub fn ae_picture(session: &Session) -> RgbImage {
             legend: false,
             caption: vec![
                 format!("{}: acoustic emission", session.specimen.name()),
-                format!(
-                    "{} events{}, dark early to bright late",
-                    events.len(),
-                    summary_b.map_or(String::new(), |b| format!(", b = {:.2}", b.b))
-                ),
+                if events.is_empty() {
+                    "no events".to_string()
+                } else {
+                    format!(
+                        "{} events{}, dark early to bright late",
+                        events.len(),
+                        summary_b.map_or(String::new(), |b| format!(", b = {:.2}", b.b))
+                    )
+                },
             ],
             ..RenderOptions::default()
         },
@@ -154,10 +158,7 @@ pub fn ae_picture(session: &Session) -> RgbImage {
         points: sliding_b(&events).iter().map(|p| (p[0], p[1])).collect(),
         color: [0.15, 0.45, 0.2],
     }];
-    let rate_label = format!(
-        "AE rate [events per {:.3} % strain]",
-        x_max / RATE_BINS as f64
-    );
+    let rate_label = rate_axis_label(x_max);
     let rows: [(&str, &str, &[Series]); 3] = [
         ("stress", profile.y_label, &stress),
         ("acoustic emission rate", &rate_label, &rate),
@@ -185,6 +186,10 @@ pub fn ae_picture(session: &Session) -> RgbImage {
 
 /// Under the section: the events' colours from the first event's time to the run's end.
 fn time_bar(img: &mut RgbImage, left_w: u32, height: u32, events: &[AeEvent]) {
+    let Some(first) = events.first().map(|e| e.strain) else {
+        // No event: no colours to explain (the rate's plot says so).
+        return;
+    };
     let (bar_w, x0, y0) = (left_w / 2, left_w / 4, height - 36);
     for dx in 0..bar_w {
         let t = dx as f64 / (bar_w - 1) as f64;
@@ -197,7 +202,6 @@ fn time_bar(img: &mut RgbImage, left_w: u32, height: u32, events: &[AeEvent]) {
             super::raster::to_rgb(super::render::sequential(t)),
         );
     }
-    let first = events.first().map_or(0.0, |e| e.strain);
     draw_text(
         img,
         x0,
@@ -218,6 +222,20 @@ fn time_bar(img: &mut RgbImage, left_w: u32, height: u32, events: &[AeEvent]) {
 
 /// Bins of the strain the AE rate is counted in.
 const RATE_BINS: usize = 80;
+
+/// The AE rate's axis label for a strain axis to `x_max` per cent: the bin's width in three
+/// decimals, or in three significant digits where it is below 0.001 % (a run of a few steps),
+/// and no width where the strain never moved.
+fn rate_axis_label(x_max: f64) -> String {
+    let bin = x_max / RATE_BINS as f64;
+    if bin.is_nan() || bin <= 0.0 {
+        "AE rate [events per bin]".to_string()
+    } else if bin < 1e-3 {
+        format!("AE rate [events per {bin:.2e} % strain]")
+    } else {
+        format!("AE rate [events per {bin:.3} % strain]")
+    }
+}
 
 /// The events per bin of the strain, as a stepped line over [0, `x_max`] (per cent).
 pub fn rate_points(events: &[AeEvent], x_max: f64) -> Vec<[f64; 2]> {
@@ -390,5 +408,20 @@ fn fill_wedge(
                 img.put_pixel(px, py, c);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rate_axis_names_a_bin_width_that_is_not_zero() {
+        assert_eq!(rate_axis_label(0.8), "AE rate [events per 0.010 % strain]");
+        assert_eq!(
+            rate_axis_label(8e-6),
+            "AE rate [events per 1.00e-7 % strain]"
+        );
+        assert_eq!(rate_axis_label(0.0), "AE rate [events per bin]");
     }
 }

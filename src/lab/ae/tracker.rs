@@ -632,7 +632,9 @@ fn update_watched(s: &mut Scratch) {
 
 /// The bonds whose midpoints (in the specimen as made) lie within `radius` of the failed
 /// bond's into `e`'s region (unsorted; [`update_sets`] sorts it), by a search over the bonds
-/// from its spheres outwards.
+/// from its spheres outwards. It reaches the bonds joined to the crack through spheres within
+/// the radius and the largest diameter: at each of 20,634 cracks of six specimens, every bond
+/// within the radius, as a scan of every bond found (ARCHITECTURE.md, *Decisions*).
 fn add_region(e: &mut OpenEvent, world: &World, bond: u32, radius: f64, s: &mut Scratch) {
     let x0 = world.initial_positions();
     let pairs = world.bond_pairs();
