@@ -60,14 +60,13 @@ pub struct VtkOptions {
     pub encoding: VtkEncoding,
 }
 
-/// One data array: its VTK type name, components and values as little-endian bytes.
+/// One data array: its VTK type name, components and values as little-endian bytes (an
+/// ASCII file formats them from these as it is written: no second copy of them as text).
 struct Array {
     name: String,
     kind: &'static str,
     components: usize,
     bytes: Vec<u8>,
-    /// The values as text, for ASCII files.
-    text: String,
 }
 
 impl Array {
@@ -75,7 +74,6 @@ impl Array {
         let mut a = Array::new(name, "Float64", components);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
-            a.push_text(v);
         }
         a
     }
@@ -88,7 +86,6 @@ impl Array {
         let mut a = Array::new(name, "Float32", 1);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
-            a.push_text(v);
         }
         a
     }
@@ -97,17 +94,13 @@ impl Array {
         let mut a = Array::new(name, "Int64", 1);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
-            a.push_text(v);
         }
         a
     }
 
     fn u8s(name: &str, values: impl IntoIterator<Item = u8>) -> Array {
         let mut a = Array::new(name, "UInt8", 1);
-        for v in values {
-            a.bytes.push(v);
-            a.push_text(v);
-        }
+        a.bytes.extend(values);
         a
     }
 
@@ -117,15 +110,7 @@ impl Array {
             kind,
             components,
             bytes: Vec::new(),
-            text: String::new(),
         }
-    }
-
-    fn push_text(&mut self, v: impl std::fmt::Display) {
-        if !self.text.is_empty() {
-            self.text.push(' ');
-        }
-        self.text += &v.to_string();
     }
 }
 
@@ -161,98 +146,206 @@ struct PolyData {
     field_data: Vec<Array>,
 }
 
-/// Serialises arrays into the XML (ASCII) or the appended block (binary).
-struct Appender {
-    encoding: VtkEncoding,
-    xml: String,
-    appended: Vec<u8>,
+/// Where an array's values are read from as they are written: an [`Array`]'s bytes (of its
+/// kind), or the points and cells in place.
+#[derive(Clone, Copy)]
+enum Values<'a> {
+    Bytes(&'static str, &'a [u8]),
+    I64s(&'a [i64]),
+    Points(&'a [DVec3]),
 }
 
-impl Appender {
-    fn array(&mut self, a: &Array, extra: &str) {
-        let comps = if a.components > 1 {
-            format!(" NumberOfComponents=\"{}\"", a.components)
+impl Values<'_> {
+    fn byte_len(&self) -> usize {
+        match self {
+            Values::Bytes(_, b) => b.len(),
+            Values::I64s(v) => 8 * v.len(),
+            Values::Points(v) => 24 * v.len(),
+        }
+    }
+
+    /// The values as little-endian bytes, a block at a time.
+    fn write_bytes(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let mut block = Vec::with_capacity(8 * 1024);
+        let flush = |block: &mut Vec<u8>, out: &mut dyn Write| {
+            out.write_all(block)?;
+            block.clear();
+            Ok::<(), std::io::Error>(())
+        };
+        match self {
+            Values::Bytes(_, b) => out.write_all(b),
+            Values::I64s(v) => {
+                for c in v.chunks(1024) {
+                    c.iter()
+                        .for_each(|x| block.extend_from_slice(&x.to_le_bytes()));
+                    flush(&mut block, out)?;
+                }
+                Ok(())
+            }
+            Values::Points(v) => {
+                for c in v.chunks(340) {
+                    for p in c {
+                        p.to_array()
+                            .iter()
+                            .for_each(|x| block.extend_from_slice(&x.to_le_bytes()));
+                    }
+                    flush(&mut block, out)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The values as text, one space between two.
+    fn write_text(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let mut first = true;
+        let mut put = |out: &mut dyn Write, v: &dyn std::fmt::Display| {
+            let sep = if first { "" } else { " " };
+            first = false;
+            write!(out, "{sep}{v}")
+        };
+        match *self {
+            Values::Bytes(kind, b) => match kind {
+                "Float64" => b.chunks_exact(8).try_for_each(|c| {
+                    put(out, &f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                }),
+                "Float32" => b.chunks_exact(4).try_for_each(|c| {
+                    put(out, &f32::from_le_bytes(c.try_into().expect("4 bytes")))
+                }),
+                "Int64" => b.chunks_exact(8).try_for_each(|c| {
+                    put(out, &i64::from_le_bytes(c.try_into().expect("8 bytes")))
+                }),
+                _ => b.iter().try_for_each(|v| put(out, v)),
+            },
+            Values::I64s(v) => v.iter().try_for_each(|x| put(out, x)),
+            Values::Points(v) => v
+                .iter()
+                .flat_map(|p| p.to_array())
+                .try_for_each(|x| put(out, &x)),
+        }
+    }
+}
+
+/// Writes a file's XML as it goes, its arrays inline (ASCII) or, after the XML, in the
+/// appended block (binary), whose offsets follow from the arrays' lengths: no copy of the
+/// arrays is made for the file (a 10⁶-sphere frame's bonds held their values three times).
+struct Appender<'a, W: Write> {
+    out: W,
+    encoding: VtkEncoding,
+    /// The appended block's length so far: the next array's offset.
+    offset: usize,
+    appended: Vec<Values<'a>>,
+}
+
+impl<'a, W: Write> Appender<'a, W> {
+    fn xml(&mut self, text: &str) -> std::io::Result<()> {
+        self.out.write_all(text.as_bytes())
+    }
+
+    fn array(&mut self, a: &'a Array, extra: &str) -> std::io::Result<()> {
+        let values = Values::Bytes(a.kind, &a.bytes);
+        self.values(&a.name, a.kind, a.components, values, extra)
+    }
+
+    fn values(
+        &mut self,
+        name: &str,
+        kind: &str,
+        components: usize,
+        values: Values<'a>,
+        extra: &str,
+    ) -> std::io::Result<()> {
+        let comps = if components > 1 {
+            format!(" NumberOfComponents=\"{components}\"")
         } else {
             String::new()
         };
         match self.encoding {
             VtkEncoding::Binary => {
-                self.xml += &format!(
-                    "<DataArray type=\"{}\" Name=\"{}\"{comps}{extra} format=\"appended\" offset=\"{}\"/>\n",
-                    a.kind,
-                    a.name,
-                    self.appended.len()
+                let line = format!(
+                    "<DataArray type=\"{kind}\" Name=\"{name}\"{comps}{extra} format=\"appended\" offset=\"{}\"/>\n",
+                    self.offset
                 );
-                self.appended
-                    .extend_from_slice(&(a.bytes.len() as u64).to_le_bytes());
-                self.appended.extend_from_slice(&a.bytes);
+                self.xml(&line)?;
+                self.offset += 8 + values.byte_len();
+                self.appended.push(values);
+                Ok(())
             }
             VtkEncoding::Ascii => {
-                self.xml += &format!(
-                    "<DataArray type=\"{}\" Name=\"{}\"{comps}{extra} format=\"ascii\">\n{}\n</DataArray>\n",
-                    a.kind, a.name, a.text
+                let line = format!(
+                    "<DataArray type=\"{kind}\" Name=\"{name}\"{comps}{extra} format=\"ascii\">\n"
                 );
+                self.xml(&line)?;
+                values.write_text(&mut self.out)?;
+                self.xml("\n</DataArray>\n")
             }
         }
     }
 
-    fn cells(&mut self, tag: &str, c: &Cells) {
-        self.xml += &format!("<{tag}>\n");
-        self.array(
-            &Array::i64s("connectivity", c.connectivity.iter().copied()),
-            "",
-        );
-        self.array(&Array::i64s("offsets", c.offsets.iter().copied()), "");
-        self.xml += &format!("</{tag}>\n");
+    fn cells(&mut self, tag: &str, c: &'a Cells) -> std::io::Result<()> {
+        self.xml(&format!("<{tag}>\n"))?;
+        let (conn, offsets) = (Values::I64s(&c.connectivity), Values::I64s(&c.offsets));
+        self.values("connectivity", "Int64", 1, conn, "")?;
+        self.values("offsets", "Int64", 1, offsets, "")?;
+        self.xml(&format!("</{tag}>\n"))
+    }
+
+    /// The appended block (binary) and the file's end.
+    fn finish(mut self) -> std::io::Result<()> {
+        if self.encoding == VtkEncoding::Binary {
+            self.out.write_all(b"<AppendedData encoding=\"raw\">\n_")?;
+            for v in std::mem::take(&mut self.appended) {
+                self.out.write_all(&(v.byte_len() as u64).to_le_bytes())?;
+                v.write_bytes(&mut self.out)?;
+            }
+            self.out.write_all(b"\n</AppendedData>\n")?;
+        }
+        self.out.write_all(b"</VTKFile>\n")?;
+        self.out.flush()
     }
 }
 
 impl PolyData {
     fn write(&self, path: &Path, encoding: VtkEncoding) -> std::io::Result<()> {
         let mut ap = Appender {
+            out: std::io::BufWriter::new(std::fs::File::create(path)?),
             encoding,
-            xml: String::new(),
+            offset: 0,
             appended: Vec::new(),
         };
-        ap.xml += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" \
-                   byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n";
-        ap.xml += "<FieldData>\n";
+        ap.xml(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" \
+             byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n",
+        )?;
+        ap.xml("<FieldData>\n")?;
         for a in &self.field_data {
-            ap.array(a, " NumberOfTuples=\"1\"");
+            ap.array(a, " NumberOfTuples=\"1\"")?;
         }
-        ap.xml += "</FieldData>\n";
-        ap.xml += &format!(
+        ap.xml("</FieldData>\n")?;
+        ap.xml(&format!(
             "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" \
              NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
             self.points.len(),
             self.verts.len(),
             self.lines.len(),
             self.polys.len()
-        );
-        ap.xml += "<PointData>\n";
+        ))?;
+        ap.xml("<PointData>\n")?;
         for a in &self.point_data {
-            ap.array(a, "");
+            ap.array(a, "")?;
         }
-        ap.xml += "</PointData>\n<CellData>\n";
+        ap.xml("</PointData>\n<CellData>\n")?;
         for a in &self.cell_data {
-            ap.array(a, "");
+            ap.array(a, "")?;
         }
-        ap.xml += "</CellData>\n<Points>\n";
-        ap.array(&Array::vectors("Points", self.points.iter().copied()), "");
-        ap.xml += "</Points>\n";
-        ap.cells("Verts", &self.verts);
-        ap.cells("Lines", &self.lines);
-        ap.cells("Polys", &self.polys);
-        ap.xml += "</Piece>\n</PolyData>\n";
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        out.write_all(ap.xml.as_bytes())?;
-        if encoding == VtkEncoding::Binary {
-            out.write_all(b"<AppendedData encoding=\"raw\">\n_")?;
-            out.write_all(&ap.appended)?;
-            out.write_all(b"\n</AppendedData>\n")?;
-        }
-        out.write_all(b"</VTKFile>\n")?;
-        out.flush()
+        ap.xml("</CellData>\n<Points>\n")?;
+        ap.values("Points", "Float64", 3, Values::Points(&self.points), "")?;
+        ap.xml("</Points>\n")?;
+        ap.cells("Verts", &self.verts)?;
+        ap.cells("Lines", &self.lines)?;
+        ap.cells("Polys", &self.polys)?;
+        ap.xml("</Piece>\n</PolyData>\n")?;
+        ap.finish()
     }
 }
 
