@@ -71,7 +71,8 @@ struct Array {
 
 impl Array {
     fn f64s(name: &str, components: usize, values: impl IntoIterator<Item = f64>) -> Array {
-        let mut a = Array::new(name, "Float64", components);
+        let values = values.into_iter();
+        let mut a = Array::with_capacity(name, "Float64", components, 8 * values.size_hint().0);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
         }
@@ -83,7 +84,8 @@ impl Array {
     }
 
     fn f32s(name: &str, values: impl IntoIterator<Item = f32>) -> Array {
-        let mut a = Array::new(name, "Float32", 1);
+        let values = values.into_iter();
+        let mut a = Array::with_capacity(name, "Float32", 1, 4 * values.size_hint().0);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
         }
@@ -91,7 +93,8 @@ impl Array {
     }
 
     fn i64s(name: &str, values: impl IntoIterator<Item = i64>) -> Array {
-        let mut a = Array::new(name, "Int64", 1);
+        let values = values.into_iter();
+        let mut a = Array::with_capacity(name, "Int64", 1, 8 * values.size_hint().0);
         for v in values {
             a.bytes.extend_from_slice(&v.to_le_bytes());
         }
@@ -105,12 +108,23 @@ impl Array {
     }
 
     fn new(name: &str, kind: &'static str, components: usize) -> Array {
+        Array::with_capacity(name, kind, components, 0)
+    }
+
+    /// An empty array with room for `bytes` (its values' exact size, where it is known:
+    /// a 10⁶-sphere frame's arrays are tens of MB, and growing one by doubling held up to
+    /// three of it while it moved).
+    fn with_capacity(name: &str, kind: &'static str, components: usize, bytes: usize) -> Array {
         Array {
             name: name.to_string(),
             kind,
             components,
-            bytes: Vec::new(),
+            bytes: Vec::with_capacity(bytes),
         }
+    }
+
+    fn push_f64(&mut self, v: f64) {
+        self.bytes.extend_from_slice(&v.to_le_bytes());
     }
 }
 
@@ -551,10 +565,14 @@ fn bonds(session: &Session, part: &Part) -> PolyData {
     let w = session.world();
     let (p, b) = (w.particles(), w.bonds());
     let own = part.bonds.clone();
-    let mut lines = Cells::default();
-    let mut state = Vec::with_capacity(own.len());
-    let mut normal_force = Vec::with_capacity(own.len());
-    let mut shear_force = Vec::with_capacity(own.len());
+    let mut lines = Cells {
+        connectivity: Vec::with_capacity(2 * own.len()),
+        offsets: Vec::with_capacity(own.len()),
+    };
+    // Into the arrays as they are read (a list of each first held them twice).
+    let mut state = Array::with_capacity("state", "UInt8", 1, own.len());
+    let mut normal_force = Array::with_capacity("normal_force_n", "Float64", 1, 8 * own.len());
+    let mut shear_force = Array::with_capacity("shear_force_n", "Float64", 1, 8 * own.len());
     // One process: the lines join the spheres' centres, all of them the points; a rank's
     // piece: two points a bond, as its bonds reach spheres of other ranks.
     let mut points = if part.ranks > 1 {
@@ -571,7 +589,7 @@ fn bonds(session: &Session, part: &Part) -> PolyData {
             lines.push([i as usize, j as usize]);
         }
         let s = &b.state[k];
-        state.push(match s.status {
+        state.bytes.push(match s.status {
             BondStatus::Intact if s.damage_normal > 0.0 || s.damage_shear > 0.0 => 1,
             BondStatus::Intact => 0,
             BondStatus::BrokenTension => 2,
@@ -581,19 +599,19 @@ fn bonds(session: &Session, part: &Part) -> PolyData {
         // The force on i is f_n·n + f_s with f_n > 0 in tension (the model's conventions).
         let f = b.force[k];
         let fn_ = f.dot(n);
-        normal_force.push(fn_);
-        shear_force.push((f - fn_ * n).length());
+        normal_force.push_f64(fn_);
+        shear_force.push_f64((f - fn_ * n).length());
     }
     let st = &b.state[own];
     PolyData {
         points,
         lines,
         cell_data: vec![
-            Array::u8s("state", state),
+            state,
             Array::f64s("damage_normal", 1, st.iter().map(|s| s.damage_normal)),
             Array::f64s("damage_shear", 1, st.iter().map(|s| s.damage_shear)),
-            Array::f64s("normal_force_n", 1, normal_force),
-            Array::f64s("shear_force_n", 1, shear_force),
+            normal_force,
+            shear_force,
             Array::f64s(
                 "plastic_compaction",
                 1,
