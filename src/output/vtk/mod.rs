@@ -178,35 +178,15 @@ impl Values<'_> {
         }
     }
 
-    /// The values as little-endian bytes, a block at a time.
+    /// The values as little-endian bytes (into the file's buffer).
     fn write_bytes(&self, out: &mut impl Write) -> std::io::Result<()> {
-        let mut block = Vec::with_capacity(8 * 1024);
-        let flush = |block: &mut Vec<u8>, out: &mut dyn Write| {
-            out.write_all(block)?;
-            block.clear();
-            Ok::<(), std::io::Error>(())
-        };
         match self {
             Values::Bytes(_, b) => out.write_all(b),
-            Values::I64s(v) => {
-                for c in v.chunks(1024) {
-                    c.iter()
-                        .for_each(|x| block.extend_from_slice(&x.to_le_bytes()));
-                    flush(&mut block, out)?;
-                }
-                Ok(())
-            }
-            Values::Points(v) => {
-                for c in v.chunks(340) {
-                    for p in c {
-                        p.to_array()
-                            .iter()
-                            .for_each(|x| block.extend_from_slice(&x.to_le_bytes()));
-                    }
-                    flush(&mut block, out)?;
-                }
-                Ok(())
-            }
+            Values::I64s(v) => v.iter().try_for_each(|x| out.write_all(&x.to_le_bytes())),
+            Values::Points(v) => v
+                .iter()
+                .flat_map(|p| p.to_array())
+                .try_for_each(|x| out.write_all(&x.to_le_bytes())),
         }
     }
 
