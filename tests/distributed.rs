@@ -208,7 +208,10 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     // Rank 0 alone holds the topology, from the start; every rank has the
                     // single process's time step, taken from the bonds' pairs as they stream.
                     if rank == 0 {
-                        assert_eq!(s.world().bond_pairs(), single_pairs(spheres));
+                        assert_eq!(
+                            s.world().bond_pairs().iter().collect::<Vec<_>>(),
+                            single_pairs(spheres)
+                        );
                     } else {
                         assert!(
                             !s.world().holds_topology(),
@@ -242,13 +245,16 @@ fn worlds_made_for_their_ranks_step_as_the_single_process_and_only_rank_0_is_mad
                     let summary = (rank == 0).then(|| summary_of(&s));
                     assert!(!s.world().stores_every_bond(), "rank {rank} made whole");
                     let held = s.world().memory_bytes();
-                    // Rank 0 alone keeps every sphere's fixed data (initial positions,
-                    // inertias, skin, confinement areas) as it steps.
-                    assert_eq!(
-                        s.world().holds_every_sphere_constant(),
-                        rank == 0,
-                        "rank {rank}'s fixed data"
+                    // Every rank keeps its own spheres' fixed data alone (inertias, skin,
+                    // confinement areas) as it steps, rank 0 every initial position beside
+                    // them (the acoustic emission's regions, the end's bond measures).
+                    assert!(
+                        !s.world().holds_every_sphere_constant(),
+                        "rank {rank} holds every sphere's fixed data"
                     );
+                    if rank == 0 {
+                        assert_eq!(s.world().initial_positions().len(), spheres);
+                    }
                     s.synchronise_on_root();
                     let whole = s.world().stores_every_bond();
                     // Made whole, rank 0 gathers over every bond again (the pictures read it).
@@ -294,7 +300,7 @@ fn single_pairs(spheres: usize) -> &'static [[u32; 2]] {
     static PAIRS: std::sync::OnceLock<Vec<[u32; 2]>> = std::sync::OnceLock::new();
     PAIRS.get_or_init(|| {
         let s = Session::new(specimen("cement-ucs"), &options(spheres, 0)).unwrap();
-        s.world().bond_pairs().to_vec()
+        s.world().bond_pairs().iter().collect()
     })
 }
 

@@ -209,7 +209,7 @@ fn five_spheres_move_alike_in_demlab_and_lammps() {
     let contact = *demlab::input::default_specimen().law();
     let mut world = World::new(particles, contact, settings);
     world.set_bond_law(BondLaw::BpmRotational(law));
-    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|&[i, j]| (i, j)).collect();
+    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|[i, j]| (i, j)).collect();
     assert!(pairs.len() >= 6, "{} bonds", pairs.len());
     // Displacements of a few per cent of the stretch to failure and turns of a few degrees.
     let shift = [
@@ -422,7 +422,7 @@ fn a_sudden_stretch_reaches_the_far_end_at_the_same_step() {
 
     let dir = std::env::temp_dir().join(format!("demlab-wave-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|&[i, j]| (i, j)).collect();
+    let pairs: Vec<(u32, u32)> = world.bond_pairs().iter().map(|[i, j]| (i, j)).collect();
     std::fs::write(
         dir.join("wave.data"),
         demlab::output::lammps::data_file("wave", &pos, &radius, spec.density(), &pairs),

@@ -9,7 +9,7 @@
 //! rim first at the ends and reaches the axis only between them; an axial split runs through
 //! the axis over the height.
 
-use crate::solver::EndView;
+use crate::solver::{EndView, SphereFold, World};
 use glam::DVec3;
 
 /// Tenths of the height: the resolution of every profile here and of `damage_by_tenth`.
@@ -26,30 +26,69 @@ pub fn local_axial_strain(
     (lo, hi): (f64, f64),
     bins: usize,
 ) -> Vec<Option<f64>> {
-    let length = hi - lo;
-    // n, Σz, Σu, Σzz, Σzu per slab.
-    let mut sums = vec![[0.0f64; 5]; bins];
-    if length.is_nan() || length <= 0.0 || bins == 0 {
-        return vec![None; bins];
-    }
+    let mut slabs = SlabFit::new((lo, hi), bins);
     for (&z, &u) in height.iter().zip(displacement) {
-        let k = (((z - lo) / length * bins as f64).max(0.0) as usize).min(bins - 1);
-        let s = &mut sums[k];
+        slabs.add(z, u);
+    }
+    slabs.strains()
+}
+
+/// The sums of [`local_axial_strain`]'s fit, added a point at a time in the points' order (the
+/// band reads its spheres so, with no array of their heights and displacements: 16 B a sphere).
+#[derive(Clone, Debug)]
+pub struct SlabFit {
+    lo: f64,
+    length: f64,
+    /// n, Σz, Σu, Σzz, Σzu per slab.
+    sums: Vec<[f64; 5]>,
+}
+
+impl SlabFit {
+    pub fn new((lo, hi): (f64, f64), bins: usize) -> SlabFit {
+        SlabFit {
+            lo,
+            length: hi - lo,
+            sums: vec![[0.0; 5]; bins],
+        }
+    }
+
+    /// Whether the slabs have an extent to place points in.
+    fn placed(&self) -> bool {
+        !(self.length.is_nan() || self.length <= 0.0 || self.sums.is_empty())
+    }
+
+    /// Add a point at `height` with `displacement` [m].
+    #[inline]
+    pub fn add(&mut self, z: f64, u: f64) {
+        if !self.placed() {
+            return;
+        }
+        let bins = self.sums.len();
+        let k = (((z - self.lo) / self.length * bins as f64).max(0.0) as usize).min(bins - 1);
+        let s = &mut self.sums[k];
         s[0] += 1.0;
         s[1] += z;
         s[2] += u;
         s[3] += z * z;
         s[4] += z * u;
     }
-    sums.iter()
-        .map(|&[n, sz, su, szz, szu]| {
-            if n < 3.0 {
-                return None;
-            }
-            let var = szz - sz * sz / n;
-            (var > 0.0).then(|| -(szu - sz * su / n) / var)
-        })
-        .collect()
+
+    /// Each slab's strain (see [`local_axial_strain`]).
+    pub fn strains(&self) -> Vec<Option<f64>> {
+        if !self.placed() {
+            return vec![None; self.sums.len()];
+        }
+        self.sums
+            .iter()
+            .map(|&[n, sz, su, szz, szu]| {
+                if n < 3.0 {
+                    return None;
+                }
+                let var = szz - sz * sz / n;
+                (var > 0.0).then(|| -(szu - sz * su / n) / var)
+            })
+            .collect()
+    }
 }
 
 /// Where along the axis and across the section a cylinder shortened, compacted and broke.
@@ -79,55 +118,192 @@ pub struct BandProfile {
     pub band_dilation: Option<f64>,
 }
 
-/// The band profile of `specimen` along `axis`, on the spheres' initial positions (the
-/// specimen as made, so the bins do not follow the platens); `None` for an empty world.
-pub fn band_profile(specimen: &EndView, axis: DVec3) -> Option<BandProfile> {
-    let axis = axis.normalize();
-    let p = specimen;
-    if p.initial_pos.is_empty() {
-        return None;
-    }
-    let n = p.initial_pos.len() as f64;
-    let centre = p.initial_pos.iter().fold(DVec3::ZERO, |c, &x| c + x / n);
-    let across = |x: DVec3| {
-        let d = x - centre;
-        (d - d.dot(axis) * axis).length()
-    };
-    let (lo, hi) = super::localisation::axial_extent(specimen, axis)?;
-    let radius = p
-        .initial_pos
-        .iter()
-        .zip(p.radius)
-        .fold(0.0f64, |m, (&x, &r)| m.max(across(x) + r));
-    let length = hi - lo;
-    let tenth = |z: f64| ((((z - lo) / length) * TENTHS as f64) as usize).min(TENTHS - 1);
+/// Where the band's tenths lie: the specimen as made (its initial positions), so the bins do
+/// not follow the platens.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandFrame {
+    axis: DVec3,
+    /// The mean initial position.
+    centre: DVec3,
+    /// The lowest and highest sphere surfaces along the axis
+    /// ([`super::localisation::axial_extent`]).
+    lo: f64,
+    hi: f64,
+    /// The largest distance of a sphere's surface from the axis through the centre.
+    radius: f64,
+}
 
-    // The strain of a tenth from the spheres whose centres lie in it, on the bonds' bins.
-    let (heights, displacements): (Vec<f64>, Vec<f64>) = p
-        .initial_pos
-        .iter()
-        .zip(p.pos)
-        .map(|(&x0, &x)| (x0.dot(axis), (x - x0).dot(axis)))
-        .unzip();
-    let strain = local_axial_strain(&heights, &displacements, (lo, hi), TENTHS);
-    // Σ u_r·r and Σ r² per tenth.
-    let mut radial = [[0.0f64; 2]; TENTHS];
-    for (&x0, &x) in p.initial_pos.iter().zip(p.pos) {
-        let d0 = x0 - centre;
-        let r0 = d0 - d0.dot(axis) * axis;
+impl BandFrame {
+    fn across(&self, x: DVec3) -> f64 {
+        let d = x - self.centre;
+        (d - d.dot(self.axis) * self.axis).length()
+    }
+
+    fn tenth(&self, z: f64) -> usize {
+        ((((z - self.lo) / (self.hi - self.lo)) * TENTHS as f64) as usize).min(TENTHS - 1)
+    }
+}
+
+/// What the spheres give the band: its frame and the sums over the spheres in their order —
+/// the slab fit's of the axial displacements and Σ u_r·r, Σ r² of the radial ones, by tenth.
+/// Folded over the spheres ([`SphereFold`]) as one process adds them, in one process or rank
+/// to rank on a distributed world that no rank holds whole ([`band_spheres`]; issue 38).
+#[derive(Clone, Debug)]
+pub struct BandSpheres {
+    frame: BandFrame,
+    slabs: SlabFit,
+    radial: [[f64; 2]; TENTHS],
+}
+
+/// The band's frame as three folds over the spheres: the centre (Σ x₀/n, in order) and the
+/// axial extent, then the radius about the centre.
+struct CentreFold {
+    axis: DVec3,
+    n: f64,
+    centre: DVec3,
+    lo: f64,
+    hi: f64,
+}
+
+impl SphereFold for CentreFold {
+    fn add(&mut self, r: f64, x0: DVec3, _: DVec3) {
+        self.centre += x0 / self.n;
+        let z = x0.dot(self.axis);
+        self.lo = self.lo.min(z - r);
+        self.hi = self.hi.max(z + r);
+    }
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend(self.centre.to_array());
+        out.extend([self.lo, self.hi]);
+    }
+    fn read(&mut self, v: &[f64]) {
+        self.centre = DVec3::new(v[0], v[1], v[2]);
+        (self.lo, self.hi) = (v[3], v[4]);
+    }
+}
+
+struct RadiusFold(BandFrame);
+
+impl SphereFold for RadiusFold {
+    fn add(&mut self, r: f64, x0: DVec3, _: DVec3) {
+        self.0.radius = self.0.radius.max(self.0.across(x0) + r);
+    }
+    fn write(&self, out: &mut Vec<f64>) {
+        out.push(self.0.radius);
+    }
+    fn read(&mut self, v: &[f64]) {
+        self.0.radius = v[0];
+    }
+}
+
+impl SphereFold for BandSpheres {
+    fn add(&mut self, _: f64, x0: DVec3, x: DVec3) {
+        let f = &self.frame;
+        // The strain of a tenth from the spheres whose centres lie in it, on the bonds' bins.
+        self.slabs.add(x0.dot(f.axis), (x - x0).dot(f.axis));
+        let d0 = x0 - f.centre;
+        let r0 = d0 - d0.dot(f.axis) * f.axis;
         let r = r0.length();
         if r > 0.0 {
             let u_r = (x - x0).dot(r0 / r);
-            let t = &mut radial[tenth(x0.dot(axis))];
+            let t = &mut self.radial[f.tenth(x0.dot(f.axis))];
             t[0] += u_r * r;
             t[1] += r * r;
         }
     }
-    let lateral_strain = radial.map(|[ur, rr]| (rr > 0.0).then(|| ur / rr));
-    let axial_strain: [Option<f64>; TENTHS] = strain.try_into().ok()?;
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend(self.slabs.sums.iter().flatten());
+        out.extend(self.radial.iter().flatten());
+    }
+    fn read(&mut self, v: &[f64]) {
+        let (slabs, radial) = v.split_at(5 * self.slabs.sums.len());
+        for (s, v) in self.slabs.sums.iter_mut().zip(slabs.chunks_exact(5)) {
+            s.copy_from_slice(v);
+        }
+        for (t, v) in self.radial.iter_mut().zip(radial.chunks_exact(2)) {
+            t.copy_from_slice(v);
+        }
+    }
+}
+
+/// What a fold over every sphere runs over: a world ([`World::ordered_fold_spheres`], a
+/// collective on a distributed world, whose ranks then all call it) or an end view that holds
+/// the positions ([`EndView::fold_spheres`]).
+#[derive(Clone, Copy)]
+pub enum Spheres<'a> {
+    World(&'a World),
+    View(&'a EndView<'a>),
+}
+
+impl Spheres<'_> {
+    fn count(&self) -> usize {
+        match self {
+            Spheres::World(w) => w.sphere_count(),
+            Spheres::View(v) => v.radius.len(),
+        }
+    }
+
+    fn fold(&self, f: &mut impl SphereFold) {
+        match self {
+            Spheres::World(w) => w.ordered_fold_spheres(f),
+            Spheres::View(v) => v.fold_spheres(f),
+        }
+    }
+}
+
+/// The spheres' part of the band along `axis` ([`BandSpheres`]); `None` for no spheres or no
+/// extent along the axis (alike on every rank: each fold ends the same on all).
+pub fn band_spheres(spheres: Spheres, axis: DVec3) -> Option<BandSpheres> {
+    let axis = axis.normalize();
+    let n = spheres.count();
+    if n == 0 {
+        return None;
+    }
+    let mut extent = CentreFold {
+        axis,
+        n: n as f64,
+        centre: DVec3::ZERO,
+        lo: f64::INFINITY,
+        hi: f64::NEG_INFINITY,
+    };
+    spheres.fold(&mut extent);
+    let CentreFold { centre, lo, hi, .. } = extent;
+    // No extent (or none measured: NaN), as `axial_extent` reads it.
+    if hi - lo <= 0.0 || (hi - lo).is_nan() {
+        return None;
+    }
+    let mut radius = RadiusFold(BandFrame {
+        axis,
+        centre,
+        lo,
+        hi,
+        radius: 0.0,
+    });
+    spheres.fold(&mut radius);
+    let mut band = BandSpheres {
+        frame: radius.0,
+        slabs: SlabFit::new((lo, hi), TENTHS),
+        radial: [[0.0; 2]; TENTHS],
+    };
+    spheres.fold(&mut band);
+    Some(band)
+}
+
+/// The band profile of `specimen` with its spheres' part `spheres` ([`band_spheres`]).
+pub fn band_profile(specimen: &EndView, spheres: &BandSpheres) -> BandProfile {
+    let p = specimen;
+    let f = &spheres.frame;
+    let (axis, radius) = (f.axis, f.radius);
+    let tenth = |z: f64| f.tenth(z);
+    let across = |x: DVec3| f.across(x);
+    let strain = spheres.slabs.strains();
+    let lateral_strain = spheres.radial.map(|[ur, rr]| (rr > 0.0).then(|| ur / rr));
+    let axial_strain: [Option<f64>; TENTHS] = strain
+        .try_into()
+        .expect("the slab fit has a strain a tenth");
 
     let mid = |k: usize| {
-        let [i, j] = p.pairs[k];
+        let [i, j] = p.pairs.get(k);
         0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize])
     };
     let (mut compaction, mut count) = ([0.0; TENTHS], [0usize; TENTHS]);
@@ -136,11 +312,11 @@ pub fn band_profile(specimen: &EndView, axis: DVec3) -> Option<BandProfile> {
         compaction[tenth(mid(k as usize).dot(axis))] += c;
     }
     let (mut core, mut broken) = ([0usize; TENTHS], [0usize; TENTHS]);
-    for k in 0..p.pairs.len() {
-        let mid = mid(k);
+    for ([i, j], is_broken) in p.pairs_broken() {
+        let mid = 0.5 * (p.initial_pos[i as usize] + p.initial_pos[j as usize]);
         let t = tenth(mid.dot(axis));
         count[t] += 1;
-        if p.status[k].is_broken() {
+        if is_broken {
             broken[t] += 1;
             if across(mid) < radius * std::f64::consts::FRAC_1_SQRT_2 {
                 core[t] += 1;
@@ -164,14 +340,14 @@ pub fn band_profile(specimen: &EndView, axis: DVec3) -> Option<BandProfile> {
     let all_broken: usize = broken.iter().sum();
     let core_share =
         (all_broken >= 10).then(|| core.iter().sum::<usize>() as f64 / all_broken as f64);
-    Some(BandProfile {
+    BandProfile {
         axial_strain,
         lateral_strain,
         plastic_compaction,
         core_share,
         core_share_by_tenth,
         band_dilation,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -7,48 +7,71 @@ use crate::solver::Particles;
 use glam::DVec3;
 use std::f64::consts::PI;
 
-/// The area each sphere carries the pressure on (0 off the lateral skin), and the factor by
-/// which the raw areas were scaled so that they add up to the lateral area.
+/// The lateral skin's spheres (ascending) and the area each carries the pressure on [m²]:
+/// every other sphere carries none.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SkinAreas {
+    pub spheres: Vec<usize>,
+    pub areas: Vec<f64>,
+}
+
+/// The area each skin sphere carries the pressure on, and the factor by which the raw areas
+/// were scaled so that they add up to the lateral area. The skin's alone (N^(2/3) of them):
+/// an array of every sphere's, zeros off the skin, was 8 MB at 10⁶ spheres on every rank as a
+/// session is made, rank 0's peak on 4 ranks (issue 38).
 pub fn skin_areas(
     p: &Particles,
     envelope: &Envelope,
     transfer: ConfinementTransfer,
-) -> (Vec<f64>, f64) {
+) -> (SkinAreas, f64) {
+    let spheres: Vec<usize> = (0..p.len()).filter(|&i| p.skin[i]).collect();
     // π r_i² p_c on each skin sphere (§10.1.1), scaled so that the areas add up to the lateral
     // area the pressure acts on; or each sphere's tributary area.
     let mut areas: Vec<f64> = match transfer {
         ConfinementTransfer::Voronoi => {
-            tributary_areas(&p.pos, &p.skin, envelope.radius, envelope.height)
+            skin_tributary_areas(&p.pos, &spheres, envelope.radius, envelope.height)
         }
-        ConfinementTransfer::ProjectedArea => (0..p.len())
-            .map(|i| {
-                if p.skin[i] {
-                    PI * p.radius[i] * p.radius[i]
-                } else {
-                    0.0
-                }
-            })
+        ConfinementTransfer::ProjectedArea => spheres
+            .iter()
+            .map(|&i| PI * p.radius[i] * p.radius[i])
             .collect(),
     };
+    // The skin's areas in the spheres' order: the sum over every sphere's, whose other terms
+    // are +0 (adding them changes no bit of a sum that has a positive term).
     let raw: f64 = areas.iter().sum();
     let factor = envelope.lateral_area() / raw;
-    // In place: a second array of every sphere's area was 8 MB more at 10⁶ spheres as a
-    // session is made (issue 38).
     for a in &mut areas {
         *a *= factor;
     }
-    (areas, factor)
+    (SkinAreas { spheres, areas }, factor)
+}
+
+/// [`skin_tributary_areas`] for every sphere: 0 off the skin.
+pub fn tributary_areas(pos: &[DVec3], skin: &[bool], radius: f64, height: f64) -> Vec<f64> {
+    let skin_ids: Vec<usize> = (0..pos.len()).filter(|&i| skin[i]).collect();
+    let mut areas = vec![0.0; pos.len()];
+    for (&i, a) in skin_ids
+        .iter()
+        .zip(skin_tributary_areas(pos, &skin_ids, radius, height))
+    {
+        areas[i] = a;
+    }
+    areas
 }
 
 /// Tributary area of each skin sphere on the lateral surface of a cylinder (radius `radius`,
 /// height `height`, axis z through the origin): the surface, unrolled to (R·θ, z), is sampled
 /// on a fine grid and every sample is given to the nearest skin sphere centre (a discrete
-/// Voronoi tessellation, periodic in θ). Non-skin spheres get 0. The areas add up to the
-/// lateral area to the grid's resolution.
-pub fn tributary_areas(pos: &[DVec3], skin: &[bool], radius: f64, height: f64) -> Vec<f64> {
+/// Voronoi tessellation, periodic in θ), one a skin sphere (`skin_ids`, ascending). The areas
+/// add up to the lateral area to the grid's resolution.
+pub fn skin_tributary_areas(
+    pos: &[DVec3],
+    skin_ids: &[usize],
+    radius: f64,
+    height: f64,
+) -> Vec<f64> {
     let circumference = 2.0 * PI * radius;
-    let skin_ids: Vec<usize> = (0..pos.len()).filter(|&i| skin[i]).collect();
-    let mut areas = vec![0.0; pos.len()];
+    let mut areas = vec![0.0; skin_ids.len()];
     if skin_ids.is_empty() {
         return areas;
     }
@@ -111,7 +134,7 @@ pub fn tributary_areas(pos: &[DVec3], skin: &[bool], radius: f64, height: f64) -
                 }
             }
             if best.1 != usize::MAX {
-                areas[skin_ids[best.1]] += cell_area;
+                areas[best.1] += cell_area;
             }
         }
     }

@@ -39,7 +39,7 @@ pub use analysis::{
     orientation_study, secant_elastic,
 };
 pub use band::{BandProfile, band_profile, local_axial_strain};
-pub use confinement::{skin_areas, tributary_areas};
+pub use confinement::{SkinAreas, skin_areas, tributary_areas};
 pub use localisation::{
     DamagePlane, DamageProfile, broken_heights, broken_midpoints, damage_plane, damage_profile,
 };

@@ -49,7 +49,14 @@ impl Session {
         exchange: Arc<dyn Exchange>,
     ) -> Result<Session, SessionError> {
         let (rank, ranks) = (exchange.rank(), exchange.ranks());
+        let mut made = made;
         let print = made.as_ref().map_or(0, checkpoint::fingerprint);
+        // What no step reads (the other ranks' spheres' constants) goes before the ranks wait
+        // for each other: rank 0 made its session first and waits here for the others' (its
+        // peak at 10⁶ spheres on 4 ranks was this wait; issue 38).
+        if let Ok(s) = made.as_mut() {
+            s.state.world.keep_own_fixed_data();
+        }
         // Any failure, and the largest and (as the largest complement) the smallest
         // fingerprint: every rank sees them apart when any two ranks differ.
         let mut agreed = [u64::from(made.is_err()), print, !print];

@@ -23,8 +23,10 @@ use std::path::Path;
 /// its acoustic emission; 6: the world holds its bond law, the bonds a registered law's history
 /// and couples, the spheres their orientations; 7: a distributed checkpoint's pieces carry their
 /// contact candidates (pairs and constants: a rank holds its own spheres' alone) and the
-/// spheres' places at the last contact refresh.
-pub const FORMAT_VERSION: u32 = 7;
+/// spheres' places at the last contact refresh; 8: they carry their spheres' inertias, skin
+/// flags, confinement areas and holds (rank 0, whose world the manifest holds, keeps its own
+/// alone: issue 38).
+pub const FORMAT_VERSION: u32 = 8;
 const MAGIC: &[u8; 8] = b"DEMLABCK";
 const HEADER: usize = 8 + 4 + 8 + 4;
 

@@ -194,7 +194,7 @@ pub struct Session {
     whole_after_advance: bool,
     /// The end state gathered to rank 0 of a distributed run for the summary
     /// ([`Session::gather_end_on_root`]); the next step drops it.
-    end: Option<crate::solver::EndState>,
+    end: Option<summary::GatheredEnd>,
 }
 
 impl Session {

@@ -1,6 +1,7 @@
 //! Checkpoints in pieces (issue 38): under `mpirun` each rank writes its own part of the world
 //! — its spheres, the bonds and contacts whose first sphere is its own (the bonds' pairs and
-//! constants too, as a rank stores its own bonds only), their platen springs
+//! constants too, as a rank stores its own bonds only), their spheres' inertias, skin flags,
+//! confinement areas and holds (every rank keeps its own alone), their platen springs
 //! ([`World::own_piece_values`]) — to `<checkpoint>.<rank>`, and rank 0 the manifest at the
 //! checkpoint's own path: the session's state as rank 0 holds it (rig, samples, acoustic
 //! emission, the other ranks' spheres out of date) and the pieces' names and ranges. No rank
@@ -17,7 +18,7 @@
 
 use super::checkpoint::{self, CheckpointError};
 use super::{Session, SessionState};
-use crate::solver::World;
+use crate::solver::{SPHERE_CONSTANT_VALUES, SphereConstants, World};
 use std::path::{Path, PathBuf};
 
 /// A manifest's magic (a whole checkpoint's is `DEMLABCK`).
@@ -65,6 +66,9 @@ struct PieceHead {
     /// of the world has none, and the pieces in rank order are the bond list.
     bond_pairs: Vec<[u32; 2]>,
     bond_constants: Vec<[f64; 3]>,
+    /// The piece's spheres' inertias, skin flags, confinement areas and holds
+    /// ([`World::own_sphere_constants`]): every rank keeps its own alone, rank 0 too.
+    sphere_constants: Vec<f64>,
 }
 
 /// A piece as a rank writes it: its head, then its values streamed from the world.
@@ -118,6 +122,7 @@ pub fn write(path: &Path, session: &Session) -> Result<u64, CheckpointError> {
             spheres: [own.start as u64, own.end as u64],
             bond_pairs,
             bond_constants,
+            sphere_constants: world.own_sphere_constants(),
         },
         values: world.own_piece_values(),
     };
@@ -233,17 +238,31 @@ pub(super) fn read(
         move |message| CheckpointError::Decode { path, message }
     };
     let mut bonds = BondList::new(spheres as usize, part);
+    let mut sphere_constants = SphereConstants::default();
     for r in 0..ranks {
         let p: PieceHead = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;
         let piece_name = check(r, &p)?;
         bonds
             .extend(&p.bond_pairs, &p.bond_constants)
             .map_err(decode_error(&piece_name))?;
+        let count = (p.spheres[1] - p.spheres[0]) as usize;
+        if p.sphere_constants.len() != SPHERE_CONSTANT_VALUES * count {
+            return Err(decode_error(&piece_name)(format!(
+                "{} values of its {count} spheres' constants",
+                p.sphere_constants.len()
+            )));
+        }
+        sphere_constants
+            .extend(&p.sphere_constants)
+            .map_err(decode_error(&piece_name))?;
     }
     let (pairs, constants) = bonds.into_parts();
     let world = &mut manifest.state.world;
     world
         .replace_bonds(pairs, constants, part)
+        .map_err(decode_error(&name))?;
+    world
+        .set_sphere_constants(sphere_constants)
         .map_err(decode_error(&name))?;
     for r in 0..ranks {
         let piece: Piece = checkpoint::read_streamed(&file(r), PIECE_MAGIC)?;

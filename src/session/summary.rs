@@ -2,13 +2,23 @@
 //!
 //! Both read the specimen through an [`EndView`]: the world's arrays in one process (or a
 //! distributed world made whole), or, on rank 0 of a distributed run that asked for no picture
-//! or frame, the end state the ranks gathered to it ([`Session::gather_end_on_root`], issue
-//! 38) — the same values in the same order, so the same bits, without the whole world.
+//! or frame, the end state the ranks gathered to it and the band's sums over the spheres
+//! folded rank to rank ([`Session::gather_end_on_root`], issue 38) — the same values in the
+//! same order, so the same bits, without the whole world or any other rank's positions.
 
 use super::Session;
+use crate::lab::band::{BandSpheres, Spheres, band_spheres};
 use crate::lab::fragments::Fragments;
 use crate::lab::{Rig, Summary, ae};
-use crate::solver::EndView;
+use crate::solver::{EndState, EndView};
+
+/// The end of a distributed run as rank 0 reads it ([`Session::gather_end_on_root`]).
+#[derive(Clone, Debug)]
+pub(super) struct GatheredEnd {
+    state: EndState,
+    /// The band's sums over the spheres (a cylinder's tests; `None` for no extent).
+    band: Option<BandSpheres>,
+}
 
 impl Session {
     /// Gather the end state of a distributed world to rank 0 for [`Session::summary`] and
@@ -17,31 +27,55 @@ impl Session {
     /// one process, nothing is gathered (the world is read).
     pub fn gather_end_on_root(&mut self) {
         // A distributed world (one of a single rank too) is read by its traffic's owner.
-        self.end = if self.state.world.traffic().is_some() {
-            self.state.world.gather_end_state_on_root()
-        } else {
-            None
-        };
+        if self.state.world.traffic().is_none() {
+            self.end = None;
+            return;
+        }
+        let rig = &self.state.rig;
+        let reads_ends = rig.summary_reads_broken_ends();
+        let (axial, axis) = (self.specimen.test().profile().axial, rig.axis());
+        let world = &mut self.state.world;
+        let state = world.gather_end_state_on_root(reads_ends);
+        // Every rank folds (a collective), rank 0 keeps it.
+        let band = axial
+            .then(|| band_spheres(Spheres::World(&*world), axis))
+            .flatten();
+        self.end = state.map(|state| GatheredEnd { state, band });
     }
 
-    /// `f` of the specimen now: the gathered end state, or the whole world's.
-    fn with_end<T>(&self, f: impl FnOnce(&EndView) -> T) -> T {
+    /// `f` of the specimen now and the band's sums over its spheres: the gathered end state,
+    /// or the whole world's.
+    fn with_end<T>(&self, f: impl FnOnce(&EndView, Option<&BandSpheres>) -> T) -> T {
         let w = &self.state.world;
+        let axial = self.specimen.test().profile().axial;
         match &self.end {
-            Some(end) => f(&w.end_view(end)),
-            None => f(&w.end_view(&w.end_state())),
+            Some(end) => f(&w.end_view(&end.state), end.band.as_ref()),
+            None => {
+                let state = w.end_state();
+                let view = w.end_view(&state);
+                let band = axial
+                    .then(|| band_spheres(Spheres::View(&view), self.state.rig.axis()))
+                    .flatten();
+                f(&view, band.as_ref())
+            }
         }
     }
 
     /// The fragments the intact bonds hold together now.
     pub fn fragments(&self) -> Fragments {
         match &self.end {
-            Some(_) => self.with_end(fragments_of),
+            Some(_) => self.with_end(|end, _| fragments_of(end)),
             // The world's bonds read in place (no end state's copy of every status).
             None => {
                 let w = &self.state.world;
                 let b = w.bonds();
-                crate::lab::fragments::fragments(w.masses(), &b.pairs, |k| b.state[k].status)
+                let intact = b.pairs.iter().zip(&b.state);
+                crate::lab::fragments::fragments(
+                    w.masses(),
+                    intact
+                        .filter(|(_, s)| s.status == crate::model::BondStatus::Intact)
+                        .map(|(&pair, _)| pair),
+                )
             }
         }
     }
@@ -49,10 +83,10 @@ impl Session {
     /// The end figures of the run so far (the JSON summary): on rank 0 of a distributed run
     /// after [`Session::gather_end_on_root`] or a synchronisation.
     pub fn summary(&self) -> Summary {
-        self.with_end(|end| self.summary_of(end))
+        self.with_end(|end, band| self.summary_of(end, band))
     }
 
-    fn summary_of(&self, end: &EndView) -> Summary {
+    fn summary_of(&self, end: &EndView, band: Option<&BandSpheres>) -> Summary {
         let kind = self.specimen.test();
         let peak = self.state.rig.peak();
         let w = &self.state.world;
@@ -65,7 +99,7 @@ impl Session {
             broken_bonds_tension: bt,
             broken_bonds_shear: bs,
             bonds: end.pairs.len(),
-            spheres: end.pos.len(),
+            spheres: end.radius.len(),
             steps: w.step_count(),
             dt_s: w.dt(),
             wall_s: self.state.run_seconds,
@@ -95,9 +129,7 @@ impl Session {
             }
         }
         // What the band is: where it shortened, compacted and broke across the section.
-        if kind.profile().axial
-            && let Some(band) = crate::lab::band_profile(end, self.state.rig.axis())
-        {
+        if let Some(band) = band.map(|b| crate::lab::band_profile(end, b)) {
             summary.axial_strain_by_tenth = Some(band.axial_strain.to_vec());
             summary.lateral_strain_by_tenth = Some(band.lateral_strain.to_vec());
             summary.plastic_compaction_by_tenth = Some(band.plastic_compaction.to_vec());
@@ -137,5 +169,5 @@ impl Session {
 
 /// The fragments of `end`.
 fn fragments_of(end: &EndView) -> Fragments {
-    crate::lab::fragments::fragments(end.mass, end.pairs, |k| end.status[k])
+    crate::lab::fragments::fragments(end.mass, end.intact_pairs())
 }

@@ -148,20 +148,6 @@ impl Boundary {
         self.cylinder
     }
 
-    /// The areas [m²] over which each particle carries the confining pressure, radially
-    /// toward the vertical axis through `center`.
-    /// `areas` has one entry a particle; it is kept as it is (the boundary's own zeros, never
-    /// written, are given back untouched: no second array of every sphere's).
-    pub fn set_confinement_areas(&mut self, areas: Vec<f64>, center: DVec3) {
-        assert_eq!(
-            areas.len(),
-            self.confinement_area.len(),
-            "one confinement area a particle"
-        );
-        self.confinement_area = areas;
-        self.confinement_center = center;
-    }
-
     /// The confining pressure p_c [Pa] for the next steps.
     pub fn set_confining_pressure(&mut self, pressure: f64) {
         self.confining_pressure = pressure;

@@ -15,6 +15,7 @@ mod create;
 mod distributed;
 mod end_state;
 mod fixed_spheres;
+mod pair_list;
 mod part_values;
 mod probe;
 mod reduce;
@@ -25,8 +26,11 @@ mod time_step;
 pub use bond_storage::without_bonds;
 pub use distributed::Traffic;
 pub use end_state::{EndState, EndView};
+pub use fixed_spheres::{SPHERE_CONSTANT_VALUES, SphereConstants};
+pub use pair_list::{BondPairs, PairList};
 pub use part_values::PieceValues;
 pub use probe::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond};
+pub use reduce::SphereFold;
 
 use super::bonds::{Adjacency, Bonds};
 use super::boundary::{

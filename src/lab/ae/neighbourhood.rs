@@ -6,78 +6,68 @@
 //! reads (every bond's pair, sorted by (i, j), and every initial position); the whole adjacency
 //! (4 B a sphere and 8 a bond: 44 MB at 10⁶ spheres) it would hold for the tracker alone is
 //! replaced by this: a sphere's *forward* bonds (those it is the first sphere of) are a range
-//! of the sorted pairs (`first`, 4 B a sphere), its *backward* ones (it is the second) are
+//! of the sorted pairs (rank 0 keeps them compressed by their first sphere, whose offsets are
+//! these ranges: [`crate::solver::PairList`]), its *backward* ones (it is the second) are
 //! found among the spheres of the cells around it in a cell list over the initial positions —
 //! the linked-cell search of every DEM code (Allen & Tildesley, *Computer Simulation of
 //! Liquids*, 1987, §5.3.2), a cell as wide as the longest bond, so that a bonded partner lies
 //! in one of the 27 cells about a sphere (the contact search's [`CellGrid`]; 4 B a sphere and
-//! 4 a cell, with `first` 9.3 B a sphere measured at 20,000 spheres: 9 MB at 10⁶).
+//! 4 a cell: with a list of its own of the forward ranges, 4 B a sphere more, it measured
+//! 9.3 B a sphere at 20,000 spheres, 9 MB at 10⁶).
 //!
 //! [`Neighbourhood::bonds_of`] gives the bonds in the adjacency's order (partner order: the
 //! backward ones by their first sphere, then the forward ones by their second), so the walks
 //! find the same sets in the same order either way.
 
-use crate::solver::World;
 use crate::solver::grid::CellGrid;
+use crate::solver::{BondPairs, World};
 use glam::DVec3;
 
 /// A sphere's bonds from the sorted pairs and a cell list over the initial positions.
 #[derive(Clone, Debug, Default)]
 pub struct Neighbourhood {
-    /// Sphere k's forward bonds: `first[k]..first[k + 1]` of the pair list.
-    first: Vec<u32>,
     /// The initial positions binned into cells as wide as the longest bond.
     grid: CellGrid,
 }
 
 impl Neighbourhood {
     /// The neighbourhood of the spheres at `x0` bonded by `pairs` (sorted by (i, j), i < j).
-    pub fn new(x0: &[DVec3], pairs: &[[u32; 2]]) -> Neighbourhood {
-        let n = x0.len();
-        let mut first = vec![0u32; n + 1];
-        for &[i, _] in pairs {
-            first[i as usize + 1] += 1;
-        }
-        for k in 0..n {
-            first[k + 1] += first[k];
-        }
+    pub fn new(x0: &[DVec3], pairs: BondPairs) -> Neighbourhood {
         let longest = pairs
             .iter()
-            .map(|&[i, j]| x0[i as usize].distance(x0[j as usize]))
+            .map(|[i, j]| x0[i as usize].distance(x0[j as usize]))
             .fold(0.0f64, f64::max);
         let grid = if pairs.is_empty() {
             CellGrid::default()
         } else {
             CellGrid::build(x0, longest.max(f64::MIN_POSITIVE))
         };
-        Neighbourhood { first, grid }
+        Neighbourhood { grid }
     }
 
     /// The bonds of sphere `k` (indices of `pairs`, the list this was made of; `x0` its
     /// initial positions) into `out`, in partner order, as the world's adjacency gives them.
-    pub fn bonds_of(&self, k: usize, x0: &[DVec3], pairs: &[[u32; 2]], out: &mut Vec<usize>) {
+    pub fn bonds_of(&self, k: usize, x0: &[DVec3], pairs: BondPairs, out: &mut Vec<usize>) {
         out.clear();
         if pairs.is_empty() {
             return;
         }
-        let first = &self.first;
         // A backward bond's first sphere is below k, in one of the 27 cells about it.
         self.grid.for_each_near(x0[k], |m| {
-            if m < k {
-                let forward = first[m] as usize..first[m + 1] as usize;
-                if let Ok(at) = pairs[forward.clone()].binary_search_by_key(&(k as u32), |p| p[1]) {
-                    out.push(forward.start + at);
-                }
+            if m < k
+                && let Some(b) = pairs.find_second(pairs.of_spheres(&(m..m + 1)), k as u32)
+            {
+                out.push(b);
             }
         });
         // By first sphere, as the pairs are sorted.
         out.sort_unstable();
-        out.extend(first[k] as usize..first[k + 1] as usize);
+        out.extend(pairs.of_spheres(&(k..k + 1)));
     }
 
     /// Bytes it holds (capacity).
     pub fn memory_bytes(&self) -> usize {
-        4 * self.first.capacity() + self.grid.memory_bytes()
+        self.grid.memory_bytes()
     }
 }
 
@@ -128,10 +118,10 @@ mod tests {
             }
         }
         let adjacency = Adjacency::of_pairs(n, &pairs);
-        let grid = Neighbourhood::new(&x0, &pairs);
+        let grid = Neighbourhood::new(&x0, BondPairs::List(&pairs));
         let mut out = Vec::new();
         for k in 0..n {
-            grid.bonds_of(k, &x0, &pairs, &mut out);
+            grid.bonds_of(k, &x0, BondPairs::List(&pairs), &mut out);
             let expected: Vec<usize> = adjacency.pairs_of(k).collect();
             assert_eq!(out, expected, "sphere {k}");
         }
@@ -139,11 +129,11 @@ mod tests {
 
     #[test]
     fn no_spheres_or_no_bonds_give_no_bonds() {
-        let _ = Neighbourhood::new(&[], &[]);
+        let _ = Neighbourhood::new(&[], BondPairs::List(&[]));
         let x0 = [DVec3::ZERO, DVec3::X];
-        let grid = Neighbourhood::new(&x0, &[]);
+        let grid = Neighbourhood::new(&x0, BondPairs::List(&[]));
         let mut out = vec![7];
-        grid.bonds_of(1, &x0, &[], &mut out);
+        grid.bonds_of(1, &x0, BondPairs::List(&[]), &mut out);
         assert!(out.is_empty());
     }
 }

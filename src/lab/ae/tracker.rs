@@ -27,7 +27,7 @@ use super::source::{
 use crate::model::BondStatus;
 use crate::solver::{BondProbe, READS_ENERGY, READS_FORCE, Reads, WatchedBond, World};
 use glam::DVec3;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// The clustering windows of a run.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -232,11 +232,11 @@ struct Scratch {
     /// at its first need), and the bonds of the sphere a walk is at.
     neighbourhood: Option<Neighbourhood>,
     bonds: Vec<usize>,
-    /// Per sphere, the last search that visited it.
-    visited: Vec<u32>,
-    search: u32,
-    /// The largest sphere radius [m].
-    largest_radius: f64,
+    /// The spheres the region's search has visited (a set of the few within its reach: an
+    /// array over every sphere was 4 MB at 10⁶ spheres, on rank 0 of a distributed run too),
+    /// and the largest sphere radius [m] once measured.
+    visited: HashSet<u32>,
+    largest_radius: Option<f64>,
     boundary: Vec<Watched>,
     /// Spent events, whose vectors the next ones reuse.
     spare: Vec<OpenEvent>,
@@ -405,7 +405,7 @@ impl Tracker {
             // A rank that follows: the event's cracks and times alone.
             return;
         }
-        let [i, j] = world.bond_pairs()[probe.bond as usize];
+        let [i, j] = world.bond_pairs().get(probe.bond as usize);
         for s in [i, j] {
             if let Err(at) = e.sources.binary_search(&s) {
                 e.sources.insert(at, s);
@@ -639,39 +639,31 @@ fn add_region(e: &mut OpenEvent, world: &World, bond: u32, radius: f64, s: &mut 
     let x0 = world.initial_positions();
     let pairs = world.bond_pairs();
     let r = world.radii();
-    let n = x0.len();
-    if s.visited.len() != n {
-        s.visited = vec![0; n];
-        s.search = 0;
-        s.largest_radius = r.iter().copied().fold(0.0, f64::max);
-    }
-    s.search = s.search.wrapping_add(1);
-    if s.search == 0 {
-        s.visited.fill(0);
-        s.search = 1;
-    }
-    let [i, j] = pairs[bond as usize];
+    let largest_radius = *s
+        .largest_radius
+        .get_or_insert_with(|| r.iter().copied().fold(0.0, f64::max));
+    s.visited.clear();
+    let [i, j] = pairs.get(bond as usize);
     let centre = 0.5 * (x0[i as usize] + x0[j as usize]);
     // A bond whose midpoint is within `radius` has both spheres within this.
-    let reach = radius + 2.0 * s.largest_radius;
+    let reach = radius + 2.0 * largest_radius;
     s.stack.clear();
     for k in [i, j] {
-        s.visited[k as usize] = s.search;
+        s.visited.insert(k);
         s.stack.push(k);
     }
     while let Some(k) = s.stack.pop() {
         bonds_of(world, k as usize, &mut s.neighbourhood, &mut s.bonds);
         for &b in &s.bonds {
-            let [a, c] = pairs[b];
+            let [a, c] = pairs.get(b);
             let mid = 0.5 * (x0[a as usize] + x0[c as usize]);
             // Met from both its spheres: `update_sets` keeps it once.
             if mid.distance(centre) <= radius {
                 e.region.push((b as u32, f64::NAN));
             }
             let other = if a == k { c } else { a };
-            if s.visited[other as usize] != s.search && x0[other as usize].distance(centre) <= reach
-            {
-                s.visited[other as usize] = s.search;
+            if !s.visited.contains(&other) && x0[other as usize].distance(centre) <= reach {
+                s.visited.insert(other);
                 s.stack.push(other);
             }
         }
@@ -689,7 +681,7 @@ fn update_sets(e: &mut OpenEvent, world: &World, s: &mut Scratch) {
     for &src in &e.sources {
         bonds_of(world, src as usize, &mut s.neighbourhood, &mut s.bonds);
         for &b in &s.bonds {
-            let [a, c] = pairs[b];
+            let [a, c] = pairs.get(b);
             let other = if a == src { c } else { a };
             if e.sources.binary_search(&other).is_ok() {
                 continue;

@@ -96,10 +96,9 @@ impl LabTest for CompressionRig {
         let mut factor = 0.0;
         if spec.confinement() > 0.0 {
             let transfer = spec.file().loading.confinement_transfer;
-            let (areas, f) = skin_areas(world.particles(), &env, transfer);
-            world
-                .boundary_mut()
-                .set_confinement_areas(areas, DVec3::ZERO);
+            let (skin, f) = skin_areas(world.particles(), &env, transfer);
+            // Off the skin +0, as +0 scaled by the factor.
+            world.set_confinement_areas(&skin.spheres, &skin.areas, 0.0 * f, DVec3::ZERO);
             factor = f;
         }
         let transit = elastic_transit(spec, core.platens.initial_length());

@@ -232,6 +232,11 @@ impl Rig for DirectTensionRig {
         s
     }
 
+    /// The crack's plane is read on the broken bonds' present positions.
+    fn summary_reads_broken_ends(&self) -> bool {
+        true
+    }
+
     /// The modulus and Poisson ratio in tension (secants between 20 % and 50 % of the
     /// strength on the extensometer), the strength over the bonds' σ_t^f, and the crack plane
     /// of the broken bonds.
@@ -278,11 +283,9 @@ impl DirectTensionRig {
     pub fn crack(&self, world: &World, end: &EndView) -> Option<Crack> {
         let (lo, hi) = self.core.platens.positions(world);
         let broken: Vec<(DVec3, DVec3)> = end
-            .broken_pairs()
-            .map(|[i, j]| {
-                let (xi, xj) = (end.pos[i as usize], end.pos[j as usize]);
-                (0.5 * (xi + xj), (xj - xi).normalize_or_zero())
-            })
+            .broken_ends()
+            .into_iter()
+            .map(|[xi, xj]| (0.5 * (xi + xj), (xj - xi).normalize_or_zero()))
             .collect();
         crack_of(&broken, DVec3::Z, lo, hi - lo)
     }

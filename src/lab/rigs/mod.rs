@@ -42,6 +42,12 @@ pub trait Rig {
     /// end ([`EndView`]: the spheres and bonds of a distributed world are read there, not in
     /// `world`, which may hold a rank's own alone; its boundary is current on every rank).
     fn summarise(&self, _: &World, _: &EndView, _: &[Sample], _: &Specimen, _: &mut Summary) {}
+    /// Whether [`Rig::summarise`] reads the broken bonds' spheres' positions now
+    /// ([`EndView::broken_ends`]), which a distributed run's end state then gathers to rank 0
+    /// (the other spheres' positions it never does).
+    fn summary_reads_broken_ends(&self) -> bool {
+        false
+    }
     /// Take over `spec`'s loading from here (a branch of a checkpointed run): its programme
     /// (stop rules, cycles; the peak so far kept) and rate; rigs with a confinement ramp to
     /// the new one.
@@ -204,6 +210,9 @@ macro_rules! any_rig {
                 match self {
                     $(AnyRig::$variant(r) => r.summarise(world, end, samples, spec, summary)),+
                 }
+            }
+            fn summary_reads_broken_ends(&self) -> bool {
+                match self { $(AnyRig::$variant(r) => r.summary_reads_broken_ends()),+ }
             }
             fn reprogramme(&mut self, spec: &Specimen, world: &mut World) {
                 match self { $(AnyRig::$variant(r) => r.reprogramme(spec, world)),+ }

@@ -21,6 +21,7 @@
 
 use super::World;
 use super::distributed::SYNC_BLOCK;
+use super::pair_list::{BondPairs, PairList};
 use crate::solver::bonds::{Adjacency, Bonds};
 use crate::solver::constants::BondConstants;
 use std::ops::Range;
@@ -32,8 +33,8 @@ pub(super) struct BondStorage {
     /// else only the rank's extras and own range.
     pub whole: bool,
     /// Every bond's pair while only the rank's are stored (empty while every bond is: the
-    /// bonds' own list is then the whole).
-    pub all_pairs: Vec<[u32; 2]>,
+    /// bonds' own list is then the whole), compressed (`pair_list`).
+    pub all_pairs: PairList,
     /// The stored bonds' adjacency of this rank's spheres (entries index the stored list), for
     /// the particle pass's gather.
     pub adjacency: Adjacency,
@@ -93,7 +94,7 @@ impl BondStorage {
         let firsts = super::distributed::first_index_at_or_above(pairs, &bounds);
         let mut storage = BondStorage {
             whole: false,
-            all_pairs: Vec::new(),
+            all_pairs: PairList::default(),
             adjacency: Adjacency::default(),
             own: firsts[rank]..firsts[rank + 1],
             extras: super::distributed::extras(pairs, &(bounds[rank]..bounds[rank + 1])),
@@ -162,7 +163,7 @@ fn restore_places<T: Copy>(v: &mut Vec<T>, extras: &[u32], own: &Range<usize>, l
 
 impl World {
     /// The bonds' pairs (fixed at creation: any rank, any time).
-    pub fn bond_pairs(&self) -> &[[u32; 2]] {
+    pub fn bond_pairs(&self) -> BondPairs<'_> {
         self.all_bond_pairs()
     }
 
@@ -194,9 +195,9 @@ impl World {
             v.capacity() * std::mem::size_of::<T>()
         }
         let b = &self.bonds;
-        let storage = self
-            .bond_storage()
-            .map_or(0, |s| cap(&s.all_pairs) + s.adjacency.memory_bytes());
+        let storage = self.bond_storage().map_or(0, |s| {
+            s.all_pairs.memory_bytes() + s.adjacency.memory_bytes()
+        });
         cap(&b.pairs)
             + cap(&b.constants)
             + cap(&b.state)
@@ -297,7 +298,7 @@ impl World {
         match storage {
             Some(mut storage) => {
                 self.bonds = Bonds::new(stored_pairs, constants, young);
-                storage.all_pairs = pairs;
+                storage.all_pairs = PairList::compress(pairs, n);
                 self.pending_storage = Some(storage);
             }
             None => {
@@ -327,7 +328,20 @@ impl World {
         let mut ok = postcard::to_io(&spheres, &mut *out).is_ok();
         ok &= postcard::to_io(&p.orientation, &mut *out).is_ok();
         ok &= postcard::to_io(&pairs, &mut *out).is_ok();
-        ok &= postcard::to_io(&self.boundary, &mut *out).is_ok();
+        // The boundary but its confinement areas, which a world made for a rank keeps for its
+        // own spheres alone from the start (`fixed_spheres`): they follow from the positions
+        // and skin flags streamed here and the specimen's file, as the inertias do.
+        let b = &self.boundary;
+        let boundary = (
+            &b.planes,
+            &b.platen_springs,
+            &b.cylinder,
+            b.confinement_center,
+            b.confining_pressure,
+            &b.held,
+            b.hold_axis,
+        );
+        ok &= postcard::to_io(&boundary, &mut *out).is_ok();
         ok &= postcard::to_io(&self.law, &mut *out).is_ok();
         ok &= postcard::to_io(&self.settings, &mut *out).is_ok();
         ok &= postcard::to_io(&(self.dt, self.time, self.step_count), &mut *out).is_ok();
@@ -356,7 +370,8 @@ impl World {
     pub(super) fn bonds_for_search(&self) -> (&[[u32; 2]], &Adjacency) {
         match self.bond_storage() {
             Some(s) if !s.whole => (&self.bonds.pairs, &s.adjacency),
-            _ => (self.all_bond_pairs(), &self.bond_adjacency),
+            // One process, or every bond stored: the bonds' own list is the whole.
+            _ => (&self.bonds.pairs, &self.bond_adjacency),
         }
     }
 
@@ -389,7 +404,7 @@ impl World {
     /// Every bond's pair: the bonds' own list, or the topology rank 0 keeps beside its own
     /// (the other ranks of a distributed world hold none while they store their own bonds:
     /// reading it there panics, a programming error, as reading a stale world does).
-    pub(super) fn all_bond_pairs(&self) -> &[[u32; 2]] {
+    pub(super) fn all_bond_pairs(&self) -> BondPairs<'_> {
         match self.own_storage() {
             Some(s) => {
                 assert!(
@@ -398,9 +413,9 @@ impl World {
                      its own bonds' alone (rank 0 keeps the topology)",
                     s.built_for.0
                 );
-                &s.all_pairs
+                BondPairs::Compressed(&s.all_pairs)
             }
-            None => &self.bonds.pairs,
+            None => BondPairs::List(&self.bonds.pairs),
         }
     }
 
@@ -423,7 +438,7 @@ impl World {
         }
         self.bond_adjacency = Adjacency::default();
         if rank != 0 && !st.without_topology {
-            st.all_pairs = Vec::new();
+            st.all_pairs = PairList::default();
             st.without_topology = true;
         }
     }
@@ -454,11 +469,13 @@ impl World {
         if !st.without_topology {
             return;
         }
-        st.all_pairs = all
+        let n = self.particles.len();
+        let pairs: Vec<[u32; 2]> = all
             .chunks_exact(2)
             .map(|v| [v[0] as u32, v[1] as u32])
             .collect();
-        self.bond_adjacency = Adjacency::of_pairs(self.particles.len(), &st.all_pairs);
+        self.bond_adjacency = Adjacency::of_pairs(n, &pairs);
+        st.all_pairs = PairList::compress(pairs, n);
         st.without_topology = false;
     }
 
@@ -493,6 +510,7 @@ impl World {
     /// Store this rank's bonds only (the first step after a synchronisation or the
     /// distribution): each array compacted in place, the whole pairs kept as the topology.
     pub(super) fn store_own_bonds(&mut self) {
+        let n = self.particles.len();
         let Some(part) = self.partition.as_deref_mut() else {
             return;
         };
@@ -500,10 +518,17 @@ impl World {
         if !part.storage.whole || part.ranks() == 1 {
             return;
         }
+        let root = part.rank() == 0;
         let st = &mut part.storage;
         let b = &mut self.bonds;
         let pairs: Vec<[u32; 2]> = st.stored().map(|g| b.pairs[g]).collect();
-        st.all_pairs = std::mem::replace(&mut b.pairs, pairs);
+        let whole = std::mem::replace(&mut b.pairs, pairs);
+        // Rank 0 keeps the topology; the others drop it (`drop_topology`, below).
+        st.all_pairs = if root {
+            PairList::compress(whole, n)
+        } else {
+            PairList::default()
+        };
         let (own, extras) = (&st.own, &st.extras[..]);
         keep_stored(&mut b.constants, extras, own);
         keep_stored(&mut b.state, extras, own);
@@ -539,7 +564,7 @@ impl World {
         let (own, e) = (st.own.clone(), st.extras.len());
         // Where this rank's own bond g is stored while the constants travel: at g − shift.
         let shift = if keep {
-            b.pairs = std::mem::take(&mut st.all_pairs);
+            b.pairs = std::mem::take(&mut st.all_pairs).expand();
             let len = b.pairs.len();
             let extras = &st.extras[..];
             restore_places(&mut b.constants, extras, &own, len);

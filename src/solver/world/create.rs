@@ -6,6 +6,7 @@
 //! are searched for its own spheres alone.
 
 use super::bond_storage::BondStorage;
+use super::pair_list::PairList;
 use super::{StageTimes, World};
 use super::{fixed_spheres, resident};
 use crate::model::{BondGeom, BondLaw, LawParams, reduced_mass};
@@ -56,9 +57,9 @@ impl World {
         part: Option<(usize, usize)>,
     ) -> World {
         let n = particles.len();
-        // A rank but rank 0 keeps its own spheres' fixed data alone (`fixed_spheres`): the
-        // initial positions at once (nothing reads them as a world is made; their space goes
-        // to the bond search), the inertias once the time step has read them.
+        // A rank keeps its own spheres' fixed data alone (`fixed_spheres`; rank 0 every initial
+        // position): the initial positions at once (nothing reads them as a world is made;
+        // their space goes to the bond search), the inertias once the time step has read them.
         let kept = part.and_then(|(rank, ranks)| fixed_spheres::kept_for_rank(n, rank, ranks));
         if let Some(own) = &kept {
             fixed_spheres::keep_range(&mut particles.initial_pos, n, own);
@@ -110,7 +111,10 @@ impl World {
                 constants_of(pairs[b]).geom(young)
             })
         });
-        if let Some(own) = &kept {
+        // Every rank's own inertias alone (rank 0's too: `fixed_spheres`).
+        let own =
+            part.and_then(|(rank, ranks)| fixed_spheres::constants_kept_for_rank(n, rank, ranks));
+        if let Some(own) = &own {
             fixed_spheres::keep_range(&mut particles.inertia, n, own);
         }
         let (bonds, bond_adjacency, pending) = match part {
@@ -134,7 +138,7 @@ impl World {
                     } else {
                         Adjacency::default()
                     };
-                    storage.all_pairs = pairs;
+                    storage.all_pairs = PairList::compress(pairs, n);
                     adjacency
                 } else {
                     drop(pairs);

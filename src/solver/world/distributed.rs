@@ -619,10 +619,9 @@ impl World {
         };
         let keep = everyone || rank == 0;
         let t0 = Instant::now();
-        if everyone {
-            // A rank but rank 0 keeps its own spheres' fixed data alone while it steps.
-            self.gather_fixed_data();
-        }
+        // A rank keeps its own spheres' fixed data alone while it steps (rank 0 every initial
+        // position beside them).
+        self.gather_fixed_data(everyone);
         // Each rank stores its own bonds while it steps: every bond's place back first.
         self.store_every_bond(everyone);
         let Some(part) = self.partition.as_deref_mut() else {

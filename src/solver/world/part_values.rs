@@ -9,6 +9,7 @@
 
 use super::bond_storage::BondStorage;
 use super::distributed::{SPHERE_VALUES, pieces, read_sphere};
+use super::pair_list::BondPairs;
 use super::{CHUNK, World};
 use crate::model::BondStatus;
 use crate::solver::boundary::PlatenSpring;
@@ -153,7 +154,10 @@ pub(super) fn unpack(
         }
         at += SPHERE_PART_VALUES;
     }
-    let bonds = pairs_of(stored.map_or(&b.pairs, |s| &s.all_pairs), &theirs);
+    let bonds = stored.map_or(BondPairs::List(&b.pairs), |s| {
+        BondPairs::Compressed(&s.all_pairs)
+    });
+    let bonds = bonds.of_spheres(&theirs);
     for g in bonds {
         let k = match stored {
             None => Some(g),
@@ -210,13 +214,14 @@ pub(super) fn unpack(
 /// spheres in order and platen springs' counts that make it up (a piece from another
 /// checkpoint or another packing is refused, not read out of step).
 fn fits(
-    bond_pairs: &[[u32; 2]],
+    bond_pairs: BondPairs,
     n: usize,
     range: &Range<usize>,
     values: &[f64],
 ) -> Result<(), String> {
     let short = || format!("{} values, fewer than its spheres need", values.len());
-    let mut at = SPHERE_PART_VALUES * range.len() + BOND_VALUES * pairs_of(bond_pairs, range).len();
+    let mut at =
+        SPHERE_PART_VALUES * range.len() + BOND_VALUES * bond_pairs.of_spheres(range).len();
     let candidates = *values.get(at).ok_or_else(short)?;
     if !(0.0..=(values.len() / CONTACT_VALUES) as f64).contains(&candidates) {
         return Err(format!("{candidates} contact candidates"));
@@ -286,7 +291,9 @@ impl World {
         }
         // A world read for a rank stores its own bonds only: every bond's pair beside them.
         let stored = self.pending_storage.as_deref().filter(|s| !s.whole);
-        let pairs = stored.map_or(&self.bonds.pairs, |s| &s.all_pairs);
+        let pairs = stored.map_or(BondPairs::List(&self.bonds.pairs), |s| {
+            BondPairs::Compressed(&s.all_pairs)
+        });
         let n = self.particles.len();
         fits(pairs, n, &range, values)?;
         let mut incoming = ContactRecords::default();

@@ -13,6 +13,18 @@ use super::World;
 use crate::model::BondStatus;
 use glam::DVec3;
 
+/// A running sum (or extremum) over the spheres in the packing's order, which can travel as
+/// values: what [`World::ordered_fold_spheres`] carries from rank to rank.
+pub trait SphereFold {
+    /// Add sphere `i` (called for i = 0, 1, … in order): its radius, initial and present
+    /// positions [m].
+    fn add(&mut self, radius: f64, x0: DVec3, x: DVec3);
+    /// The fold so far as values, onto `out`.
+    fn write(&self, out: &mut Vec<f64>);
+    /// The fold so far from the values [`SphereFold::write`] gave (the same count).
+    fn read(&mut self, values: &[f64]);
+}
+
 impl World {
     /// How many spheres the world has (readable on a distributed world at any time).
     pub fn sphere_count(&self) -> usize {
@@ -56,6 +68,44 @@ impl World {
         let mut all = vec![0.0; counts.iter().sum()];
         part.exchange().all_gather_values(&mine, &counts, &mut all);
         all.into_iter().sum()
+    }
+
+    /// `fold` over every sphere in the packing's order, as one process folds them, on every
+    /// rank (a collective on a distributed world). Each rank adds its own spheres (their
+    /// initial and present positions, current after a step: it reads no other sphere's) once
+    /// it has the lower ranks' fold, which each rank in turn hands on to all (one all-gather of
+    /// the fold's few values a rank: R collectives, for a run's end), so the operands and their
+    /// order are the single process's and every rank ends with its bits — the band's sums by
+    /// tenth of a specimen no rank holds whole (issue 38).
+    pub fn ordered_fold_spheres(&self, fold: &mut impl SphereFold) {
+        let p = &self.particles;
+        let n = p.len();
+        let Some(part) = self.partition.as_deref() else {
+            for i in 0..n {
+                fold.add(p.radius[i], p.initial_pos[i], p.pos[i]);
+            }
+            return;
+        };
+        let own = part.owned();
+        let first = super::fixed_spheres::fixed_first(p.initial_pos.len(), n, own.start);
+        // The fold's size, the same on every rank.
+        let mut mine = Vec::new();
+        fold.write(&mut mine);
+        let mut all = vec![0.0; mine.len()];
+        let mut counts = vec![0; part.ranks()];
+        for r in 0..part.ranks() {
+            mine.clear();
+            if r == part.rank() {
+                for i in own.clone() {
+                    fold.add(p.radius[i], p.initial_pos[i - first], p.pos[i]);
+                }
+                fold.write(&mut mine);
+            }
+            counts.fill(0);
+            counts[r] = all.len();
+            part.exchange().all_gather_values(&mine, &counts, &mut all);
+            fold.read(&all);
+        }
     }
 
     /// The bonds broken in tension and in shear (Fig. 7), counted by their owners.

@@ -12,10 +12,12 @@
 //! they are allocated zeroed); the positions, which
 //! the world's making reads whole, are handed back once it is distributed; all three after a
 //! synchronisation to every rank (which writes every sphere's) at the next step, and after a
-//! contact refresh (whose halo writes the spheres near the rank's). Rank 0 keeps every
-//! position — the end state's come into its array, and its checkpoint manifest writes them —
-//! and hands back the velocities and spins alone (its manifest then writes zeros for the other
-//! ranks' spheres, whose pieces put theirs back on reading).
+//! contact refresh (whose halo writes the spheres near the rank's). Rank 0 hands back the
+//! same: no measure reads another rank's sphere there (the band's sums over the spheres are
+//! folded rank to rank, a direct tension's broken bonds' ends are gathered with the end
+//! state: `end_state`), and its checkpoint manifest writes zeros for the other ranks' spheres,
+//! whose pieces put theirs back on reading (until issue 38's last step rank 0 kept every
+//! position for the end state, 18 MB at 10⁶ spheres on 4 ranks).
 
 use super::World;
 use glam::DVec3;
@@ -36,8 +38,7 @@ impl World {
     }
 
     /// Hand back the pages of x, u̇ and ω that hold no sphere of this rank's nor a ghost: a
-    /// rank of a distributed run, as it steps (nothing in one process). Rank 0 keeps every
-    /// position (the end state's come into its array) and hands back u̇ and ω alone.
+    /// rank of a distributed run, as it steps (nothing in one process).
     pub(super) fn release_unread_spheres(&mut self) {
         let Some(part) = self.partition.as_deref_mut() else {
             return;
@@ -46,7 +47,6 @@ impl World {
         if part.ranks() == 1 {
             return;
         }
-        let root = part.rank() == 0;
         let own = part.owned();
         // The ghosts by owner in rank order, each list ascending: ascending over all, the own
         // range between the lower ranks' and the higher ranks'.
@@ -67,9 +67,7 @@ impl World {
                 .chain(above.map(one))
         };
         let p = &mut self.particles;
-        if !root {
-            release_between(&mut p.pos, kept());
-        }
+        release_between(&mut p.pos, kept());
         release_between(&mut p.vel, kept());
         release_between(&mut p.omega, kept());
     }
