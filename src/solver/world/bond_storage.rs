@@ -118,6 +118,17 @@ impl BondStorage {
             .chain(self.own.clone())
     }
 
+    /// How many of the whole list's first bonds the stored list begins with (its own range from
+    /// the list's first bond, with no extras: rank 0's), which the topology then leaves out
+    /// ([`PairList::compress_after`]).
+    pub fn stored_prefix(&self) -> usize {
+        if self.extras.is_empty() && self.own.start == 0 {
+            self.own.end
+        } else {
+            0
+        }
+    }
+
     /// Where bond `b` of the whole list is stored while the rank's own alone are; `None` if it
     /// is not.
     pub fn stored_index(&self, b: usize) -> Option<usize> {
@@ -298,7 +309,7 @@ impl World {
         match storage {
             Some(mut storage) => {
                 self.bonds = Bonds::new(stored_pairs, constants, young);
-                storage.all_pairs = PairList::compress(pairs, n);
+                storage.all_pairs = PairList::compress_after(pairs, n, storage.stored_prefix());
                 self.pending_storage = Some(storage);
             }
             None => {
@@ -320,9 +331,9 @@ impl World {
             || crate::solver::digest::pairs_digest(&self.bonds.pairs),
             |s| s.pairs_digest,
         );
-        // Not the initial positions nor the inertias, which a rank but rank 0 keeps for its
-        // own spheres alone from its world's making (`fixed_spheres`): in a world just made
-        // they are the positions and 2/5·m·r² of the spheres streamed here.
+        // Not the initial positions nor the inertias, which a rank keeps for its own spheres
+        // alone from its world's making (`fixed_spheres`; rank 0 every initial position): in a
+        // world just made they are the positions and 2/5·m·r² of the spheres streamed here.
         let p = &self.particles;
         let spheres = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.skin);
         let mut ok = postcard::to_io(&spheres, &mut *out).is_ok();
@@ -413,7 +424,10 @@ impl World {
                      its own bonds' alone (rank 0 keeps the topology)",
                     s.built_for.0
                 );
-                BondPairs::Compressed(&s.all_pairs)
+                BondPairs::Split {
+                    head: &self.bonds.pairs[..s.all_pairs.skip()],
+                    tail: &s.all_pairs,
+                }
             }
             None => BondPairs::List(&self.bonds.pairs),
         }
@@ -525,7 +539,7 @@ impl World {
         let whole = std::mem::replace(&mut b.pairs, pairs);
         // Rank 0 keeps the topology; the others drop it (`drop_topology`, below).
         st.all_pairs = if root {
-            PairList::compress(whole, n)
+            PairList::compress_after(whole, n, st.stored_prefix())
         } else {
             PairList::default()
         };
@@ -564,7 +578,8 @@ impl World {
         let (own, e) = (st.own.clone(), st.extras.len());
         // Where this rank's own bond g is stored while the constants travel: at g − shift.
         let shift = if keep {
-            b.pairs = std::mem::take(&mut st.all_pairs).expand();
+            let tail = std::mem::take(&mut st.all_pairs);
+            b.pairs = tail.expand(&b.pairs[..tail.skip()]);
             let len = b.pairs.len();
             let extras = &st.extras[..];
             restore_places(&mut b.constants, extras, &own, len);

@@ -138,7 +138,8 @@ impl World {
                     } else {
                         Adjacency::default()
                     };
-                    storage.all_pairs = PairList::compress(pairs, n);
+                    let skip = storage.stored_prefix();
+                    storage.all_pairs = PairList::compress_after(pairs, n, skip);
                     adjacency
                 } else {
                     drop(pairs);

@@ -154,8 +154,9 @@ pub(super) fn unpack(
         }
         at += SPHERE_PART_VALUES;
     }
-    let bonds = stored.map_or(BondPairs::List(&b.pairs), |s| {
-        BondPairs::Compressed(&s.all_pairs)
+    let bonds = stored.map_or(BondPairs::List(&b.pairs), |s| BondPairs::Split {
+        head: &b.pairs[..s.all_pairs.skip()],
+        tail: &s.all_pairs,
     });
     let bonds = bonds.of_spheres(&theirs);
     for g in bonds {
@@ -291,8 +292,9 @@ impl World {
         }
         // A world read for a rank stores its own bonds only: every bond's pair beside them.
         let stored = self.pending_storage.as_deref().filter(|s| !s.whole);
-        let pairs = stored.map_or(BondPairs::List(&self.bonds.pairs), |s| {
-            BondPairs::Compressed(&s.all_pairs)
+        let pairs = stored.map_or(BondPairs::List(&self.bonds.pairs), |s| BondPairs::Split {
+            head: &self.bonds.pairs[..s.all_pairs.skip()],
+            tail: &s.all_pairs,
         });
         let n = self.particles.len();
         fits(pairs, n, &range, values)?;
