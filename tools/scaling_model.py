@@ -22,10 +22,12 @@ and a refresh gathered every sphere to every rank, which searched them all:
 And the arrays a rank holds while it steps (fitted to `demlab bench` at 300,000 and 10^6 spheres on 2 and 4
 ranks, docs/parallel.md):
   now       N * 100 B + N * 834 B / R               every sphere's state, radius and mass and the adjacencies'
-                                                    starts on every rank (rank 0 the topology and every
-                                                    sphere's fixed data too, 125 B a sphere more); the bonds
-                                                    it evaluates and its own spheres' reference positions and
-                                                    fixed data alone
+                                                    starts on every rank; the bonds it evaluates and its own
+                                                    spheres' reference positions and fixed data alone
+  rank 0    now + N * (4 + (20 + 24) (R - 1) / R    every other rank's bond's second sphere and the offsets
+                   + 5) B                           by first sphere (the pairs compressed), every other
+                                                    sphere's initial position, the AE's cell list once a
+                                                    bond broke
   cut       N * 950 B / R + 5 * k * n^(2/3) * 153 B the spheres cut to the owned ones and ghosts too (what
                                                     one process holds, shared out, and the extras' bonds)
 """
@@ -42,8 +44,11 @@ C_S = 0.63e-6   # s a sphere searched in a refresh: 0.25 s over 91 refreshes of 
                 # 8,000-sphere cement UCS on 2 ranks (its halo exchange included; this 2-vCPU machine)
 HALO = 1.5 * 6  # halo = HALO * n^(2/3): 1.5 a cut face (388 at n = 4,000 on 2 ranks, one cut), six faces
 REPLICATED = 100  # B a sphere every rank holds: x, u, w, r, m (88), the adjacencies' starts, walls (docs/parallel.md:
-                  # 308.9 MB at 10^6 on 4 ranks); rank 0 keeps every bond's pair (40 B) and every fixed datum
-                  # (41 B) too, and its neighbourhood cell list once a bond broke (9 B): 90 B more
+                  # 308.9 MB at 10^6 on 4 ranks)
+ROOT_OFFSETS = 4  # B a sphere rank 0 holds more: the pairs' offsets by first sphere (pair_list.rs)
+ROOT_SECONDS = 20  # B a sphere: the other ranks' bonds' second spheres (5 bonds of 4 B), a share (R - 1) / R
+ROOT_X0 = 24      # B a sphere: the other ranks' spheres' initial positions, a share (R - 1) / R
+ROOT_CELLS = 5    # B a sphere: the acoustic emission's cell list over the initial positions, once a bond broke
 BONDS = 834       # B a sphere shared out over the ranks: stored bonds (5 of 153 B), the contact refresh's reference
                   # position (24 B) and the fixed data (x0, I, skin, area, hold: 41 B) of the rank's own spheres (fit)
 WHOLE = 950       # B a sphere in one process (bench, 300,000 spheres)
@@ -98,25 +103,32 @@ def main():
 
 
 def rank_bytes(n_total, ranks):
-    """(now, with the spheres cut too) bytes a rank but rank 0 holds while it steps."""
+    """(now, rank 0 now, with the spheres cut too) bytes a rank but rank 0, and rank 0, holds while
+    it steps."""
     n = n_total / ranks
     now = n_total * REPLICATED + n_total * BONDS / ranks if ranks > 1 else n_total * WHOLE
+    others = (ranks - 1) / ranks
+    root_extra = ROOT_OFFSETS + (ROOT_SECONDS + ROOT_X0) * others + ROOT_CELLS
+    root = now + (n_total * root_extra if ranks > 1 else 0.0)
     extras = 0.0 if ranks == 1 else 5 * K * n ** (2 / 3) * 153
     cut = n_total * WHOLE / ranks + extras
-    return now, cut
+    return now, root, cut
 
 
 def memory():
     print()
-    print("| spheres | ranks | a rank now GB | fraction of one process | with the spheres cut GB | fraction |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| spheres | ranks | a rank now GB | fraction of one process | rank 0 now GB | fraction "
+        "| with the spheres cut GB | fraction |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for n_total in (1e6, 1e8):
         for ranks in (1, 4, 16, 128, 1024):
-            now, cut = rank_bytes(n_total, ranks)
+            now, root, cut = rank_bytes(n_total, ranks)
             whole = n_total * WHOLE
             print(
-                f"| {n_total:.0e} | {ranks} | {now / 1e9:.3f} | {now / whole:.2f} | {cut / 1e9:.3f} | "
-                f"{cut / whole:.3f} |"
+                f"| {n_total:.0e} | {ranks} | {now / 1e9:.3f} | {now / whole:.2f} | {root / 1e9:.3f} | "
+                f"{root / whole:.2f} | {cut / 1e9:.3f} | {cut / whole:.3f} |"
             )
 
 

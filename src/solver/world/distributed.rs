@@ -376,6 +376,9 @@ impl World {
             self.keep_own_fixed_data();
             self.release_unread_spheres_once();
         }
+        // What the distribution freed (the topology, the others' candidates), whether or not
+        // the fixed data went here or before the ranks waited for each other (`across`).
+        crate::solver::heap::give_back_freed_memory();
     }
 
     /// Move a synchronisation in blocks of about `spheres` spheres (rounded up to whole chunks
