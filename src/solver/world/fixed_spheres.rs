@@ -20,7 +20,7 @@ use std::ops::Range;
 
 /// Values a sphere's fixed data travel as: x₀ (3), I, the skin flag, the confinement area and,
 /// where the rig holds spheres, the hold.
-const FIXED_VALUES: usize = 7;
+const FIXED_VALUES: usize = 3 + SPHERE_CONSTANT_VALUES;
 
 /// `v`'s entries of `keep` alone where it holds every one of the `n` spheres' (else it is
 /// left as it is: kept so already, or empty), its memory given back to the allocator.
@@ -142,54 +142,32 @@ impl World {
         let restore = !holds && (everyone || part.rank() == 0);
         let own = part.owned();
         let (p, b) = (&mut self.particles, &mut self.boundary);
-        let at = |len: usize| fixed_first(len, n, own.start);
-        let firsts = [
-            at(p.initial_pos.len()),
-            at(p.inertia.len()),
-            at(p.skin.len()),
-            at(b.confinement_area.len()),
-            at(b.held.len()),
-        ];
-        // Whether the rig holds spheres is the same on every rank (set as the rig was built).
-        let held = !b.held.is_empty();
-        let mut whole = restore.then(|| Fixed::with_capacity(n, held));
+        let x0_first = fixed_first(p.initial_pos.len(), n, own.start);
+        let mut whole = restore.then(|| (Vec::with_capacity(n), SphereConstants::with_capacity(n)));
         let (mut mine, mut all) = (Vec::new(), Vec::new());
         for lo in (0..n).step_by(SYNC_BLOCK) {
             let block = lo..(lo + SYNC_BLOCK).min(n);
             mine.clear();
             for i in own.start.max(block.start)..own.end.min(block.end) {
-                let x0 = p.initial_pos[i - firsts[0]];
-                mine.extend_from_slice(&[
-                    x0.x,
-                    x0.y,
-                    x0.z,
-                    p.inertia[i - firsts[1]],
-                    f64::from(u8::from(p.skin[i - firsts[2]])),
-                    b.confinement_area[i - firsts[3]],
-                    if held {
-                        hold_code(b.held[i - firsts[4]])
-                    } else {
-                        0.0
-                    },
-                ]);
+                mine.extend(p.initial_pos[i - x0_first].to_array());
+                push_constants(p, b, own.start, i, &mut mine);
             }
             if everyone {
                 part.gather_into(&mine, &mut all);
             } else {
                 part.gather_into_root(&mine, &mut all);
             }
-            if let Some(w) = whole.as_mut() {
+            if let Some((x0, constants)) = whole.as_mut() {
                 for v in all.chunks_exact(FIXED_VALUES) {
-                    w.push(v, held);
+                    x0.push(glam::DVec3::new(v[0], v[1], v[2]));
+                    constants.push(&v[3..]);
                 }
             }
         }
-        if let Some(w) = whole {
-            p.initial_pos = w.initial_pos;
-            p.inertia = w.inertia;
-            p.skin = w.skin;
-            b.confinement_area = w.confinement_area;
-            b.held = w.held;
+        if let Some((x0, constants)) = whole {
+            self.particles.initial_pos = x0;
+            self.set_sphere_constants(constants)
+                .expect("a sphere's constants from every rank");
         }
     }
 }
@@ -209,6 +187,23 @@ pub struct SphereConstants {
 }
 
 impl SphereConstants {
+    fn with_capacity(n: usize) -> SphereConstants {
+        SphereConstants {
+            inertia: Vec::with_capacity(n),
+            skin: Vec::with_capacity(n),
+            confinement_area: Vec::with_capacity(n),
+            held: Vec::with_capacity(n),
+        }
+    }
+
+    /// The next sphere's ([`SPHERE_CONSTANT_VALUES`] values, as [`push_constants`] wrote them).
+    fn push(&mut self, v: &[f64]) {
+        self.inertia.push(v[0]);
+        self.skin.push(v[1] != 0.0);
+        self.confinement_area.push(v[2]);
+        self.held.push(hold_of_code(v[3]));
+    }
+
     /// The next piece's values ([`SPHERE_CONSTANT_VALUES`] a sphere, in order).
     pub fn extend(&mut self, values: &[f64]) -> Result<(), String> {
         if !values.len().is_multiple_of(SPHERE_CONSTANT_VALUES) {
@@ -218,10 +213,7 @@ impl SphereConstants {
             ));
         }
         for v in values.chunks_exact(SPHERE_CONSTANT_VALUES) {
-            self.inertia.push(v[0]);
-            self.skin.push(v[1] != 0.0);
-            self.confinement_area.push(v[2]);
-            self.held.push(hold_of_code(v[3]));
+            self.push(v);
         }
         Ok(())
     }
@@ -262,28 +254,10 @@ impl World {
     /// distributed checkpoint's piece carries of them (no rank keeps the others', so the
     /// manifest, rank 0's world, holds its own alone).
     pub fn own_sphere_constants(&self) -> Vec<f64> {
-        let n = self.particles.len();
         let own = self.owned_spheres();
-        let (p, b) = (&self.particles, &self.boundary);
-        let at = |len: usize| fixed_first(len, n, own.start);
-        let (fi, fs, fa, fh) = (
-            at(p.inertia.len()),
-            at(p.skin.len()),
-            at(b.confinement_area.len()),
-            at(b.held.len()),
-        );
         let mut out = Vec::with_capacity(SPHERE_CONSTANT_VALUES * own.len());
-        for i in own {
-            out.extend([
-                p.inertia[i - fi],
-                f64::from(u8::from(p.skin[i - fs])),
-                b.confinement_area[i - fa],
-                if b.held.is_empty() {
-                    0.0
-                } else {
-                    hold_code(b.held[i - fh])
-                },
-            ]);
+        for i in own.clone() {
+            push_constants(&self.particles, &self.boundary, own.start, i, &mut out);
         }
         out
     }
@@ -311,33 +285,25 @@ impl World {
     }
 }
 
-/// Every sphere's fixed data as they are gathered.
-struct Fixed {
-    initial_pos: Vec<glam::DVec3>,
-    inertia: Vec<f64>,
-    skin: Vec<bool>,
-    confinement_area: Vec<f64>,
-    held: Vec<Hold>,
-}
-
-impl Fixed {
-    fn with_capacity(n: usize, held: bool) -> Fixed {
-        Fixed {
-            initial_pos: Vec::with_capacity(n),
-            inertia: Vec::with_capacity(n),
-            skin: Vec::with_capacity(n),
-            confinement_area: Vec::with_capacity(n),
-            held: Vec::with_capacity(if held { n } else { 0 }),
-        }
-    }
-
-    fn push(&mut self, v: &[f64], held: bool) {
-        self.initial_pos.push(glam::DVec3::new(v[0], v[1], v[2]));
-        self.inertia.push(v[3]);
-        self.skin.push(v[4] != 0.0);
-        self.confinement_area.push(v[5]);
-        if held {
-            self.held.push(hold_of_code(v[6]));
-        }
-    }
+/// Sphere `i`'s inertia, skin flag, confinement area and hold code onto `out`
+/// ([`SPHERE_CONSTANT_VALUES`]), from arrays of every sphere or of the rank's own from
+/// `own_start` ([`fixed_first`]); the hold 0 where the rig holds none.
+fn push_constants(
+    p: &crate::solver::Particles,
+    b: &crate::solver::Boundary,
+    own_start: usize,
+    i: usize,
+    out: &mut Vec<f64>,
+) {
+    let at = |len: usize| i - fixed_first(len, p.len(), own_start);
+    out.extend([
+        p.inertia[at(p.inertia.len())],
+        f64::from(u8::from(p.skin[at(p.skin.len())])),
+        b.confinement_area[at(b.confinement_area.len())],
+        if b.held.is_empty() {
+            0.0
+        } else {
+            hold_code(b.held[at(b.held.len())])
+        },
+    ]);
 }
